@@ -1,0 +1,1 @@
+"""IK backends, each imported lazily through :data:`robocrane.kinematics.ik.BACKENDS`."""

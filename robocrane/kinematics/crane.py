@@ -1,0 +1,254 @@
+"""The robotized crane of the paper: Table 2 as a DH chain, and the closed-form FK of equations 3-6."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from robocrane._checks import FloatArray, check_vector
+from robocrane.dh.chain import DHChain
+from robocrane.dh.limits import JointLimits
+from robocrane.dh.link import DHLink
+from robocrane.errors import InvalidInputError
+from robocrane.kinematics.crane_file import CraneSpec, builtin_path, read_spec
+from robocrane.kinematics.result import IKBatchResult, IKResult
+
+_HALF_PI = math.pi / 2.0
+_CHUNK = 1 << 14  # rows per block in batched FK: keeps the temporaries in cache
+
+
+class Crane:
+    """A knuckle-boom telescopic crane with the joint structure of Table 2.
+
+    ``q = [theta1, theta2, theta3, d4, d5, d6, d7]`` in [rad] and [m]: slew, inner-boom luff, knuckle
+    fold, and the four telescope extensions. The boom tip is the origin of DH frame 7; the load
+    rotator (joints 8 and 9 of Table 1) is not part of the chain, as it does not move the boom tip.
+
+    Build one with :func:`robocrane.copma510` or :meth:`Crane.from_file`.
+    """
+
+    dof = 7
+
+    def __init__(self, spec: CraneSpec) -> None:
+        self.spec = spec
+        self.name = spec.name
+        self.l1 = spec.l1
+        self.l3 = spec.l3
+        lo, hi = spec.lower, spec.upper
+        kinds = ("revolute",) * 3 + ("prismatic",) * 4
+        names = spec.joint_names
+        # Table 2, row by row: alpha_{i-1}, a_{i-1}, theta_i, d_i.
+        links = [
+            DHLink(0.0, 0.0, 0.0, spec.l1, "revolute", lo[0], hi[0], names[0]),
+            DHLink(-_HALF_PI, 0.0, 0.0, 0.0, "revolute", lo[1], hi[1], names[1]),
+            DHLink(0.0, spec.l3, 0.0, 0.0, "revolute", lo[2], hi[2], names[2]),
+            DHLink(_HALF_PI, 0.0, 0.0, 0.0, "prismatic", lo[3], hi[3], names[3]),
+            DHLink(0.0, 0.0, 0.0, 0.0, "prismatic", lo[4], hi[4], names[4]),
+            DHLink(0.0, 0.0, 0.0, 0.0, "prismatic", lo[5], hi[5], names[5]),
+            DHLink(0.0, 0.0, 0.0, 0.0, "prismatic", lo[6], hi[6], names[6]),
+        ]
+        self.chain = DHChain(links, name=spec.name, end_frame="boom_tip")
+        self.limits: JointLimits = self.chain.limits
+        self.home: FloatArray = spec.home.copy()
+        self.home.setflags(write=False)
+        self.joint_kinds: tuple[str, ...] = kinds
+        self._lower = tuple(float(x) for x in lo)
+        self._upper = tuple(float(x) for x in hi)
+
+    # -- construction ------------------------------------------------------------------------
+    @classmethod
+    def from_file(cls, path: str | Path) -> Crane:
+        """Load a crane from a TOML file laid out like ``robocrane/kinematics/data/copma510.toml``.
+
+        Raises:
+            ModelFileError: If the file is missing, malformed or inconsistent.
+        """
+        return cls(read_spec(path))
+
+    def __repr__(self) -> str:
+        return f"Crane({self.name!r}, l1={self.l1} m, l3={self.l3} m)"
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        """Joint names in ``q`` order."""
+        return self.spec.joint_names
+
+    @property
+    def extension_range(self) -> tuple[float, float]:
+        """Minimum and maximum total telescope extension D = d4 + d5 + d6 + d7 [m]."""
+        return float(self.limits.lower[3:].sum()), float(self.limits.upper[3:].sum())
+
+    def check_q(self, q: Any) -> FloatArray:
+        """``q`` as float64 ``(..., 7)``, finite, or :class:`InvalidInputError` naming the joints."""
+        return check_vector(q, 7, "q", hint=f"crane {self.name!r} has joints " + ", ".join(self.joint_names))
+
+    def check_limits(self, q: Any, *, tol: float = 0.0) -> FloatArray:
+        """``q`` if within limits, else :class:`~robocrane.errors.JointLimitError` naming the joint and limit."""
+        return self.limits.check(q, tol=tol)
+
+    # -- forward kinematics ------------------------------------------------------------------
+    def fk(self, q: Any) -> FloatArray:
+        """Boom-tip pose by the closed form of equations 3-6: ``(..., 7) -> (..., 4, 4)``.
+
+        Equation 6 of the paper is labelled p_x; it is p_z (see docs/paper-notes.md).
+        """
+        arr = self.check_q(q)
+        t1, t2, t23 = arr[..., 0], arr[..., 1], arr[..., 1] + arr[..., 2]
+        ext = arr[..., 3] + arr[..., 4] + arr[..., 5] + arr[..., 6]
+        c1, s1, c23, s23 = np.cos(t1), np.sin(t1), np.cos(t23), np.sin(t23)
+        radial = ext * s23 + self.l3 * np.cos(t2)
+        out = np.zeros(arr.shape[:-1] + (4, 4))
+        out[..., 0, 0] = c1 * c23
+        out[..., 0, 1] = -s1
+        out[..., 0, 2] = c1 * s23
+        out[..., 0, 3] = c1 * radial                                  # equation 4
+        out[..., 1, 0] = s1 * c23
+        out[..., 1, 1] = c1
+        out[..., 1, 2] = s1 * s23
+        out[..., 1, 3] = s1 * radial                                  # equation 5
+        out[..., 2, 0] = -s23
+        out[..., 2, 2] = c23
+        out[..., 2, 3] = ext * c23 + self.l1 - self.l3 * np.sin(t2)   # equation 6 (printed as p_x)
+        out[..., 3, 3] = 1.0
+        return out
+
+    def position(self, q: Any) -> FloatArray:
+        """Boom-tip position of equations 4-6: ``(..., 7) -> (..., 3)`` [m].
+
+        A single configuration takes a scalar path (no numpy temporaries); batches are computed in
+        cache-sized blocks.
+        """
+        if isinstance(q, (list, tuple)) or (isinstance(q, np.ndarray) and q.shape == (7,)):
+            values = q.tolist() if isinstance(q, np.ndarray) else q
+            if len(values) == 7:
+                try:
+                    t1, t2, t3, d4, d5, d6, d7 = (float(v) for v in values)
+                except (TypeError, ValueError):
+                    pass  # let check_q produce the message
+                else:
+                    if math.isfinite(t1 + t2 + t3 + d4 + d5 + d6 + d7):
+                        return np.array(self._position_scalar(t1, t2, t3, d4 + d5 + d6 + d7))
+        arr = self.check_q(q)
+        if arr.ndim == 1:
+            return np.array(self._position_scalar(*arr[:3].tolist(), float(arr[3:].sum())))
+        flat = arr.reshape(-1, 7)
+        out = np.empty((flat.shape[0], 3))
+        for start in range(0, flat.shape[0], _CHUNK):
+            self._position_block(flat[start:start + _CHUNK], out[start:start + _CHUNK])
+        return out.reshape(arr.shape[:-1] + (3,))
+
+    def _position_scalar(self, t1: float, t2: float, t3: float, ext: float) -> tuple[float, float, float]:
+        t23 = t2 + t3
+        radial = ext * math.sin(t23) + self.l3 * math.cos(t2)
+        return (math.cos(t1) * radial, math.sin(t1) * radial, ext * math.cos(t23) + self.l1 - self.l3 * math.sin(t2))
+
+    def _position_block(self, q: FloatArray, out: FloatArray) -> None:
+        t2 = q[:, 1]
+        t23 = t2 + q[:, 2]
+        ext = q[:, 3] + q[:, 4]
+        ext += q[:, 5]
+        ext += q[:, 6]
+        radial = np.sin(t23)
+        radial *= ext
+        tmp = np.cos(t2)
+        tmp *= self.l3
+        radial += tmp
+        np.cos(q[:, 0], out=tmp)
+        np.multiply(tmp, radial, out=out[:, 0])
+        np.sin(q[:, 0], out=tmp)
+        np.multiply(tmp, radial, out=out[:, 1])
+        np.cos(t23, out=tmp)
+        tmp *= ext
+        np.sin(t2, out=radial)
+        radial *= self.l3
+        tmp -= radial
+        tmp += self.l1
+        out[:, 2] = tmp
+
+    def fk_chain(self, q: Any) -> FloatArray:
+        """Boom-tip pose through the generic DH chain of Table 2 (equation 2); equals :meth:`fk`."""
+        return self.chain.fk(q)
+
+    def jacobian(self, q: Any) -> FloatArray:
+        """Geometric Jacobian of the boom tip, ``(..., 7) -> (..., 6, 7)`` (linear rows first)."""
+        return self.chain.jacobian(q)
+
+    # -- inverse kinematics (robocrane.kinematics.ik, .workspace) ------------------------------
+    def ik(self, target: Any, method: str = "closed-form", q0: Any = None, *, strict: bool = False,
+           **options: Any) -> IKResult:
+        """Joint configuration that puts the boom tip at ``target`` [m].
+
+        Args:
+            target: Boom-tip position (x, y, z) [m] in the crane's base frame.
+            method: "closed-form" (default), "qp", "pinocchio" or "placo".
+            q0: Current configuration; solutions prefer staying close to it (home when None).
+            strict: Raise :class:`~robocrane.errors.IKFailedError` instead of returning a failure.
+            **options: Backend options (``tol`` [m], ``max_iter``, and the backend's own).
+
+        Returns:
+            An :class:`IKResult`, re-checked by the closed-form FK and the joint limits.
+
+        Raises:
+            InvalidInputError: On malformed targets or configurations.
+            UnknownBackendError: On an unknown ``method``.
+        """
+        from robocrane.kinematics import ik
+
+        return ik.solve(self, target, method, q0, strict=strict, **options)
+
+    def ik_batch(self, targets: Any, method: str = "closed-form", q0: Any = None, **options: Any) -> IKBatchResult:
+        """IK for an ``(N, 3)`` array of targets; vectorized for the closed form."""
+        from robocrane.kinematics import ik
+
+        return ik.solve_batch(self, targets, method, q0, **options)
+
+    def ik_all(self, target: Any, **options: Any) -> list[Any]:
+        """Every closed-form branch for ``target``, each flagged reachable and within limits."""
+        from robocrane.kinematics.backends import closed_form
+
+        return closed_form.all_branches(self, target, **options)
+
+    def reachable(self, points: Any) -> np.ndarray:
+        """Exact workspace test: ``(..., 3) -> (...,)`` booleans."""
+        from robocrane.kinematics import workspace
+
+        return workspace.reachable(self, points)
+
+    def nearest_reachable(self, point: Any) -> FloatArray:
+        """The reachable point nearest to ``point`` [m] (``point`` itself when reachable)."""
+        from robocrane.kinematics import workspace
+
+        return workspace.nearest_reachable(self, point)
+
+    # -- exports -----------------------------------------------------------------------------
+    def to_urdf_string(self) -> str:
+        """The crane as URDF text (joint names and limits included; end frame ``boom_tip``)."""
+        from robocrane.dh.export import to_urdf_string
+
+        return to_urdf_string(self.chain)
+
+    def to_urdf(self, path: str | Path) -> Path:
+        """Write the crane's URDF to ``path``."""
+        from robocrane.dh.export import to_urdf
+
+        return to_urdf(self.chain, path)
+
+    def to_pinocchio(self) -> Any:
+        """A ``pinocchio.Model`` of the crane with the frame ``boom_tip``; its q equals robocrane's q."""
+        from robocrane.dh.export import to_pinocchio
+
+        return to_pinocchio(self.chain)
+
+    def random_configurations(self, n: int, rng: np.random.Generator) -> FloatArray:
+        """``n`` configurations uniform within the joint limits, shape ``(n, 7)``."""
+        if n < 0:
+            raise InvalidInputError(f"n must be non-negative, got {n}")
+        return self.chain.random_configurations(n, rng)
+
+
+def copma510() -> Crane:
+    """The COPMA 510 crane of the paper with the representative lengths and limits shipped in the package."""
+    return Crane.from_file(builtin_path("copma510"))

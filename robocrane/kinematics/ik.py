@@ -1,0 +1,140 @@
+"""The IK interface: the backend protocol, the registry, and the dispatch behind ``Crane.ik``.
+
+Every backend returns an :class:`IKResult`; the dispatch re-checks it with the closed-form FK and the
+joint limits, whatever the backend says, so no backend can report a silent out-of-limit or
+inaccurate success.
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+from typing import TYPE_CHECKING, Any, Protocol
+
+import numpy as np
+
+from robocrane._checks import FloatArray, check_vector
+from robocrane.errors import IKFailedError, InvalidInputError, UnknownBackendError
+from robocrane.kinematics.result import IKBatchResult, IKResult
+
+if TYPE_CHECKING:  # pragma: no cover
+    from robocrane.kinematics.crane import Crane
+
+#: Default success tolerance on the boom-tip position [m].
+DEFAULT_TOL = 1e-6
+#: Joint-limit tolerance when re-checking a backend's answer ([rad] or [m]); answers are clipped to the
+#: limits when they overshoot by less than this (floating-point noise), and rejected otherwise.
+LIMIT_TOL = 1e-9
+
+
+class IKBackend(Protocol):
+    """What a backend implements. ``solve`` must not raise for an unreachable target: it returns a result."""
+
+    name: str
+
+    def solve(self, crane: Crane, target: FloatArray, q0: FloatArray, *, tol: float, max_iter: int,
+              **options: Any) -> IKResult:
+        """Solve for a boom-tip ``target`` [m] starting from ``q0`` (within limits)."""
+        ...
+
+
+#: name -> "module:Class", imported on first use so pinocchio and placo load only when asked for.
+BACKENDS: dict[str, str] = {
+    "closed-form": "robocrane.kinematics.backends.closed_form:ClosedFormBackend",
+    "qp": "robocrane.kinematics.backends.qp:QPBackend",
+    "pinocchio": "robocrane.kinematics.backends.pinocchio:PinocchioBackend",
+    "placo": "robocrane.kinematics.backends.placo:PlacoBackend",
+}
+_instances: dict[str, IKBackend] = {}
+
+
+def get_backend(method: str) -> IKBackend:
+    """The backend registered under ``method``.
+
+    Raises:
+        UnknownBackendError: Listing the registered names.
+        BackendUnavailableError: If the backend's optional dependency is missing.
+    """
+    if method not in BACKENDS:
+        raise UnknownBackendError(f"unknown IK method {method!r}; choose one of: {', '.join(BACKENDS)}")
+    if method not in _instances:
+        module_name, class_name = BACKENDS[method].split(":")
+        cls = getattr(importlib.import_module(module_name), class_name)
+        _instances[method] = cls()
+    return _instances[method]
+
+
+def check_target(target: Any) -> FloatArray:
+    """A boom-tip target as a finite float64 ``(3,)`` array [m]."""
+    arr = check_vector(target, 3, "target", hint="x, y, z in metres")
+    if arr.ndim != 1:
+        raise InvalidInputError(f"target must be one point (x, y, z), got shape {arr.shape}; use ik_batch")
+    return arr
+
+
+def start_configuration(crane: Crane, q0: Any) -> FloatArray:
+    """``q0`` validated (home when None) and clipped into the limits: a start outside them is handled."""
+    if q0 is None:
+        return crane.home.copy()
+    arr = crane.check_q(q0)
+    if arr.ndim != 1:
+        raise InvalidInputError(f"q0 must be one configuration of 7 values, got shape {arr.shape}")
+    return crane.limits.clip(arr)
+
+
+def finalize(crane: Crane, raw: IKResult, target: FloatArray, tol: float) -> IKResult:
+    """Re-check a backend's answer by the closed-form FK and the joint limits."""
+    q = np.asarray(raw.q, dtype=np.float64).copy()
+    reasons = []
+    if q.shape != (7,) or not np.all(np.isfinite(q)):
+        reasons.append(f"backend {raw.method} returned an invalid configuration")
+        q = crane.home.copy()
+    violations = crane.limits.violations(q, tol=LIMIT_TOL)
+    if violations:
+        reasons.append(f"backend {raw.method} returned joints outside the limits: " + "; ".join(violations))
+    q = crane.limits.clip(q)
+    error = float(np.linalg.norm(crane.position(q) - target))
+    success = bool(raw.success) and not reasons and error <= tol
+    if not success and not reasons:
+        reasons.append(raw.reason or f"the boom tip ends {error:.3g} m from the target (tolerance {tol:g} m)")
+    return IKResult(q=q, success=success, position_error=error, method=raw.method,
+                    iterations=raw.iterations, reason="" if success else " ".join(reasons),
+                    target=target.copy())
+
+
+def solve(crane: Crane, target: Any, method: str = "closed-form", q0: Any = None, *, strict: bool = False,
+          tol: float = DEFAULT_TOL, max_iter: int = 200, **options: Any) -> IKResult:
+    """Validate, dispatch to ``method``, re-check; see :meth:`Crane.ik`."""
+    if not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol > 0):
+        raise InvalidInputError(f"tol must be a positive number of metres, got {tol!r}")
+    if not (isinstance(max_iter, int) and max_iter > 0):
+        raise InvalidInputError(f"max_iter must be a positive integer, got {max_iter!r}")
+    backend = get_backend(method)
+    point = check_target(target)
+    start = start_configuration(crane, q0)
+    raw = backend.solve(crane, point, start, tol=tol, max_iter=max_iter, **options)
+    result = finalize(crane, raw, point, tol)
+    if strict and not result.success:
+        raise IKFailedError(result)
+    return result
+
+
+def solve_batch(crane: Crane, targets: Any, method: str = "closed-form", q0: Any = None, *,
+                tol: float = DEFAULT_TOL, **options: Any) -> IKBatchResult:
+    """Solve many targets; the closed form is vectorized, other backends loop. See :meth:`Crane.ik_batch`."""
+    points = check_vector(targets, 3, "targets", hint="an (N, 3) array of x, y, z in metres")
+    if points.ndim != 2:
+        raise InvalidInputError(f"targets must have shape (N, 3), got {points.shape}")
+    backend = get_backend(method)
+    batch = getattr(backend, "solve_batch", None)
+    if batch is not None:
+        result: IKBatchResult = batch(crane, points, start_configuration(crane, q0), tol=tol, **options)
+        return result
+    results = [solve(crane, p, method, q0, tol=tol, **options) for p in points]
+    return IKBatchResult(
+        q=np.array([r.q for r in results]).reshape(-1, 7),
+        success=np.array([r.success for r in results], dtype=bool),
+        position_error=np.array([r.position_error for r in results]),
+        reasons=tuple(r.reason for r in results),
+        method=method,
+    )
