@@ -1,0 +1,5 @@
+"""``python -m robocrane``: the command line."""
+
+from robocrane.cli import main
+
+main()

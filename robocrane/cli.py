@@ -1,0 +1,57 @@
+"""The ``robocrane`` command line: a thin click + rich layer over the library.
+
+The group lives here; the commands live in :mod:`robocrane.commands` (one module per layer), and are
+the only place besides this one that imports click or rich. Every :class:`RobocraneError` is caught
+once, here, and printed as one line: invalid input exits 2, any other robocrane error exits 1.
+"""
+
+from __future__ import annotations
+
+import sys
+from typing import Any
+
+import click
+
+from robocrane import __version__
+from robocrane.commands import env as env_commands
+from robocrane.commands import kinematics as kinematics_commands
+from robocrane.commands import localization as localization_commands
+from robocrane.commands import rl as rl_commands
+from robocrane.errors import InvalidInputError, RobocraneError
+
+#: Exit codes shared by every command.
+EXIT_FAILURE = 1  # the request was valid but could not be met (unreachable target, failed check)
+EXIT_USAGE = 2  # invalid input: counts, NaN, out-of-limit joints, malformed files (as click.BadParameter)
+
+
+class RobocraneGroup(click.Group):
+    """A click group that turns robocrane errors into one clean line and an exit code."""
+
+    def invoke(self, ctx: click.Context) -> Any:
+        try:
+            return super().invoke(ctx)
+        except InvalidInputError as exc:
+            click.echo(f"Error: {exc}", err=True)
+            ctx.exit(EXIT_USAGE)
+        except RobocraneError as exc:
+            click.echo(f"Error: {exc}", err=True)
+            ctx.exit(EXIT_FAILURE)
+
+
+@click.group(cls=RobocraneGroup, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, "--version", prog_name="robocrane")
+def cli() -> None:
+    """Kinematics, IK, localization and lifting-path planning for robotized cranes."""
+
+
+for module in (kinematics_commands, localization_commands, env_commands, rl_commands):
+    module.register(cli)
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Entry point of the ``robocrane`` console script."""
+    cli.main(args=argv if argv is not None else sys.argv[1:], prog_name="robocrane")
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()

@@ -1,0 +1,1 @@
+"""The commands of the ``robocrane`` CLI, one module per layer; each module has ``register(group)``."""
