@@ -45,7 +45,8 @@ class DHLink:
         for field in ("alpha", "a", "theta", "d"):
             value = getattr(self, field)
             if not isinstance(value, (int, float)) or not math.isfinite(value):
-                raise InvalidInputError(f"DH parameter {field} of link {self.name or '?'} must be finite, got {value!r}")
+                raise InvalidInputError(
+                    f"DH parameter {field} of link {self.name or '?'} must be finite, got {value!r}")
             object.__setattr__(self, field, float(value))
         lower, upper = float(self.lower), float(self.upper)
         if math.isnan(lower) or math.isnan(upper) or lower > upper:

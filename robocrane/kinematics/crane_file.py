@@ -76,7 +76,8 @@ def spec_from_dict(data: dict[str, Any], source: str = "<dict>") -> CraneSpec:
         if lo > hi:
             raise ModelFileError(f"{where} ({name}): lower limit {joint['lower']} exceeds upper {joint['upper']}")
         if not lo <= h <= hi:
-            raise ModelFileError(f"{where} ({name}): home {joint['home']} is outside [{joint['lower']}, {joint['upper']}]")
+            raise ModelFileError(
+                f"{where} ({name}): home {joint['home']} is outside [{joint['lower']}, {joint['upper']}]")
         names.append(name)
         lower.append(lo)
         upper.append(hi)
