@@ -1,0 +1,129 @@
+"""Action Strategy 1 of the paper: from a detected container to the crane's joint command.
+
+A bounding box from the zone camera gives the pixel (u, v) of its centre (section 3.3); the lidar
+gives the height z; equation 7 solved with that height gives the world (site) point; the hook
+approaches it from ``clearance`` metres above; the setup's base pose turns that into a boom-tip
+target in the crane's frame, and IK gives the joint command.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from robocrane._checks import FloatArray, check_vector
+from robocrane.errors import InvalidInputError
+from robocrane.kinematics.result import IKResult
+from robocrane.localization.camera import bbox_center
+from robocrane.localization.site import Site
+
+if TYPE_CHECKING:  # pragma: no cover
+    from robocrane.kinematics.crane import Crane
+
+__all__ = ["PickPlan", "plan_pick"]
+
+#: Default height of the hook's approach point above the detected point [m].
+DEFAULT_CLEARANCE = 2.0
+
+
+@dataclass(frozen=True)
+class PickPlan:
+    """The outcome of :func:`plan_pick`.
+
+    Attributes:
+        setup_id: The setup position the crane stands at.
+        bbox: The detection box ``(x1, y1, x2, y2)`` [px].
+        pixel: Its centre ``(u, v)`` [px].
+        point_site: The localized point (the bbox centre at the lidar height) in site coordinates [m].
+        approach_site: The hook approach point, ``point_site + (0, 0, clearance)`` [m].
+        target_crane: The approach point in the crane's base frame: the boom-tip IK target [m].
+        ik: The IK result; ``ik.q`` is the joint command when ``success``.
+        in_zone: Whether the localized point lies over the setup's pick-up zone.
+        reachable_setups: On failure, the ids of the setup positions whose crane could reach the
+            approach point (empty on success, or when none can).
+    """
+
+    setup_id: int
+    bbox: FloatArray
+    pixel: FloatArray
+    point_site: FloatArray
+    approach_site: FloatArray
+    target_crane: FloatArray
+    ik: IKResult
+    in_zone: bool
+    reachable_setups: tuple[int, ...] = field(default=())
+
+    @property
+    def success(self) -> bool:
+        """Whether the IK reached the approach point."""
+        return self.ik.success
+
+    @property
+    def q(self) -> FloatArray:
+        """The joint command [rad, m] (on failure: the IK's best attempt, not to be sent)."""
+        return self.ik.q
+
+    @property
+    def reason(self) -> str:
+        """Empty on success; otherwise why the pick cannot be made and which setups could make it."""
+        if self.success:
+            return ""
+        if self.reachable_setups:
+            where = "setup positions " + ", ".join(str(i) for i in self.reachable_setups) + " can reach it"
+        else:
+            where = "no setup position of the site can reach it"
+        return (f"the approach point {_fmt(self.approach_site)} m (site) is out of reach from setup "
+                f"{self.setup_id}: {self.ik.reason}; {where}")
+
+
+def _fmt(point: FloatArray) -> str:
+    return "(" + ", ".join(f"{v:.3f}" for v in point) + ")"
+
+
+def plan_pick(site: Site, setup_id: int, bbox: Any, z: float, clearance: float = DEFAULT_CLEARANCE,
+              q0: Any = None, crane: Crane | None = None, *, method: str = "closed-form",
+              **ik_options: Any) -> PickPlan:
+    """Plan the hook's move to a detected container (Action Strategy 1).
+
+    Args:
+        site: The site (setup positions with their cameras).
+        setup_id: The setup position the crane stands at.
+        bbox: The detection ``(x1, y1, x2, y2)`` [px] in that setup's camera image.
+        z: The lidar height [m, site frame] of the point the box centre marks (the container top
+            for a hook pick).
+        clearance: How far above that point the hook approaches [m], >= 0.
+        q0: The crane's current configuration [rad, m]; the IK prefers staying close to it.
+        crane: The crane (``site.crane`` when None).
+        method: The IK backend (see :meth:`Crane.ik`).
+        **ik_options: Passed to :meth:`Crane.ik` (``tol``...).
+
+    Returns:
+        A :class:`PickPlan`; an unreachable approach point is a plan with ``success=False``.
+
+    Raises:
+        InvalidInputError: On a malformed box, an unknown setup, a negative clearance, or a pixel that
+            the camera cannot localize (outside the image, ray parallel to or meeting the plane
+            behind the camera).
+    """
+    crane = crane or site.crane
+    setup = site.setup(setup_id)
+    box = check_vector(bbox, 4, "bbox", hint="x1, y1, x2, y2 in pixels")
+    if box.ndim != 1:
+        raise InvalidInputError(f"bbox must be one box (x1, y1, x2, y2), got shape {box.shape}")
+    if isinstance(clearance, bool) or not isinstance(clearance, (int, float)) or not math.isfinite(clearance) \
+            or clearance < 0:
+        raise InvalidInputError(f"clearance must be a non-negative number of metres, got {clearance!r}")
+    pixel = bbox_center(*box)
+    point_site = setup.camera.back_project(pixel, z)
+    approach_site = point_site + np.array([0.0, 0.0, float(clearance)])
+    target_crane = setup.crane_from_site(approach_site)
+    result = crane.ik(target_crane, method=method, q0=q0, **ik_options)
+    reachable: tuple[int, ...] = ()
+    if not result.success:
+        reachable = site.reachable_setups(approach_site, crane)
+    return PickPlan(setup_id=setup_id, bbox=box, pixel=pixel, point_site=point_site, approach_site=approach_site,
+                    target_crane=target_crane, ik=result, in_zone=bool(setup.zone.contains(point_site)),
+                    reachable_setups=reachable)
