@@ -2,7 +2,8 @@
 
 The group lives here; the commands live in :mod:`robocrane.commands` (one module per layer), and are
 the only place besides this one that imports click or rich. Every :class:`RobocraneError` is caught
-once, here, and printed as one line: invalid input exits 2, any other robocrane error exits 1.
+once, here, and printed as one line: invalid input and malformed files exit 2, any other robocrane
+error exits 1. Usage errors of a subcommand (a missing value, a bad number) are printed as one line too.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ from robocrane.commands import env as env_commands
 from robocrane.commands import kinematics as kinematics_commands
 from robocrane.commands import localization as localization_commands
 from robocrane.commands import rl as rl_commands
-from robocrane.errors import InvalidInputError, RobocraneError
+from robocrane.errors import InvalidInputError, ModelFileError, RobocraneError
 
 #: Exit codes shared by every command.
 EXIT_FAILURE = 1  # the request was valid but could not be met (unreachable target, failed check)
@@ -30,7 +31,17 @@ class RobocraneGroup(click.Group):
     def invoke(self, ctx: click.Context) -> Any:
         try:
             return super().invoke(ctx)
-        except InvalidInputError as exc:
+        except click.exceptions.NoArgsIsHelpError:
+            raise  # prints the help text, as click does
+        except click.UsageError as exc:
+            # A bad option or argument of a subcommand: one line (click would add the usage block).
+            if exc.ctx is not None:
+                where = exc.ctx.command_path
+            else:  # click's parser raises some errors without a context: name the subcommand ourselves
+                where = " ".join(filter(None, (ctx.command_path, ctx.invoked_subcommand)))
+            click.echo(f"Error: {exc.format_message()} (see '{where} --help')", err=True)
+            ctx.exit(exc.exit_code)
+        except (InvalidInputError, ModelFileError) as exc:
             click.echo(f"Error: {exc}", err=True)
             ctx.exit(EXIT_USAGE)
         except RobocraneError as exc:

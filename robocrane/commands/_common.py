@@ -1,0 +1,176 @@
+"""Helpers shared by the command modules: option decorators, number parsing and output.
+
+Every command module may import this one (and nothing here imports a command module):
+
+- :func:`crane_option` adds ``--crane FILE`` and hands the command a loaded :class:`~robocrane.Crane`.
+- :func:`json_option` adds ``--json``; :func:`radians_option` adds ``--radians``.
+- :func:`numbers_callback` turns the strings of an ``nargs`` option or argument into finite floats,
+  with one clear message for text, NaN, infinity or a missing value.
+- :func:`print_json`, :func:`stdout_console`, :func:`stderr_console`, :func:`simple_table`,
+  :func:`print_table` and the ``fmt_*`` functions render results.
+
+Errors raised from these helpers are :class:`click.BadParameter` (a usage error) or robocrane errors;
+the group in :mod:`robocrane.cli` prints either as one line and exits 2.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any, TypeVar
+
+import click
+import numpy as np
+from rich import box
+from rich.console import Console
+from rich.markup import escape
+from rich.table import Table
+
+from robocrane.kinematics.crane import Crane, copma510
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+#: Exit code of a valid request that could not be met (as ``robocrane.cli.EXIT_FAILURE``).
+EXIT_FAILURE = 1
+
+
+# -- option decorators -----------------------------------------------------------------------
+def _load_crane(ctx: click.Context, param: click.Parameter, value: Path | None) -> Crane:
+    return copma510() if value is None else Crane.from_file(value)
+
+
+def crane_option(func: F) -> F:
+    """Add ``--crane FILE``: the command receives ``crane`` (a :class:`Crane`, COPMA 510 by default)."""
+    return click.option(
+        "--crane", "crane", type=click.Path(dir_okay=False, path_type=Path), default=None,
+        callback=_load_crane, metavar="FILE",
+        help="Crane description (TOML, laid out like the built-in copma510.toml). Default: the COPMA 510.",
+    )(func)
+
+
+def json_option(func: F) -> F:
+    """Add ``--json``: the command receives ``as_json`` (bool)."""
+    return click.option("--json", "as_json", is_flag=True, help="Print JSON (SI units) instead of a table.")(func)
+
+
+def radians_option(func: F) -> F:
+    """Add ``--radians``: the command receives ``radians`` (bool); angles are in degrees otherwise."""
+    return click.option("--radians", is_flag=True, help="Angles are given in radians (default: degrees).")(func)
+
+
+# -- parsing ---------------------------------------------------------------------------------
+def parse_number(text: str, what: str) -> float:
+    """``text`` as a finite float.
+
+    Args:
+        text: The token as typed.
+        what: What the number is, for the message ("value 2 of --theta").
+
+    Raises:
+        click.BadParameter: On text, NaN or infinity, or an option where a number belongs.
+    """
+    try:
+        value = float(text)
+    except ValueError:
+        if text.startswith("-") and len(text) > 1:
+            raise click.BadParameter(f"{what} is missing: found the option {text!r} where a number belongs") from None
+        raise click.BadParameter(f"{what} must be a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise click.BadParameter(f"{what} must be a finite number, got {text!r}")
+    return value
+
+
+def parse_numbers(texts: Sequence[str], what: str, count: int | None = None) -> tuple[float, ...]:
+    """Finite floats from tokens, checking their count when ``count`` is given.
+
+    Raises:
+        click.BadParameter: Naming the offending value and its position (1-based).
+    """
+    if count is not None and len(texts) != count:
+        got = " ".join(texts) if texts else "nothing"
+        raise click.BadParameter(f"expected {count} numbers ({what}), got {len(texts)}: {got}")
+    return tuple(parse_number(t, f"value {i} of {what}") for i, t in enumerate(texts, start=1))
+
+
+def numbers_callback(ctx: click.Context, param: click.Parameter, value: Any) -> tuple[float, ...] | None:
+    """Click callback for an ``nargs`` option or argument of ``type=str``: the values as finite floats."""
+    if value is None:
+        return None
+    name = param.opts[0] if isinstance(param, click.Option) else (param.metavar or str(param.name))
+    return parse_numbers(tuple(value), name)
+
+
+# -- output ----------------------------------------------------------------------------------
+def stdout_console() -> Console:
+    """A rich console on the current stdout (created per call, so click's test runner captures it)."""
+    return Console(highlight=False, soft_wrap=False)
+
+
+def stderr_console() -> Console:
+    """A rich console on the current stderr (progress bars, notes that must not mix with the output)."""
+    return Console(stderr=True, highlight=False)
+
+
+def simple_table(*columns: str, left: int = 1, show_header: bool = True) -> Table:
+    """A rich table with the light ``SIMPLE`` box: the first ``left`` columns left-aligned, the rest right.
+
+    Column names are printed literally (a unit such as "[m]" is not read as rich markup).
+    """
+    table = Table(box=box.SIMPLE, show_header=show_header)
+    for i, name in enumerate(columns):
+        table.add_column(escape(name), justify="left" if i < left else "right")
+    return table
+
+
+def print_table(table: Table, title: str = "") -> None:
+    """Print an optional title line (literally, unwrapped) and ``table`` on stdout."""
+    console = stdout_console()
+    if title:
+        console.print(title, markup=False, soft_wrap=True)
+    console.print(table)
+
+
+def to_jsonable(value: Any) -> Any:
+    """``value`` with numpy arrays and scalars turned into lists, floats, ints and bools."""
+    if isinstance(value, np.ndarray):
+        return (value + 0.0).tolist() if value.dtype.kind == "f" else value.tolist()  # + 0.0: no "-0.0"
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, dict):
+        return {str(k): to_jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [to_jsonable(v) for v in value]
+    if isinstance(value, Path):
+        return str(value)
+    return value
+
+
+def print_json(value: Any) -> None:
+    """Print ``value`` as indented JSON on stdout (floats at full precision, so they round-trip)."""
+    click.echo(json.dumps(to_jsonable(value), indent=2))
+
+
+def fmt_float(value: float, digits: int = 6) -> str:
+    """``value`` with ``digits`` decimals, never printing "-0.000000"."""
+    text = f"{value:.{digits}f}"
+    return text[1:] if text.startswith("-") and float(text) == 0.0 else text
+
+
+def fmt_short(value: float) -> str:
+    """``value`` with up to 6 significant digits ("%g"), never printing "-0"."""
+    text = f"{value:.6g}"
+    return text[1:] if text.startswith("-") and float(text) == 0.0 else text
+
+
+def fmt_joint(value: float, kind: str, digits: int = 6) -> tuple[str, str]:
+    """A joint value for tables: (number, unit), degrees for revolute joints and metres for prismatic ones."""
+    if kind == "prismatic":
+        return fmt_float(value, digits), "m"
+    return fmt_float(math.degrees(value), digits), "deg"
+
+
+def fmt_point(point: Sequence[float] | np.ndarray, digits: int = 6) -> str:
+    """A point as "(x, y, z)" with ``digits`` decimals."""
+    return "(" + ", ".join(fmt_float(float(v), digits) for v in point) + ")"
