@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from robocrane._checks import FloatArray, check_transform, check_vector
+from robocrane.dh.kernel import ChainKernel
 from robocrane.dh.limits import JointLimits
 from robocrane.dh.link import DHLink
 from robocrane.dh.transforms import craig_transform
@@ -55,6 +56,7 @@ class DHChain:
             names=tuple(link.name for link in movable),
             kinds=tuple(link.joint for link in movable),
         )
+        self._kernel = ChainKernel(self.links, self.base, self.tool)
 
     # -- description -------------------------------------------------------------------------
     @property
@@ -87,7 +89,8 @@ class DHChain:
         out = []
         j = 0
         for link in self.links:
-            theta, d = link.theta, link.d
+            theta: FloatArray | float = link.theta
+            d: FloatArray | float = link.d
             if link.joint == "revolute":
                 theta = theta + arr[..., j]
                 j += 1
@@ -116,12 +119,16 @@ class DHChain:
         return out
 
     def fk(self, q: Any) -> FloatArray:
-        """The tool pose in the world, ``(..., dof) -> (..., 4, 4)`` (equation 2)."""
-        transforms = self.link_transforms(q)
-        current = self.base
-        for t in transforms:
-            current = current @ t
-        return np.asarray(current @ self.tool)
+        """The tool pose in the world, ``(..., dof) -> (..., 4, 4)`` (equation 2).
+
+        Computed by column updates (:mod:`robocrane.dh.kernel`), equal to the matrix product of
+        :meth:`frames` to rounding: on Python floats for one configuration, in blocks for batches.
+        """
+        arr = self.check_q(q)
+        if arr.ndim == 1:
+            return self._kernel.fk_single(arr.tolist())
+        flat = arr.reshape(-1, self.dof)
+        return self._kernel.fk_batch(flat).reshape(arr.shape[:-1] + (4, 4))
 
     def jacobian(self, q: Any) -> FloatArray:
         """The geometric Jacobian at the tool point, in world axes: ``(..., dof) -> (..., 6, dof)``.

@@ -93,80 +93,109 @@ class Crane:
     def fk(self, q: Any) -> FloatArray:
         """Boom-tip pose by the closed form of equations 3-6: ``(..., 7) -> (..., 4, 4)``.
 
-        Equation 6 of the paper is labelled p_x; it is p_z (see docs/paper-notes.md).
+        Equation 6 of the paper is labelled p_x; it is p_z (see docs/model.md). One configuration is
+        computed on Python floats; batches in cache-sized blocks that share the sines and cosines of
+        :meth:`_position_block`.
         """
         arr = self.check_q(q)
-        t1, t2, t23 = arr[..., 0], arr[..., 1], arr[..., 1] + arr[..., 2]
-        ext = arr[..., 3] + arr[..., 4] + arr[..., 5] + arr[..., 6]
-        c1, s1, c23, s23 = np.cos(t1), np.sin(t1), np.cos(t23), np.sin(t23)
-        radial = ext * s23 + self.l3 * np.cos(t2)
-        out = np.zeros(arr.shape[:-1] + (4, 4))
-        out[..., 0, 0] = c1 * c23
-        out[..., 0, 1] = -s1
-        out[..., 0, 2] = c1 * s23
-        out[..., 0, 3] = c1 * radial                                  # equation 4
-        out[..., 1, 0] = s1 * c23
-        out[..., 1, 1] = c1
-        out[..., 1, 2] = s1 * s23
-        out[..., 1, 3] = s1 * radial                                  # equation 5
-        out[..., 2, 0] = -s23
-        out[..., 2, 2] = c23
-        out[..., 2, 3] = ext * c23 + self.l1 - self.l3 * np.sin(t2)   # equation 6 (printed as p_x)
-        out[..., 3, 3] = 1.0
-        return out
+        if arr.ndim == 1:
+            t1, t2, t3, d4, d5, d6, d7 = arr.tolist()
+            c1, s1, c23, s23 = math.cos(t1), math.sin(t1), math.cos(t2 + t3), math.sin(t2 + t3)
+            px, py, pz = self._position_scalar(t1, t2, t3, d4 + d5 + d6 + d7)
+            return np.array([[c1 * c23, -s1, c1 * s23, px],                 # equation 3
+                             [s1 * c23, c1, s1 * s23, py],
+                             [-s23, 0.0, c23, pz],
+                             [0.0, 0.0, 0.0, 1.0]])
+        flat = arr.reshape(-1, 7)
+        out = np.empty((flat.shape[0], 4, 4))
+        out[:, 2, 1] = 0.0
+        out[:, 3, :] = (0.0, 0.0, 0.0, 1.0)
+        trig = np.empty((6, min(_CHUNK, flat.shape[0])))
+        for start in range(0, flat.shape[0], _CHUNK):
+            block = out[start:start + _CHUNK]
+            n = block.shape[0]
+            self._position_block(flat[start:start + _CHUNK], block[:, :3, 3], trig[:, :n])
+            s1, _, s23, c1, _, c23 = trig[:, :n]
+            np.multiply(c1, c23, out=block[:, 0, 0])
+            np.negative(s1, out=block[:, 0, 1])
+            np.multiply(c1, s23, out=block[:, 0, 2])
+            np.multiply(s1, c23, out=block[:, 1, 0])
+            block[:, 1, 1] = c1
+            np.multiply(s1, s23, out=block[:, 1, 2])
+            np.negative(s23, out=block[:, 2, 0])
+            block[:, 2, 2] = c23
+        return out.reshape(arr.shape[:-1] + (4, 4))
 
     def position(self, q: Any) -> FloatArray:
         """Boom-tip position of equations 4-6: ``(..., 7) -> (..., 3)`` [m].
 
-        A single configuration takes a scalar path (no numpy temporaries); batches are computed in
-        cache-sized blocks.
+        A single configuration (a 7-vector, list or tuple) takes a scalar path on Python floats that
+        skips numpy's per-call overhead; batches are computed in cache-sized blocks.
         """
-        if isinstance(q, (list, tuple)) or (isinstance(q, np.ndarray) and q.shape == (7,)):
-            values = q.tolist() if isinstance(q, np.ndarray) else q
-            if len(values) == 7:
-                try:
-                    t1, t2, t3, d4, d5, d6, d7 = (float(v) for v in values)
-                except (TypeError, ValueError):
-                    pass  # let check_q produce the message
-                else:
-                    if math.isfinite(t1 + t2 + t3 + d4 + d5 + d6 + d7):
-                        return np.array(self._position_scalar(t1, t2, t3, d4 + d5 + d6 + d7))
+        values: Any = None
+        if type(q) is np.ndarray:
+            if q.shape == (7,):
+                values = q.tolist()
+        elif type(q) in (list, tuple) and len(q) == 7:
+            values = q
+        if values is not None:
+            try:
+                t1, t2, t3, d4, d5, d6, d7 = values
+                ext = d4 + d5 + d6 + d7
+                if math.isfinite(t1 + t2 + t3 + ext):
+                    return np.array(self._position_scalar(t1, t2, t3, ext))
+            except TypeError:
+                pass  # text or nested values: check_q below produces the message
         arr = self.check_q(q)
-        if arr.ndim == 1:
-            return np.array(self._position_scalar(*arr[:3].tolist(), float(arr[3:].sum())))
+        if arr.ndim == 1:  # finite values whose sum overflows: same formulas
+            a1, a2, a3 = arr[:3].tolist()
+            return np.array(self._position_scalar(a1, a2, a3, float(arr[3:].sum())))
         flat = arr.reshape(-1, 7)
         out = np.empty((flat.shape[0], 3))
+        trig = np.empty((6, min(_CHUNK, flat.shape[0])))
         for start in range(0, flat.shape[0], _CHUNK):
-            self._position_block(flat[start:start + _CHUNK], out[start:start + _CHUNK])
+            n = min(_CHUNK, flat.shape[0] - start)
+            self._position_block(flat[start:start + n], out[start:start + n], trig[:, :n])
         return out.reshape(arr.shape[:-1] + (3,))
 
     def _position_scalar(self, t1: float, t2: float, t3: float, ext: float) -> tuple[float, float, float]:
+        """Equations 4-6 on Python floats; ``ext`` is the total extension d4 + d5 + d6 + d7 [m]."""
+        sin, cos = math.sin, math.cos
         t23 = t2 + t3
-        radial = ext * math.sin(t23) + self.l3 * math.cos(t2)
-        return (math.cos(t1) * radial, math.sin(t1) * radial, ext * math.cos(t23) + self.l1 - self.l3 * math.sin(t2))
+        l3 = self.l3
+        radial = ext * sin(t23) + l3 * cos(t2)
+        return (cos(t1) * radial, sin(t1) * radial, ext * cos(t23) + self.l1 - l3 * sin(t2))
 
-    def _position_block(self, q: FloatArray, out: FloatArray) -> None:
-        t2 = q[:, 1]
-        t23 = t2 + q[:, 2]
-        ext = q[:, 3] + q[:, 4]
+    def _position_block(self, q: FloatArray, out: FloatArray, trig: FloatArray) -> None:
+        """Equations 4-6 for an ``(n, 7)`` block into ``out`` ``(n, 3)``, which may be a strided view.
+
+        ``trig`` ``(6, n)`` receives sin theta1, sin theta2, sin(theta2 + theta3), then the three
+        cosines, for :meth:`fk` to reuse. Sines and cosines come from one SIMD tangent of the half
+        angle each (:func:`robocrane.dh.trig.sin_cos`), several times faster than ``np.sin`` plus
+        ``np.cos`` in float64 and accurate to 1e-15.
+        """
+        from robocrane.dh.trig import sin_cos
+
+        angles = np.empty((3, q.shape[0]))
+        np.copyto(angles, q[:, :3].T)
+        angles[2] += angles[1]                         # theta2 + theta3
+        sin_cos(angles, trig[:3], trig[3:])
+        _, s2, s23, c1, c2, c23 = trig
+        ext = np.add(q[:, 3], q[:, 4])
         ext += q[:, 5]
-        ext += q[:, 6]
-        radial = np.sin(t23)
-        radial *= ext
-        tmp = np.cos(t2)
-        tmp *= self.l3
+        ext += q[:, 6]                                 # D = d4 + d5 + d6 + d7
+        radial = angles[0]                             # reuse the buffer: radial = D s23 + l3 c2
+        np.multiply(ext, s23, out=radial)
+        tmp = angles[1]
+        np.multiply(c2, self.l3, out=tmp)
         radial += tmp
-        np.cos(q[:, 0], out=tmp)
-        np.multiply(tmp, radial, out=out[:, 0])
-        np.sin(q[:, 0], out=tmp)
-        np.multiply(tmp, radial, out=out[:, 1])
-        np.cos(t23, out=tmp)
-        tmp *= ext
-        np.sin(t2, out=radial)
-        radial *= self.l3
-        tmp -= radial
-        tmp += self.l1
-        out[:, 2] = tmp
+        np.multiply(c1, radial, out=out[:, 0])         # equation 4
+        np.multiply(trig[0], radial, out=out[:, 1])    # equation 5
+        np.multiply(ext, c23, out=radial)
+        np.multiply(s2, self.l3, out=tmp)
+        radial -= tmp
+        radial += self.l1
+        out[:, 2] = radial                             # equation 6 (printed as p_x)
 
     def fk_chain(self, q: Any) -> FloatArray:
         """Boom-tip pose through the generic DH chain of Table 2 (equation 2); equals :meth:`fk`."""
