@@ -41,6 +41,7 @@ class PickPlan:
         approach_site: The hook approach point, ``point_site + (0, 0, clearance)`` [m].
         target_crane: The approach point in the crane's base frame: the boom-tip IK target [m].
         ik: The IK result; ``ik.q`` is the joint command when ``success``.
+        tip_site: Where the boom tip is at ``ik.q``, in site coordinates [m] (the closed-form FK).
         in_zone: Whether the localized point lies over the setup's pick-up zone.
         reachable_setups: On failure, the ids of the setup positions whose crane could reach the
             approach point (empty on success, or when none can).
@@ -53,6 +54,7 @@ class PickPlan:
     approach_site: FloatArray
     target_crane: FloatArray
     ik: IKResult
+    tip_site: FloatArray
     in_zone: bool
     reachable_setups: tuple[int, ...] = field(default=())
 
@@ -125,5 +127,5 @@ def plan_pick(site: Site, setup_id: int, bbox: Any, z: float, clearance: float =
     if not result.success:
         reachable = site.reachable_setups(approach_site, crane)
     return PickPlan(setup_id=setup_id, bbox=box, pixel=pixel, point_site=point_site, approach_site=approach_site,
-                    target_crane=target_crane, ik=result, in_zone=bool(setup.zone.contains(point_site)),
-                    reachable_setups=reachable)
+                    target_crane=target_crane, ik=result, tip_site=setup.site_from_crane(crane.position(result.q)),
+                    in_zone=bool(setup.zone.contains(point_site)), reachable_setups=reachable)
