@@ -1,0 +1,163 @@
+"""One-file checkpoints: weights, config, observation statistics, environment version, training state.
+
+Files are written with ``torch.save`` (atomically: a temporary file renamed over the target) and
+read with ``torch.load(weights_only=True)``, which unpickles only tensors and plain containers, so a
+checkpoint from an untrusted source cannot run code. Every problem reading one (missing, truncated,
+corrupted, another format, other observation/action sizes, another environment version) raises
+:class:`~robocrane.errors.ModelFileError` with the path and what to do.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import torch
+
+from robocrane.errors import InvalidInputError, ModelFileError
+from robocrane.rl.config import PPOConfig
+from robocrane.rl.networks import ActorCritic, Policy
+from robocrane.rl.normalization import ObsNormalizer
+
+__all__ = ["FORMAT", "FORMAT_VERSION", "Checkpoint", "load_checkpoint", "load_policy", "save_checkpoint"]
+
+#: Tag stored in every checkpoint.
+FORMAT = "robocrane-ppo-checkpoint"
+#: Bumped when the layout changes.
+FORMAT_VERSION = 1
+
+
+@dataclass
+class Checkpoint:
+    """A loaded checkpoint.
+
+    Attributes:
+        policy: The policy, ready to act.
+        env: Environment identity it was trained on (``{"id": ..., "version": ...}``).
+        meta: Provenance (case, seed, steps, preset, ...).
+        trainer: The trainer's ``state_dict()`` for resuming, or ``None`` (e.g. shipped policies).
+    """
+
+    policy: Policy
+    env: dict[str, Any]
+    meta: dict[str, Any] = field(default_factory=dict)
+    trainer: dict[str, Any] | None = None
+
+
+def save_checkpoint(
+    path: str | os.PathLike[str],
+    policy: Policy,
+    env: dict[str, Any],
+    meta: dict[str, Any] | None = None,
+    trainer: dict[str, Any] | None = None,
+) -> Path:
+    """Write ``policy`` (and optionally the trainer state) to one file.
+
+    Args:
+        path: Target file (``.pt``); parent folders are created.
+        policy: The policy to save.
+        env: Environment identity, e.g. ``{"id": "robocrane/CraneLift-v0", "version": "1"}``.
+        meta: Plain-data provenance (str, int, float, bool, lists, dicts).
+        trainer: A :meth:`PPOTrainer.state_dict` to resume from, or ``None`` for a policy only.
+
+    Returns:
+        The written path.
+    """
+    target = Path(path)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    normalizer = policy.obs_normalizer
+    payload = {
+        "format": FORMAT,
+        "format_version": FORMAT_VERSION,
+        "config": policy.config.to_dict(),
+        "obs_dim": policy.model.obs_dim,
+        "act_dim": policy.model.act_dim,
+        "model": policy.model.state_dict(),
+        "obs_rms": None if normalizer is None else normalizer.rms.state_dict(),
+        "env": dict(env),
+        "meta": dict(meta or {}),
+        "trainer": trainer,
+    }
+    tmp = target.with_name(target.name + ".tmp")
+    torch.save(payload, tmp)
+    os.replace(tmp, target)
+    return target
+
+
+def _read(path: Path) -> dict[str, Any]:
+    if not path.is_file():
+        raise ModelFileError(f"checkpoint {str(path)!r} does not exist; train one with `robocrane train -o DIR`")
+    try:
+        payload = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as exc:  # torch raises RuntimeError, EOFError, UnpicklingError, zip errors ...
+        reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise ModelFileError(
+            f"checkpoint {str(path)!r} cannot be read (truncated, corrupted or not a torch file): {reason}"
+        ) from exc
+    if not isinstance(payload, dict) or payload.get("format") != FORMAT:
+        raise ModelFileError(f"{str(path)!r} is a torch file but not a robocrane PPO checkpoint (no {FORMAT!r} tag)")
+    if payload.get("format_version") != FORMAT_VERSION:
+        raise ModelFileError(
+            f"checkpoint {str(path)!r} has format version {payload.get('format_version')!r}, "
+            f"this robocrane reads version {FORMAT_VERSION}; retrain it with `robocrane train`"
+        )
+    return payload
+
+
+def load_checkpoint(
+    path: str | os.PathLike[str],
+    expected_env: dict[str, Any] | None = None,
+    obs_dim: int | None = None,
+    act_dim: int | None = None,
+) -> Checkpoint:
+    """Read a checkpoint written by :func:`save_checkpoint`.
+
+    Args:
+        path: The file.
+        expected_env: If given, the checkpoint's environment ``id`` and ``version`` must equal it.
+        obs_dim: If given, the observation length the policy must take.
+        act_dim: If given, the action length the policy must produce.
+
+    Returns:
+        The policy with its provenance and (if saved) the trainer state.
+
+    Raises:
+        ModelFileError: Missing, unreadable, foreign, inconsistent or mismatched file.
+    """
+    source = Path(path)
+    payload = _read(source)
+    try:
+        config = PPOConfig.from_dict(payload["config"])
+        file_obs, file_act = int(payload["obs_dim"]), int(payload["act_dim"])
+        model = ActorCritic(file_obs, file_act, config.hidden, config.activation, config.init_log_std)
+        model.load_state_dict(payload["model"])
+        normalizer = None
+        if payload["obs_rms"] is not None:
+            normalizer = ObsNormalizer(file_obs)
+            normalizer.rms.load_state_dict(payload["obs_rms"])
+        env = dict(payload["env"])
+        meta = dict(payload["meta"])
+    except (KeyError, TypeError, ValueError, RuntimeError, InvalidInputError) as exc:
+        reason = " ".join(str(exc).split())  # torch's load_state_dict message spans lines
+        raise ModelFileError(f"checkpoint {str(source)!r} is inconsistent: {reason}") from exc
+    for label, wanted, found in (("observation", obs_dim, file_obs), ("action", act_dim, file_act)):
+        if wanted is not None and wanted != found:
+            raise ModelFileError(
+                f"checkpoint {str(source)!r} takes {label}s of length {found}, the environment has {wanted}"
+            )
+    if expected_env is not None:
+        for key in ("id", "version"):
+            if str(env.get(key)) != str(expected_env.get(key)):
+                raise ModelFileError(
+                    f"checkpoint {str(source)!r} was trained on environment {key} {env.get(key)!r}, "
+                    f"this robocrane has {expected_env.get(key)!r}; retrain it with `robocrane train`"
+                )
+    policy = Policy(model, config, normalizer, meta={**meta, "env": env})
+    return Checkpoint(policy, env, meta, payload.get("trainer"))
+
+
+def load_policy(path: str | os.PathLike[str], expected_env: dict[str, Any] | None = None) -> Policy:
+    """Just the policy of a checkpoint (see :func:`load_checkpoint`)."""
+    return load_checkpoint(path, expected_env).policy

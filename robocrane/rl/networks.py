@@ -1,0 +1,135 @@
+"""The actor and critic of Figure 4 and the deployable :class:`Policy` (torch).
+
+Actor: ``obs_dim-64-64-act_dim`` giving the mean of a Gaussian with a state-independent log-std;
+critic: ``obs_dim-64-64-1``. Two separate networks, as in the paper (no shared trunk). Weights are
+initialized orthogonally (gain sqrt(2) in the hidden layers, 0.01 on the actor's output so the first
+policy is centred, 1 on the critic's output), the usual PPO initialization.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+import torch
+from torch import nn
+from torch.distributions import Normal
+
+from robocrane.rl.config import PPOConfig
+from robocrane.rl.normalization import ObsNormalizer
+
+__all__ = ["ActorCritic", "Policy"]
+
+
+def _layer(n_in: int, n_out: int, gain: float) -> nn.Linear:
+    layer = nn.Linear(n_in, n_out)
+    nn.init.orthogonal_(layer.weight, gain)
+    nn.init.zeros_(layer.bias)
+    return layer
+
+
+def _mlp(n_in: int, hidden: int, n_out: int, activation: str, out_gain: float) -> nn.Sequential:
+    act: type[nn.Module] = nn.Tanh if activation == "tanh" else nn.ReLU
+    root2 = math.sqrt(2.0)
+    return nn.Sequential(
+        _layer(n_in, hidden, root2), act(), _layer(hidden, hidden, root2), act(), _layer(hidden, n_out, out_gain)
+    )
+
+
+class ActorCritic(nn.Module):
+    """Actor (Gaussian mean + log-std) and critic of Figure 4.
+
+    Args:
+        obs_dim: Observation length (14 for the lifting task).
+        act_dim: Action length (3: boom-tip displacement per axis).
+        hidden: Width of both hidden layers (64).
+        activation: "tanh" or "relu".
+        init_log_std: Initial log-std of every action dimension.
+    """
+
+    def __init__(
+        self, obs_dim: int, act_dim: int, hidden: int = 64, activation: str = "tanh", init_log_std: float = 0.0
+    ):
+        super().__init__()
+        self.obs_dim, self.act_dim = obs_dim, act_dim
+        self.actor = _mlp(obs_dim, hidden, act_dim, activation, 0.01)
+        self.critic = _mlp(obs_dim, hidden, 1, activation, 1.0)
+        self.log_std = nn.Parameter(torch.full((act_dim,), float(init_log_std)))
+
+    def value(self, obs: torch.Tensor) -> torch.Tensor:
+        """V_phi(s), shape ``(batch,)``."""
+        return self.critic(obs).squeeze(-1)
+
+    def distribution(self, obs: torch.Tensor) -> Normal:
+        """The Gaussian policy pi(. | s) (independent per action dimension)."""
+        mean = self.actor(obs)
+        return Normal(mean, self.log_std.expand_as(mean).exp())
+
+    def act(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """Sample actions: ``(action, log pi(action | s), V(s))``, shapes ``(b, act_dim)``, ``(b,)``, ``(b,)``."""
+        dist = self.distribution(obs)
+        action = dist.sample()
+        return action, dist.log_prob(action).sum(-1), self.value(obs)
+
+    def evaluate(self, obs: torch.Tensor, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """``(log pi(action | s), entropy, V(s))`` for the update, each shape ``(b,)``."""
+        dist = self.distribution(obs)
+        return dist.log_prob(action).sum(-1), dist.entropy().sum(-1), self.value(obs)
+
+
+class Policy:
+    """A trained actor ready to drive an environment: observation normalization + deterministic mean.
+
+    Args:
+        model: The actor-critic.
+        config: The configuration it was trained with.
+        obs_normalizer: Running observation statistics, or ``None`` when trained without them.
+        meta: Free-form provenance (case, seed, steps, environment id and version).
+    """
+
+    def __init__(
+        self,
+        model: ActorCritic,
+        config: PPOConfig,
+        obs_normalizer: ObsNormalizer | None = None,
+        meta: dict[str, Any] | None = None,
+    ):
+        self.model = model
+        self.config = config
+        self.obs_normalizer = obs_normalizer
+        self.meta: dict[str, Any] = dict(meta or {})
+
+    @classmethod
+    def new(cls, obs_dim: int, act_dim: int, config: PPOConfig) -> Policy:
+        """A freshly initialized (untrained) policy; torch's global RNG draws the weights."""
+        model = ActorCritic(obs_dim, act_dim, config.hidden, config.activation, config.init_log_std)
+        return cls(model, config, ObsNormalizer(obs_dim) if config.obs_norm else None)
+
+    def normalize(self, obs: npt.ArrayLike) -> npt.NDArray[np.float32]:
+        """The network input for raw observations (identity without observation normalization)."""
+        if self.obs_normalizer is None:
+            return np.asarray(obs, dtype=np.float32)
+        return self.obs_normalizer(obs)
+
+    @torch.no_grad()
+    def act(self, obs: npt.ArrayLike, deterministic: bool = True) -> npt.NDArray[np.float32]:
+        """Actions in [-1, 1] for raw observations of shape ``(obs_dim,)`` or ``(n, obs_dim)``.
+
+        Args:
+            obs: Raw environment observations.
+            deterministic: The Gaussian's mean (evaluation) instead of a sample.
+
+        Returns:
+            Clipped actions, shape ``(act_dim,)`` or ``(n, act_dim)``, float32.
+        """
+        x = torch.as_tensor(self.normalize(obs))
+        dist = self.model.distribution(x)
+        action = dist.mean if deterministic else dist.sample()
+        return action.clamp(-1.0, 1.0).numpy()
+
+    @property
+    def std(self) -> npt.NDArray[np.float64]:
+        """Current action std per dimension (action units)."""
+        return self.model.log_std.detach().exp().double().numpy()

@@ -1,0 +1,66 @@
+"""PPOConfig presets and validation; robocrane.rl.config imports no torch."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from dataclasses import fields
+
+import pytest
+
+from robocrane.errors import InvalidInputError
+from robocrane.rl.config import PRESETS, PPOConfig
+
+IMPROVEMENTS = ("norm_adv", "reward_scaling", "entropy_bonus", "grad_clip", "anneal_lr")
+
+
+def test_ppo_preset_has_every_improvement_off():
+    cfg = PPOConfig.ppo()
+    assert not any(getattr(cfg, name) for name in IMPROVEMENTS)
+    assert (cfg.adam_eps, cfg.activation) == (1e-8, "relu")
+
+
+def test_ppo_i_preset_is_the_papers_bundle():
+    cfg = PPOConfig.ppo_i()
+    assert all(getattr(cfg, name) for name in IMPROVEMENTS)
+    assert (cfg.adam_eps, cfg.activation) == (1e-5, "tanh")
+    assert (cfg.hidden, cfg.num_envs * cfg.num_steps) == (64, cfg.batch_size)
+
+
+def test_every_field_has_a_docstring_line():
+    source = open(sys.modules[PPOConfig.__module__].__file__).read()
+    for f in fields(PPOConfig):
+        block = source.split(f"    {f.name}: ", 1)[1].splitlines()
+        assert block[1].strip().startswith('"""'), f.name
+
+
+def test_presets_lookup_and_round_trip():
+    assert set(PRESETS) == {"default", "ppo-i", "ppo", "a2c"}
+    for name in PRESETS:
+        cfg = PPOConfig.preset(name)
+        assert PPOConfig.from_dict(cfg.to_dict()) == cfg
+    with pytest.raises(InvalidInputError, match="unknown preset 'ppo2'; choose one of default, ppo-i, ppo, a2c"):
+        PPOConfig.preset("ppo2")
+
+
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        ({"num_envs": 0}, "num_envs must be a positive integer"),
+        ({"activation": "gelu"}, "activation must be one of"),
+        ({"gamma": 1.5}, r"gamma must lie in \[0.0, 1.0\]"),
+        ({"learning_rate": float("nan")}, "learning_rate must be a finite positive number"),
+        ({"ent_coef": -0.1}, "ent_coef must be a finite number >= 0"),
+        ({"num_minibatches": 10_000}, "exceeds the batch size"),
+        ({"batch": 3}, "unknown PPOConfig field"),
+    ],
+)
+def test_invalid_values_raise(change, message):
+    with pytest.raises(InvalidInputError, match=message):
+        PPOConfig().replace(**change)
+
+
+def test_importing_the_config_does_not_import_torch():
+    code = "import robocrane, robocrane.rl, sys; robocrane.rl.PPOConfig.ppo(); print('torch' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "False"

@@ -1,0 +1,96 @@
+"""Training smoke runs on the point-reaching env: learning happens, seeding is exact, resume works."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+torch = pytest.importorskip("torch")
+
+from gymnasium.vector import AutoresetMode, SyncVectorEnv  # noqa: E402
+
+from robocrane.errors import InvalidInputError  # noqa: E402
+from robocrane.rl.config import PPOConfig  # noqa: E402
+from robocrane.rl.evaluate import evaluate_vector  # noqa: E402
+from robocrane.rl.networks import Policy  # noqa: E402
+from robocrane.rl.ppo import train  # noqa: E402
+
+FAST = PPOConfig.default().replace(num_envs=8, num_steps=64, update_epochs=4, num_minibatches=2, learning_rate=1e-3)
+EVAL_SEED = 777
+
+
+@pytest.fixture(scope="module")
+def trained(make_point_env):
+    return train(make_point_env, FAST, steps=8192, seed=0)
+
+
+def test_training_raises_success_far_above_the_untrained_policy(make_point_env, trained):
+    envs = SyncVectorEnv([make_point_env] * 60)
+    torch.manual_seed(0)
+    untrained = evaluate_vector(Policy.new(14, 3, FAST), envs, seed=EVAL_SEED)
+    after = evaluate_vector(trained.policy, envs, seed=EVAL_SEED)
+    assert untrained.success <= 0.1
+    assert after.success >= 0.8
+    assert after.success + after.timeout + after.working_space + after.collision == pytest.approx(1.0)
+
+
+def test_history_has_one_record_per_update(trained):
+    updates = 8192 // FAST.batch_size
+    assert [r.update for r in trained.history] == list(range(1, updates + 1))
+    assert trained.global_step == 8192
+    assert trained.history[-1].global_step == 8192
+    assert all(np.isfinite(r.actor_loss) and r.critic_loss >= 0 for r in trained.history)
+    # Linear decay: the last update's rate is 1/updates of the first.
+    assert trained.history[-1].learning_rate == pytest.approx(FAST.learning_rate / updates)
+    norm = trained.normalized_returns()
+    assert np.nanmin(norm) == 0.0 and np.nanmax(norm) == 1.0
+
+
+def test_same_seed_same_run_other_seed_other_run(make_point_env):
+    cfg = FAST.replace(anneal_lr=False)
+    a = train(make_point_env, cfg, steps=1024, seed=3)
+    b = train(make_point_env, cfg, steps=1024, seed=3)
+    c = train(make_point_env, cfg, steps=1024, seed=4)
+    assert [r.actor_loss for r in a.history] == [r.actor_loss for r in b.history]
+    for key, value in a.policy.model.state_dict().items():
+        assert torch.equal(value, b.policy.model.state_dict()[key])
+    assert [r.actor_loss for r in a.history] != [r.actor_loss for r in c.history]
+
+
+def test_same_step_autoreset_trains_too(make_point_env):
+    envs = SyncVectorEnv([make_point_env] * 8, autoreset_mode=AutoresetMode.SAME_STEP)
+    result = train(envs, FAST.replace(obs_norm=True), steps=8192, seed=1)
+    after = evaluate_vector(result.policy, SyncVectorEnv([make_point_env] * 60), seed=EVAL_SEED)
+    assert after.success >= 0.8
+
+
+def test_callback_can_stop_and_resume_continues(make_point_env):
+    seen: list[int] = []
+
+    def stop_after_two(trainer) -> bool:
+        seen.append(trainer.global_step)
+        return len(seen) == 2
+
+    first = train(make_point_env, FAST, steps=4096, seed=2, callback=stop_after_two)
+    assert seen == [512, 1024] and first.global_step == 1024
+    state: dict = {}
+
+    def grab(trainer) -> None:
+        state.update(trainer.state_dict())
+
+    train(make_point_env, FAST, steps=1024, seed=2, callback=grab)
+    resumed = train(make_point_env, FAST, steps=2048, seed=2, resume=state)
+    assert [r.global_step for r in resumed.history] == [512, 1024, 1536, 2048]
+
+
+def test_a2c_preset_runs_one_gradient_step_per_rollout(make_point_env):
+    result = train(make_point_env, PPOConfig.a2c().replace(num_envs=4), steps=200, seed=0)
+    assert len(result.history) == 10
+    assert all(r.clip_fraction == 0.0 for r in result.history)  # the ratio is exactly 1
+
+
+def test_bad_arguments_raise_invalid_input(make_point_env):
+    with pytest.raises(InvalidInputError, match="steps must be a positive integer"):
+        train(make_point_env, FAST, steps=0)
+    with pytest.raises(InvalidInputError, match="seed must be a non-negative integer"):
+        train(make_point_env, FAST, steps=10, seed=-1)
