@@ -25,7 +25,6 @@ import click
 import numpy as np
 from rich import box
 from rich.console import Console
-from rich.markup import escape
 from rich.table import Table
 
 from robocrane.kinematics.crane import Crane, copma510
@@ -105,22 +104,23 @@ def numbers_callback(ctx: click.Context, param: click.Parameter, value: Any) -> 
 # -- output ----------------------------------------------------------------------------------
 def stdout_console() -> Console:
     """A rich console on the current stdout (created per call, so click's test runner captures it)."""
-    return Console(highlight=False, soft_wrap=False)
+    return Console(highlight=False, markup=False, soft_wrap=False)
 
 
 def stderr_console() -> Console:
     """A rich console on the current stderr (progress bars, notes that must not mix with the output)."""
-    return Console(stderr=True, highlight=False)
+    return Console(stderr=True, highlight=False, markup=False)
 
 
 def simple_table(*columns: str, left: int = 1, show_header: bool = True) -> Table:
     """A rich table with the light ``SIMPLE`` box: the first ``left`` columns left-aligned, the rest right.
 
-    Column names are printed literally (a unit such as "[m]" is not read as rich markup).
+    Cells and column names are printed literally: the consoles of this module have rich markup off,
+    so a unit such as "[m]" is not read as a markup tag.
     """
     table = Table(box=box.SIMPLE, show_header=show_header)
     for i, name in enumerate(columns):
-        table.add_column(escape(name), justify="left" if i < left else "right")
+        table.add_column(name, justify="left" if i < left else "right")
     return table
 
 
@@ -128,7 +128,7 @@ def print_table(table: Table, title: str = "") -> None:
     """Print an optional title line (literally, unwrapped) and ``table`` on stdout."""
     console = stdout_console()
     if title:
-        console.print(title, markup=False, soft_wrap=True)
+        console.print(title, soft_wrap=True)
     console.print(table)
 
 

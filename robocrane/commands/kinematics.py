@@ -264,9 +264,9 @@ def ik(target: tuple[str, ...], method: str, q_from: tuple[float, ...] | None, r
 
 
 def _ik_single(crane: Crane, point: tuple[float, ...], method: str, q0: list[float] | None, as_json: bool) -> None:
-    from robocrane.kinematics.ik import get_backend
-
-    get_backend(method)  # import the backend's dependencies now, so the timing below is the solve alone
+    # Backends import their solvers and build their models on first use (0.3-0.5 s for qp and
+    # pinocchio); a solve of the home position first keeps that setup out of the time printed below.
+    crane.ik(crane.position(crane.home), method=method)
     start = time.perf_counter()
     result = crane.ik(point, method=method, q0=q0)
     elapsed_s = time.perf_counter() - start
@@ -291,7 +291,8 @@ def _ik_single(crane: Crane, point: tuple[float, ...], method: str, q0: list[flo
         print_table(summary)
     if not result.success:
         assert nearest is not None
-        click.echo(f"Error: {result.reason} Nearest reachable point: {fmt_point(nearest)} m.", err=True)
+        reason = result.reason.rstrip(". ") or "not solved"
+        click.echo(f"Error: {reason}. Nearest reachable point: {fmt_point(nearest)} m.", err=True)
         raise click.exceptions.Exit(EXIT_FAILURE)
 
 
@@ -306,10 +307,12 @@ def read_targets_csv(path: Path) -> np.ndarray:
         with path.open(newline="") as handle:
             reader = csv.reader(handle)
             header = next((row for row in reader if any(cell.strip() for cell in row)), None)
-            names = [cell.strip().lower() for cell in header or []]
+            if header is None:
+                raise InvalidInputError(f"{path} is empty: expected a header line naming the columns x, y, z")
+            names = [cell.strip().lower() for cell in header]
             if not {"x", "y", "z"} <= set(names):
                 raise InvalidInputError(f"{path} line {reader.line_num}: the header must name the columns x, y, z, "
-                                        f"got {','.join(header) if header else 'an empty file'!r}")
+                                        f"got {','.join(header)!r}")
             columns = [names.index(axis) for axis in "xyz"]
             for row in reader:
                 if not any(cell.strip() for cell in row):
@@ -339,39 +342,46 @@ def _csv_number(cell: str, path: Path, line: int, column: str) -> float:
 
 
 def _ik_batch(crane: Crane, batch: Path, output: Path | None, method: str, q0: list[float] | None) -> None:
+    points = read_targets_csv(batch)
+    destination = "-" if output is None else str(output)
+    name = "stdout" if destination == "-" else destination
+    try:
+        handle = click.open_file(destination, "w")  # opened before solving: a bad path fails fast
+    except OSError as exc:
+        raise click.ClickException(f"cannot write {name}: {exc.strerror}") from exc
+    with handle:
+        q, success, error, reasons = _solve_in_blocks(crane, points, method, q0)
+        units = ["m" if kind == "prismatic" else "rad" for kind in crane.joint_kinds]
+        writer = csv.writer(handle, lineterminator="\n")
+        try:
+            writer.writerow(["x", "y", "z", "success", "position_error",
+                             *(f"{n}_{u}" for n, u in zip(crane.joint_names, units, strict=True)), "reason"])
+            for i in range(len(points)):
+                writer.writerow([*map(repr, points[i].tolist()), "true" if success[i] else "false",
+                                 repr(float(error[i])), *map(repr, q[i].tolist()), reasons[i]])
+        except OSError as exc:
+            raise click.ClickException(f"cannot write {name}: {exc.strerror}") from exc
+    solved = int(success.sum())
+    where = "" if destination == "-" else f"; wrote {destination}"
+    click.echo(f"Solved {solved} of {len(points)} targets with {method}{where}", err=True)
+    if solved < len(points):
+        raise click.exceptions.Exit(EXIT_FAILURE)
+
+
+def _solve_in_blocks(crane: Crane, points: np.ndarray, method: str,
+                     q0: list[float] | None) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
+    """``Crane.ik_batch`` block by block, with a progress bar on stderr for large files."""
     from rich.progress import Progress
 
-    points = read_targets_csv(batch)
     block = BATCH_BLOCK.get(method, BATCH_BLOCK_DEFAULT)
     results = []
-    with Progress(console=stderr_console(), transient=True,
-                  disable=len(points) < PROGRESS_MIN_ROWS) as progress:
+    with Progress(console=stderr_console(), transient=True, disable=len(points) < PROGRESS_MIN_ROWS) as progress:
         task = progress.add_task(f"IK ({method})", total=len(points))
         for start in range(0, len(points), block):
             results.append(crane.ik_batch(points[start:start + block], method=method, q0=q0))
             progress.advance(task, len(results[-1]))
-    q = np.concatenate([r.q for r in results])
-    success = np.concatenate([r.success for r in results])
-    error = np.concatenate([r.position_error for r in results])
-    reasons = [reason for r in results for reason in r.reasons]
-    units = ["m" if kind == "prismatic" else "rad" for kind in crane.joint_kinds]
-    header = ["x", "y", "z", "success", "position_error",
-              *(f"{name}_{unit}" for name, unit in zip(crane.joint_names, units, strict=True)), "reason"]
-    destination = "-" if output is None else str(output)
-    try:
-        with click.open_file(destination, "w") as handle:
-            writer = csv.writer(handle, lineterminator="\n")
-            writer.writerow(header)
-            for i in range(len(points)):
-                writer.writerow([*map(repr, points[i].tolist()), "true" if success[i] else "false",
-                                 repr(float(error[i])), *map(repr, q[i].tolist()), reasons[i]])
-    except OSError as exc:
-        raise click.FileError(destination, exc.strerror) from exc
-    solved = int(success.sum())
-    where = "" if output is None or destination == "-" else f"; wrote {destination}"
-    click.echo(f"Solved {solved} of {len(points)} targets with {method}{where}", err=True)
-    if solved < len(points):
-        raise click.exceptions.Exit(EXIT_FAILURE)
+    return (np.concatenate([r.q for r in results]), np.concatenate([r.success for r in results]),
+            np.concatenate([r.position_error for r in results]), [text for r in results for text in r.reasons])
 
 
 # -- workspace ---------------------------------------------------------------------------------
