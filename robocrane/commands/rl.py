@@ -1,9 +1,244 @@
-"""CLI commands of the rl layer (filled in by its issue)."""
+"""CLI commands of the rl layer: ``train``, ``evaluate``, ``lift`` and ``plot-training``.
+
+Torch is the optional extra ``robocrane[rl]``: it is imported inside the commands, and a missing
+install gives one line saying what to install. Each command parses, makes one library call
+(:mod:`robocrane.rl`) and renders the answer.
+"""
 
 from __future__ import annotations
 
+import dataclasses
+import importlib.util
+import math
+from pathlib import Path
+from typing import Any
+
 import click
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+from robocrane.commands._common import json_option, print_json, print_table, simple_table, stderr_console
+from robocrane.errors import BackendUnavailableError, InvalidInputError
+from robocrane.rl.config import PRESETS, PPOConfig
+
+#: Table 6 of the paper: case -> (success ratio, xi_ac [m]).
+PAPER_TABLE6 = {1: (1.00, 0.76), 2: (0.97, 0.74), 3: (0.99, 0.75), 4: (0.99, 0.77)}
+CASES = (1, 2, 3, 4)
 
 
 def register(group: click.Group) -> None:
     """Add this module's commands to the ``robocrane`` group."""
+    for command in (train_command, evaluate_command, lift_command, plot_training_command):
+        group.add_command(command)
+
+
+def _require_torch(command: str) -> None:
+    if importlib.util.find_spec("torch") is None:
+        raise BackendUnavailableError(f'`robocrane {command}` needs torch: pip install "robocrane[rl]"')
+
+
+def _parse_overrides(items: tuple[str, ...]) -> dict[str, Any]:
+    """``KEY=VALUE`` strings -> typed PPOConfig changes (bool, int, float or str, as the field)."""
+    types = {f.name: type(getattr(PPOConfig(), f.name)) for f in dataclasses.fields(PPOConfig)}
+    changes: dict[str, Any] = {}
+    for item in items:
+        key, sep, text = item.partition("=")
+        if not sep or key not in types:
+            raise click.BadParameter(f"expected KEY=VALUE with KEY one of {', '.join(types)}, got {item!r}",
+                                     param_hint="--set")
+        kind = types[key]
+        try:
+            if kind is bool:
+                if text.lower() not in ("true", "false", "1", "0", "on", "off"):
+                    raise ValueError(text)
+                changes[key] = text.lower() in ("true", "1", "on")
+            else:
+                changes[key] = kind(text)
+        except ValueError:
+            raise click.BadParameter(f"{key} needs a {kind.__name__}, got {text!r}", param_hint="--set") from None
+    return changes
+
+
+# -- train -------------------------------------------------------------------------------------
+@click.command("train")
+@click.option("--case", type=click.IntRange(1, 4), default=1, show_default=True, help="Case study of section 5.1.")
+@click.option("--steps", type=click.IntRange(min=1), default=300_000, show_default=True, help="Environment steps.")
+@click.option("--preset", type=click.Choice(list(PRESETS)), default="default", show_default=True,
+              help="Hyperparameter preset: default (measured best), ppo-i (the paper), ppo, a2c.")
+@click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
+              help="Override one PPOConfig field, e.g. --set activation=tanh (repeatable).")
+@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Training seed.")
+@click.option("-o", "--out", "out_dir", type=click.Path(file_okay=False, path_type=Path), required=True,
+              help="Run folder: run.json, history.json, checkpoint.pt, policy.pt.")
+@click.option("--resume", is_flag=True, help="Continue the run in --out from its checkpoint.")
+@click.option("--eval-every", type=click.IntRange(min=0), default=20_000, show_default=True,
+              help="Steps between evaluations on the fixed held-out scenario set (0: only at the end).")
+@click.option("--eval-episodes", type=click.IntRange(min=1), default=100, show_default=True,
+              help="Held-out scenarios per evaluation.")
+@click.option("--checkpoint-every", type=click.IntRange(min=1), default=100_000, show_default=True,
+              help="Steps between checkpoints (always one at the end).")
+@click.option("--stop-at", type=click.FloatRange(0, 1), default=None,
+              help="Stop once a held-out evaluation reaches this success ratio.")
+def train_command(case: int, steps: int, preset: str, overrides: tuple[str, ...], seed: int, out_dir: Path,
+                  resume: bool, eval_every: int, eval_episodes: int, checkpoint_every: int,
+                  stop_at: float | None) -> None:
+    """Train a lifting policy with PPO / PPO-I on one case.
+
+    Shows a progress bar (steps/s, training success, return), evaluates the deterministic policy
+    on a fixed held-out scenario set every --eval-every steps, and writes checkpoints to --out;
+    --resume continues an interrupted run.
+
+    \b
+    Example:   robocrane train --case 1 --steps 300000 --preset default --seed 0 -o runs/case1
+    In Python: robocrane.rl.runs.run_training(RunSettings(case=1, steps=300_000), PPOConfig.default(), "runs/case1")
+    """
+    _require_torch("train")
+    from robocrane.rl.runs import RunSettings, run_training
+
+    config = PPOConfig.preset(preset).replace(**_parse_overrides(overrides))
+    settings = RunSettings(case=case, steps=steps, seed=seed, preset=preset, eval_every=eval_every,
+                           eval_episodes=eval_episodes, checkpoint_every=checkpoint_every, stop_success=stop_at)
+    last_eval = {"success": math.nan}
+    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                  TextColumn("{task.fields[sps]:>6.0f} steps/s  train success {task.fields[success]:.2f}  "
+                             "return {task.fields[ret]:7.2f}  held-out {task.fields[held]:.2f}"),
+                  console=stderr_console(), transient=False) as bar:
+        task = bar.add_task(f"case {case} {preset}", total=steps, sps=0.0, success=math.nan, ret=math.nan,
+                            held=math.nan)
+
+        def progress(trainer: Any, entry: dict[str, Any] | None) -> None:
+            record = trainer.history[-1]
+            if entry is not None:
+                last_eval["success"] = entry["success"]
+            bar.update(task, completed=min(trainer.global_step, steps), success=record.success,
+                       ret=record.episode_return, held=last_eval["success"],
+                       sps=trainer.global_step / max(record.train_time_s, 1e-9))
+
+        summary = run_training(settings, config, out_dir, resume=resume, progress=progress)
+    table = simple_table("Steps", "Train time [s]", "Success", "xi_ac [m]", "Collision", "Working space", "Timeout")
+    if summary.final is not None:
+        f = summary.final
+        table.add_row(str(summary.global_step), f"{summary.train_time_s:.1f}", f"{f.success:.2f}", f"{f.xi_ac:.2f}",
+                      f"{f.collision:.2f}", f"{f.working_space:.2f}", f"{f.timeout:.2f}")
+    print_table(table, f"Held-out evaluation ({settings.eval_episodes} scenarios); policy: {out_dir / 'policy.pt'}")
+
+
+# -- evaluate ----------------------------------------------------------------------------------
+@click.command("evaluate")
+@click.option("--case", type=click.IntRange(1, 4), default=None, help="Case study (default: --all).")
+@click.option("--all", "all_cases", is_flag=True, help="Every case, 1 to 4 (the default).")
+@click.option("--checkpoint", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Policy file (policy.pt / checkpoint.pt). Default: the shipped policy of each case.")
+@click.option("--episodes", type=click.IntRange(min=1), default=100, show_default=True, help="Scenarios per case.")
+@click.option("--seed", type=click.IntRange(min=0), default=None,
+              help="Picks the scenario set (default: the held-out set used in docs/benchmarks.md).")
+@json_option
+def evaluate_command(case: int | None, all_cases: bool, checkpoint: Path | None, episodes: int, seed: int | None,
+                     as_json: bool) -> None:
+    """Evaluate lifting policies: Table 6 (success ratio, xi_ac) beside the paper's figures.
+
+    Runs the deterministic policy once on each of --episodes scenarios and reports the success
+    ratio, the action coordination ratio xi_ac (mean |action| per axis and step [m]) and why the
+    other episodes ended (collision, working space, timeout).
+
+    \b
+    Example:   robocrane evaluate --all --episodes 100 --json
+    In Python: robocrane.rl.evaluate(robocrane.rl.shipped_policy(1), case=1, episodes=100)
+    """
+    _require_torch("evaluate")
+    from robocrane.rl.checkpoint import load_policy
+    from robocrane.rl.evaluate import HELDOUT_SEED, evaluate
+    from robocrane.rl.runs import env_identity
+    from robocrane.rl.shipped import shipped_policy
+
+    if case is not None and all_cases:
+        raise click.BadParameter("give either --case or --all, not both", param_hint="--case")
+    cases = CASES if case is None else (case,)
+    fixed = None if checkpoint is None else load_policy(checkpoint, expected_env=env_identity())
+    results = []
+    for c in cases:
+        policy = fixed if fixed is not None else shipped_policy(c)
+        results.append(evaluate(policy, c, episodes, HELDOUT_SEED if seed is None else seed))
+    if as_json:
+        keys = ("case", "episodes", "success", "xi_ac", "collision", "working_space", "timeout")
+        print_json({"cases": [{k: r.to_dict()[k] for k in keys} for r in results]})
+        return
+    table = simple_table("Case", "Success", "Paper", "xi_ac [m]", "Paper", "Collision", "Working space", "Timeout")
+    for r in results:
+        paper_success, paper_xi = PAPER_TABLE6[int(r.case or 0)]
+        table.add_row(str(r.case), f"{r.success:.2f}", f"{paper_success:.2f}", f"{r.xi_ac:.2f}", f"{paper_xi:.2f}",
+                      f"{r.collision:.2f}", f"{r.working_space:.2f}", f"{r.timeout:.2f}")
+    source = "shipped policies" if checkpoint is None else str(checkpoint)
+    print_table(table, f"Table 6: {episodes} scenarios per case, {source}")
+
+
+# -- lift --------------------------------------------------------------------------------------
+@click.command("lift")
+@click.option("--case", type=click.IntRange(1, 4), default=1, show_default=True, help="Case study.")
+@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Picks the scenario.")
+@click.option("--checkpoint", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Policy file. Default: the shipped policy of the case.")
+@click.option("-o", "--out", "image", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Draw the lift (top and side view) to this image.")
+@json_option
+def lift_command(case: int, seed: int, checkpoint: Path | None, image: Path | None, as_json: bool) -> None:
+    """Run the policy on one scenario and print the joint commands step by step.
+
+    The pick-up position is given by the scenario (no detection). Each row is one command the
+    crane executes: the boom-tip target and the joint configuration reached.
+
+    \b
+    Example:   robocrane lift --case 2 --seed 3 -o lift.png
+    In Python: robocrane.rl.lift.run_lift(policy, case=2, seed=3)
+    """
+    _require_torch("lift")
+    from robocrane.rl.checkpoint import load_policy
+    from robocrane.rl.lift import draw_lift, run_lift
+    from robocrane.rl.runs import env_identity
+    from robocrane.rl.shipped import shipped_policy
+
+    policy = shipped_policy(case) if checkpoint is None else load_policy(checkpoint, expected_env=env_identity())
+    trajectory = run_lift(policy, case, seed)
+    if image is not None:
+        draw_lift(trajectory, image)
+    if as_json:
+        print_json(trajectory.to_dict())
+        return
+    table = simple_table("Step", "Action x y z [m]", "Hook x y z [m]", "q (slew luff fold [deg], tele [m])")
+    for i, step in enumerate(trajectory.steps, start=1):
+        table.add_row(str(i), _fmt(step["action_m"], 2), _fmt(step["hook"], 2), _fmt_q(step["q"]))
+    outcome = "reached the target" if trajectory.success else f"failed: {trajectory.outcome}"
+    note = f"; drawing: {image}" if image is not None else ""
+    print_table(table, f"Case {case}, scenario seed {seed}: {len(trajectory.steps)} steps, {outcome}{note}")
+
+
+def _fmt(values: Any, digits: int) -> str:
+    return " ".join(f"{float(v):.{digits}f}" for v in values)
+
+
+def _fmt_q(q: Any) -> str:
+    q = [float(v) for v in q]
+    return " ".join([f"{math.degrees(v):.1f}" for v in q[:3]] + [f"{v:.2f}" for v in q[3:]])
+
+
+# -- plot-training -----------------------------------------------------------------------------
+@click.command("plot-training")
+@click.argument("runs", nargs=-1, required=True, type=click.Path(file_okay=False, path_type=Path))
+@click.option("-o", "--out", "image", type=click.Path(dir_okay=False, path_type=Path), required=True,
+              help="Output image (.png, .pdf, .svg).")
+@click.option("--label", "labels", multiple=True, help="Legend entry per run, in order (default: preset, case, seed).")
+@click.option("--smooth", type=click.IntRange(min=1), default=5, show_default=True, help="Trailing mean [updates].")
+def plot_training_command(runs: tuple[Path, ...], image: Path, labels: tuple[str, ...], smooth: int) -> None:
+    """Figure 8: normalized cumulative reward, actor loss and critic loss of several runs overlaid.
+
+    \b
+    Example:   robocrane plot-training runs/ppo-s0 runs/ppo-i-s0 -o figure8.png
+    In Python: robocrane.rl.plotting.plot_training([read_run(p) for p in paths], "figure8.png")
+    """
+    from robocrane.rl.history import read_run
+    from robocrane.rl.plotting import plot_training
+
+    if labels and len(labels) != len(runs):
+        raise InvalidInputError(f"got {len(labels)} --label values for {len(runs)} runs; give one per run or none")
+    data = [read_run(path) for path in runs]
+    written = plot_training(data, image, labels or None, smooth)
+    click.echo(f"wrote {written} ({len(data)} runs)")

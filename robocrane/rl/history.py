@@ -1,0 +1,48 @@
+"""Reading training runs back (no torch): ``read_run`` and ``steps_to_success``.
+
+A run folder (written by :func:`robocrane.rl.runs.run_training`) holds ``run.json`` (settings and
+config) and ``history.json`` (per-update records and the periodic held-out evaluations).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+from robocrane.errors import ModelFileError
+
+__all__ = ["read_run", "steps_to_success", "write_json"]
+
+
+def write_json(path: Path, data: Any) -> None:
+    """Write ``data`` as JSON atomically (a temporary file renamed over ``path``)."""
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(data, indent=1, allow_nan=True))
+    os.replace(tmp, path)
+
+
+def steps_to_success(evals: list[dict[str, Any]], threshold: float = 0.97) -> int | None:
+    """Environment steps at the first held-out evaluation with ``success >= threshold`` (None if never)."""
+    for entry in evals:
+        if entry["success"] >= threshold:
+            return int(entry["global_step"])
+    return None
+
+
+def read_run(path: str | os.PathLike[str]) -> dict[str, Any]:
+    """A run folder's ``run.json`` and ``history.json`` merged: ``{"settings", "config", "updates", "evals"}``.
+
+    Raises:
+        ModelFileError: If the folder holds no readable run.
+    """
+    folder = Path(path)
+    try:
+        request = json.loads((folder / "run.json").read_text())
+        history = json.loads((folder / "history.json").read_text())
+    except FileNotFoundError as exc:
+        raise ModelFileError(f"{str(folder)!r} is not a training run folder (no {Path(exc.filename).name})") from exc
+    except json.JSONDecodeError as exc:
+        raise ModelFileError(f"{str(folder)!r} holds a malformed run file: {exc}") from exc
+    return {**request, **history, "path": str(folder)}

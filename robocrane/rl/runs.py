@@ -1,0 +1,198 @@
+"""Training runs on disk: periodic held-out evaluation, checkpoints, resume, and reading runs back.
+
+A run folder holds ``run.json`` (what was asked: case, preset, config, seed, steps, evaluation
+settings), ``history.json`` (the per-update records and the periodic evaluations),
+``checkpoint.pt`` (latest weights + trainer state, for ``--resume``) and ``policy.pt`` (the final
+policy). ``robocrane train`` and the ablation both go through :func:`run_training`.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from gymnasium.vector import VectorEnv
+
+from robocrane.errors import InvalidInputError, ModelFileError
+from robocrane.rl.checkpoint import load_checkpoint, save_checkpoint
+from robocrane.rl.config import PPOConfig
+from robocrane.rl.evaluate import HELDOUT_SEED, EvalResult, evaluate_vector
+from robocrane.rl.history import write_json
+from robocrane.rl.ppo import PPOTrainer, UpdateRecord, train
+
+__all__ = ["RunSettings", "RunSummary", "env_identity", "run_training"]
+
+#: (case, num_envs, seed) -> vector env; default :func:`robocrane.env.make_vec`.
+EnvFn = Callable[[int, int, int], VectorEnv]
+
+
+def _make_vec(case: int, num_envs: int, seed: int) -> VectorEnv:
+    import robocrane.env as env_module  # lazy: the env layer loads only when a run starts
+
+    envs: VectorEnv = env_module.make_vec(case, num_envs, seed)
+    return envs
+
+
+def env_identity() -> dict[str, Any]:
+    """The environment id and version stored in checkpoints (:data:`robocrane.env` metadata)."""
+    import robocrane.env as env_module
+
+    return {"id": str(getattr(env_module, "ENV_ID", "robocrane/CraneLift-v0")), "version": str(env_module.ENV_VERSION)}
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    """What a run is asked to do."""
+
+    case: int
+    """Case study 1-4 (or any id the env function understands)."""
+    steps: int
+    """Total environment steps."""
+    seed: int = 0
+    """Training seed."""
+    preset: str = "default"
+    """Name of the preset the config came from (recorded only)."""
+    eval_every: int = 20_000
+    """Environment steps between held-out evaluations (0: only at the end)."""
+    eval_episodes: int = 100
+    """Held-out scenarios per evaluation."""
+    eval_seed: int = HELDOUT_SEED
+    """Seed of the held-out scenario set."""
+    checkpoint_every: int = 100_000
+    """Environment steps between checkpoints (and always at the end)."""
+    stop_success: float | None = None
+    """Stop early once a held-out evaluation reaches this success ratio (None: never)."""
+
+
+@dataclass
+class RunSummary:
+    """What :func:`run_training` did."""
+
+    out_dir: Path | None
+    history: list[UpdateRecord]
+    evals: list[dict[str, Any]] = field(default_factory=list)
+    global_step: int = 0
+    train_time_s: float = 0.0
+    final: EvalResult | None = None
+
+
+def run_training(
+    settings: RunSettings,
+    config: PPOConfig,
+    out_dir: str | os.PathLike[str] | None = None,
+    resume: bool = False,
+    progress: Callable[[PPOTrainer, dict[str, Any] | None], None] | None = None,
+    env_fn: EnvFn | None = None,
+    env_id: dict[str, Any] | None = None,
+) -> RunSummary:
+    """Train on one case with periodic held-out evaluation, checkpoints and optional resume.
+
+    Args:
+        settings: Case, steps, seed and evaluation / checkpoint cadence.
+        config: PPO hyperparameters.
+        out_dir: Run folder (created); ``None`` keeps everything in memory.
+        resume: Continue from ``out_dir/checkpoint.pt`` (the run's settings must match).
+        progress: Called after every update with the trainer and the evaluation just made (or None).
+        env_fn: ``(case, num_envs, seed) -> VectorEnv``; default :func:`robocrane.env.make_vec`.
+        env_id: Environment identity stored in checkpoints; default :func:`env_identity`.
+
+    Returns:
+        History, evaluations, step count, training time and the final evaluation.
+
+    Raises:
+        InvalidInputError: Bad settings, or ``resume`` without a checkpoint / with other settings.
+        ModelFileError: An unreadable checkpoint when resuming.
+    """
+    make = env_fn or _make_vec
+    identity = (
+        env_id if env_id is not None else (env_identity() if env_fn is None else {"id": "custom", "version": "0"})
+    )
+    folder = None if out_dir is None else Path(out_dir)
+    request = {"settings": settings.__dict__, "config": config.to_dict()}
+    state, evals = _prepare(folder, request, resume)
+    eval_envs = make(settings.case, settings.eval_episodes, settings.eval_seed)
+    next_eval = _next_mark(state["global_step"] if state else 0, settings.eval_every)
+    next_ckpt = _next_mark(state["global_step"] if state else 0, settings.checkpoint_every)
+    meta = {"case": settings.case, "seed": settings.seed, "preset": settings.preset}
+
+    def after_update(trainer: PPOTrainer) -> bool:
+        nonlocal next_eval, next_ckpt
+        done = trainer.global_step >= settings.steps
+        entry = None
+        if (settings.eval_every and trainer.global_step >= next_eval) or done:
+            result = evaluate_vector(trainer.policy, eval_envs, settings.eval_seed, case=settings.case)
+            entry = {"global_step": trainer.global_step, "train_time_s": trainer.train_time_s, **result.to_dict()}
+            evals.append(entry)
+            next_eval = _next_mark(trainer.global_step, settings.eval_every)
+        stop = entry is not None and settings.stop_success is not None and entry["success"] >= settings.stop_success
+        if folder is not None and (trainer.global_step >= next_ckpt or done or stop):
+            _save(folder, trainer, identity, {**meta, "global_step": trainer.global_step}, evals)
+            next_ckpt = _next_mark(trainer.global_step, settings.checkpoint_every)
+        if progress is not None:
+            progress(trainer, entry)
+        return stop
+
+    try:
+        result = train(
+            make(settings.case, config.num_envs, settings.seed),
+            config,
+            settings.steps,
+            settings.seed,
+            callback=after_update,
+            resume=state,
+        )
+    finally:
+        eval_envs.close()
+    if folder is not None:
+        save_checkpoint(folder / "policy.pt", result.policy, identity, {**meta, "global_step": result.global_step})
+    final = None
+    if evals:
+        final = EvalResult(**{k: v for k, v in evals[-1].items() if k not in ("global_step", "train_time_s")})
+    return RunSummary(folder, result.history, evals, result.global_step, result.train_time_s, final)
+
+
+def _next_mark(step: int, every: int) -> int:
+    return (step // every + 1) * every if every > 0 else 2**62
+
+
+def _prepare(folder: Path | None, request: dict[str, Any], resume: bool) -> tuple[dict[str, Any] | None, list[Any]]:
+    """Create the run folder (or check it for resume); the trainer state and past evaluations."""
+    if folder is None:
+        if resume:
+            raise InvalidInputError("resume needs a run folder (-o DIR)")
+        return None, []
+    folder.mkdir(parents=True, exist_ok=True)
+    if not resume:
+        write_json(folder / "run.json", request)
+        return None, []
+    checkpoint = folder / "checkpoint.pt"
+    if not checkpoint.is_file():
+        raise InvalidInputError(f"cannot resume: {str(checkpoint)!r} does not exist (start the run without --resume)")
+    saved = json.loads((folder / "run.json").read_text())
+    for key in ("case", "seed"):
+        if saved["settings"][key] != request["settings"][key]:
+            raise InvalidInputError(
+                f"cannot resume {str(folder)!r}: it was run with {key}={saved['settings'][key]}, "
+                f"not {request['settings'][key]}"
+            )
+    if saved["config"] != request["config"]:
+        raise InvalidInputError(f"cannot resume {str(folder)!r}: the PPO config differs from the one it was run with")
+    ckpt = load_checkpoint(checkpoint)
+    if ckpt.trainer is None:
+        raise ModelFileError(f"{str(checkpoint)!r} holds no trainer state to resume from")
+    write_json(folder / "run.json", request)  # the step budget may have grown
+    evals = (
+        json.loads((folder / "history.json").read_text()).get("evals", [])
+        if (folder / "history.json").is_file()
+        else []
+    )
+    return ckpt.trainer, evals
+
+
+def _save(folder: Path, trainer: PPOTrainer, identity: dict[str, Any], meta: dict[str, Any], evals: list[Any]) -> None:
+    save_checkpoint(folder / "checkpoint.pt", trainer.policy, identity, meta, trainer=trainer.state_dict())
+    write_json(folder / "history.json", {"updates": [r.__dict__ for r in trainer.history], "evals": evals})
