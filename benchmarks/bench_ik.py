@@ -1,0 +1,324 @@
+"""IK benchmark (issue 3): robocrane's four backends beside Klampt and roboticstoolbox-python, in one run.
+
+Every solver gets the same targets: the boom-tip positions of ``--targets`` configurations drawn
+uniformly within the joint limits (seeded), each solved from the home configuration. A solve counts as
+a success when the closed-form FK of its answer is less than 1e-6 m from the target AND every joint is
+within its limits (to 1e-9, the dispatcher's rounding tolerance); what a solver reports about itself is
+not used. Times are wall-clock per solve (``time.perf_counter``), after one warm-up solve, and each
+statistic is the median over ``--repeat`` passes. The peers are optional: a missing one prints a
+"not installed" row.
+
+    python benchmarks/bench_ik.py                 # 1,000 targets, 3 passes, markdown table
+    python benchmarks/bench_ik.py --targets 200 --repeat 1
+
+Peers, configured as the paper's and their documentation's usage:
+- Klampt (``klampt``): the crane URDF loaded into a ``WorldModel``; a position objective on ``boom_tip``;
+  the local ``IKSolver`` (100 iterations, tolerance 1e-7) and ``ik.solve_global`` with 100 random restarts
+  (its random seed fixed by ``set_random_seed``).
+- roboticstoolbox-python: the same URDF; ``ETS.ik_LM`` (Chan's damped LM, C++), position mask, joint
+  limits on, ``tol = 1e-13`` on its error energy ``E = e^T e / 2`` (so ``|e| < 4.5e-7 m``), 30 iterations
+  per search, with 1 search (no restarts) and with its default 100 searches.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import importlib.metadata
+import os
+import platform
+import statistics
+import sys
+import tempfile
+import time
+import warnings
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+import robocrane
+from robocrane.kinematics.ik import LIMIT_TOL
+
+TOL_M = 1e-6
+SolveFn = Callable[[np.ndarray], np.ndarray]
+
+
+@dataclass
+class Row:
+    """One solver's line of the table."""
+
+    name: str
+    success: float | None = None      # fraction of targets
+    median_us: float | None = None
+    p95_us: float | None = None
+    note: str = ""
+
+
+def make_targets(crane: robocrane.Crane, n: int, seed: int) -> np.ndarray:
+    """Boom-tip positions [m] of ``n`` uniform random in-limit configurations."""
+    return crane.position(crane.random_configurations(n, np.random.default_rng(seed)))
+
+
+def solved(crane: robocrane.Crane, q: np.ndarray, target: np.ndarray) -> bool:
+    """The benchmark's success test: closed-form FK within 1e-6 m and every joint within its limits."""
+    q = np.asarray(q, dtype=np.float64)
+    if q.shape != (7,) or not np.all(np.isfinite(q)):
+        return False
+    return bool(np.linalg.norm(crane.position(q) - target) < TOL_M and crane.limits.contains(q, tol=LIMIT_TOL))
+
+
+def measure(name: str, crane: robocrane.Crane, solve: SolveFn, targets: np.ndarray, repeat: int,
+            note: str = "") -> Row:
+    """Time ``solve`` on every target ``repeat`` times; success over all passes, medians of the pass statistics."""
+    solve(targets[0])  # warm-up: imports, caches, model loading
+    medians, p95s, hits = [], [], 0
+    for _ in range(repeat):
+        times = np.empty(len(targets))
+        for i, target in enumerate(targets):
+            start = time.perf_counter()
+            q = solve(target)
+            times[i] = time.perf_counter() - start
+            hits += solved(crane, q, target)
+        medians.append(float(np.median(times)) * 1e6)
+        p95s.append(float(np.percentile(times, 95)) * 1e6)
+    return Row(name, hits / (repeat * len(targets)), statistics.median(medians), statistics.median(p95s), note)
+
+
+@contextlib.contextmanager
+def quiet_stdout() -> Iterator[None]:
+    """Silence C-level writes to stdout (file descriptor 1) inside the block."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        with open(os.devnull, "w") as devnull:
+            os.dup2(devnull.fileno(), 1)
+            yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
+def robocrane_rows(crane: robocrane.Crane, targets: np.ndarray, repeat: int) -> list[Row]:
+    """Each robocrane backend through ``Crane.ik`` (validation and the closed-form re-check included)."""
+    rows = []
+    for method in ("closed-form", "qp", "pinocchio", "placo"):
+        try:
+            rows.append(measure(f"robocrane {method}", crane, lambda p, m=method: crane.ik(p, method=m).q,
+                                targets, repeat))
+        except (ImportError, AttributeError, robocrane.RobocraneError) as exc:
+            rows.append(Row(f"robocrane {method}", note=f"unavailable: {exc}"))
+    for method in ("qp", "pinocchio", "placo"):
+        try:
+            rows.append(measure(f"robocrane {method}, no restarts", crane,
+                                lambda p, m=method: crane.ik(p, method=m, restarts=0).q, targets, repeat,
+                                "q0 and q0 facing the target only"))
+        except (ImportError, AttributeError, robocrane.RobocraneError) as exc:
+            rows.append(Row(f"robocrane {method}, no restarts", note=f"unavailable: {exc}"))
+    return rows
+
+
+def klampt_rows(crane: robocrane.Crane, urdf: Path, targets: np.ndarray, repeat: int) -> list[Row]:
+    """Klampt's local IK and ``ik.solve_global`` on the crane URDF."""
+    names = ("Klampt IKSolver (local)", "Klampt ik.solve_global (100 restarts)")
+    try:
+        from klampt import IKSolver, WorldModel
+        from klampt.model import ik as kik
+        from klampt.robotsim import set_random_seed
+    except ImportError:
+        return [Row(name, note="not installed (pip install klampt)") for name in names]
+    world = WorldModel()
+    with quiet_stdout():  # Klampt's URDF parser prints progress lines
+        loaded = world.loadElement(str(urdf))
+    if loaded < 0:
+        return [Row(name, note="could not load the URDF") for name in names]
+    robot = world.robot(0)
+    tip = robot.link("boom_tip")
+    # Klampt has one DOF per URDF link; joint i of the export moves link "link<i>".
+    index = [robot.link(f"link{i}").getIndex() for i in range(1, crane.dof + 1)]
+    if min(index) < 0:
+        return [Row(name, note="unexpected link names in the URDF") for name in names]
+    home = [0.0] * robot.numLinks()
+    for i, value in zip(index, crane.home, strict=True):
+        home[i] = float(value)
+
+    def config() -> np.ndarray:
+        return np.array(robot.getConfig())[index]
+
+    def local(target: np.ndarray) -> np.ndarray:
+        robot.setConfig(home)
+        solver = IKSolver(robot)
+        solver.add(kik.objective(tip, local=[0.0, 0.0, 0.0], world=target.tolist()))
+        solver.setMaxIters(100)
+        solver.setTolerance(1e-7)
+        solver.solve()
+        return config()
+
+    def restarts(target: np.ndarray) -> np.ndarray:
+        robot.setConfig(home)
+        kik.solve_global(kik.objective(tip, local=[0.0, 0.0, 0.0], world=target.tolist()), iters=100, tol=1e-7,
+                         numRestarts=100)
+        return config()
+
+    set_random_seed(0)
+    return [measure(names[0], crane, local, targets, repeat),
+            measure(names[1], crane, restarts, targets, repeat, "seed 0 via set_random_seed")]
+
+
+def rtb_rows(crane: robocrane.Crane, urdf: Path, targets: np.ndarray, repeat: int) -> list[Row]:
+    """roboticstoolbox-python's ``ik_LM`` on the crane URDF, without and with its restarts."""
+    names = ("roboticstoolbox ik_LM (1 search)", "roboticstoolbox ik_LM (100 searches)")
+    try:
+        from roboticstoolbox.models.URDF.URDFRobot import URDFRobot
+    except ImportError:
+        return [Row(name, note="not installed (pip install roboticstoolbox-python)") for name in names]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ets = URDFRobot(str(urdf)).ets(end="boom_tip")
+    mask = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
+    home = crane.home.copy()  # a writable array: the C++ binding rejects read-only ones
+
+    def solver(searches: int) -> SolveFn:
+        def solve(target: np.ndarray) -> np.ndarray:
+            pose = np.eye(4)
+            pose[:3, 3] = target
+            return np.asarray(ets.ik_LM(pose, q0=home, ilimit=30, slimit=searches, tol=1e-13, mask=mask,
+                                        joint_limits=True).q)
+        return solve
+
+    return [measure(names[0], crane, solver(1), targets, repeat),
+            measure(names[1], crane, solver(100), targets, repeat, "random restarts (rtb's own generator)")]
+
+
+def batch_row(crane: robocrane.Crane, n: int, seed: int, repeat: int) -> Row:
+    """Throughput of ``Crane.ik_batch(..., "closed-form")`` on ``n`` targets [targets/s in the note]."""
+    targets = make_targets(crane, n, seed + 1)
+    try:
+        crane.ik_batch(targets[:100], method="closed-form")
+    except (ImportError, AttributeError, robocrane.RobocraneError) as exc:
+        return Row("robocrane closed-form, batched", note=f"unavailable: {exc}")
+    times, hits = [], 0
+    for _ in range(repeat):
+        start = time.perf_counter()
+        result = crane.ik_batch(targets, method="closed-form")
+        times.append(time.perf_counter() - start)
+        errors = np.linalg.norm(crane.position(result.q) - targets, axis=-1)
+        hits += int(np.sum((errors < TOL_M) & crane.limits.contains(result.q, tol=LIMIT_TOL)))
+    rate = n / statistics.median(times)
+    return Row("robocrane closed-form, batched", hits / (repeat * n), statistics.median(times) / n * 1e6, None,
+               f"{rate / 1e6:.2f} M targets/s on {n:,} targets")
+
+
+def qp_solver_rows(crane: robocrane.Crane, targets: np.ndarray) -> list[Row]:
+    """Time of one QP solve through qpsolvers, DAQP (used) vs proxsuite's proxqp, on the qp backend's QPs."""
+    import qpsolvers
+
+    from robocrane.kinematics.backends.qp import build_problem
+
+    problems = [build_problem(crane, crane.home, target) for target in targets[:200]]
+    rows = []
+    for solver in ("daqp", "proxqp"):
+        if solver not in qpsolvers.available_solvers:
+            rows.append(Row(f"one qp-backend QP, {solver}", note="not installed"))
+            continue
+        qpsolvers.solve_problem(problems[0], solver=solver)
+        times = []
+        for problem in problems:
+            start = time.perf_counter()
+            qpsolvers.solve_problem(problem, solver=solver)
+            times.append(time.perf_counter() - start)
+        rows.append(Row(f"one qp-backend QP, {solver}", None, float(np.median(times)) * 1e6,
+                        float(np.percentile(times, 95)) * 1e6, "qpsolvers.solve_problem, 7 variables, box bounds"))
+    return rows
+
+
+def version(package: str) -> str:
+    try:
+        return importlib.metadata.version(package)
+    except importlib.metadata.PackageNotFoundError:
+        return "not installed"
+
+
+def environment() -> str:
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    packages = ("numpy", "pin", "placo", "qpsolvers", "daqp", "proxsuite", "klampt", "roboticstoolbox-python")
+    return (f"{cpu}, {platform.system()} {platform.release()}, Python {platform.python_version()}, robocrane "
+            f"{robocrane.__version__}; " + ", ".join(f"{p} {version(p)}" for p in packages))
+
+
+def fmt(value: float | None, spec: str) -> str:
+    return "-" if value is None else format(value, spec)
+
+
+def table(rows: Sequence[Row]) -> str:
+    lines = ["| solver | success | median [us] | p95 [us] | notes |", "|---|---:|---:|---:|---|"]
+    for row in rows:
+        success = "-" if row.success is None else f"{100.0 * row.success:.1f} %"
+        lines.append(f"| {row.name} | {success} | {fmt(row.median_us, '.1f')} | {fmt(row.p95_us, '.1f')} | "
+                     f"{row.note} |")
+    return "\n".join(lines)
+
+
+def verdicts(rows: Sequence[Row]) -> list[str]:
+    """The issue's targets, each with the measured figure and met / NOT met."""
+    by_name = {row.name: row for row in rows}
+
+    def ok(flag: bool) -> str:
+        return "met" if flag else "NOT met"
+
+    out = []
+    cf, klampt = by_name.get("robocrane closed-form"), by_name.get("Klampt ik.solve_global (100 restarts)")
+    if cf and cf.success is not None:
+        out.append(f"- closed-form 100 % success: {100 * cf.success:.1f} %, {ok(cf.success == 1.0)}")
+        if klampt and klampt.median_us and cf.median_us:
+            ratio = klampt.median_us / cf.median_us
+            out.append(f"- closed-form single-solve median >= 4x faster than Klampt with restarts: {ratio:.1f}x, "
+                       f"{ok(ratio >= 4.0)}")
+    batch = by_name.get("robocrane closed-form, batched")
+    if batch and batch.median_us:
+        rate = 1e6 / batch.median_us
+        out.append(f"- batched closed-form >= 1M targets/s: {rate / 1e6:.2f} M/s, {ok(rate >= 1e6)}")
+    for method in ("qp", "pinocchio", "placo"):
+        row = by_name.get(f"robocrane {method}")
+        if row and row.success is not None:
+            out.append(f"- {method} >= 99.5 % success: {100 * row.success:.1f} %, {ok(row.success >= 0.995)}")
+    return out
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--targets", type=int, default=1000, help="number of targets (default 1000)")
+    parser.add_argument("--seed", type=int, default=2026, help="seed of the target sample (default 2026)")
+    parser.add_argument("--repeat", type=int, default=3, help="passes per solver; medians reported (default 3)")
+    parser.add_argument("--batch", type=int, default=1_000_000, help="targets for the batched closed form")
+    args = parser.parse_args(argv)
+    if args.targets < 1 or args.repeat < 1 or args.batch < 100:
+        parser.error("--targets and --repeat must be positive, --batch at least 100")
+    crane = robocrane.copma510()
+    targets = make_targets(crane, args.targets, args.seed)
+    with tempfile.TemporaryDirectory() as tmp:
+        urdf = crane.to_urdf(Path(tmp) / "copma510.urdf")
+        rows = robocrane_rows(crane, targets, args.repeat)
+        rows.append(batch_row(crane, args.batch, args.seed, args.repeat))
+        rows += klampt_rows(crane, urdf, targets, args.repeat)
+        rows += rtb_rows(crane, urdf, targets, args.repeat)
+        rows += qp_solver_rows(crane, targets)
+    print(f"# IK benchmark: {args.targets} targets (seed {args.seed}), each from home, {args.repeat} passes\n")
+    print(f"Machine: {environment()}\n")
+    print(f"Command: python benchmarks/bench_ik.py {' '.join(argv if argv is not None else sys.argv[1:])}\n")
+    print(table(rows))
+    print("\nTargets of issue 3:")
+    print("\n".join(verdicts(rows)))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
