@@ -11,7 +11,8 @@ The starts depend only on ``(crane, target, q0, restarts, seed)``, so a solve is
 1. ``q0``, the caller's configuration (clipped into the limits by the dispatcher): when it converges,
    the answer stays on ``q0``'s branch, which keeps paths of targets continuous.
 2. ``q0`` slewed to face the target: the slew turned by the azimuth between the boom tip and the
-   target, taking of the in-limit equivalents (+-360 deg) the one nearest ``q0``'s slew.
+   target, taking of the in-limit equivalents (+-360 deg) the one nearest ``q0``'s slew (skipped when
+   ``q0`` already faces it, or no equivalent is within the limits).
 3. ``restarts`` configurations drawn uniformly within the limits by ``np.random.default_rng(seed)``,
    a generator created afresh for every solve (``seed`` defaults to 0), each slewed to face the target
    in the same way.
@@ -128,7 +129,8 @@ def descend(model: StepModel, start: FloatArray, limits: JointLimits, *, tol: fl
 def split_options(method: str, options: dict[str, Any], defaults: dict[str, Any]) -> dict[str, Any]:
     """``defaults`` updated by ``options``, or :class:`InvalidInputError` on an unknown option name.
 
-    Numeric options must be finite numbers; ``restarts`` and ``seed`` non-negative integers.
+    Numeric options must be finite non-negative numbers (``max_step`` positive); ``restarts`` and ``seed``
+    non-negative integers.
     """
     unknown = sorted(set(options) - set(defaults))
     if unknown:
@@ -137,15 +139,20 @@ def split_options(method: str, options: dict[str, Any], defaults: dict[str, Any]
     merged = {**defaults, **options}
     for name in ("restarts", "seed"):
         value = merged.get(name)
-        if name in merged and not (isinstance(value, int) and not isinstance(value, bool) and value >= 0):
+        if name in merged and not (isinstance(value, (int, np.integer)) and not isinstance(value, bool) and value >= 0):
             raise InvalidInputError(f"{name} must be a non-negative integer, got {value!r}")
     for name, value in merged.items():
         if name in ("restarts", "seed") or isinstance(defaults[name], (str, bool)):
             continue
-        if not (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-                and value >= 0):
+        number = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
+        if not (number and math.isfinite(value) and value >= 0):
             raise InvalidInputError(f"option {name!r} of IK method {method!r} must be a non-negative number, "
                                     f"got {value!r}")
+        if name == "max_step" and value == 0:
+            raise InvalidInputError(f"option 'max_step' of IK method {method!r} must be positive [rad or m], got 0")
+    for name in ("restarts", "seed"):
+        if name in merged:
+            merged[name] = int(merged[name])
     return merged
 
 
