@@ -135,6 +135,19 @@ def test_numeric_solves_are_deterministic(crane: robocrane.Crane, reachable_targ
 
 
 @pytest.mark.parametrize("method", NUMERIC)
+def test_seeded_restarts_reach_a_target_behind_the_crane(crane: robocrane.Crane, method: str) -> None:
+    # The boom folded back over the top to a low point behind the slew axis: from home (and home turned to
+    # face it) every local solver stalls; the seeded random starts find it.
+    target = crane.position([0.8978, -0.9527, -1.1824, 4.8038, 0.4584, 0.7914, 1.1463])
+    local = crane.ik(target, method=method, restarts=0)
+    assert not local.success
+    assert f"{method} did not converge from 2 starts (q0, q0 facing the target)" in local.reason
+    result = crane.ik(target, method=method)
+    assert result.success, result.reason
+    assert result.iterations > local.iterations
+
+
+@pytest.mark.parametrize("method", NUMERIC)
 def test_start_outside_the_limits_is_handled(crane: robocrane.Crane, method: str) -> None:
     q0 = np.array([4.0, 0.5, -2.0, 7.0, -1.0, 3.0, 0.0])  # slew, luff, fold and telescopes out of range
     result = crane.ik([7.0, 2.0, 8.0], method=method, q0=q0)
