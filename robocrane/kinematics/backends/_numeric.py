@@ -46,8 +46,10 @@ DEFAULT_SEED = 0
 _AZIMUTH_EPS_M = 1e-9
 #: A local run has stalled when its error has not dropped by 1% over this many iterations ...
 STALL_WINDOW = 20
-#: ... or when its trust region has shrunk below this [rad or m].
+#: ... or when its trust region has shrunk below this [rad or m] ...
 MIN_RADIUS = 1e-12
+#: ... or when the linear model predicts a reduction of the squared error below this fraction of it.
+STATIONARY = 1e-12
 
 
 @dataclass(frozen=True)
@@ -119,7 +121,9 @@ def descend(model: StepModel, start: FloatArray, limits: JointLimits, *, tol: fl
         if trial_error < error or not limits.contains(q):
             q, error = trial, trial_error
         history.append(error)
-        if radius < MIN_RADIUS or (len(history) > STALL_WINDOW and error > 0.99 * history[-1 - STALL_WINDOW]):
+        stationary = predicted <= STATIONARY * error**2  # no descent direction left within the limits
+        if stationary or radius < MIN_RADIUS or (len(history) > STALL_WINDOW
+                                                 and error > 0.99 * history[-1 - STALL_WINDOW]):
             if not model.relax():
                 return LocalRun(q, error, it, f"stalled {error:.3g} m from the target")
             radius, history = max_step, [error]
