@@ -192,14 +192,12 @@ def lift_command(case: int, seed: int, checkpoint: Path | None, image: Path | No
     """
     _require_torch("lift")
     from robocrane.rl.checkpoint import load_policy
-    from robocrane.rl.lift import draw_lift, run_lift
+    from robocrane.rl.lift import run_lift
     from robocrane.rl.runs import env_identity
     from robocrane.rl.shipped import shipped_policy
 
     policy = shipped_policy(case) if checkpoint is None else load_policy(checkpoint, expected_env=env_identity())
-    trajectory = run_lift(policy, case, seed)
-    if image is not None:
-        draw_lift(trajectory, image)
+    trajectory = run_lift(policy, case, seed, image)
     if as_json:
         print_json(trajectory.to_dict())
         return

@@ -25,15 +25,20 @@ from robocrane.errors import InvalidInputError
 from robocrane.rl.episodes import autoreset_mode, info_flag
 from robocrane.rl.networks import Policy
 
-__all__ = ["HELDOUT_SEED", "EvalResult", "evaluate", "evaluate_vector"]
+__all__ = ["HELDOUT_POOL_SEED", "HELDOUT_SEED", "EvalResult", "evaluate", "evaluate_vector", "heldout_vec"]
 
 #: Seed of the held-out scenario set used by training's periodic evaluation and the docs' tables;
 #: far from the small training seeds, whose sub-environments use seeds ``seed + i``.
 HELDOUT_SEED = 1_000_000
 
+#: Seed of the scenario pool the held-out evaluation draws from. The lifting env draws every reset
+#: from a fixed pool of solvable scenarios (pool seed 0 in training); evaluating on a pool drawn
+#: with another seed keeps the evaluation scenarios out of the training pool.
+HELDOUT_POOL_SEED = 1
+
 #: Info keys that name why a terminated, unsuccessful episode ended.
 COLLISION_KEY = "collision"
-WORKING_SPACE_KEY = "working_space"
+WORKING_SPACE_KEY = "out_of_workspace"
 
 
 @dataclass(frozen=True)
@@ -63,9 +68,9 @@ class EvalResult:
 
 
 def _unwrap_step_size(envs: VectorEnv) -> float:
-    step_size = getattr(envs, "step_size", None)
-    if step_size is None and hasattr(envs, "unwrapped"):
-        step_size = getattr(envs.unwrapped, "step_size", None)
+    """Metres per unit action: ``envs.dynamics.step_size`` (the lifting env), ``envs.step_size``, else 1."""
+    dynamics = getattr(envs, "dynamics", None)
+    step_size = getattr(dynamics, "step_size", None) if dynamics is not None else getattr(envs, "step_size", None)
     return 1.0 if step_size is None else float(np.mean(step_size))
 
 
@@ -78,7 +83,7 @@ def evaluate_vector(
         policy: The policy (its Gaussian mean is used).
         envs: A vector env; its ``num_envs`` is the number of scenarios.
         seed: Reset seed, which fixes the scenario set.
-        step_size: Metres per unit action for xi_ac; default the env's ``step_size`` attribute, else 1.
+        step_size: Metres per unit action for xi_ac; default the env's ``dynamics.step_size``, else 1.
         case: Recorded in the result.
 
     Returns:
@@ -128,23 +133,40 @@ def _classify(success: bool, terminated: bool, collision: bool, working_space: b
     return "other"
 
 
+def heldout_vec(case: int, num_envs: int, seed: int, pool_seed: int = HELDOUT_POOL_SEED) -> VectorEnv:
+    """A lifting vector env of ``case`` whose resets draw from the held-out scenario pool.
+
+    Raises:
+        InvalidInputError: For an unknown case or a bad count.
+    """
+    import inspect
+
+    from robocrane.env import make_vec  # lazy: gymnasium and the site files load only here
+    from robocrane.env.pool import scenario_pool
+
+    if "pool_seed" in inspect.signature(make_vec).parameters:
+        return make_vec(case, num_envs, seed, pool_seed=pool_seed)
+    envs = make_vec(case, num_envs, seed)
+    # make_vec has no pool_seed yet: swap in the pool drawn with the held-out seed (same size and rules).
+    envs.pool, envs.pool_stats = scenario_pool(envs.world, envs.dynamics, len(envs.pool), seed=pool_seed)
+    return envs
+
+
 def evaluate(policy: Policy, case: int, episodes: int = 100, seed: int = HELDOUT_SEED) -> EvalResult:
-    """Evaluate ``policy`` on ``episodes`` scenarios of case study ``case`` (Table 6).
+    """Evaluate ``policy`` on ``episodes`` held-out scenarios of case study ``case`` (Table 6).
 
     Args:
         policy: The policy.
         case: Case study 1-4.
         episodes: Number of scenarios (the paper: 100).
-        seed: Picks the scenario set (default the held-out set).
+        seed: Picks the scenarios from the held-out pool (default the set of docs/benchmarks.md).
 
     Raises:
         InvalidInputError: For a non-positive episode count or an unknown case.
     """
     if not isinstance(episodes, int) or isinstance(episodes, bool) or episodes < 1:
         raise InvalidInputError(f"episodes must be a positive integer, got {episodes!r}")
-    from robocrane.env import make_vec  # lazy: gymnasium and the site files load only here
-
-    envs = make_vec(case, episodes, seed)
+    envs = heldout_vec(case, episodes, seed)
     try:
         return evaluate_vector(policy, envs, seed, case=case)
     finally:

@@ -20,7 +20,7 @@ from gymnasium.vector import VectorEnv
 from robocrane.errors import InvalidInputError, ModelFileError
 from robocrane.rl.checkpoint import load_checkpoint, save_checkpoint
 from robocrane.rl.config import PPOConfig
-from robocrane.rl.evaluate import HELDOUT_SEED, EvalResult, evaluate_vector
+from robocrane.rl.evaluate import HELDOUT_SEED, EvalResult, evaluate_vector, heldout_vec
 from robocrane.rl.history import write_json
 from robocrane.rl.ppo import PPOTrainer, UpdateRecord, train
 
@@ -38,10 +38,16 @@ def _make_vec(case: int, num_envs: int, seed: int) -> VectorEnv:
 
 
 def env_identity() -> dict[str, Any]:
-    """The environment id and version stored in checkpoints (:data:`robocrane.env` metadata)."""
+    """The environment id and version stored in checkpoints: ``robocrane/CraneLift-v0`` -> version "0".
+
+    The env layer bumps the id's version whenever its behaviour changes (docs/STYLE: bump
+    ``CraneLift-v0``), so a policy trained on another version is refused rather than silently misused.
+    """
     import robocrane.env as env_module
 
-    return {"id": str(getattr(env_module, "ENV_ID", "robocrane/CraneLift-v0")), "version": str(env_module.ENV_VERSION)}
+    env_id = str(env_module.ENV_ID)
+    version = getattr(env_module, "ENV_VERSION", env_id.rpartition("-v")[2])
+    return {"id": env_id, "version": str(version)}
 
 
 @dataclass(frozen=True)
@@ -114,7 +120,7 @@ def run_training(
     folder = None if out_dir is None else Path(out_dir)
     request = {"settings": settings.__dict__, "config": config.to_dict()}
     state, evals = _prepare(folder, request, resume)
-    eval_envs = make(settings.case, settings.eval_episodes, settings.eval_seed)
+    eval_envs = (heldout_vec if env_fn is None else make)(settings.case, settings.eval_episodes, settings.eval_seed)
     next_eval = _next_mark(state["global_step"] if state else 0, settings.eval_every)
     next_ckpt = _next_mark(state["global_step"] if state else 0, settings.checkpoint_every)
     meta = {"case": settings.case, "seed": settings.seed, "preset": settings.preset}
