@@ -33,7 +33,7 @@ class LiftTrajectory:
     q_start: list[float]
     """Joint configuration at the start [rad, m]."""
     steps: list[dict[str, Any]] = field(default_factory=list)
-    """Per step: ``action_m`` (hook displacement command [m]), ``hook`` [m], ``q`` [rad, m], ``reward``, ``clearance`` [m]."""
+    """Per step: ``action_m`` (hook move command [m]), ``hook`` [m], ``q`` [rad, m], ``reward``, ``clearance`` [m]."""
     success: bool = False
     outcome: str = "running"
     """"success", "collision", "working_space" or "timeout"."""

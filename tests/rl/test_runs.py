@@ -46,7 +46,8 @@ def test_run_folder_holds_config_history_evaluations_and_policies(run_dir):
 
 
 def test_steps_to_success_picks_the_first_evaluation_over_the_threshold():
-    evals = [{"global_step": 10, "success": 0.5}, {"global_step": 20, "success": 0.97}, {"global_step": 30, "success": 1}]
+    evals = [{"global_step": 10, "success": 0.5}, {"global_step": 20, "success": 0.97}]
+    evals.append({"global_step": 30, "success": 1.0})
     assert steps_to_success(evals, 0.97) == 20
     assert steps_to_success(evals, 0.99) == 30
     assert steps_to_success(evals[:1], 0.97) is None
