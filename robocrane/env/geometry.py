@@ -1,0 +1,156 @@
+"""Exact distances between axis-aligned boxes, vectorized in numpy, with scalar twins for one environment.
+
+Every obstacle of a site and the carried container are boxes aligned with the site axes (the load
+rotator holds the container's yaw, and the site files place everything on the site grid), so the
+distance between two of them is exact and cheap: for boxes ``A`` and ``B`` it is the distance from
+the centre of ``A`` to ``B`` grown by the half sizes of ``A`` (their Minkowski difference),
+
+    d(A, B) = || max(0, |c_A - c_B| - (h_A + h_B)) ||    (per axis, then the Euclidean norm).
+
+It is 0 for touching or overlapping boxes (no penetration depth is needed: contact ends the episode).
+A box is stored as ``lo``/``hi`` corner arrays of shape ``(..., 3)`` [m].
+
+The crane's booms are segments swept by an axis-aligned cube of half width ``r`` (the Minkowski sum of
+the segment and the cube); such a boom meets a box exactly when the segment meets the box grown by ``r``,
+which the slab test of :func:`segments_hit_boxes` decides.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import numpy.typing as npt
+
+FloatArray = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
+
+__all__ = [
+    "box_box_distance",
+    "point_box_distance",
+    "merge_boxes",
+    "segments_hit_boxes",
+    "segment_hits_box",
+]
+
+
+def point_box_distance(points: FloatArray, lo: FloatArray, hi: FloatArray) -> FloatArray:
+    """Euclidean distance [m] from points to boxes, 0 inside; broadcasts ``(..., 3)`` against ``(..., 3)``."""
+    gap = np.maximum(lo - points, points - hi)
+    np.maximum(gap, 0.0, out=gap)
+    return np.sqrt(np.einsum("...k,...k->...", gap, gap))
+
+
+def box_box_distance(center_a: FloatArray, half_a: FloatArray, lo_b: FloatArray, hi_b: FloatArray) -> FloatArray:
+    """Exact distance [m] between axis-aligned boxes ``A`` (centre, half sizes) and ``B`` (corners), 0 on contact.
+
+    All arguments broadcast against each other on their leading axes; the last axis has 3 entries.
+    """
+    return point_box_distance(center_a, lo_b - half_a, hi_b + half_a)
+
+
+def segments_hit_boxes(start: FloatArray, end: FloatArray, lo: FloatArray, hi: FloatArray) -> BoolArray:
+    """Whether segments ``start -> end`` meet closed boxes ``[lo, hi]``: the slab test, broadcast on leading axes.
+
+    Args:
+        start: Segment starts, ``(..., 3)`` [m].
+        end: Segment ends, ``(..., 3)`` [m].
+        lo: Lower box corners, ``(..., 3)`` [m].
+        hi: Upper box corners, ``(..., 3)`` [m].
+
+    Returns:
+        Booleans of the broadcast leading shape; touching counts as meeting.
+    """
+    direction = end - start
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv = 1.0 / direction
+        t_a = (lo - start) * inv
+        t_b = (hi - start) * inv
+    t_near = np.minimum(t_a, t_b)
+    t_far = np.maximum(t_a, t_b)
+    # A zero direction component gives +-inf (outside the slab: empty interval) or nan (start on a face):
+    # fmax/fmin ignore nan, which keeps that axis unconstrained, as it must be for a start on the face.
+    t_enter = np.fmax(np.fmax(np.fmax(t_near[..., 0], t_near[..., 1]), t_near[..., 2]), 0.0)
+    t_exit = np.fmin(np.fmin(np.fmin(t_far[..., 0], t_far[..., 1]), t_far[..., 2]), 1.0)
+    result: BoolArray = t_enter <= t_exit
+    return result
+
+
+def segment_hits_box(start: tuple[float, float, float], end: tuple[float, float, float],
+                     lo: tuple[float, float, float], hi: tuple[float, float, float]) -> bool:
+    """Scalar twin of :func:`segments_hit_boxes` for one segment and one box (plain Python floats)."""
+    t_enter, t_exit = 0.0, 1.0
+    for axis in range(3):
+        s, d = start[axis], end[axis] - start[axis]
+        if d == 0.0:
+            if s < lo[axis] or s > hi[axis]:
+                return False
+            continue
+        t_a = (lo[axis] - s) / d
+        t_b = (hi[axis] - s) / d
+        if t_a > t_b:
+            t_a, t_b = t_b, t_a
+        t_enter = max(t_enter, t_a)
+        t_exit = min(t_exit, t_b)
+        if t_enter > t_exit:
+            return False
+    return True
+
+
+def point_box_distance_scalar(x: float, y: float, z: float, box: tuple[float, ...]) -> float:
+    """Scalar twin of :func:`point_box_distance`: ``box = (x_lo, y_lo, z_lo, x_hi, y_hi, z_hi)`` [m]."""
+    gx = max(box[0] - x, x - box[3], 0.0)
+    gy = max(box[1] - y, y - box[4], 0.0)
+    gz = max(box[2] - z, z - box[5], 0.0)
+    return math.sqrt(gx * gx + gy * gy + gz * gz)
+
+
+def merge_boxes(lo: FloatArray, hi: FloatArray, *, tol: float = 1e-9) -> tuple[FloatArray, FloatArray]:
+    """Merge boxes whose union is exactly one box, until no pair merges; the union of the set is unchanged.
+
+    Two boxes merge when they share their extent on two axes and touch or overlap on the third. The
+    distance from any box to the set is a minimum over its members, so it is the same before and after.
+
+    Args:
+        lo: Lower corners ``(n, 3)`` [m].
+        hi: Upper corners ``(n, 3)`` [m].
+        tol: Tolerance on equal coordinates [m].
+
+    Returns:
+        The merged ``(lo, hi)`` with ``m <= n`` rows, in a deterministic order.
+    """
+    boxes = [(tuple(a), tuple(b)) for a, b in zip(lo.tolist(), hi.tolist(), strict=True)]
+    merged = True
+    while merged:
+        merged = False
+        for i in range(len(boxes)):
+            for j in range(i + 1, len(boxes)):
+                union = _union_if_box(boxes[i], boxes[j], tol)
+                if union is not None:
+                    boxes[i] = union
+                    del boxes[j]
+                    merged = True
+                    break
+            if merged:
+                break
+    out_lo = np.array([b[0] for b in boxes], dtype=np.float64).reshape(-1, 3)
+    out_hi = np.array([b[1] for b in boxes], dtype=np.float64).reshape(-1, 3)
+    return out_lo, out_hi
+
+
+def _union_if_box(a: tuple[tuple[float, ...], tuple[float, ...]], b: tuple[tuple[float, ...], tuple[float, ...]],
+                  tol: float) -> tuple[tuple[float, ...], tuple[float, ...]] | None:
+    (alo, ahi), (blo, bhi) = a, b
+    same = [abs(alo[k] - blo[k]) <= tol and abs(ahi[k] - bhi[k]) <= tol for k in range(3)]
+    if sum(same) < 2:
+        return None
+    if all(same):
+        return a
+    axis = same.index(False)
+    if blo[axis] > ahi[axis] + tol or alo[axis] > bhi[axis] + tol:
+        return None
+    new_lo = list(alo)
+    new_hi = list(ahi)
+    new_lo[axis] = min(alo[axis], blo[axis])
+    new_hi[axis] = max(ahi[axis], bhi[axis])
+    return tuple(new_lo), tuple(new_hi)

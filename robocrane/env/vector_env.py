@@ -1,0 +1,161 @@
+"""``CraneLiftVectorEnv``: N lifting environments stepped together as numpy arrays, and :func:`make_vec`.
+
+A native :class:`gymnasium.vector.VectorEnv`: one call steps every environment through
+:class:`~robocrane.env.kernel.LiftBatch` (no Python loop over environments). Autoreset is gymnasium
+1.x's default **next-step** mode (``metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP``): the step
+after an environment terminated or truncated resets it, ignores its action and returns its first
+observation with reward 0 and ``terminated = truncated = False``.
+
+Seeding follows :class:`gymnasium.vector.SyncVectorEnv`: ``reset(seed=s)`` seeds environment ``i`` with
+``s + i``, and each environment draws its scenarios from its own generator, so environment ``i``
+rolls out exactly like ``CraneLiftEnv`` reset with seed ``s + i`` and given the same actions. (Drawing
+the next scenario is one integer per *resetting* environment; the step itself has no loop.)
+
+``infos`` holds arrays for every environment (with gymnasium's ``_key`` masks, all True):
+``is_success``, ``q`` ``(N, 7)``, ``collision``, ``out_of_workspace``, ``clearance`` [m], ``distance`` [m],
+``setup``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from robocrane.env._build import build_world, observation_space
+from robocrane.env.kernel import LiftBatch, LiftDynamics
+from robocrane.env.pool import scenario_pool
+from robocrane.env.rewards import RewardParams
+from robocrane.env.sites import LiftSite
+from robocrane.errors import InvalidInputError
+
+__all__ = ["CraneLiftVectorEnv", "make_vec"]
+
+
+class CraneLiftVectorEnv(VectorEnv):
+    """``num_envs`` copies of :class:`~robocrane.env.crane_env.CraneLiftEnv` as one array computation.
+
+    Args:
+        num_envs: Number of environments.
+        case: Case of section 5.1 (1-4) whose site is loaded when ``site`` is None.
+        crane: The crane (the COPMA 510 model when None).
+        site: A site instead of the case's.
+        rewards: Reward magnitudes (Table 3).
+        max_steps: Step limit (DR7).
+        step_size: Hook displacement per unit action, per axis [m].
+        goal_tolerance: Hook-target distance that counts as arrival [m].
+        rope_length: Boom tip to hook [m].
+        booms: Booms that count as obstacles: "inner" (default), "all" or "none" (docs/env.md).
+        pool_size: Number of solvable scenarios drawn for the site.
+        pool_seed: Seed of the pool (0 for training; another seed gives a held-out pool).
+    """
+
+    metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(self, num_envs: int, case: int = 1, crane: Any = None, site: LiftSite | None = None,
+                 rewards: RewardParams | None = None, max_steps: int = 200, step_size: float = 1.0,
+                 goal_tolerance: float = 0.5, rope_length: float = 3.0, booms: str = "inner",
+                 pool_size: int = 2048, pool_seed: int = 0) -> None:
+        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+            raise InvalidInputError(f"num_envs must be a positive integer, got {num_envs!r}")
+        self.num_envs = int(num_envs)
+        self.world = build_world(case, crane, site, rope_length, booms)
+        self.dynamics = LiftDynamics(step_size=step_size, max_steps=max_steps, goal_tolerance=goal_tolerance,
+                                     rewards=rewards if rewards is not None else RewardParams())
+        self.pool, self.pool_stats = scenario_pool(self.world, self.dynamics, pool_size, pool_seed)
+        self.single_observation_space = observation_space(self.world)
+        self.single_action_space = gym.spaces.Box(-1.0, 1.0, (3,), np.float32)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.batch = LiftBatch(self.world, self.dynamics, self.num_envs)
+        self._rngs: list[np.random.Generator] = []
+        self._done = np.zeros(self.num_envs, dtype=bool)
+        self._all = np.ones(self.num_envs, dtype=bool)
+        self.render_mode = None
+        self.first_seed: int | None = None  # used by the first reset() without a seed (set by make_vec)
+
+    def reset(self, *, seed: int | list[int | None] | None = None,
+              options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+        """Reset every environment (seeds ``seed + i``, or one seed per environment in a list)."""
+        if options:
+            raise InvalidInputError(f"the vector environment takes no reset options, got {sorted(options)}")
+        if seed is None and not self._rngs:
+            seed = self.first_seed
+        if seed is None:
+            seeds: list[int | None] = [None] * self.num_envs
+        elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+            seeds = [int(seed) + i for i in range(self.num_envs)]
+        elif isinstance(seed, list) and len(seed) == self.num_envs:
+            seeds = seed
+        else:
+            raise InvalidInputError(f"seed must be None, an int or a list of {self.num_envs} seeds, got {seed!r}")
+        if seed is not None or not self._rngs:
+            self._rngs = [seeding.np_random(s)[0] for s in seeds]
+        rows = np.arange(self.num_envs)
+        self._load(rows)
+        self._done[:] = False
+        zero = np.zeros(self.num_envs, dtype=bool)
+        return self.batch.observations(), self._infos(zero, zero, zero)
+
+    def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        """Step every environment; those that ended on the previous step are reset instead."""
+        if not self._rngs:
+            raise InvalidInputError("step() called before reset()")
+        acts = np.asarray(actions, dtype=np.float64)
+        if acts.shape != (self.num_envs, 3) or not np.all(np.isfinite(acts)):
+            raise InvalidInputError(f"actions must be a finite array of shape ({self.num_envs}, 3), got "
+                                    f"shape {acts.shape}")
+        result = self.batch.step(acts)
+        reset_rows = np.flatnonzero(self._done)
+        if len(reset_rows):
+            self._load(reset_rows)
+            for arr in (result.reward,):
+                arr[reset_rows] = 0.0
+            for flags in (result.terminated, result.truncated, result.success, result.collision, result.exit):
+                flags[reset_rows] = False
+        self._done = result.terminated | result.truncated
+        infos = self._infos(result.success, result.collision, result.exit)
+        return self.batch.observations(), result.reward, result.terminated, result.truncated, infos
+
+    def _load(self, rows: np.ndarray) -> None:
+        size = len(self.pool)
+        picks = np.array([int(self._rngs[i].integers(size)) for i in rows.tolist()], dtype=np.intp)
+        self.batch.load(rows, self.pool.take(picks))
+
+    def _infos(self, success: np.ndarray, collision: np.ndarray, exit_: np.ndarray) -> dict[str, Any]:
+        b = self.batch
+        setup = np.asarray(self.world.setup_ids)[b.setup_row]
+        values = {"is_success": success.copy(), "q": b.q.copy(), "collision": collision.copy(),
+                  "out_of_workspace": exit_.copy(), "clearance": b.clear.copy(), "distance": b.d.copy(),
+                  "setup": setup}
+        infos: dict[str, Any] = {}
+        for key, value in values.items():
+            infos[key] = value
+            infos[f"_{key}"] = self._all.copy()
+        return infos
+
+
+def make_vec(case: int = 1, num_envs: int = 8, seed: int | None = None, **kwargs: Any) -> CraneLiftVectorEnv:
+    """``num_envs`` lifting environments of case ``case`` as one native vector environment.
+
+    Args:
+        case: Case of section 5.1 (1-4).
+        num_envs: Number of environments.
+        seed: When given, the first ``reset()`` without a seed uses seeds ``seed + i`` (as
+            ``reset(seed=seed)``), and the action space is seeded with ``seed``.
+        **kwargs: Further :class:`CraneLiftVectorEnv` arguments (``rewards``, ``max_steps``, ``step_size``, ...).
+
+    Returns:
+        The vector environment.
+    """
+    env = CraneLiftVectorEnv(num_envs, case=case, **kwargs)
+    if seed is not None:
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
+            raise InvalidInputError(f"seed must be an int or None, got {seed!r}")
+        env.first_seed = int(seed)
+        env.action_space.seed(int(seed))
+    return env

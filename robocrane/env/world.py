@@ -1,0 +1,226 @@
+"""What depends only on the site, the crane and the load: precomputed once, shared by every environment.
+
+:class:`LiftWorld` holds, per setup, the static obstacles (the site's merged boxes and the crane's own
+carrier) grown by the container's half size, so the clearance of the container is a point-to-box
+distance; the base pose as cosine and sine; and the crane's kinematics. It evaluates the clearance, the
+boom check and the site-to-crane conversion for one environment (plain Python floats) and for many
+(numpy arrays); the two give the same numbers.
+
+The load model: the hook sits ``rope_length`` below the boom tip and the container hangs from it, its top
+face centred on the hook; the container is a box of the site's container size aligned with the site
+axes (the load rotator, joints 8 and 9, holds its yaw). The rope is not checked on its own: every
+obstacle stands on the ground, so an obstacle reaching the rope above the container's top also covers
+the container below it.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from robocrane.env._kinematics import CraneKinematics
+from robocrane.env.geometry import BoolArray, FloatArray, segment_hits_box, segments_hit_boxes
+from robocrane.env.sites import LiftSite
+from robocrane.errors import InvalidInputError
+
+if TYPE_CHECKING:  # pragma: no cover
+    from robocrane.kinematics.crane import Crane
+
+__all__ = ["LiftWorld"]
+
+_FAR = 1.0e6  # corner of the padding box: farther than any lidar range
+
+#: Values of ``LiftWorld(booms=...)``.
+BOOM_MODES = ("inner", "all", "none")
+
+
+class LiftWorld:
+    """The static part of a lifting task.
+
+    Args:
+        site: The site.
+        crane: The crane.
+        rope_length: Boom tip to hook [m].
+        boom_half_width: Half width of the booms' square section [m] (the booms are segments swept by
+            an axis-aligned cube of this half width).
+        lidar_range: Range of the hook's virtual lidar [m] (6 m in the paper).
+        booms: Which booms count as obstacles of the container: "inner" (default: pivot to knuckle),
+            "all" (inner and outer, knuckle to tip) or "none". The crane's carrier and column are
+            always obstacles (site boxes of the setup). See docs/env.md on why "all" is not the default.
+    """
+
+    def __init__(self, site: LiftSite, crane: Crane, *, rope_length: float = 3.0, boom_half_width: float = 0.3,
+                 lidar_range: float = 6.0, booms: str = "inner") -> None:
+        for name, value in (("rope_length", rope_length), ("boom_half_width", boom_half_width),
+                            ("lidar_range", lidar_range)):
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
+                    or value <= 0:
+                raise InvalidInputError(f"{name} must be a positive number of metres, got {value!r}")
+        if booms not in BOOM_MODES:
+            raise InvalidInputError(f"booms must be one of {', '.join(map(repr, BOOM_MODES))}, got {booms!r}")
+        if boom_half_width >= rope_length:
+            raise InvalidInputError(f"boom_half_width ({boom_half_width} m) must be below rope_length "
+                                    f"({rope_length} m): the outer boom ends at the tip, above the container")
+        self.site = site
+        self.crane = crane
+        self.kin = CraneKinematics(crane)
+        self.rope_length = float(rope_length)
+        self.boom_half_width = float(boom_half_width)
+        self.lidar_range = float(lidar_range)
+        self.booms = booms
+        self.size = site.container_size.copy()
+        self.half = self.size / 2.0
+        self.height = float(self.size[2])
+        self.setup_ids = tuple(s.id for s in site.setups)
+        setups = site.setups
+        self.base_xy = np.array([[s.base.x, s.base.y] for s in setups])
+        self.cos_h = np.array([math.cos(s.base.heading) for s in setups])
+        self.sin_h = np.array([math.sin(s.base.heading) for s in setups])
+        count = max(len(site.merged_lo) + len(s.carrier_lo) for s in setups)
+        self.static_lo = np.full((len(setups), count, 3), _FAR)
+        self.static_hi = np.full((len(setups), count, 3), _FAR)
+        self._static_scalar: list[tuple[tuple[float, ...], ...]] = []
+        for k, s in enumerate(setups):
+            lo = np.concatenate([site.merged_lo, s.carrier_lo]) - self.half
+            hi = np.concatenate([site.merged_hi, s.carrier_hi]) + self.half
+            self.static_lo[k, :len(lo)] = lo
+            self.static_hi[k, :len(hi)] = hi
+            self._static_scalar.append(tuple(tuple(a + b) for a, b in zip(lo.tolist(), hi.tolist(), strict=True)))
+        self.ws_lo = tuple(site.workspace_lo.tolist())
+        self.ws_hi = tuple(site.workspace_hi.tolist())
+
+    def setup_index(self, setup_id: int) -> int:
+        """Row of setup ``setup_id`` in the per-setup arrays.
+
+        Raises:
+            InvalidInputError: For an unknown id.
+        """
+        if setup_id not in self.setup_ids:
+            raise InvalidInputError(f"site {self.site.name!r} has no setup {setup_id!r}; "
+                                    f"its setups are {', '.join(map(str, self.setup_ids))}")
+        return self.setup_ids.index(setup_id)
+
+    # -- one environment -----------------------------------------------------------------------
+    def tip_in_crane(self, k: int, hx: float, hy: float, hz: float) -> tuple[float, float, float]:
+        """The boom tip for hook (hx, hy, hz) [m, site] in the crane frame of setup row ``k``."""
+        dx, dy = hx - self.base_xy[k, 0], hy - self.base_xy[k, 1]
+        c, s = self.cos_h[k], self.sin_h[k]
+        return float(c * dx + s * dy), float(-s * dx + c * dy), hz + self.rope_length
+
+    def in_workspace(self, hx: float, hy: float, hz: float) -> bool:
+        """Whether the hook lies in the site's working box."""
+        lo, hi = self.ws_lo, self.ws_hi
+        return lo[0] <= hx <= hi[0] and lo[1] <= hy <= hi[1] and lo[2] <= hz <= hi[2]
+
+    def clearance(self, k: int, others: tuple[tuple[float, ...], ...], hx: float, hy: float, hz: float) -> float:
+        """Distance [m] from the container under hook (hx, hy, hz) to the nearest object, 0 on contact.
+
+        Args:
+            k: Setup row.
+            others: The other containers as grown boxes ``(x_lo, y_lo, z_lo, x_hi, y_hi, z_hi)``.
+            hx: Hook x [m, site].
+            hy: Hook y [m, site].
+            hz: Hook z [m, site].
+        """
+        cz = hz - self.half[2]
+        best = hz - self.height  # the ground: the container's bottom height
+        if best <= 0.0:
+            return 0.0
+        best_sq = best * best
+        for box in self._static_scalar[k] + others:
+            gx = max(box[0] - hx, hx - box[3], 0.0)
+            gy = max(box[1] - hy, hy - box[4], 0.0)
+            gz = max(box[2] - cz, cz - box[5], 0.0)
+            sq = gx * gx + gy * gy + gz * gz
+            if sq < best_sq:
+                best_sq = sq
+                if sq == 0.0:
+                    return 0.0
+        return math.sqrt(best_sq)
+
+    def boom_hit(self, k: int, q: tuple[float, ...], hx: float, hy: float, hz: float) -> bool:
+        """Whether the inner or outer boom of configuration ``q`` meets the container under the hook."""
+        if self.booms == "none":
+            return False
+        kx, ky, kz = self.kin.knuckle(q)
+        c, s = self.cos_h[k], self.sin_h[k]
+        bx, by = self.base_xy[k]
+        knuckle = (float(bx + c * kx - s * ky), float(by + s * kx + c * ky), kz)
+        pivot = (float(bx), float(by), self.kin.l1)
+        tip = (hx, hy, hz + self.rope_length)
+        r = self.boom_half_width
+        h = self.half
+        lo = (hx - h[0] - r, hy - h[1] - r, hz - self.height - r)
+        hi = (hx + h[0] + r, hy + h[1] + r, hz + r)
+        if segment_hits_box(pivot, knuckle, lo, hi):
+            return True
+        return self.booms == "all" and segment_hits_box(knuckle, tip, lo, hi)
+
+    def grown_container(self, center: FloatArray) -> tuple[float, ...]:
+        """A container at ``center`` grown by the carried container's half size (for :meth:`clearance`)."""
+        lo = center - self.size
+        hi = center + self.size
+        return tuple(lo.tolist() + hi.tolist())
+
+    # -- many environments ---------------------------------------------------------------------
+    def tips_in_crane(self, k: np.ndarray, hook: FloatArray) -> FloatArray:
+        """Batched :meth:`tip_in_crane`: setup rows ``(N,)`` and hooks ``(N, 3)`` -> tips ``(N, 3)``."""
+        dx = hook[:, 0] - self.base_xy[k, 0]
+        dy = hook[:, 1] - self.base_xy[k, 1]
+        c, s = self.cos_h[k], self.sin_h[k]
+        out = np.empty_like(hook)
+        out[:, 0] = c * dx + s * dy
+        out[:, 1] = c * dy - s * dx
+        out[:, 2] = hook[:, 2] + self.rope_length
+        return out
+
+    def in_workspace_batch(self, hook: FloatArray) -> BoolArray:
+        """Batched :meth:`in_workspace`."""
+        inside = np.all((hook >= self.site.workspace_lo) & (hook <= self.site.workspace_hi), axis=1)
+        return np.asarray(inside)
+
+    def clearance_batch(self, box_lo: FloatArray, box_hi: FloatArray, hook: FloatArray) -> FloatArray:
+        """Batched :meth:`clearance` against per-environment grown boxes ``(N, M, 3)`` and the ground."""
+        ground = np.maximum(hook[:, 2] - self.height, 0.0)
+        out: FloatArray = np.minimum(self.box_clearance_batch(box_lo, box_hi, hook), ground)
+        return out
+
+    def box_clearance_batch(self, box_lo: FloatArray, box_hi: FloatArray, hook: FloatArray) -> FloatArray:
+        """Distance [m] from the containers under ``hook`` ``(N, 3)`` to the nearest grown box (not the ground)."""
+        center = hook.copy()
+        center[:, 2] -= self.half[2]
+        gap = box_lo - center[:, None, :]
+        np.maximum(gap, center[:, None, :] - box_hi, out=gap)
+        np.maximum(gap, 0.0, out=gap)
+        out: FloatArray = np.sqrt(np.einsum("nmk,nmk->nm", gap, gap).min(axis=1))
+        return out
+
+    def boom_hit_batch(self, k: np.ndarray, q: FloatArray, hook: FloatArray) -> BoolArray:
+        """Batched :meth:`boom_hit`."""
+        if self.booms == "none":
+            return np.zeros(len(hook), dtype=bool)
+        knuckle_c = self.kin.knuckle_batch(q)
+        c, s = self.cos_h[k], self.sin_h[k]
+        bx, by = self.base_xy[k, 0], self.base_xy[k, 1]
+        n = len(hook)
+        pts = np.empty((n, 3, 3))  # pivot, knuckle, tip
+        pts[:, 0, 0] = bx
+        pts[:, 0, 1] = by
+        pts[:, 0, 2] = self.kin.l1
+        pts[:, 1, 0] = bx + c * knuckle_c[:, 0] - s * knuckle_c[:, 1]
+        pts[:, 1, 1] = by + s * knuckle_c[:, 0] + c * knuckle_c[:, 1]
+        pts[:, 1, 2] = knuckle_c[:, 2]
+        pts[:, 2] = hook
+        pts[:, 2, 2] += self.rope_length
+        r = self.boom_half_width
+        lo = hook - self.half - r
+        lo[:, 2] = hook[:, 2] - self.height - r
+        hi = hook + self.half + r
+        hi[:, 2] = hook[:, 2] + r
+        if self.booms == "inner":
+            inner: BoolArray = segments_hit_boxes(pts[:, 0], pts[:, 1], lo, hi)
+            return inner
+        both = segments_hit_boxes(pts[:, :2], pts[:, 1:], lo[:, None, :], hi[:, None, :]).any(axis=1)
+        return np.asarray(both)
