@@ -1,0 +1,218 @@
+"""Drawings of a crane: a side view (signed radius vs height) and a top view (x-y), with matplotlib.
+
+matplotlib is imported inside the functions, so ``import robocrane`` never loads it, and figures are
+built on :class:`matplotlib.figure.Figure` without pyplot, so no display backend is needed (Agg-safe).
+
+>>> import robocrane
+>>> from robocrane.plotting import plot_crane
+>>> crane = robocrane.copma510()
+>>> plot_crane(crane, [crane.home], "crane.png")  # doctest: +SKIP
+PosixPath('crane.png')
+
+The side view is drawn in the vertical plane of the slew: the signed radius ``R`` is the horizontal
+distance from the slew axis along the direction the turntable faces (negative when the boom reaches
+over the top, behind the slew axis). Lengths are in metres.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from robocrane._checks import FloatArray
+from robocrane.errors import BackendUnavailableError, InvalidInputError, ModelFileError
+
+if TYPE_CHECKING:  # pragma: no cover
+    from matplotlib.axes import Axes
+
+    from robocrane.kinematics.crane import Crane
+
+#: One colour per configuration (matplotlib's tab10, colour-blind friendly enough for three).
+COLORS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b")
+#: Line widths [pt] of the inner boom, the outer boom (d4) and the telescopes d5, d6, d7.
+BOOM_WIDTHS = (6.0, 4.5, 3.6, 2.8, 2.0)
+ENVELOPE_COLOR = "#9ecae1"
+GRID_STEP_M = 0.1
+
+
+def _matplotlib() -> Any:
+    try:
+        import matplotlib
+        from matplotlib.figure import Figure
+    except ImportError as exc:  # pragma: no cover - a core dependency
+        raise BackendUnavailableError("plotting needs matplotlib: pip install matplotlib") from exc
+    return matplotlib, Figure
+
+
+def crane_points(crane: Crane, q: Any) -> FloatArray:
+    """The joint points of one configuration in the world, shape ``(7, 3)`` [m].
+
+    Rows: the base on the slew axis, the inner-boom pivot, the knuckle, then the ends of d4, d5, d6
+    and d7 (the last row is the boom tip).
+    """
+    frames = crane.chain.frames(crane.check_q(q))
+    if frames.ndim != 3:
+        raise InvalidInputError("crane_points takes one configuration of 7 joint values")
+    origins = frames[:, :3, 3]
+    return np.vstack([[0.0, 0.0, 0.0], origins[1], origins[3], origins[4:8]])
+
+
+def _side(points: FloatArray, slew: float) -> tuple[FloatArray, FloatArray]:
+    return points[:, 0] * math.cos(slew) + points[:, 1] * math.sin(slew), points[:, 2]
+
+
+def draw_crane(crane: Crane, q: Any, ax_side: Axes | None = None, ax_top: Axes | None = None, *,
+               envelope: bool = True, label: str | None = None, color: str | None = None) -> tuple[Any, Any]:
+    """Draw one configuration on a side view and/or a top view.
+
+    Args:
+        crane: The crane.
+        q: One configuration ``(7,)`` [rad, m]; joint limits are not enforced (a drawing may show a
+            configuration beyond them).
+        ax_side: Axes for the side view (signed radius vs height); a new figure with both views is
+            made when both axes are None.
+        ax_top: Axes for the top view (x, y).
+        envelope: Also draw the reachable region faintly (see :func:`draw_envelope`).
+        label: Legend entry; by default the joint values in degrees and metres.
+        color: Matplotlib colour of this configuration.
+
+    Returns:
+        ``(ax_side, ax_top)``, either of which may be None when not drawn.
+
+    Raises:
+        InvalidInputError: If ``q`` is not 7 finite numbers.
+    """
+    arr = crane.check_q(q)
+    if arr.shape != (7,):
+        raise InvalidInputError("draw_crane takes one configuration of 7 joint values; use plot_crane for several")
+    if ax_side is None and ax_top is None:
+        _, figure_cls = _matplotlib()
+        fig = figure_cls(figsize=(12, 5.5), layout="constrained")
+        ax_side, ax_top = fig.subplots(1, 2, width_ratios=(1.35, 1.0))
+    color = color or COLORS[0]
+    label = default_label(arr) if label is None else label
+    points = crane_points(crane, arr)
+    if envelope:
+        draw_envelope(crane, ax_side, ax_top, slew=float(arr[0]))
+    if ax_side is not None:
+        r, z = _side(points, float(arr[0]))
+        _draw_booms(ax_side, r, z, color, label)
+        _style(ax_side, "side view (in the slew plane)", "signed radius R [m]", "height z [m]")
+        ax_side.axhline(0.0, color="0.35", lw=1.0, zorder=0)
+    if ax_top is not None:
+        _draw_booms(ax_top, points[:, 0], points[:, 1], color, label, carrier_ms=7.0)
+        _style(ax_top, "top view", "x [m]", "y [m]")
+    return ax_side, ax_top
+
+
+def _draw_booms(ax: Axes, u: FloatArray, v: FloatArray, color: str, label: str, carrier_ms: float = 13.0) -> None:
+    ax.plot(u[:2], v[:2], color="0.45", lw=8.0, solid_capstyle="butt", zorder=2)  # turntable
+    ax.plot(u[0], v[0], marker="s", ms=carrier_ms, color="0.3", zorder=2)         # carrier on the slew axis
+    for i, width in enumerate(BOOM_WIDTHS):                                       # inner boom, d4 .. d7
+        ax.plot(u[i + 1:i + 3], v[i + 1:i + 3], color=color, lw=width, solid_capstyle="round", zorder=3,
+                alpha=1.0 if i < 2 else 0.8, label=label if i == 0 else None)
+    ax.plot(u[1:3], v[1:3], "o", ms=6, mfc="white", mec="black", zorder=4)      # luff and fold joints
+    ax.plot(u[3:6], v[3:6], "|", ms=9, color="black", zorder=4)                   # telescope joints
+    ax.plot(u[6], v[6], marker="*", ms=13, mfc=color, mec="black", zorder=5)      # boom tip
+    ax.annotate(f"tip ({round(u[6], 2) + 0.0:.2f}, {round(v[6], 2) + 0.0:.2f}) m", (u[6], v[6]),  # no "-0.00"
+                textcoords="offset points",
+                xytext=(6, 6), fontsize=8, color=color)
+
+
+def _style(ax: Axes, title: str, xlabel: str, ylabel: str) -> None:
+    ax.set_title(title)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(True, color="0.9", lw=0.6)
+
+
+def default_label(q: FloatArray) -> str:
+    """A legend entry for ``q``: the three angles in degrees and the four extensions in metres."""
+    angles = ", ".join(f"{math.degrees(v):.0f}" for v in q[:3])
+    ext = ", ".join(f"{v:.1f}" for v in q[3:])
+    return f"theta = ({angles}) deg, d = ({ext}) m"
+
+
+def draw_envelope(crane: Crane, ax_side: Axes | None, ax_top: Axes | None = None, *, slew: float = 0.0) -> None:
+    """Draw the reachable region of the boom tip faintly behind the crane.
+
+    The side view shows the workspace cut by the vertical plane of the slew angle ``slew`` [rad]
+    (``crane.reachable`` on a 0.1 m grid); the top view shows the circle of greatest horizontal reach.
+    When the workspace test is unavailable, sampled FK of configurations within the limits is drawn
+    instead.
+    """
+    reach = crane.l3 + crane.extension_range[1]
+    r = np.arange(-reach - 0.5, reach + 0.5, GRID_STEP_M)
+    z = np.arange(crane.l1 - reach - 0.5, crane.l1 + reach + 0.5, GRID_STEP_M)
+    grid_r, grid_z = np.meshgrid(r, z)
+    points = np.stack([grid_r * math.cos(slew), grid_r * math.sin(slew), grid_z], axis=-1)
+    try:
+        inside = np.asarray(crane.reachable(points), dtype=float)
+    except (ImportError, AttributeError, NotImplementedError):
+        inside = None
+    if inside is not None:
+        if ax_side is not None:
+            ax_side.contourf(grid_r, grid_z, inside, levels=[0.5, 1.5], colors=[ENVELOPE_COLOR], alpha=0.35, zorder=0)
+            ax_side.contour(grid_r, grid_z, inside, levels=[0.5], colors=[ENVELOPE_COLOR], linewidths=0.8, zorder=0)
+            ax_side.fill([], [], color=ENVELOPE_COLOR, alpha=0.35, label="reachable by the boom tip")
+        radius = float(np.abs(grid_r[inside > 0.5]).max()) if inside.any() else 0.0
+    else:
+        q = crane.random_configurations(20_000, np.random.default_rng(0))
+        tip = crane.position(q)
+        signed = tip[:, 0] * np.cos(q[:, 0]) + tip[:, 1] * np.sin(q[:, 0])
+        if ax_side is not None:
+            ax_side.plot(signed, tip[:, 2], ",", color=ENVELOPE_COLOR, alpha=0.5, zorder=0,
+                         label="sampled boom-tip positions")
+        radius = float(np.hypot(tip[:, 0], tip[:, 1]).max())
+    if ax_top is not None and radius > 0.0:
+        angle = np.linspace(0.0, 2.0 * math.pi, 361)
+        ax_top.fill(radius * np.cos(angle), radius * np.sin(angle), color=ENVELOPE_COLOR, alpha=0.2, zorder=0,
+                    label=f"greatest reach {radius:.1f} m")
+
+
+def plot_crane(crane: Crane, configurations: Any, path: str | Path, *, labels: Sequence[str] | None = None,
+               envelope: bool = True, title: str | None = None, dpi: int = 150) -> Path:
+    """Draw one or more configurations side by side (side and top view) and save the figure.
+
+    Args:
+        crane: The crane.
+        configurations: One configuration ``(7,)`` or several ``(k, 7)`` [rad, m].
+        path: Output image; the format follows the suffix (.png, .svg, .pdf).
+        labels: One legend entry per configuration (default: the joint values).
+        envelope: Draw the reachable region faintly (in the plane of the first configuration's slew).
+        title: Figure title (default: the crane's name).
+        dpi: Resolution of raster formats.
+
+    Returns:
+        The path written.
+
+    Raises:
+        InvalidInputError: On malformed configurations or a label count that does not match.
+        ModelFileError: If the file cannot be written.
+    """
+    qs = crane.check_q(configurations).reshape(-1, 7)
+    if labels is not None and len(labels) != len(qs):
+        raise InvalidInputError(f"got {len(labels)} labels for {len(qs)} configurations")
+    _, figure_cls = _matplotlib()
+    fig = figure_cls(figsize=(12, 5.5), layout="constrained")
+    ax_side, ax_top = fig.subplots(1, 2, width_ratios=(1.35, 1.0))
+    for i, q in enumerate(qs):
+        draw_crane(crane, q, ax_side, ax_top, envelope=envelope and i == 0, color=COLORS[i % len(COLORS)],
+                   label=None if labels is None else labels[i])
+    ax_side.legend(loc="lower left", fontsize=8, framealpha=0.9)
+    handles, names = ax_top.get_legend_handles_labels()
+    keep = [(h, n) for h, n in zip(handles, names, strict=True) if n.startswith("greatest reach")]
+    if keep:
+        ax_top.legend(*zip(*keep, strict=True), loc="lower left", fontsize=8, framealpha=0.9)
+    fig.suptitle(title if title is not None else f"{crane.name}: boom tip and links [m]")
+    path = Path(path)
+    try:
+        fig.savefig(path, dpi=dpi)
+    except (OSError, ValueError) as exc:
+        raise ModelFileError(f"cannot write the figure to {path}: {exc}") from exc
+    return path

@@ -1,0 +1,79 @@
+"""robocrane.plotting: the drawn points are the FK points, files are written, bad input is refused."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import robocrane
+from robocrane.errors import InvalidInputError, ModelFileError
+
+pytest.importorskip("matplotlib")
+from matplotlib.figure import Figure  # noqa: E402
+
+from robocrane.plotting import crane_points, default_label, draw_crane, plot_crane  # noqa: E402
+
+Q = [math.radians(35), math.radians(-15), math.radians(95), 5.0, 2.0, 1.0, 0.0]
+
+
+def test_crane_points_follow_the_geometry(crane: robocrane.Crane) -> None:
+    points = crane_points(crane, Q)
+    assert points.shape == (7, 3)
+    np.testing.assert_allclose(points[0], [0.0, 0.0, 0.0])
+    np.testing.assert_allclose(points[1], [0.0, 0.0, crane.l1], atol=1e-12)                  # luff pivot
+    np.testing.assert_allclose(np.linalg.norm(points[2] - points[1]), crane.l3, atol=1e-12)   # inner boom
+    np.testing.assert_allclose(np.linalg.norm(np.diff(points[2:], axis=0), axis=1), Q[3:], atol=1e-12)  # d4..d7
+    np.testing.assert_allclose(points[-1], crane.position(Q), atol=1e-12)
+
+
+def test_draw_crane_puts_the_tip_at_the_fk_position(crane: robocrane.Crane) -> None:
+    fig = Figure()
+    ax_side, ax_top = fig.subplots(1, 2)
+    draw_crane(crane, Q, ax_side, ax_top, envelope=True, label="reach")
+    tip = crane.position(Q)
+    signed_radius = tip[0] * math.cos(Q[0]) + tip[1] * math.sin(Q[0])
+    stars = [line for line in ax_side.lines if line.get_marker() == "*"]
+    assert len(stars) == 1
+    np.testing.assert_allclose([stars[0].get_xdata()[0], stars[0].get_ydata()[0]], [signed_radius, tip[2]],
+                               atol=1e-12)
+    top_star = next(line for line in ax_top.lines if line.get_marker() == "*")
+    np.testing.assert_allclose([top_star.get_xdata()[0], top_star.get_ydata()[0]], tip[:2], atol=1e-12)
+    assert "reach" in ax_side.get_legend_handles_labels()[1]
+    assert ax_side.get_xlabel() == "signed radius R [m]" and ax_top.get_ylabel() == "y [m]"
+
+
+def test_draw_crane_makes_its_own_figure(crane: robocrane.Crane) -> None:
+    ax_side, ax_top = draw_crane(crane, crane.home, envelope=False)
+    assert ax_side.figure is ax_top.figure
+    assert default_label(np.asarray(crane.home)) == "theta = (0, -45, 45) deg, d = (3.2, 0.0, 0.0, 0.0) m"
+
+
+def test_plot_crane_writes_a_png(crane: robocrane.Crane, tmp_path: Path) -> None:
+    path = plot_crane(crane, [crane.home, Q], tmp_path / "crane.png", labels=["home", "reach"], dpi=60)
+    assert path == tmp_path / "crane.png"
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    single = plot_crane(crane, crane.home, tmp_path / "one.svg", envelope=False)
+    assert single.read_text().lstrip().startswith("<?xml")
+
+
+def test_plot_crane_bad_input(crane: robocrane.Crane, tmp_path: Path) -> None:
+    with pytest.raises(InvalidInputError, match="q has 2 values but 7 are expected"):
+        plot_crane(crane, [[0.0, 1.0]], tmp_path / "x.png")
+    with pytest.raises(InvalidInputError, match="got 1 labels for 2 configurations"):
+        plot_crane(crane, [crane.home, Q], tmp_path / "x.png", labels=["one"])
+    with pytest.raises(InvalidInputError, match="one configuration"):
+        draw_crane(crane, [crane.home, Q])
+    with pytest.raises(ModelFileError, match="cannot write the figure"):
+        plot_crane(crane, crane.home, tmp_path / "missing" / "x.png", envelope=False)
+
+
+def test_importing_plotting_does_not_load_matplotlib() -> None:
+    code = "import sys, json, robocrane.plotting; print(json.dumps('matplotlib' in sys.modules))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=60)
+    assert json.loads(out.stdout) is False
