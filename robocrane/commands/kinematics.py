@@ -386,15 +386,21 @@ def _solve_in_blocks(crane: Crane, points: np.ndarray, method: str,
 
 # -- workspace ---------------------------------------------------------------------------------
 @click.command("workspace")
-@click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=Path), required=True, metavar="PNG",
-              help="Image file to write (PNG, SVG or PDF, by extension).")
+@click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=Path), required=True, metavar="FILE",
+              help="Image file to write (.png, .svg or .pdf).")
 @crane_option
 def workspace(output: Path, crane: Crane) -> None:
     """Draw the reach envelope of the boom tip: side view (r, z) and top view.
 
-    The envelope is the exact workspace of the crane (Crane.reachable), within the joint limits.
+    The envelope is the exact workspace test (Crane.reachable) within the joint limits, drawn behind
+    the crane at its home configuration.
+
+    \b
+    Example:   robocrane workspace -o workspace.png
+    In Python: robocrane.plotting.plot_crane(crane, crane.home, "workspace.png")
     """
     from robocrane import plotting
 
-    path = plotting.plot_workspace(crane, output)
+    path = plotting.plot_crane(crane, crane.home, output, labels=["home"],
+                               title=f"{crane.name}: reach envelope of the boom tip, crane at home [m]")
     click.echo(f"Wrote {path}")
