@@ -1,9 +1,141 @@
-"""CLI commands of the localization layer (filled in by its issue)."""
+"""CLI commands of the localization layer: ``pick`` (Action Strategy 1) and ``plot`` (crane pictures).
+
+Each command parses its arguments, makes one library call and renders the answer; the geometry lives
+in :mod:`robocrane.localization` and the drawing in :mod:`robocrane.plotting`.
+"""
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
+from pathlib import Path
+
 import click
+
+from robocrane.commands._common import (
+    EXIT_FAILURE,
+    crane_option,
+    fmt_float,
+    fmt_joint,
+    fmt_point,
+    json_option,
+    numbers_callback,
+    parse_number,
+    print_json,
+    print_table,
+    radians_option,
+    simple_table,
+)
+from robocrane.kinematics.crane import Crane
+from robocrane.kinematics.ik import BACKENDS
+from robocrane.localization import PickPlan, Site, plan_pick
 
 
 def register(group: click.Group) -> None:
     """Add this module's commands to the ``robocrane`` group."""
+    for command in (pick, plot):
+        group.add_command(command)
+
+
+def _q_si(crane: Crane, values: Sequence[float], radians: bool) -> list[float]:
+    """Joint values as typed (degrees unless ``radians``, metres) -> SI, by the crane's joint kinds."""
+    return [v if radians or kind == "prismatic" else math.radians(v)
+            for v, kind in zip(values, crane.joint_kinds, strict=True)]
+
+
+def _number_callback(ctx: click.Context, param: click.Parameter, value: str | None) -> float | None:
+    """Click callback for a one-number option of ``type=str``: a finite float, one clear message otherwise."""
+    if value is None:
+        return None
+    return parse_number(value, param.opts[0] if isinstance(param, click.Option) else str(param.name))
+
+
+# -- pick --------------------------------------------------------------------------------------
+@click.command("pick")
+@click.option("--site", "site_path", required=True, type=click.Path(dir_okay=False, path_type=Path), metavar="FILE",
+              help="Site file (TOML) with the setup positions, pick-up zones and cameras.")
+@click.option("--setup", "setup_id", required=True, type=int, metavar="N", help="Setup position the crane stands at.")
+@click.option("--bbox", nargs=4, required=True, metavar="X1 Y1 X2 Y2", callback=numbers_callback,
+              help="Detection box in that setup's camera image, top-left and bottom-right corners [px].")
+@click.option("--z", "z", required=True, type=str, metavar="Z", callback=_number_callback,
+              help="Lidar height of the box centre's point, e.g. the container top [m, site frame].")
+@click.option("--clearance", default="2.0", show_default=True, type=str, metavar="M",
+              callback=_number_callback,
+              help="Height of the hook's approach point above that point [m].")
+@click.option("--from", "q_from", nargs=7, default=None, metavar="T1 T2 T3 D4 D5 D6 D7", callback=numbers_callback,
+              help="Current configuration: the command stays close to it [deg, m]. Default: home.")
+@radians_option
+@click.option("--method", type=click.Choice(list(BACKENDS)), default="closed-form", show_default=True,
+              help="IK backend.")
+@json_option
+def pick(site_path: Path, setup_id: int, bbox: tuple[float, ...], z: float, clearance: float,
+         q_from: tuple[float, ...] | None, radians: bool, method: str, as_json: bool) -> None:
+    """Detection box to joint command: localize the container, approach it from above, solve the IK.
+
+    The box centre's pixel ray meets the plane at the lidar height Z (equation 7), the hook's
+    approach point is CLEARANCE above it, and the IK puts the boom tip there from the setup's base
+    pose. Exit 0 with the joint command, 1 when the point is out of reach from that setup (the
+    setups that can reach it are named), 2 on bad input. --json prints SI units ([rad], [m]).
+
+    \b
+    Example:   robocrane pick --site examples/site.toml --setup 3 --bbox 600 300 700 420 --z 2.6
+    In Python: robocrane.localization.plan_pick(Site.from_file(path), 3, bbox, z=2.6, q0=q)
+    """
+    site = Site.from_file(site_path)
+    q0 = None if q_from is None else _q_si(site.crane, q_from, radians)
+    plan = plan_pick(site, setup_id, bbox, z, clearance=clearance, q0=q0, method=method)
+    if as_json:
+        print_json({"success": plan.success, "setup": plan.setup_id, "bbox": plan.bbox, "pixel": plan.pixel,
+                    "point_site": plan.point_site, "approach_site": plan.approach_site,
+                    "target_crane": plan.target_crane, "joint_names": list(site.crane.joint_names), "q": plan.q,
+                    "tip_site": plan.tip_site, "position_error": plan.ik.position_error, "method": plan.ik.method,
+                    "in_zone": plan.in_zone, "reason": plan.reason, "reachable_setups": list(plan.reachable_setups)})
+    else:
+        _print_plan(site.crane, plan)
+    if not plan.in_zone:
+        click.echo(f"Note: the localized point lies outside the pick-up zone of setup {plan.setup_id}.", err=True)
+    if not plan.success:
+        click.echo(f"Error: {plan.reason}", err=True)
+        raise click.exceptions.Exit(EXIT_FAILURE)
+
+
+def _print_plan(crane: Crane, plan: PickPlan) -> None:
+    summary = simple_table("", "", show_header=False)
+    summary.add_row("box centre [px]", "(" + ", ".join(fmt_float(float(v), 2) for v in plan.pixel) + ")")
+    summary.add_row("container point, site [m]", fmt_point(plan.point_site, 3))
+    summary.add_row("approach point, site [m]", fmt_point(plan.approach_site, 3))
+    summary.add_row("boom-tip target, crane [m]", fmt_point(plan.target_crane, 3))
+    summary.add_row("method", plan.ik.method)
+    summary.add_row("position error [m]", f"{plan.ik.position_error:.3g}")
+    print_table(summary, f"Pick from setup {plan.setup_id}")
+    title = "Joint command" if plan.success else "Joints (best configuration found, not a command)"
+    joints = simple_table("joint", "value", "unit")
+    for name, kind, value in zip(crane.joint_names, crane.joint_kinds, plan.q.tolist(), strict=True):
+        joints.add_row(name, *fmt_joint(value, kind))
+    print_table(joints, title)
+
+
+# -- plot --------------------------------------------------------------------------------------
+@click.command("plot")
+@click.option("--theta", nargs=3, required=True, metavar="T1 T2 T3", callback=numbers_callback,
+              help="Slew, luff and fold angles theta1 theta2 theta3 [deg, or rad with --radians].")
+@click.option("--d", "d", nargs=4, default=None, metavar="D4 D5 D6 D7", callback=numbers_callback,
+              help="Telescope extensions d4 d5 d6 d7 [m]. Default: retracted (the lower limits).")
+@radians_option
+@click.option("-o", "--output", required=True, type=click.Path(dir_okay=False, path_type=Path), metavar="FILE",
+              help="Image file to write (.png, .svg or .pdf).")
+@crane_option
+def plot(theta: tuple[float, ...], d: tuple[float, ...] | None, radians: bool, output: Path, crane: Crane) -> None:
+    """Draw the crane in side and top view (booms, joints, boom tip, reach envelope) to an image file.
+
+    \b
+    Example:   robocrane plot --theta 30 -45 60 --d 4 1 1 0 -o crane.png
+    In Python: robocrane.plotting.plot_crane(crane, q, "crane.png")
+    """
+    extensions = d if d is not None else tuple(float(v) for v in crane.limits.lower[3:])
+    q = _q_si(crane, (*theta, *extensions), radians)
+    crane.check_limits(q)
+    from robocrane.plotting import plot_crane
+
+    path = plot_crane(crane, q, output)
+    click.echo(f"wrote {path}")
