@@ -6,6 +6,7 @@ by the library under test.
 
 from __future__ import annotations
 
+import csv
 import json
 import math
 from pathlib import Path
@@ -267,3 +268,174 @@ def test_urdf_write_to_a_missing_folder(tmp_path: Path) -> None:
     target = tmp_path / "no" / "crane.urdf"
     assert_one_line_error(run("urdf", "-o", str(target)), 2,
                           f"Error: cannot write URDF to {target}: No such file or directory")
+
+
+# -- ik --------------------------------------------------------------------------------------
+LOWER = [math.radians(-200), math.radians(-80), math.radians(-80), 3.2, 0.0, 0.0, 0.0]
+UPPER = [math.radians(200), math.radians(10), math.radians(100), 5.8, 2.6, 2.6, 2.6]
+JOINTS = ["slew", "luff", "fold", "tele1", "tele2", "tele3", "tele4"]
+
+
+def tip_by_hand(q: list[float]) -> list[float]:
+    """Boom-tip position of the crane: the outer boom makes the angle theta2 + theta3 with the vertical."""
+    t1, t2, t3 = q[:3]
+    extension = sum(q[3:])
+    radius = extension * math.sin(t2 + t3) + L3 * math.cos(t2)
+    return [radius * math.cos(t1), radius * math.sin(t1), L1 - L3 * math.sin(t2) + extension * math.cos(t2 + t3)]
+
+
+def assert_within_limits(q: list[float]) -> None:
+    assert all(lo <= v <= hi for lo, v, hi in zip(LOWER, q, UPPER, strict=True)), q
+
+
+@pytest.mark.parametrize("method", ["closed-form", "qp"])
+def test_ik_success_json(method: str) -> None:
+    target = [6.0, 2.0, 9.0]
+    result = run("ik", *map(str, target), "--method", method, "--json")
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    assert {"success", "q", "position_error", "method", "reason"} <= set(data)
+    assert data["success"] is True and data["method"] == method and data["reason"] == ""
+    assert data["position_error"] < 1e-6
+    np.testing.assert_allclose(tip_by_hand(data["q"]), target, atol=1e-6)
+    assert_within_limits(data["q"])
+
+
+def test_ik_table_and_negative_coordinates() -> None:
+    # The target is behind the crane (x < 0): "-4" must be read as a number, not an option.
+    result = run("ik", "-4", "-3", "8")
+    assert result.exit_code == 0, result.output
+    lines = rows(result.stdout)
+    assert [line[0] for line in lines if line and line[0] in JOINTS] == JOINTS
+    assert ["target", "[m]", "(-4.000000,", "-3.000000,", "8.000000)"] in lines
+    assert ["method", "closed-form"] in lines and ["success", "yes"] in lines
+    slew_deg = float(next(line for line in lines if line[:1] == ["slew"])[1])
+    # The slew angle faces the target: atan2(-3, -4), or the same direction one turn away within +-200 deg.
+    facing = math.degrees(math.atan2(-3.0, -4.0))
+    assert min(abs(slew_deg - facing), abs(slew_deg - facing - 360.0)) < 1e-5
+
+
+def test_ik_from_is_degrees_and_metres() -> None:
+    # Start the QP at a solution of the target: it must stay there, which it only does if --from is read
+    # as degrees for the angles and metres for the extensions.
+    start_deg = [25.0, -30.0, 70.0, 4.0, 0.5, 0.5, 0.5]
+    start = [math.radians(v) for v in start_deg[:3]] + start_deg[3:]
+    target = tip_by_hand(start)
+    result = run("ik", *map(repr, target), "--method", "qp", "--from", *map(str, start_deg), "--json")
+    assert result.exit_code == 0, result.output
+    np.testing.assert_allclose(json.loads(result.stdout)["q"], start, atol=1e-6)
+    radians = run("ik", *map(repr, target), "--method", "qp", "--radians", "--from", *map(repr, start), "--json")
+    np.testing.assert_allclose(json.loads(radians.stdout)["q"], start, atol=1e-6)
+
+
+@pytest.mark.parametrize("method", ["closed-form", "qp"])
+def test_ik_unreachable_exits_1_with_reason_and_nearest_point(method: str) -> None:
+    # Far above the longest boom: l1 + l3 + 13.6 m = 22.2 m. The nearest point is named once, by the
+    # backend's reason (closed form) or by the CLI (numeric backends).
+    result = run("ik", "0", "0", "60", "--method", method)
+    assert result.exit_code == 1
+    assert "Traceback" not in result.output
+    (line,) = result.stderr.splitlines()
+    assert line.startswith("Error: ") and line.lower().count("nearest reachable point") == 1
+    assert ["success", "no"] in rows(result.stdout)
+    data = json.loads(run("ik", "0", "0", "60", "--method", method, "--json").stdout)
+    assert data["success"] is False and data["reason"]
+    assert len(data["nearest_reachable"]) == 3 and data["nearest_reachable"][2] < 60.0
+    assert_within_limits(data["q"])
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (["6", "abc", "9"], "Error: Invalid value: value 2 of X Y Z [m] must be a number, got 'abc'"),
+    (["6", "nan", "9"], "Error: Invalid value: value 2 of X Y Z [m] must be a finite number, got 'nan'"),
+    (["6", "2"], "Error: Invalid value: expected 3 numbers (X Y Z [m]), got 2: 6 2"),
+    (["6", "2", "9", "1"], "Error: Invalid value: expected 3 numbers (X Y Z [m]), got 4: 6 2 9 1"),
+    ([], "Error: give a target X Y Z [m] or --batch CSV"),
+    (["6", "2", "9", "--method", "newton"],
+     "Error: Invalid value for '--method': 'newton' is not one of 'closed-form', 'qp', 'pinocchio', 'placo'."),
+    (["6", "2", "9", "--from", "0", "-45", "45", "3.2", "0", "0"], "Error: Option '--from' requires 7 arguments."),
+    (["6", "2", "9", "--from", "0", "-45", "45", "3.2", "0", "x", "0"],
+     "Error: Invalid value for '--from': value 6 of --from must be a number, got 'x'"),
+    (["6", "2", "9", "-o", "out.csv"], "Error: -o/--output needs --batch CSV"),
+])
+def test_ik_bad_input_exit_2(args: list[str], message: str) -> None:
+    assert_one_line_error(run("ik", *args), 2, f"{message} (see 'robocrane ik --help')")
+
+
+# -- ik --batch ------------------------------------------------------------------------------
+def _write_targets(path: Path, points: list[list[float]], header: str = "x,y,z") -> Path:
+    path.write_text(header + "\n" + "".join(",".join(repr(v) for v in p) + "\n" for p in points))
+    return path
+
+
+def test_ik_batch_round_trip(tmp_path: Path) -> None:
+    configurations = [[0.3, -0.5, 0.9, 3.5, 0.2, 0.0, 1.0], [-2.0, -1.2, 1.5, 5.0, 2.6, 2.6, 2.6],
+                      [3.1, 0.1, -0.5, 3.2, 0.0, 0.0, 0.0]]
+    points = [tip_by_hand(q) for q in configurations] + [[0.0, 0.0, 60.0]]
+    targets = _write_targets(tmp_path / "targets.csv", points)
+    solutions = tmp_path / "solutions.csv"
+    result = run("ik", "--batch", str(targets), "-o", str(solutions))
+    assert result.exit_code == 1  # one target is out of reach
+    assert result.stderr.splitlines()[-1] == f"Solved 3 of 4 targets with closed-form; wrote {solutions}"
+    with solutions.open(newline="") as handle:
+        reader = csv.DictReader(handle)
+        assert reader.fieldnames == ["x", "y", "z", "success", "position_error", "slew_rad", "luff_rad", "fold_rad",
+                                     "tele1_m", "tele2_m", "tele3_m", "tele4_m", "reason"]
+        table = list(reader)
+    assert [[float(r[c]) for c in "xyz"] for r in table] == points  # exact: floats are written in full
+    assert [r["success"] for r in table] == ["true", "true", "true", "false"]
+    for row, point in zip(table[:3], points[:3], strict=True):
+        q = [float(row[c]) for c in reader.fieldnames[5:12]]
+        np.testing.assert_allclose(tip_by_hand(q), point, atol=1e-6)
+        assert_within_limits(q)
+        assert float(row["position_error"]) < 1e-6 and row["reason"] == ""
+    assert table[3]["reason"] != ""
+
+
+def test_ik_batch_large_file_to_stdout(tmp_path: Path) -> None:
+    rng = np.random.default_rng(7)
+    q = rng.uniform(LOWER, UPPER, size=(3000, 7))
+    points = [tip_by_hand(row) for row in q.tolist()]
+    targets = tmp_path / "many.csv"  # columns in any order, with spaces and capitals in the header
+    targets.write_text(" Z , x,y\n" + "".join(f"{p[2]!r},{p[0]!r},{p[1]!r}\n" for p in points))
+    result = run("ik", "--batch", str(targets))
+    assert result.exit_code == 0, result.stderr
+    assert result.stderr.splitlines()[-1] == "Solved 3000 of 3000 targets with closed-form"
+    table = list(csv.reader(result.stdout.splitlines()))
+    assert len(table) == 3001
+    np.testing.assert_array_equal(np.array([row[:3] for row in table[1:]], dtype=float), points)
+
+
+@pytest.mark.parametrize(("text", "message"), [
+    ("x,y,z\n1,2,3\n4,abc,6\n", "line 3, column y: 'abc' is not a number"),
+    ("x,y,z\n1,2,3\n\n4,5\n", "line 4: expected 3 fields (x,y,z), got 2"),
+    ("x,y,z\n1,2,inf\n", "line 2, column z: 'inf' is not a finite number"),
+    ("a,b,c\n1,2,3\n", "line 1: the header must name the columns x, y, z, got 'a,b,c'"),
+])
+def test_ik_batch_malformed_csv(tmp_path: Path, text: str, message: str) -> None:
+    path = tmp_path / "bad.csv"
+    path.write_text(text)
+    assert_one_line_error(run("ik", "--batch", str(path)), 2, f"Error: {path} {message}")
+
+
+def test_ik_batch_empty_and_header_only(tmp_path: Path) -> None:
+    empty = tmp_path / "empty.csv"
+    empty.write_text("")
+    assert_one_line_error(run("ik", "--batch", str(empty)), 2,
+                          f"Error: {empty} is empty: expected a header line naming the columns x, y, z")
+    header = tmp_path / "header.csv"
+    header.write_text("x,y,z\n")
+    assert_one_line_error(run("ik", "--batch", str(header)), 2, f"Error: {header} has a header but no targets")
+
+
+# -- workspace -------------------------------------------------------------------------------
+def test_workspace_writes_an_image(tmp_path: Path) -> None:
+    path = tmp_path / "workspace.png"
+    result = run("workspace", "-o", str(path))
+    assert result.exit_code == 0, result.output
+    assert result.stdout == f"Wrote {path}\n"
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    missing = tmp_path / "no" / "workspace.png"
+    result = run("workspace", "-o", str(missing))
+    assert result.exit_code == 2 and "Traceback" not in result.output
+    assert result.stderr.startswith(f"Error: cannot write the figure to {missing}: ")
+    assert len(result.stderr.splitlines()) == 1

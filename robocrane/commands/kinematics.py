@@ -292,7 +292,9 @@ def _ik_single(crane: Crane, point: tuple[float, ...], method: str, q0: list[flo
     if not result.success:
         assert nearest is not None
         reason = result.reason.rstrip(". ") or "not solved"
-        click.echo(f"Error: {reason}. Nearest reachable point: {fmt_point(nearest)} m.", err=True)
+        if "nearest reachable point" not in reason.lower():  # the closed form names it, the numeric backends do not
+            reason += f". Nearest reachable point: {fmt_point(nearest)} m"
+        click.echo(f"Error: {reason}.", err=True)
         raise click.exceptions.Exit(EXIT_FAILURE)
 
 
