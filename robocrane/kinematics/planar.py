@@ -20,7 +20,7 @@ exactly when one breakpoint is feasible: the reachability test and the solver sh
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -36,6 +36,10 @@ EPS_M = 1e-10
 EPS_RAD = 1e-12
 #: acos arguments within this of +-1 are tangencies and are clipped, not dropped.
 ACOS_TOL = 1e-12
+#: When the current luff reaches the target with every length slack at least this [m], it is taken
+#: without computing the breakpoints: the feasible set then holds an interval around it whose ends
+#: the breakpoints would find (docs/ik.md). Both the scalar and the vector solver use this shortcut.
+FAST_MARGIN_M = 1e-7
 
 
 class PlanarLimits:
@@ -62,6 +66,8 @@ class PlanarLimits:
         width3 = self.t3_hi - self.t3_lo
         self.w2_lo = max(self.d_min - EPS_M, 0.0) ** 2
         self.w2_hi = (self.d_max + EPS_M) ** 2
+        self.fast_w2_lo = (self.d_min + FAST_MARGIN_M) ** 2
+        self.fast_w2_hi = (self.d_max - FAST_MARGIN_M) ** 2
         self.l3sq = self.l3 * self.l3
         lines: list[tuple[float, float, float, float]] = []
         breaks: list[float] = []
@@ -148,6 +154,22 @@ def feasible(lim: PlanarLimits, p_r: FloatArray, p_z: FloatArray, t2: FloatArray
     return np.asarray(ok)
 
 
+def clear(lim: PlanarLimits, p_r: FloatArray, p_z: FloatArray, cos_t2: FloatArray, sin_t2: FloatArray) -> np.ndarray:
+    """Whether the luff with these cos, sin reaches ``p`` with every length slack >= FAST_MARGIN_M (no window test)."""
+    a = p_r * cos_t2 - p_z * sin_t2
+    w2 = p_r * p_r + p_z * p_z + lim.l3sq - 2.0 * lim.l3 * a
+    ok = (w2 <= lim.fast_w2_hi) & (w2 >= lim.fast_w2_lo)
+    if lim.fold_lines:
+        b = p_r * sin_t2 + p_z * cos_t2
+        folds = [sign * (a * cos_a - b * sin_a - lim.l3 * cos_a) >= FAST_MARGIN_M
+                 for _, cos_a, sin_a, sign in lim.fold_lines]
+        fold = folds[0]
+        for this in folds[1:]:
+            fold = fold & this if lim.fold_all else fold | this
+        ok &= fold
+    return np.asarray(ok)
+
+
 def complete(lim: PlanarLimits, p_r: FloatArray, p_z: FloatArray, t2: FloatArray) -> tuple[FloatArray, ...]:
     """Fold angle and total extension for luff ``t2``: ``(t2, t3 [rad], D [m])``, clipped into the limits.
 
@@ -192,6 +214,23 @@ class IKConstants:
         self.tele_span = tuple(h - low for h, low in zip(hi[3:], lo[3:], strict=True))
         self.tele_total = sum(self.tele_span)
         self.lower, self.upper = tuple(lo), tuple(hi)
+        self.names = tuple(crane.joint_names)
+        #: Lazily derived helpers (boundary curves), keyed by name.
+        self.extra: dict[str, Any] = {}
+        self.fast_planar, self.fast_solve = self._pack()
+
+    def _pack(self) -> tuple[tuple[Any, ...], tuple[Any, ...]]:
+        """The constants of :mod:`robocrane.kinematics.fast` as flat tuples (one unpacking per call)."""
+        lim = self.lim
+        folds = tuple((cos_a, sin_a, sign, lim.l3 * cos_a) for _, cos_a, sin_a, sign in lim.fold_lines)
+        breaks: tuple[tuple[tuple[float, float], float | None], ...] = tuple(
+            ((0.0, 0.0), lim.l3sq - d * d) for d in (lim.d_min, lim.d_max))
+        breaks += tuple(((a, lim.l3 * cos_a), None) for a, cos_a in lim.fold_breaks)
+        planar_pack = (lim.l3, lim.l3sq, 2.0 * lim.l3, lim.t2_lo, lim.t2_hi, lim.t2_mid, lim.w2_lo, lim.w2_hi,
+                       lim.fast_w2_lo, lim.fast_w2_hi, not lim.t2_full, folds, lim.fold_all, breaks, 0.5 / lim.l3)
+        solve_pack = (lim.l1, lim.l3, lim.t3_lo, lim.t3_hi, lim.t3_mid, lim.d_min, lim.d_max, self.t1_lo, self.t1_hi,
+                      *self.weights, tuple(zip(self.tele_lo, self.tele_span, strict=True)))
+        return planar_pack, solve_pack
 
 
 CACHE_ATTR = "_robocrane_closed_form_constants"

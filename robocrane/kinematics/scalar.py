@@ -1,6 +1,7 @@
 """The scalar closed-form IK in plain Python math: one target per call, no numpy (issue 3).
 
-This is the path of ``Crane.ik`` and of the lifting environment (:func:`solve_point`). It mirrors the
+This is the path of ``Crane.ik`` (:mod:`robocrane.kinematics.fast` inlines its default policy for
+the lifting environment). It mirrors the
 vectorized solver of :mod:`robocrane.kinematics.backends.closed_form` step for step: the same
 formulas in the same order, the same candidate order and the same tie rules, so both return the same
 configuration (tests compare them). The derivation is in :mod:`robocrane.kinematics.planar` and
@@ -11,25 +12,10 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
 
-from robocrane.kinematics.planar import (
-    ACOS_TOL,
-    CACHE_ATTR,
-    EPS_M,
-    EPS_RAD,
-    TAU,
-    IKConstants,
-    PlanarLimits,
-    constants,
-)
+from robocrane.kinematics.fast import luff_nearest, solve_nearest
+from robocrane.kinematics.planar import ACOS_TOL, EPS_M, EPS_RAD, TAU, IKConstants, PlanarLimits
 
-if TYPE_CHECKING:  # pragma: no cover
-    from robocrane.kinematics.crane import Crane
-
-#: When the current luff reaches the target with every length slack at least this [m], it is taken
-#: without computing the breakpoints: then the feasible set has an interval around it (docs/ik.md).
-FAST_MARGIN_M = 1e-7
 POLICIES = ("nearest", "min-extension", "extension", "luff")
 TELESCOPING = ("sequential", "synchronous")
 
@@ -193,6 +179,8 @@ def solve(k: IKConstants, x: float, y: float, z: float, q0: Sequence[float], pol
     signed radius), each the representative nearest to ``q0``'s slew inside the window; the winner
     has the least joint-metric distance to ``q0`` (:class:`IKConstants` ``weights``), front on ties.
     """
+    if policy == "nearest" and telescoping == "sequential":
+        return solve_nearest(k, x, y, z, q0)
     lim = k.lim
     t1_0 = min(max(q0[0], k.t1_lo), k.t1_hi)
     t2_0 = min(max(q0[1], lim.t2_lo), lim.t2_hi)
@@ -219,7 +207,7 @@ def solve(k: IKConstants, x: float, y: float, z: float, q0: Sequence[float], pol
         if w1 * d1 * d1 > best_cost:
             continue  # its slew alone costs more than the best side: it cannot win
         if policy == "nearest":
-            t2 = _nearest_fast(lim, p_r, p_z, t2_0)
+            t2 = luff_nearest(k, p_r, p_z, t2_0, math.cos(t2_0), math.sin(t2_0))
         else:
             t2 = choose_luff(lim, p_r, p_z, t2_0, policy, value, knuckle)
         if t2 is None:
@@ -233,42 +221,3 @@ def solve(k: IKConstants, x: float, y: float, z: float, q0: Sequence[float], pol
         return None
     d4, d5, d6, d7 = telescope(k, best[3], telescoping)
     return best[0], best[1], best[2], d4, d5, d6, d7
-
-
-def _nearest_fast(lim: PlanarLimits, p_r: float, p_z: float, t2_0: float) -> float | None:
-    """The "nearest" luff; the current luff is taken at once when it reaches with a margin."""
-    c, s = math.cos(t2_0), math.sin(t2_0)
-    a = p_r * c - p_z * s
-    w2 = p_r * p_r + p_z * p_z + lim.l3sq - 2.0 * lim.l3 * a
-    lo, hi = lim.d_min + FAST_MARGIN_M, lim.d_max - FAST_MARGIN_M
-    if lo * lo <= w2 <= hi * hi:
-        b = p_r * s + p_z * c
-        oks = [sign * (a * cos_a - b * sin_a - lim.l3 * cos_a) >= FAST_MARGIN_M
-               for _, cos_a, sin_a, sign in lim.fold_lines]
-        if all(oks) if lim.fold_all else any(oks):
-            return t2_0
-    return choose_luff(lim, p_r, p_z, t2_0)
-
-
-def solve_point(crane: Crane, x: float, y: float, z: float,
-                q0: Sequence[float]) -> tuple[float, float, float, float, float, float, float] | None:
-    """Closed-form IK of one boom-tip target by the default policy, in plain Python (no numpy).
-
-    The fast path of the lifting environment: same answer as ``crane.ik(target, q0=q0)`` (policy
-    "nearest", sequential telescoping), in a few microseconds.
-
-    Args:
-        crane: The crane (its constants are derived on the first call and cached on it).
-        x, y, z: Boom-tip target [m] in the crane's base frame.
-        q0: Current configuration, 7 values [rad, m] (slew and luff are clipped into their limits).
-
-    Returns:
-        The 7 joint values [rad, m] within the limits, or None when the target is unreachable or
-        not finite.
-    """
-    k = crane.__dict__.get(CACHE_ATTR)
-    if k is None:
-        k = constants(crane)
-    if not math.isfinite(x + y + z):
-        return None
-    return solve(k, x, y, z, q0)
