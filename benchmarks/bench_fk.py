@@ -7,7 +7,7 @@ Single-configuration latency [us per call] and batched throughput [M configurati
 repeats timed with ``time.perf_counter``; every ratio is taken within this one run.
 
     python benchmarks/bench_fk.py            # 1M configurations, as in docs/benchmarks.md
-    python benchmarks/bench_fk.py --n 200000 --repeats 3
+    python benchmarks/bench_fk.py --n 200000 --repeats 5 --loop-repeats 1
 """
 
 from __future__ import annotations
@@ -28,16 +28,19 @@ import robocrane
 SEED = 20261213
 
 
-def median_time(fn: Callable[[], Any], repeats: int, number: int = 1) -> float:
-    """Median over ``repeats`` of the time of ``number`` calls, per call [s]."""
-    fn()  # warm-up
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        for _ in range(number):
-            fn()
-        times.append((time.perf_counter() - start) / number)
-    return statistics.median(times)
+def interleaved_medians(candidates: dict[str, Callable[[], Any]], rounds: int, number: int = 1) -> dict[str, float]:
+    """Median time per call [s] of each candidate, timed round-robin so that load from other processes
+    on the shared cores falls on every candidate alike (``number`` calls per timing)."""
+    for fn in candidates.values():
+        fn()  # warm-up
+    times: dict[str, list[float]] = {name: [] for name in candidates}
+    for _ in range(rounds):
+        for name, fn in candidates.items():
+            start = time.perf_counter()
+            for _ in range(number):
+                fn()
+            times[name].append((time.perf_counter() - start) / number)
+    return {name: statistics.median(values) for name, values in times.items()}
 
 
 def pinocchio_calls(crane: robocrane.Crane) -> dict[str, Callable[[np.ndarray], Any]]:
@@ -78,8 +81,8 @@ def loop(call: Callable[[np.ndarray], Any], q: np.ndarray) -> Callable[[], None]
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n", type=int, default=1_000_000, help="configurations in the batch")
-    parser.add_argument("--repeats", type=int, default=5, help="repeats per measurement (median)")
-    parser.add_argument("--loop-repeats", type=int, default=3, help="repeats of the Pinocchio loops")
+    parser.add_argument("--repeats", type=int, default=9, help="rounds of the fast measurements (median)")
+    parser.add_argument("--loop-repeats", type=int, default=3, help="rounds of the Pinocchio loops (median)")
     args = parser.parse_args()
 
     crane = robocrane.copma510()
@@ -96,18 +99,18 @@ def main() -> None:
     assert np.abs(crane.position(check) - ref).max() < 1e-12 and np.abs(crane.fk(check)[:, :3, 3] - ref).max() < 1e-12
     assert np.abs(crane.chain.fk(check)[:, :3, 3] - ref).max() < 1e-12
 
+    calls: dict[str, Callable[[Any], Any]] = {**ours, **peers, "np.copy (floor)": np.copy}
+    single_lat = interleaved_medians({name: (lambda f=f: f(single)) for name, f in calls.items()}, args.repeats,
+                                     number=10_000)
+    batched = interleaved_medians({name: (lambda f=f: f(batch)) for name, f in {**ours, "np.copy": np.copy}.items()},
+                                  args.repeats)
+    looped = interleaved_medians({name: loop(call, batch) for name, call in peers.items()}, args.loop_repeats)
     rows: list[tuple[str, float, float]] = []  # name, single latency [s], batched throughput [configs/s]
-    for name, fn in ours.items():
-        number = 20_000 if name == "Crane.position" else 2_000
-        lat = median_time(lambda fn=fn: fn(single), args.repeats, number)
-        thr = args.n / median_time(lambda fn=fn: fn(batch), args.repeats)
-        rows.append((name, lat, thr))
-    for name, call in peers.items():
-        lat = median_time(lambda call=call: call(single), args.repeats, 20_000)
-        thr = args.n / median_time(loop(call, batch), args.loop_repeats)
-        rows.append((name + " (loop)", lat, thr))
-    lat = median_time(lambda: np.copy(single), args.repeats, 20_000)
-    rows.append(("np.copy (floor)", lat, args.n / median_time(lambda: np.copy(batch), args.repeats)))
+    for name in ours:
+        rows.append((name, single_lat[name], args.n / batched[name]))
+    for name in peers:
+        rows.append((name + " (loop)", single_lat[name], args.n / looped[name]))
+    rows.append(("np.copy (floor)", single_lat["np.copy (floor)"], args.n / batched["np.copy"]))
 
     by_name = {name: (lat, thr) for name, lat, thr in rows}
     idiom, lean = by_name["pinocchio fk+frames+oMf (loop)"], by_name["pinocchio fk+frame(tip) (loop)"]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import Any
 
@@ -81,6 +82,26 @@ class DHChain:
         """``q`` as float64 of shape ``(..., dof)`` with finite values, or :class:`InvalidInputError`."""
         return check_vector(q, self.dof, "q", hint=f"chain {self.name!r} has joints " + ", ".join(self.joint_names))
 
+    def as_single(self, q: Any) -> list[float] | None:
+        """``q`` as a list of Python floats if it is plainly one finite configuration, else None.
+
+        "Plainly" means a float64 vector of shape ``(dof,)`` or a list or tuple of ``dof`` floats or
+        ints: the fast single-configuration paths take these without numpy's per-call overhead.
+        Anything else (None included when non-finite) goes through :meth:`check_q`, which
+        converts or explains.
+        """
+        if type(q) is np.ndarray:
+            if q.shape != (self.dof,) or q.dtype != np.float64:
+                return None
+            values = q.tolist()
+        elif (type(q) is list or type(q) is tuple) and len(q) == self.dof:
+            if not all(type(v) is float or type(v) is int for v in q):
+                return None
+            values = [float(v) for v in q]
+        else:
+            return None
+        return values if math.isfinite(sum(values)) else None  # an overflowing sum only sends it to check_q
+
     # -- kinematics ----------------------------------------------------------------------------
     def link_transforms(self, q: Any) -> list[FloatArray]:
         """The transforms ``T_i^{i-1}`` of every link, each of shape ``(..., 4, 4)`` (equation 1)."""
@@ -124,6 +145,9 @@ class DHChain:
         Computed by column updates (:mod:`robocrane.dh.kernel`), equal to the matrix product of
         :meth:`frames` to rounding: on Python floats for one configuration, in blocks for batches.
         """
+        values = self.as_single(q)
+        if values is not None:
+            return self._kernel.fk_single(values)
         arr = self.check_q(q)
         if arr.ndim == 1:
             return self._kernel.fk_single(arr.tolist())

@@ -33,11 +33,25 @@ def sin_cos(angle: FloatArray, out_sin: FloatArray | None = None,
     angle = np.asarray(angle, dtype=np.float64)
     if angle.ndim == 0:
         return np.asarray(np.sin(angle)), np.asarray(np.cos(angle))
-    half_tan = np.multiply(angle, 0.5, out=out_sin)  # out_sin doubles as scratch: t = tan(x/2)
-    np.tan(half_tan, out=half_tan)
+    return sin_cos_from_half(np.multiply(angle, 0.5, out=out_sin), out_cos=out_cos)
+
+
+def sin_cos_from_half(half_angle: FloatArray, out_cos: FloatArray | None = None) -> tuple[FloatArray, FloatArray]:
+    """Sine and cosine of ``2 * half_angle``, overwriting ``half_angle`` with the sines.
+
+    For callers that can produce the half angles in the pass that reads them (halving is exact).
+
+    Args:
+        half_angle: Half angles [rad], a float64 array of at least one dimension; becomes the sines.
+        out_cos: Optional output array for the cosines; it may not alias ``half_angle``.
+
+    Returns:
+        ``(sin(2 h), cos(2 h))``, the first being ``half_angle`` itself.
+    """
+    half_tan = np.tan(half_angle, out=half_angle)      # t = tan(x / 2)
     weight = np.multiply(half_tan, half_tan, out=out_cos)
     weight += 1.0
-    np.divide(2.0, weight, out=weight)  # 2 / (1 + t^2) = 1 + cos x
-    sin = np.multiply(half_tan, weight, out=half_tan)
+    np.divide(2.0, weight, out=weight)                  # 2 / (1 + t^2) = 1 + cos x
+    sin = np.multiply(half_tan, weight, out=half_tan)   # 2 t / (1 + t^2)
     cos = np.subtract(weight, 1.0, out=weight)
     return sin, cos

@@ -97,9 +97,13 @@ class Crane:
         computed on Python floats; batches in cache-sized blocks that share the sines and cosines of
         :meth:`_position_block`.
         """
-        arr = self.check_q(q)
-        if arr.ndim == 1:
-            t1, t2, t3, d4, d5, d6, d7 = arr.tolist()
+        values = self.chain.as_single(q)
+        if values is None:
+            arr = self.check_q(q)
+            if arr.ndim == 1:
+                values = arr.tolist()
+        if values is not None:
+            t1, t2, t3, d4, d5, d6, d7 = values
             c1, s1, c23, s23 = math.cos(t1), math.sin(t1), math.cos(t2 + t3), math.sin(t2 + t3)
             px, py, pz = self._position_scalar(t1, t2, t3, d4 + d5 + d6 + d7)
             return np.array([[c1 * c23, -s1, c1 * s23, px],                 # equation 3
@@ -171,23 +175,21 @@ class Crane:
 
         ``trig`` ``(6, n)`` receives sin theta1, sin theta2, sin(theta2 + theta3), then the three
         cosines, for :meth:`fk` to reuse. Sines and cosines come from one SIMD tangent of the half
-        angle each (:func:`robocrane.dh.trig.sin_cos`), several times faster than ``np.sin`` plus
-        ``np.cos`` in float64 and accurate to 1e-15.
+        angle each (:func:`robocrane.dh.trig.sin_cos_from_half`), several times faster than
+        ``np.sin`` plus ``np.cos`` in float64 and accurate to 1e-15.
         """
-        from robocrane.dh.trig import sin_cos
+        from robocrane.dh.trig import sin_cos_from_half
 
-        angles = np.empty((3, q.shape[0]))
-        np.copyto(angles, q[:, :3].T)
-        angles[2] += angles[1]                         # theta2 + theta3
-        sin_cos(angles, trig[:3], trig[3:])
+        half = trig[:3]
+        np.multiply(q[:, :3].T, 0.5, out=half)         # theta1 / 2, theta2 / 2, theta3 / 2 (exact)
+        half[2] += half[1]                             # (theta2 + theta3) / 2
+        sin_cos_from_half(half, out_cos=trig[3:])
         _, s2, s23, c1, c2, c23 = trig
         ext = np.add(q[:, 3], q[:, 4])
         ext += q[:, 5]
         ext += q[:, 6]                                 # D = d4 + d5 + d6 + d7
-        radial = angles[0]                             # reuse the buffer: radial = D s23 + l3 c2
-        np.multiply(ext, s23, out=radial)
-        tmp = angles[1]
-        np.multiply(c2, self.l3, out=tmp)
+        radial = np.multiply(ext, s23)                 # D s23 + l3 c2
+        tmp = np.multiply(c2, self.l3)
         radial += tmp
         np.multiply(c1, radial, out=out[:, 0])         # equation 4
         np.multiply(trig[0], radial, out=out[:, 1])    # equation 5

@@ -175,3 +175,22 @@ def test_fk_input_errors() -> None:
         chain.jacobian(["a", "b", "c"])
     with pytest.raises(InvalidInputError, match="finite limits"):
         DHChain([DHLink(0, 0, 0, 0)]).random_configurations(3, np.random.default_rng(0))
+
+
+def test_as_single_takes_only_plain_finite_vectors() -> None:
+    chain = _rpr()
+    assert chain.as_single(np.array([0.1, 0.5, -0.2])) == [0.1, 0.5, -0.2]
+    assert chain.as_single([0, 0.5, 1]) == [0.0, 0.5, 1.0]
+    assert chain.as_single((0.0, 0.5, 1.0)) == [0.0, 0.5, 1.0]
+    for other in (np.array([0.1, 0.5, -0.2], dtype=np.float32), np.zeros((1, 3)), [True, 0.5, 1.0],
+                  [0.0, math.nan, 1.0], [0.0, 0.5, math.inf], [0.0, 0.5], ["0", "0.5", "1"],
+                  [np.float32(0.1), 0.5, 1.0], [1e308, 1e308, 0.0]):
+        assert chain.as_single(other) is None
+        # Whatever as_single declines, fk validates (and computes when valid) the same way.
+        try:
+            expected = chain.fk(np.asarray(other, dtype=np.float64))
+        except InvalidInputError:
+            with pytest.raises(InvalidInputError):
+                chain.fk(other)
+        else:
+            np.testing.assert_allclose(chain.fk(other), expected, atol=0)

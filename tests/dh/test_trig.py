@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from robocrane.dh.trig import sin_cos
+from robocrane.dh.trig import sin_cos, sin_cos_from_half
 
 
 def test_matches_math_on_a_dense_grid() -> None:
@@ -38,3 +38,12 @@ def test_output_buffers_shapes_and_input_untouched() -> None:
 def test_zero_dimensional() -> None:
     s, c = sin_cos(np.float64(0.5))
     assert abs(float(s) - math.sin(0.5)) < 1e-16 and abs(float(c) - math.cos(0.5)) < 1e-16
+
+
+def test_from_half_overwrites_its_input_with_the_sines() -> None:
+    x = np.linspace(-7.0, 7.0, 1001)
+    half = x * 0.5
+    cos_out = np.empty_like(x)
+    s, c = sin_cos_from_half(half, out_cos=cos_out)
+    assert s is half and c is cos_out
+    assert np.abs(s - np.sin(x)).max() < 1e-15 and np.abs(c - np.cos(x)).max() < 1e-15
