@@ -75,27 +75,32 @@ def test_unreachable_target_is_a_result(crane: robocrane.Crane, method: str) -> 
 
 @pytest.mark.parametrize("method", NUMERIC)
 def test_numeric_backend_agrees_with_closed_form_for_its_extension(crane: robocrane.Crane, method: str) -> None:
-    # Given the total extension D, the angles are unique up to the branch (slew candidate, knuckle): the
-    # closed form, asked for the same D and started at the numeric answer, must return the same angles.
+    # Given the total extension D, the angles are unique up to the branch (slew candidate, side, knuckle):
+    # the numeric answer must be one of the closed form's exact branches for its D, within the first-order
+    # bound |dtheta| <= |dp| / sigma_min. Where it lies inside the limits, the closed form started at it
+    # must also return that branch.
     rng = np.random.default_rng(5)
     targets = crane.position(crane.random_configurations(40, rng))
-    compared = 0
+    inside = 0
     for target in targets:
-        numeric = crane.ik(target, method=method)
-        if not numeric.success:
-            continue
+        numeric = crane.ik(target, method=method, strict=True)
         extension = float(np.sum(numeric.q[3:]))
-        exact = crane.ik(target, method="closed-form", q0=numeric.q, extension=extension)
-        assert exact.success, exact.reason
-        np.testing.assert_allclose(np.sum(exact.q[3:]), extension, atol=1e-9)
-        # First-order bound: an angle error of dtheta moves the tip by about sigma_min * dtheta.
-        jac = qp.position_jacobian(crane, exact.q)[:, :3]
-        sigma_min = float(np.linalg.svd(jac, compute_uv=False)[-1])
-        bound = 2.0 * (numeric.position_error + exact.position_error) / max(sigma_min, 1e-3) + 1e-9
-        np.testing.assert_allclose(numeric.q[:3], exact.q[:3], atol=max(bound, 1e-9),
-                                   err_msg=f"{method} vs closed-form at {target}, D = {extension}")
-        compared += 1
-    assert compared >= 38
+        branches = [b for b in crane.ik_all(target, extension=extension) if b.reachable]
+        nearest = min(branches, key=lambda b: float(np.max(np.abs(b.q[:3] - numeric.q[:3]))))
+        sigma_min = float(np.linalg.svd(qp.position_jacobian(crane, nearest.q)[:, :3], compute_uv=False)[-1])
+        bound = 2.0 * (numeric.position_error + nearest.position_error) / max(sigma_min, 1e-3) + 1e-9
+        np.testing.assert_allclose(numeric.q[:3], nearest.q[:3], atol=bound,
+                                   err_msg=f"{method} vs the exact branches at {target.tolist()}, D = {extension}")
+        # The branch respects the limits up to that bound (a numeric answer on a limit may put the exact
+        # branch for its slightly inexact D a hair outside).
+        assert bool(crane.limits.contains(nearest.q, tol=bound))
+        margin = np.minimum(numeric.q[:3] - crane.limits.lower[:3], crane.limits.upper[:3] - numeric.q[:3])
+        if np.all(margin > 1e-6):
+            exact = crane.ik(target, method="closed-form", q0=numeric.q, extension=extension, strict=True)
+            np.testing.assert_allclose(np.sum(exact.q[3:]), extension, atol=1e-12)
+            np.testing.assert_allclose(numeric.q[:3], exact.q[:3], atol=bound)
+            inside += 1
+    assert inside >= 20  # most answers lie inside the limits; the rest sit on the luff's lower limit
 
 
 def test_all_backends_reach_the_same_position(crane: robocrane.Crane) -> None:
