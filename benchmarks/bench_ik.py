@@ -109,6 +109,15 @@ def robocrane_rows(crane: robocrane.Crane, targets: np.ndarray, repeat: int) -> 
                                 targets, repeat))
         except (ImportError, AttributeError, robocrane.RobocraneError) as exc:
             rows.append(Row(f"robocrane {method}", note=f"unavailable: {exc}"))
+    try:  # where the closed form's time goes: the backend alone, without Crane.ik's validation and re-check
+        from robocrane.kinematics.ik import get_backend
+
+        backend, home = get_backend("closed-form"), crane.home.copy()
+        rows.append(measure("robocrane closed-form, backend.solve only", crane,
+                            lambda p: backend.solve(crane, p, home, tol=TOL_M, max_iter=1).q, targets, repeat,
+                            "no input validation, no FK/limit re-check"))
+    except (ImportError, AttributeError, robocrane.RobocraneError) as exc:
+        rows.append(Row("robocrane closed-form, backend.solve only", note=f"unavailable: {exc}"))
     for method in ("qp", "pinocchio", "placo"):
         try:
             rows.append(measure(f"robocrane {method}, no restarts", crane,
@@ -313,7 +322,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         rows += qp_solver_rows(crane, targets)
     print(f"# IK benchmark: {args.targets} targets (seed {args.seed}), each from home, {args.repeat} passes\n")
     print(f"Machine: {environment()}\n")
-    print(f"Command: python benchmarks/bench_ik.py {' '.join(argv if argv is not None else sys.argv[1:])}\n")
+    print(f"Command: {' '.join(['python benchmarks/bench_ik.py', *(argv if argv is not None else sys.argv[1:])])}\n")
     print(table(rows))
     print("\nTargets of issue 3:")
     print("\n".join(verdicts(rows)))
