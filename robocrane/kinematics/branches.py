@@ -16,7 +16,7 @@ import numpy as np
 from robocrane._checks import FloatArray
 from robocrane.errors import InvalidInputError
 from robocrane.kinematics import scalar
-from robocrane.kinematics.planar import TAU, IKConstants, constants
+from robocrane.kinematics.planar import EPS_RAD, TAU, IKConstants, constants
 
 if TYPE_CHECKING:  # pragma: no cover
     from robocrane.kinematics.crane import Crane
@@ -100,11 +100,19 @@ def all_branches(crane: Crane, target: Any, q0: Any = None, *, extension: float 
         for turns, t1 in _slews(k, base, float(start[0]) if r == 0.0 else None):
             for knuckle, t2, t3 in _knuckles(k, p_r, z - k.lim.l1, ext):
                 q = np.array((t1, t2, t3) + tele)
+                q[:3] = _snap(q[:3], crane.limits.lower[:3], crane.limits.upper[:3])
                 error = float(np.linalg.norm(crane.position(q) - point))
                 out.append(IKBranch(q=q, side=side, slew_turns=turns, knuckle=knuckle, extension=ext,
                                     reachable=error <= REACH_TOL, within_limits=bool(crane.limits.contains(q)),
                                     position_error=error))
     return out
+
+
+def _snap(angles: FloatArray, lower: FloatArray, upper: FloatArray) -> FloatArray:
+    """Angles within EPS_RAD outside a limit (rounding) moved onto it, as the solver does."""
+    below = (angles < lower) & (angles >= lower - EPS_RAD)
+    above = (angles > upper) & (angles <= upper + EPS_RAD)
+    return np.where(below, lower, np.where(above, upper, angles))
 
 
 def _slews(k: IKConstants, base: float, on_axis: float | None) -> list[tuple[int, float]]:
