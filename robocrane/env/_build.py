@@ -8,13 +8,11 @@ import gymnasium as gym
 import numpy as np
 
 from robocrane.env.sites import LiftSite, builtin_site
-from robocrane.env.world import LiftWorld
+from robocrane.env.world import MIN_START_DISTANCE, LiftWorld
 from robocrane.errors import InvalidInputError
 
 __all__ = ["MIN_START_DISTANCE", "build_world", "observation_space"]
 
-#: Smallest start-to-target distance of a scenario [m]; it bounds the distance ratio (state 5).
-MIN_START_DISTANCE = 1.0
 
 
 def build_world(case: int, crane: Any, site: LiftSite | None, rope_length: float, booms: str) -> LiftWorld:

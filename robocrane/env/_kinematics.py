@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from robocrane.env.fast_ik import NearestIK
 from robocrane.env.geometry import BoolArray, FloatArray
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -48,6 +49,9 @@ class CraneKinematics:
             self._solve_arrays = batch.solve_arrays
         except (ImportError, AttributeError):  # pragma: no cover - until the batched closed form lands
             self._solve_arrays = None
+        self._nearest: NearestIK | None = None
+        if self._solve_arrays is not None:
+            self._nearest = NearestIK(self._constants, self._solve_arrays)
 
     # -- one configuration ----------------------------------------------------------------------
     def solve(self, x: float, y: float, z: float, q0: tuple[float, ...]) -> tuple[float, ...] | None:
@@ -69,10 +73,10 @@ class CraneKinematics:
 
         Rows that fail keep their ``q0``.
         """
-        if self._solve_arrays is not None:
-            q, ok = self._solve_arrays(self._constants, points, q0)
-            return q, ok
-        return self._fallback_batch(points, q0)  # pragma: no cover - until the batched closed form lands
+        if self._nearest is None:  # pragma: no cover - until the batched closed form lands
+            return self._fallback_batch(points, q0)
+        q, ok = self._nearest.solve(points, q0)
+        return q, ok
 
     def knuckle_batch(self, q: FloatArray) -> FloatArray:
         """Batched :meth:`knuckle`: ``(N, 7) -> (N, 3)`` [m]."""

@@ -57,7 +57,7 @@ import numpy as np
 
 from robocrane.env._build import MIN_START_DISTANCE, build_world, observation_space
 from robocrane.env.kernel import LiftDynamics
-from robocrane.env.pool import scenario_pool
+from robocrane.env.pool import pool_index, scenario_pool
 from robocrane.env.rewards import RewardParams, step_reward
 from robocrane.env.scenarios import ScenarioSet, from_scenario
 from robocrane.env.sites import LiftSite
@@ -121,7 +121,7 @@ class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
         super().reset(seed=seed)
         choice = (options or {}).get("scenario")
         if choice is None:
-            scen = self.pool.take(np.array([int(self.np_random.integers(len(self.pool)))]))
+            scen = self.pool.take(pool_index(np.array([self.np_random.random()]), len(self.pool)))
         elif isinstance(choice, (int, np.integer)) and not isinstance(choice, bool):
             if not 0 <= int(choice) < len(self.pool):
                 raise InvalidInputError(f"options['scenario'] must be a pool index in [0, {len(self.pool)}), "
@@ -138,7 +138,13 @@ class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
         if self._done:
             raise InvalidInputError("step() called on an ended episode: call reset() first")
-        ax, ay, az = (float(v) for v in np.asarray(action, dtype=np.float64).reshape(3))
+        if type(action) is np.ndarray and action.shape == (3,):
+            ax, ay, az = action.tolist()
+        else:
+            try:
+                ax, ay, az = np.asarray(action, dtype=np.float64).reshape(3).tolist()
+            except (TypeError, ValueError) as exc:
+                raise InvalidInputError(f"action must be 3 numbers, got {action!r}") from exc
         if not math.isfinite(ax + ay + az):
             raise InvalidInputError(f"action must be 3 finite numbers, got {action!r}")
         w, dyn = self.world, self.dynamics

@@ -22,10 +22,10 @@ import numpy as np
 from robocrane.env.geometry import BoolArray, FloatArray
 from robocrane.env.rewards import RewardParams, step_reward_batch
 from robocrane.env.scenarios import ScenarioSet
-from robocrane.env.world import LiftWorld
+from robocrane.env.world import MIN_START_DISTANCE, LiftWorld
 from robocrane.errors import InvalidInputError
 
-__all__ = ["LiftDynamics", "LiftBatch", "OBS_SIZE"]
+__all__ = ["LiftDynamics", "LiftBatch", "Layout", "pack", "OBS_SIZE", "MIN_START_DISTANCE"]
 
 #: Length of the observation: the paper's 14 states.
 OBS_SIZE = 14
@@ -78,6 +78,9 @@ class StepResult:
 class LiftBatch:
     """The state of N lifting episodes and their step.
 
+    The state is one ``(N, W)`` float array whose column blocks are the fields below (views), so that
+    starting episodes is one row copy from a packed pool (:func:`pack`).
+
     Args:
         world: Site, crane and load.
         dynamics: Step settings.
@@ -88,77 +91,125 @@ class LiftBatch:
         self.world = world
         self.dyn = dynamics
         self.n = n
-        m = world.static_lo.shape[1]
-        self._m_static = m
+        self.layout = Layout(world.static_lo.shape[1] + 2)
+        lay = self.layout
+        self.state = np.zeros((n, lay.width))
         self.setup_row = np.zeros(n, dtype=np.intp)
-        self.hook = np.zeros((n, 3))
-        self.start = np.zeros((n, 3))
-        self.target = np.zeros((n, 3))
-        self.v_tdm = np.zeros((n, 3))
-        self.d0 = np.ones(n)
-        self.d = np.ones(n)
-        self.q = np.zeros((n, 7))
+        self.hook = self.state[:, lay.hook]
+        self.target = self.state[:, lay.target]
+        self.v_tdm = self.state[:, lay.v_tdm]
+        self.d0 = self.state[:, lay.d0]
+        self.d = self.state[:, lay.d]
+        self.clear = self.state[:, lay.clear]
+        self.q = self.state[:, lay.q]
+        self.box_lo = self.state[:, lay.box_lo].reshape(n, lay.boxes, 3)
+        self.box_hi = self.state[:, lay.box_hi].reshape(n, lay.boxes, 3)
         self.steps = np.zeros(n, dtype=np.int64)
-        self.clear = np.zeros(n)
-        self.box_lo = np.zeros((n, m + 2, 3))
-        self.box_hi = np.zeros((n, m + 2, 3))
         self._inv_scale = 1.0 / world.site.obs_scale
         self._center = world.site.obs_center
+        self._obs = np.empty((n, OBS_SIZE))
 
-    def load(self, rows: np.ndarray, scenarios: ScenarioSet) -> None:
-        """Start new episodes in environments ``rows`` from ``scenarios`` (one per row)."""
-        w = self.world
-        k = scenarios.setup_row
-        self.setup_row[rows] = k
-        self.hook[rows] = scenarios.start
-        self.start[rows] = scenarios.start
-        self.target[rows] = scenarios.target
-        diff = scenarios.target - scenarios.start
-        d0 = np.sqrt(np.einsum("nk,nk->n", diff, diff))
-        self.d0[rows] = d0
-        self.d[rows] = d0
-        self.v_tdm[rows] = diff / np.where(d0 > 0.0, d0, 1.0)[:, None]
-        self.q[rows] = scenarios.q_start
+    def load(self, rows: np.ndarray, packed: FloatArray) -> None:
+        """Start new episodes in environments ``rows`` from packed scenarios (:func:`pack`), one per row."""
+        self.state[rows] = packed
+        self.setup_row[rows] = packed[:, self.layout.setup].astype(np.intp)
         self.steps[rows] = 0
-        m = self._m_static
-        self.box_lo[rows, :m] = w.static_lo[k]
-        self.box_hi[rows, :m] = w.static_hi[k]
-        self.box_lo[rows, m:] = scenarios.others - w.size
-        self.box_hi[rows, m:] = scenarios.others + w.size
-        self.clear[rows] = w.clearance_batch(self.box_lo[rows], self.box_hi[rows], self.hook[rows])
 
     def step(self, actions: FloatArray) -> StepResult:
         """Advance every environment by one action, ``(N, 3)``."""
         w, dyn = self.world, self.dyn
-        move = np.clip(actions, -1.0, 1.0) * dyn.step_size
-        new = self.hook + move
+        new = np.clip(actions, -1.0, 1.0)
+        new *= dyn.step_size
+        new += self.hook
         self.steps += 1
         inside = w.in_workspace_batch(new)
         q_new, ok = w.kin.solve_batch(w.tips_in_crane(self.setup_row, new), self.q)
         moved = inside & ok
         exit_ = ~moved
-        self.hook = np.where(moved[:, None], new, self.hook)
-        self.q = np.where(moved[:, None], q_new, self.q)
-        self.clear = w.clearance_batch(self.box_lo, self.box_hi, self.hook)
-        collision = moved & ((self.clear <= 0.0) | w.boom_hit_batch(self.setup_row, self.q, self.hook))
-        d_prev = self.d
+        np.copyto(self.hook, new, where=moved[:, None])
+        np.copyto(self.q, q_new, where=moved[:, None])
+        self.clear[:] = w.clearance_batch(self.box_lo, self.box_hi, self.hook)
+        collision = self.clear <= 0.0
+        collision |= w.boom_hit_batch(self.setup_row, self.q, self.hook)
+        collision &= moved
+        d_prev = self.d.copy()
         diff = self.target - self.hook
-        self.d = np.sqrt(np.einsum("nk,nk->n", diff, diff))
-        success = moved & ~collision & (self.d <= dyn.goal_tolerance)
+        self.d[:] = np.sqrt(np.einsum("nk,nk->n", diff, diff))
+        success = self.d <= dyn.goal_tolerance
+        success &= moved
+        success &= ~collision
         terminated = exit_ | collision | success
-        truncated = ~terminated & (self.steps >= dyn.max_steps)
-        cosine = np.einsum("nk,nk->n", diff, self.v_tdm) / np.where(self.d > 0.0, self.d, np.inf)
+        truncated = self.steps >= dyn.max_steps
+        truncated &= ~terminated
+        if dyn.rewards.cr2 == "cosine":
+            cosine = np.einsum("nk,nk->n", diff, self.v_tdm) / np.where(self.d > 0.0, self.d, np.inf)
+        else:
+            cosine = d_prev  # unused by the progress reading
         reward = step_reward_batch(dyn.rewards, d_prev, self.d, cosine, success, collision, exit_, truncated)
         return StepResult(reward, terminated, truncated, success, collision, exit_)
 
     def observations(self) -> np.ndarray:
         """The 14 states of every environment, ``(N, 14)`` float32 (order in :mod:`robocrane.env.crane_env`)."""
-        out = np.empty((self.n, OBS_SIZE))
-        out[:, 0:3] = (self.hook - self._center) * self._inv_scale
-        out[:, 3:6] = (self.target - self._center) * self._inv_scale
-        diff = self.target - self.hook
-        out[:, 6:9] = diff / np.where(self.d > 0.0, self.d, np.inf)[:, None]
+        out = self._obs
+        np.subtract(self.hook, self._center, out=out[:, 0:3])
+        out[:, 0:3] *= self._inv_scale
+        np.subtract(self.target, self._center, out=out[:, 3:6])
+        out[:, 3:6] *= self._inv_scale
+        np.subtract(self.target, self.hook, out=out[:, 6:9])
+        out[:, 6:9] /= np.where(self.d > 0.0, self.d, np.inf)[:, None]
         out[:, 9:12] = self.v_tdm
-        out[:, 12] = self.d / self.d0
-        out[:, 13] = np.minimum(self.clear, self.world.lidar_range) / self.world.lidar_range
+        np.divide(self.d, self.d0, out=out[:, 12])
+        np.minimum(self.clear, self.world.lidar_range, out=out[:, 13])
+        out[:, 13] /= self.world.lidar_range
         return out.astype(np.float32)
+
+
+class Layout:
+    """Column blocks of :attr:`LiftBatch.state` and of packed scenarios, for ``boxes`` grown boxes per row."""
+
+    def __init__(self, boxes: int) -> None:
+        self.boxes = boxes
+        self.setup = 0
+        self.hook = slice(1, 4)
+        self.target = slice(4, 7)
+        self.v_tdm = slice(7, 10)
+        self.d0 = 10
+        self.d = 11
+        self.clear = 12
+        self.q = slice(13, 20)
+        self.box_lo = slice(20, 20 + 3 * boxes)
+        self.box_hi = slice(20 + 3 * boxes, 20 + 6 * boxes)
+        self.width = 20 + 6 * boxes
+
+
+def pack(world: LiftWorld, scenarios: ScenarioSet) -> FloatArray:
+    """Scenarios as rows of :attr:`LiftBatch.state` at their start, ``(K, W)``.
+
+    Raises:
+        InvalidInputError: If a scenario starts closer than 1 m to its target.
+    """
+    n = len(scenarios)
+    lay = Layout(world.static_lo.shape[1] + 2)
+    out = np.zeros((n, lay.width))
+    k = scenarios.setup_row
+    out[:, lay.setup] = k
+    out[:, lay.hook] = scenarios.start
+    out[:, lay.target] = scenarios.target
+    diff = scenarios.target - scenarios.start
+    d0 = np.sqrt(np.einsum("nk,nk->n", diff, diff))
+    if n and d0.min() < MIN_START_DISTANCE:
+        raise InvalidInputError(f"a scenario starts {d0.min():.3g} m from its target; at least "
+                                f"{MIN_START_DISTANCE} m are needed")
+    out[:, lay.d0] = d0
+    out[:, lay.d] = d0
+    out[:, lay.v_tdm] = diff / d0[:, None]
+    out[:, lay.q] = scenarios.q_start
+    m = world.static_lo.shape[1]
+    box_lo = out[:, lay.box_lo].reshape(n, lay.boxes, 3)
+    box_hi = out[:, lay.box_hi].reshape(n, lay.boxes, 3)
+    box_lo[:, :m] = world.static_lo[k]
+    box_hi[:, :m] = world.static_hi[k]
+    box_lo[:, m:] = scenarios.others - world.size
+    box_hi[:, m:] = scenarios.others + world.size
+    out[:, lay.clear] = world.clearance_batch(box_lo, box_hi, scenarios.start)
+    return out

@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from robocrane.env.geometry import FloatArray
-from robocrane.env.kernel import LiftBatch, LiftDynamics
+from robocrane.env.kernel import LiftBatch, LiftDynamics, pack
 from robocrane.env.scenarios import ScenarioSet
 from robocrane.env.world import LiftWorld
 
@@ -94,7 +94,7 @@ def check_variants(world: LiftWorld, dynamics: LiftDynamics, scenarios: Scenario
     """Run the planner's ``variant[i]`` on scenario ``i`` through the real step; whether it succeeded, ``(K,)``."""
     n = len(scenarios)
     batch = LiftBatch(world, dynamics, n)
-    batch.load(np.arange(n), scenarios)
+    batch.load(np.arange(n), pack(world, scenarios))
     path = waypoints(world, scenarios, variant, dynamics.step_size)
     index = np.zeros(n, dtype=np.intp)
     running = np.ones(n, dtype=bool)

@@ -18,7 +18,7 @@ from robocrane.env.scenarios import ScenarioSet, sample_scenarios
 from robocrane.env.world import LiftWorld
 from robocrane.errors import InvalidInputError, RobocraneError
 
-__all__ = ["PoolStats", "scenario_pool"]
+__all__ = ["PoolStats", "pool_index", "scenario_pool"]
 
 _CACHE: dict[str, tuple[ScenarioSet, PoolStats]] = {}
 
@@ -54,6 +54,11 @@ def scenario_pool(world: LiftWorld, dynamics: LiftDynamics, size: int = 2048,
     if key not in _CACHE:
         _CACHE[key] = _build(world, dynamics, int(size), int(seed))
     return _CACHE[key]
+
+
+def pool_index(u: np.ndarray | float, size: int) -> np.ndarray:
+    """The pool rows for uniform draws ``u`` in [0, 1) (one ``np_random.random()`` per reset)."""
+    return np.minimum((np.asarray(u) * size).astype(np.intp), size - 1)
 
 
 def _build(world: LiftWorld, dynamics: LiftDynamics, size: int, seed: int) -> tuple[ScenarioSet, PoolStats]:

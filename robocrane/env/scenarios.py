@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from robocrane.env.geometry import FloatArray, box_box_distance
-from robocrane.env.world import LiftWorld
+from robocrane.env.world import MIN_START_DISTANCE, LiftWorld
 from robocrane.errors import InvalidInputError
 
 __all__ = ["Scenario", "ScenarioSet", "sample_scenarios"]
@@ -123,6 +123,7 @@ def sample_scenarios(world: LiftWorld, rng: np.random.Generator, n: int, tries: 
     ok &= ok_target
     target = np.where(ok[:, None], target, start)  # keep the arrays finite
     ok &= world.in_workspace_batch(start) & world.in_workspace_batch(target)
+    ok &= np.linalg.norm(target - start, axis=1) >= 2.0 * MIN_START_DISTANCE
     home = np.broadcast_to(np.asarray(world.crane.home, dtype=np.float64), (n, 7)).copy()
     q_start, ok_start = world.kin.solve_batch(world.tips_in_crane(k, start), home)
     _, ok_end = world.kin.solve_batch(world.tips_in_crane(k, target), home)

@@ -27,13 +27,15 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from robocrane.env._build import build_world, observation_space
-from robocrane.env.kernel import LiftBatch, LiftDynamics
-from robocrane.env.pool import scenario_pool
+from robocrane.env.kernel import LiftBatch, LiftDynamics, pack
+from robocrane.env.pool import pool_index, scenario_pool
 from robocrane.env.rewards import RewardParams
 from robocrane.env.sites import LiftSite
 from robocrane.errors import InvalidInputError
 
 __all__ = ["CraneLiftVectorEnv", "make_vec"]
+
+_DRAW_BLOCK = 64
 
 
 class CraneLiftVectorEnv(VectorEnv):
@@ -72,7 +74,12 @@ class CraneLiftVectorEnv(VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.batch = LiftBatch(self.world, self.dynamics, self.num_envs)
+        self._packed = pack(self.world, self.pool)
         self._rngs: list[np.random.Generator] = []
+        # Each environment's scenario draws, taken from its generator in blocks: rng.random(B) yields the
+        # same numbers as B calls of rng.random(), so the scenarios equal those of CraneLiftEnv.
+        self._draws = np.zeros((self.num_envs, _DRAW_BLOCK))
+        self._draw_pos = np.full(self.num_envs, _DRAW_BLOCK)
         self._done = np.zeros(self.num_envs, dtype=bool)
         self._all = np.ones(self.num_envs, dtype=bool)
         self.render_mode = None
@@ -95,6 +102,7 @@ class CraneLiftVectorEnv(VectorEnv):
             raise InvalidInputError(f"seed must be None, an int or a list of {self.num_envs} seeds, got {seed!r}")
         if seed is not None or not self._rngs:
             self._rngs = [seeding.np_random(s)[0] for s in seeds]
+            self._draw_pos[:] = _DRAW_BLOCK
         rows = np.arange(self.num_envs)
         self._load(rows)
         self._done[:] = False
@@ -122,9 +130,13 @@ class CraneLiftVectorEnv(VectorEnv):
         return self.batch.observations(), result.reward, result.terminated, result.truncated, infos
 
     def _load(self, rows: np.ndarray) -> None:
-        size = len(self.pool)
-        picks = np.array([int(self._rngs[i].integers(size)) for i in rows.tolist()], dtype=np.intp)
-        self.batch.load(rows, self.pool.take(picks))
+        pos = self._draw_pos
+        for i in rows[pos[rows] >= _DRAW_BLOCK].tolist():
+            self._draws[i] = self._rngs[i].random(_DRAW_BLOCK)
+            pos[i] = 0
+        u = self._draws[rows, pos[rows]]
+        pos[rows] += 1
+        self.batch.load(rows, self._packed[pool_index(u, len(self.pool))])
 
     def _infos(self, success: np.ndarray, collision: np.ndarray, exit_: np.ndarray) -> dict[str, Any]:
         b = self.batch

@@ -28,9 +28,12 @@ from robocrane.errors import InvalidInputError
 if TYPE_CHECKING:  # pragma: no cover
     from robocrane.kinematics.crane import Crane
 
-__all__ = ["LiftWorld"]
+__all__ = ["BOOM_MODES", "MIN_START_DISTANCE", "LiftWorld"]
 
 _FAR = 1.0e6  # corner of the padding box: farther than any lidar range
+
+#: Smallest start-to-target distance of a scenario [m]; it bounds the distance ratio (state 5).
+MIN_START_DISTANCE = 1.0
 
 #: Values of ``LiftWorld(booms=...)``.
 BOOM_MODES = ("inner", "all", "none")
@@ -73,11 +76,17 @@ class LiftWorld:
         self.size = site.container_size.copy()
         self.half = self.size / 2.0
         self.height = float(self.size[2])
+        self._half_xy = (float(self.half[0]), float(self.half[1]))
+        self._half_z = float(self.half[2])
+        # horizontal reach of the inner boom plus the container's half diagonal (grown by the boom)
+        self._inner_reach = self.kin.l3 + math.hypot(self.half[0] + boom_half_width, self.half[1] + boom_half_width)
         self.setup_ids = tuple(s.id for s in site.setups)
         setups = site.setups
         self.base_xy = np.array([[s.base.x, s.base.y] for s in setups])
         self.cos_h = np.array([math.cos(s.base.heading) for s in setups])
         self.sin_h = np.array([math.sin(s.base.heading) for s in setups])
+        self._base_scalar = [tuple(row) for row in self.base_xy.tolist()]
+        self._cos_sin = list(zip(self.cos_h.tolist(), self.sin_h.tolist(), strict=True))
         count = max(len(site.merged_lo) + len(s.carrier_lo) for s in setups)
         self.static_lo = np.full((len(setups), count, 3), _FAR)
         self.static_hi = np.full((len(setups), count, 3), _FAR)
@@ -105,9 +114,10 @@ class LiftWorld:
     # -- one environment -----------------------------------------------------------------------
     def tip_in_crane(self, k: int, hx: float, hy: float, hz: float) -> tuple[float, float, float]:
         """The boom tip for hook (hx, hy, hz) [m, site] in the crane frame of setup row ``k``."""
-        dx, dy = hx - self.base_xy[k, 0], hy - self.base_xy[k, 1]
-        c, s = self.cos_h[k], self.sin_h[k]
-        return float(c * dx + s * dy), float(-s * dx + c * dy), hz + self.rope_length
+        bx, by = self._base_scalar[k]
+        dx, dy = hx - bx, hy - by
+        c, s = self._cos_sin[k]
+        return c * dx + s * dy, c * dy - s * dx, hz + self.rope_length
 
     def in_workspace(self, hx: float, hy: float, hz: float) -> bool:
         """Whether the hook lies in the site's working box."""
@@ -124,36 +134,45 @@ class LiftWorld:
             hy: Hook y [m, site].
             hz: Hook z [m, site].
         """
-        cz = hz - self.half[2]
+        cz = hz - self._half_z
         best = hz - self.height  # the ground: the container's bottom height
         if best <= 0.0:
             return 0.0
         best_sq = best * best
-        for box in self._static_scalar[k] + others:
-            gx = max(box[0] - hx, hx - box[3], 0.0)
-            gy = max(box[1] - hy, hy - box[4], 0.0)
-            gz = max(box[2] - cz, cz - box[5], 0.0)
-            sq = gx * gx + gy * gy + gz * gz
+        for x0, y0, z0, x1, y1, z1 in self._static_scalar[k] + others:
+            # conditional expressions, not max(): this loop is the single environment's hot path
+            g = x0 - hx if hx < x0 else (hx - x1 if hx > x1 else 0.0)
+            sq = g * g
+            if sq >= best_sq:
+                continue
+            g = y0 - hy if hy < y0 else (hy - y1 if hy > y1 else 0.0)
+            sq += g * g
+            if sq >= best_sq:
+                continue
+            g = z0 - cz if cz < z0 else (cz - z1 if cz > z1 else 0.0)
+            sq += g * g
             if sq < best_sq:
-                best_sq = sq
                 if sq == 0.0:
                     return 0.0
+                best_sq = sq
         return math.sqrt(best_sq)
 
     def boom_hit(self, k: int, q: tuple[float, ...], hx: float, hy: float, hz: float) -> bool:
         """Whether the inner or outer boom of configuration ``q`` meets the container under the hook."""
         if self.booms == "none":
             return False
+        bx, by = self._base_scalar[k]
+        if self.booms == "inner" and math.hypot(hx - bx, hy - by) > self._inner_reach:
+            return False  # the filter of boom_hit_batch
         kx, ky, kz = self.kin.knuckle(q)
-        c, s = self.cos_h[k], self.sin_h[k]
-        bx, by = self.base_xy[k]
-        knuckle = (float(bx + c * kx - s * ky), float(by + s * kx + c * ky), kz)
-        pivot = (float(bx), float(by), self.kin.l1)
+        c, s = self._cos_sin[k]
+        knuckle = (bx + c * kx - s * ky, by + s * kx + c * ky, kz)
+        pivot = (bx, by, self.kin.l1)
         tip = (hx, hy, hz + self.rope_length)
         r = self.boom_half_width
-        h = self.half
-        lo = (hx - h[0] - r, hy - h[1] - r, hz - self.height - r)
-        hi = (hx + h[0] + r, hy + h[1] + r, hz + r)
+        hx_, hy_ = self._half_xy
+        lo = (hx - hx_ - r, hy - hy_ - r, hz - self.height - r)
+        hi = (hx + hx_ + r, hy + hy_ + r, hz + r)
         if segment_hits_box(pivot, knuckle, lo, hi):
             return True
         return self.booms == "all" and segment_hits_box(knuckle, tip, lo, hi)
@@ -199,8 +218,21 @@ class LiftWorld:
 
     def boom_hit_batch(self, k: np.ndarray, q: FloatArray, hook: FloatArray) -> BoolArray:
         """Batched :meth:`boom_hit`."""
+        hit = np.zeros(len(hook), dtype=bool)
         if self.booms == "none":
-            return np.zeros(len(hook), dtype=bool)
+            return hit
+        if self.booms == "inner":
+            # Every point of the inner boom is within l3 of the slew axis horizontally: only containers
+            # reaching that close can meet it (exact filter; the slab test runs on the few others).
+            near = np.hypot(hook[:, 0] - self.base_xy[k, 0], hook[:, 1] - self.base_xy[k, 1]) <= self._inner_reach
+            rows = np.flatnonzero(near)
+            if len(rows) == 0:
+                return hit
+            hit[rows] = self._boom_hit_rows(k[rows], q[rows], hook[rows])
+            return hit
+        return self._boom_hit_rows(k, q, hook)
+
+    def _boom_hit_rows(self, k: np.ndarray, q: FloatArray, hook: FloatArray) -> BoolArray:
         knuckle_c = self.kin.knuckle_batch(q)
         c, s = self.cos_h[k], self.sin_h[k]
         bx, by = self.base_xy[k, 0], self.base_xy[k, 1]
