@@ -166,14 +166,28 @@ def luff_nearest(k: IKConstants, p_r: float, p_z: float, t2_0: float, c0: float,
                     v -= TAU * round(v / TAU)
                     cands.append(v + t2_mid)
     best, best_key = None, _INF
+    lo_w, hi_w = t2_lo - EPS_RAD, t2_hi + EPS_RAD
     for t2 in cands:
-        if _feasible(p_r, p_z, base, two_l3, w2_lo, w2_hi, windowed, t2_lo, t2_hi, folds, fold_all, t2,
-                     math.cos(t2), math.sin(t2)):
+        if windowed and not (lo_w <= t2 <= hi_w):
+            continue
+        key = abs(t2 - t2_0)
+        if not here and key >= best_key:
+            continue  # cannot beat the best so far (and ties keep the first, like the vector argmin)
+        c, s = math.cos(t2), math.sin(t2)
+        a = p_r * c - p_z * s
+        w2 = base - two_l3 * a
+        if not (w2_lo <= w2 <= w2_hi):
+            continue
+        b = p_r * s + p_z * c
+        ok = fold_all or not folds
+        for cos_a, sin_a, sign, l3c in folds:
+            if (sign * ((a * cos_a - b * sin_a) - l3c) >= -EPS_M) != fold_all:
+                ok = not fold_all
+                break
+        if ok:
             if here:
                 return t2_0
-            key = abs(t2 - t2_0)
-            if key < best_key:
-                best, best_key = t2, key
+            best, best_key = t2, key
     return best
 
 

@@ -30,10 +30,11 @@ if TYPE_CHECKING:  # pragma: no cover
     from robocrane.kinematics.crane import Crane
 
 TAU = 2.0 * math.pi
-#: Feasibility slack on lengths [m]: breakpoints sit on a constraint boundary up to rounding.
-EPS_M = 1e-10
+#: Feasibility slack on lengths [m]: breakpoints sit on a constraint boundary up to rounding. The
+#: solution is clipped into the limits afterwards, so this bounds the residual added at the boundary.
+EPS_M = 1e-12
 #: Feasibility slack on the luff window [rad].
-EPS_RAD = 1e-12
+EPS_RAD = 1e-13
 #: acos arguments within this of +-1 are tangencies and are clipped, not dropped.
 ACOS_TOL = 1e-12
 #: When the current luff reaches the target with every length slack at least this [m], it is taken

@@ -209,7 +209,7 @@ def test_planar_subproblem_properties(t2: float, t3: float, ext: float, t2_0: fl
         a2, a3, d = scalar.complete(k.lim, p_r, p_z, luff)
         assert -80 * DEG <= a2 <= 10 * DEG and -80 * DEG <= a3 <= 100 * DEG and 3.2 <= d <= 13.6
         assert math.hypot(5.6 * math.cos(a2) + d * math.sin(a2 + a3) - p_r,
-                          -5.6 * math.sin(a2) + d * math.cos(a2 + a3) - p_z) < 1e-12
+                          -5.6 * math.sin(a2) + d * math.cos(a2 + a3) - p_z) < 2e-12  # slack EPS_M = 1e-12 m
     assert scalar.complete(k.lim, p_r, p_z, shortest)[2] <= ext + 1e-12
     assert by_d == pytest.approx(t2, abs=1e-9) or scalar.complete(k.lim, p_r, p_z, by_d)[2] == pytest.approx(ext)
 
