@@ -66,6 +66,17 @@ def get_backend(method: str) -> IKBackend:
 
 def check_target(target: Any) -> FloatArray:
     """A boom-tip target as a finite float64 ``(3,)`` array [m]."""
+    if isinstance(target, (list, tuple)) or (isinstance(target, np.ndarray) and target.shape == (3,)):
+        # Fast path for the common single point: no numpy validation machinery.
+        values = target.tolist() if isinstance(target, np.ndarray) else target
+        if len(values) == 3:
+            try:
+                x, y, z = (float(v) for v in values)
+            except (TypeError, ValueError):
+                pass  # let check_vector word the message
+            else:
+                if math.isfinite(x) and math.isfinite(y) and math.isfinite(z):
+                    return np.array((x, y, z))
     arr = check_vector(target, 3, "target", hint="x, y, z in metres")
     if arr.ndim != 1:
         raise InvalidInputError(f"target must be one point (x, y, z), got shape {arr.shape}; use ik_batch")
@@ -84,20 +95,33 @@ def start_configuration(crane: Crane, q0: Any) -> FloatArray:
 
 def finalize(crane: Crane, raw: IKResult, target: FloatArray, tol: float) -> IKResult:
     """Re-check a backend's answer by the closed-form FK and the joint limits."""
-    q = np.asarray(raw.q, dtype=np.float64).copy()
     reasons = []
-    if q.shape != (7,) or not np.all(np.isfinite(q)):
+    q = np.asarray(raw.q, dtype=np.float64)
+    values = q.tolist() if q.shape == (7,) else []
+    if len(values) != 7 or not math.isfinite(sum(values)):
         reasons.append(f"backend {raw.method} returned an invalid configuration")
-        q = crane.home.copy()
-    violations = crane.limits.violations(q, tol=LIMIT_TOL)
-    if violations:
+        values = crane.home.tolist()
+    # One pass: flag joints beyond the limits by more than LIMIT_TOL, and clip rounding noise (and, on
+    # failure, gross violations) so that the returned q is always within the limits.
+    inside = True
+    clipped = []
+    for v, lo, hi in zip(values, crane._lower, crane._upper, strict=True):
+        if v < lo:
+            inside = inside and v >= lo - LIMIT_TOL
+            v = lo
+        elif v > hi:
+            inside = inside and v <= hi + LIMIT_TOL
+            v = hi
+        clipped.append(v)
+    if not inside:
+        violations = crane.limits.violations(np.array(values), tol=LIMIT_TOL)
         reasons.append(f"backend {raw.method} returned joints outside the limits: " + "; ".join(violations))
-    q = crane.limits.clip(q)
-    error = float(np.linalg.norm(crane.position(q) - target))
+    values = clipped
+    error = math.dist(crane.position(values).tolist(), target.tolist())
     success = bool(raw.success) and not reasons and error <= tol
     if not success and not reasons:
         reasons.append(raw.reason or f"the boom tip ends {error:.3g} m from the target (tolerance {tol:g} m)")
-    return IKResult(q=q, success=success, position_error=error, method=raw.method,
+    return IKResult(q=np.array(values), success=success, position_error=error, method=raw.method,
                     iterations=raw.iterations, reason="" if success else " ".join(reasons),
                     target=target.copy())
 
