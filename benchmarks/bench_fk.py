@@ -7,7 +7,7 @@ Single-configuration latency [us per call] and batched throughput [M configurati
 repeats timed with ``time.perf_counter``; every ratio is taken within this one run.
 
     python benchmarks/bench_fk.py            # 1M configurations, as in docs/benchmarks.md
-    python benchmarks/bench_fk.py --n 200000 --repeats 5 --loop-repeats 1
+    python benchmarks/bench_fk.py --n 200000 --rounds 3
 """
 
 from __future__ import annotations
@@ -28,14 +28,17 @@ import robocrane
 SEED = 20261213
 
 
-def interleaved_medians(candidates: dict[str, Callable[[], Any]], rounds: int, number: int = 1) -> dict[str, float]:
-    """Median time per call [s] of each candidate, timed round-robin so that load from other processes
-    on the shared cores falls on every candidate alike (``number`` calls per timing)."""
-    for fn in candidates.values():
+def interleaved_medians(candidates: dict[str, tuple[Callable[[], Any], int]], rounds: int) -> dict[str, float]:
+    """Median time per call [s] of each ``name: (fn, number)``, timing ``number`` calls per sample.
+
+    The candidates are timed round-robin, every one once per round, so that load from other processes
+    on the shared cores falls on all of them alike and the ratios stay meaningful.
+    """
+    for fn, _ in candidates.values():
         fn()  # warm-up
     times: dict[str, list[float]] = {name: [] for name in candidates}
     for _ in range(rounds):
-        for name, fn in candidates.items():
+        for name, (fn, number) in candidates.items():
             start = time.perf_counter()
             for _ in range(number):
                 fn()
@@ -81,10 +84,10 @@ def loop(call: Callable[[np.ndarray], Any], q: np.ndarray) -> Callable[[], None]
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n", type=int, default=1_000_000, help="configurations in the batch")
-    parser.add_argument("--repeats", type=int, default=9, help="rounds of the fast measurements (median)")
-    parser.add_argument("--loop-repeats", type=int, default=3, help="rounds of the Pinocchio loops (median)")
+    parser.add_argument("--rounds", type=int, default=5, help="round-robin rounds (medians over them)")
     args = parser.parse_args()
 
+    load = os.getloadavg()[0]
     crane = robocrane.copma510()
     rng = np.random.default_rng(SEED)
     batch = crane.random_configurations(args.n, rng)
@@ -100,16 +103,17 @@ def main() -> None:
     assert np.abs(crane.chain.fk(check)[:, :3, 3] - ref).max() < 1e-12
 
     calls: dict[str, Callable[[Any], Any]] = {**ours, **peers, "np.copy (floor)": np.copy}
-    single_lat = interleaved_medians({name: (lambda f=f: f(single)) for name, f in calls.items()}, args.repeats,
-                                     number=10_000)
-    batched = interleaved_medians({name: (lambda f=f: f(batch)) for name, f in {**ours, "np.copy": np.copy}.items()},
-                                  args.repeats)
-    looped = interleaved_medians({name: loop(call, batch) for name, call in peers.items()}, args.loop_repeats)
+    single_lat = interleaved_medians({name: (lambda f=f: f(single), 10_000) for name, f in calls.items()},
+                                     args.rounds)
+    # Batched calls and the Pinocchio loops share the rounds, so their ratios come from the same moments.
+    fast = {name: (lambda f=f: f(batch), 3) for name, f in {**ours, "np.copy": np.copy}.items()}
+    loops = {name + " (loop)": (loop(call, batch), 1) for name, call in peers.items()}
+    batched = interleaved_medians({**fast, **loops}, args.rounds)
     rows: list[tuple[str, float, float]] = []  # name, single latency [s], batched throughput [configs/s]
     for name in ours:
         rows.append((name, single_lat[name], args.n / batched[name]))
     for name in peers:
-        rows.append((name + " (loop)", single_lat[name], args.n / looped[name]))
+        rows.append((name + " (loop)", single_lat[name], args.n / batched[name + " (loop)"]))
     rows.append(("np.copy (floor)", single_lat["np.copy (floor)"], args.n / batched["np.copy"]))
 
     by_name = {name: (lat, thr) for name, lat, thr in rows}
@@ -117,7 +121,7 @@ def main() -> None:
     floor = by_name["np.copy (floor)"][1]
     print(f"robocrane {robocrane.__version__}, numpy {np.__version__}, pinocchio {pin.__version__}, "
           f"Python {platform.python_version()}, {platform.processor() or platform.machine()}, "
-          f"{os.cpu_count()} cores; n = {args.n:,}, seed {SEED}")
+          f"{os.cpu_count()} cores (load average {load:.2f} at start); n = {args.n:,}, seed {SEED}")
     print(f"{'':34s}{'single [us]':>12s}{'batched [M/s]':>15s}{'x pin loop':>12s}{'x pin lean':>12s}"
           f"{'copy / it':>11s}")
     for name, lat, thr in rows:
