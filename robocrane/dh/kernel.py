@@ -111,7 +111,6 @@ class ChainKernel:
         """Tool poses of an ``(n, dof)`` array of configurations, shape ``(n, 4, 4)``."""
         n = q.shape[0]
         out = np.empty((n, 4, 4))
-        out[:, 3, :] = (0.0, 0.0, 0.0, 1.0)
         for start in range(0, n, BLOCK):
             self._fk_block(q[start:start + BLOCK], out[start:start + BLOCK])
         return out
@@ -142,6 +141,8 @@ class ChainKernel:
             t = self.tool
             x, y, z, offset = (t[0, k] * x + t[1, k] * y + t[2, k] * z for k in range(4))
             p = p + offset
-        for k, col in enumerate((x, y, z)):
-            out[:, :3, k] = col.T
-        out[:, :3, 3] = p.T
+        entries = np.empty((4, 4, q.shape[0]))  # the block's matrices entry by entry, then one transposing copy
+        for k, col in enumerate((x, y, z, p)):
+            entries[:3, k] = col
+        entries[3] = np.array([0.0, 0.0, 0.0, 1.0])[:, None]
+        out.reshape(-1, 16)[...] = entries.reshape(16, -1).T

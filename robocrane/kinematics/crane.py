@@ -112,22 +112,24 @@ class Crane:
                              [0.0, 0.0, 0.0, 1.0]])
         flat = arr.reshape(-1, 7)
         out = np.empty((flat.shape[0], 4, 4))
-        out[:, 2, 1] = 0.0
-        out[:, 3, :] = (0.0, 0.0, 0.0, 1.0)
-        trig = np.empty((6, min(_CHUNK, flat.shape[0])))
+        size = min(_CHUNK, flat.shape[0])
+        trig = np.empty((6, size))
+        entries = np.zeros((16, size))  # T_7^0 of one block, row-major entry by entry: contiguous rows
+        entries[15] = 1.0
         for start in range(0, flat.shape[0], _CHUNK):
-            block = out[start:start + _CHUNK]
-            n = block.shape[0]
-            self._position_block(flat[start:start + _CHUNK], block[:, :3, 3], trig[:, :n])
+            n = min(_CHUNK, flat.shape[0] - start)
+            e = entries[:, :n]
+            self._position_block(flat[start:start + n], e[3:12:4].T, trig[:, :n])  # p_x, p_y, p_z
             s1, _, s23, c1, _, c23 = trig[:, :n]
-            np.multiply(c1, c23, out=block[:, 0, 0])
-            np.negative(s1, out=block[:, 0, 1])
-            np.multiply(c1, s23, out=block[:, 0, 2])
-            np.multiply(s1, c23, out=block[:, 1, 0])
-            block[:, 1, 1] = c1
-            np.multiply(s1, s23, out=block[:, 1, 2])
-            np.negative(s23, out=block[:, 2, 0])
-            block[:, 2, 2] = c23
+            np.multiply(c1, c23, out=e[0])
+            np.negative(s1, out=e[1])
+            np.multiply(c1, s23, out=e[2])
+            np.multiply(s1, c23, out=e[4])
+            e[5] = c1
+            np.multiply(s1, s23, out=e[6])
+            np.negative(s23, out=e[8])
+            e[10] = c23
+            out[start:start + n].reshape(n, 16)[...] = e.T  # one pass writes the block's matrices
         return out.reshape(arr.shape[:-1] + (4, 4))
 
     def position(self, q: Any) -> FloatArray:
