@@ -37,13 +37,18 @@ IMPROVEMENTS: dict[str, dict[str, Any]] = {
 
 
 def variants(base: str = "default") -> dict[str, PPOConfig]:
-    """The compared configurations: the presets, then ``base`` minus each improvement."""
+    """The compared configurations: the presets, ``base`` minus each improvement it uses, and, where
+    ``base`` departs from PPO-I (activation, initial log-std), ``base`` with PPO-I's value instead."""
     out = {"ppo": PPOConfig.ppo(), "ppo-i": PPOConfig.ppo_i(), "default": PPOConfig.default()}
     base_cfg = PPOConfig.preset(base)
     for name, off in IMPROVEMENTS.items():
         changed = {k: v for k, v in off.items() if getattr(base_cfg, k) != v}
         if changed:  # skip an improvement the base does not use (e.g. tanh when the default is ReLU)
             out[f"{base}-no-{name}"] = base_cfg.replace(**changed)
+    paper = PPOConfig.ppo_i()
+    for key, label in (("activation", "tanh"), ("init_log_std", "logstd0")):
+        if getattr(base_cfg, key) != getattr(paper, key):
+            out[f"{base}-{label}"] = base_cfg.replace(**{key: getattr(paper, key)})
     return out
 
 

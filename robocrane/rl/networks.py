@@ -22,6 +22,8 @@ from robocrane.rl.normalization import ObsNormalizer
 
 __all__ = ["ActorCritic", "Policy"]
 
+_HALF_LOG_2PI = 0.5 * math.log(2.0 * math.pi)
+
 
 def _layer(n_in: int, n_out: int, gain: float) -> nn.Linear:
     layer = nn.Linear(n_in, n_out)
@@ -68,15 +70,25 @@ class ActorCritic(nn.Module):
         return Normal(mean, self.log_std.expand_as(mean).exp())
 
     def act(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-        """Sample actions: ``(action, log pi(action | s), V(s))``, shapes ``(b, act_dim)``, ``(b,)``, ``(b,)``."""
-        dist = self.distribution(obs)
-        action = dist.sample()
-        return action, dist.log_prob(action).sum(-1), self.value(obs)
+        """Sample actions: ``(action, log pi(action | s), V(s))``, shapes ``(b, act_dim)``, ``(b,)``, ``(b,)``.
+
+        The Gaussian is written out (``a = mu + sigma * z``, ``log pi = sum(-z^2 / 2 - log sigma - log(2 pi) / 2)``)
+        instead of building a ``torch.distributions.Normal`` per call: the rollout calls this once per
+        vector step, and the object costs more than the arithmetic. Tests check it against ``Normal``.
+        """
+        mean = self.actor(obs)
+        noise = torch.randn_like(mean)
+        action = mean + self.log_std.exp() * noise
+        logp = (-0.5 * noise.square() - self.log_std - _HALF_LOG_2PI).sum(-1)
+        return action, logp, self.value(obs)
 
     def evaluate(self, obs: torch.Tensor, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-        """``(log pi(action | s), entropy, V(s))`` for the update, each shape ``(b,)``."""
-        dist = self.distribution(obs)
-        return dist.log_prob(action).sum(-1), dist.entropy().sum(-1), self.value(obs)
+        """``(log pi(action | s), entropy, V(s))`` for the update, each shape ``(b,)`` (Gaussian written out)."""
+        mean = self.actor(obs)
+        z = (action - mean) * torch.exp(-self.log_std)
+        logp = (-0.5 * z.square() - self.log_std - _HALF_LOG_2PI).sum(-1)
+        entropy = (0.5 + _HALF_LOG_2PI + self.log_std).sum().expand(logp.shape)
+        return logp, entropy, self.value(obs)
 
 
 class Policy:

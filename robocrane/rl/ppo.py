@@ -82,6 +82,9 @@ class UpdateRecord:
     """Mean policy std over action dimensions (action units)."""
     train_time_s: float
     """Cumulative rollout + update wall time [s] (callbacks excluded)."""
+    train_cpu_s: float = float("nan")
+    """Cumulative rollout + update CPU time of this process [s]; on one torch thread it is the wall
+    time an unloaded core would take, so it stays comparable when other jobs share the machine."""
 
 
 @dataclass
@@ -126,7 +129,7 @@ class PPOTrainer:
         self.optimizer = torch.optim.Adam(self.policy.model.parameters(), lr=config.learning_rate, eps=config.adam_eps)
         self.reward_scaler = RewardScaler(self.num_envs, config.gamma)
         self.shuffle = torch.Generator().manual_seed(seed)
-        self.global_step, self.update, self.train_time_s = 0, 0, 0.0
+        self.global_step, self.update, self.train_time_s, self.train_cpu_s = 0, 0, 0.0, 0.0
         self.history: list[UpdateRecord] = []
         self.tracker = EpisodeTracker(self.num_envs)
         self.obs, _ = self.envs.reset(seed=seed)
@@ -135,7 +138,7 @@ class PPOTrainer:
     # -- one update -------------------------------------------------------------------------------
     def step_update(self, total_steps: int) -> UpdateRecord:
         """Collect one rollout and optimize on it; append and return the history record."""
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         self.update += 1
         lr = self._learning_rate(total_steps)
         for group in self.optimizer.param_groups:
@@ -143,6 +146,7 @@ class PPOTrainer:
         batch = self._rollout()
         losses = self._optimize(batch)
         self.train_time_s += time.perf_counter() - start
+        self.train_cpu_s += time.process_time() - start_cpu
         episodes = self.tracker.pop()
         record = UpdateRecord(
             update=self.update,
@@ -154,6 +158,7 @@ class PPOTrainer:
             learning_rate=lr,
             action_std=float(self.policy.std.mean()),
             train_time_s=self.train_time_s,
+            train_cpu_s=self.train_cpu_s,
             **losses,
         )
         self.history.append(record)
@@ -174,13 +179,14 @@ class PPOTrainer:
         logp_buf, val_buf, next_val_buf, rew_buf = (np.zeros((T, N), dtype=np.float32) for _ in range(4))
         term_buf, done_buf, valid_buf = (np.zeros((T, N), dtype=bool) for _ in range(3))
         model, normalizer = self.policy.model, self.policy.obs_normalizer
+        final_values: dict[int, tuple[npt.NDArray[np.bool_], npt.NDArray[np.float32]]] = {}
         for t in range(T):
             valid = ~self.prev_done if self.mode is AutoresetMode.NEXT_STEP else np.ones(N, dtype=bool)
             if normalizer is not None:
                 normalizer.update(self.obs[valid])
             obs_buf[t], valid_buf[t] = self.policy.normalize(self.obs), valid
-            with torch.no_grad():
-                action, logp, value = model.act(torch.as_tensor(obs_buf[t]))
+            with torch.inference_mode():
+                action, logp, value = model.act(torch.from_numpy(obs_buf[t]))
             act_buf[t], logp_buf[t], val_buf[t] = action.numpy(), logp.numpy(), value.numpy()
             next_obs, reward, terminated, truncated, info = self.envs.step(
                 np.clip(act_buf[t], self.act_low, self.act_high)
@@ -190,9 +196,17 @@ class PPOTrainer:
             self.tracker.step(reward, done, valid, info)
             rew_buf[t] = self.reward_scaler(reward, done, valid) if cfg.reward_scaling else reward
             term_buf[t], done_buf[t] = terminated, done
-            next_val_buf[t] = self._next_values(next_obs, done, info)
+            if self.mode is AutoresetMode.SAME_STEP and done.any():
+                final_values[t] = self._final_values(done, info)
             self.obs, self.prev_done = next_obs, done
             self.global_step += N
+        # V(s_{t+1}): the next step's value (in NEXT_STEP mode the state after an episode's end is its
+        # final state, returned by the step itself), then the state after the rollout.
+        next_val_buf[:-1] = val_buf[1:]
+        with torch.inference_mode():
+            next_val_buf[-1] = model.value(torch.from_numpy(self.policy.normalize(self.obs))).numpy()
+        for t, (mask, values) in final_values.items():
+            next_val_buf[t, mask] = values
         advantages, returns = compute_gae(rew_buf, val_buf, next_val_buf, term_buf, done_buf, cfg.gamma, cfg.gae_lambda)
         keep = valid_buf.reshape(-1)
         return {
@@ -203,18 +217,14 @@ class PPOTrainer:
             "returns": torch.as_tensor(returns.reshape(-1)[keep], dtype=torch.float32),
         }
 
-    @torch.no_grad()
-    def _next_values(
-        self, next_obs: npt.NDArray[Any], done: npt.NDArray[np.bool_], info: dict[str, Any]
-    ) -> npt.NDArray[np.float32]:
-        """V(s_{t+1}) of the state each step reached (the final state when an episode ended)."""
-        target = np.array(next_obs, dtype=np.float64, copy=True)
-        if self.mode is AutoresetMode.SAME_STEP and done.any():
-            final_mask = np.asarray(info.get("_final_obs", done), dtype=bool)
-            for i in np.flatnonzero(final_mask):
-                target[i] = np.asarray(info["final_obs"][i], dtype=np.float64)
-        values = self.policy.model.value(torch.as_tensor(self.policy.normalize(target)))
-        return values.numpy()
+    @torch.inference_mode()
+    def _final_values(
+        self, done: npt.NDArray[np.bool_], info: dict[str, Any]
+    ) -> tuple[npt.NDArray[np.bool_], npt.NDArray[np.float32]]:
+        """SAME_STEP autoreset: V of the final states in ``info["final_obs"]`` (the step returned resets)."""
+        mask = done & np.asarray(info.get("_final_obs", done), dtype=bool)
+        final = np.stack([np.asarray(info["final_obs"][i], dtype=np.float64) for i in np.flatnonzero(mask)])
+        return mask, self.policy.model.value(torch.from_numpy(self.policy.normalize(final))).numpy()
 
     def _optimize(self, batch: dict[str, torch.Tensor]) -> dict[str, float]:
         """``update_epochs`` passes of minibatch Adam on the clipped surrogate + critic MSE."""
@@ -265,6 +275,7 @@ class PPOTrainer:
             "global_step": self.global_step,
             "update": self.update,
             "train_time_s": self.train_time_s,
+            "train_cpu_s": self.train_cpu_s,
             "history": [record.__dict__ for record in self.history],
             "torch_rng": torch.get_rng_state(),
             "shuffle_rng": self.shuffle.get_state(),
@@ -279,6 +290,7 @@ class PPOTrainer:
         self.reward_scaler.load_state_dict(state["reward_scaler"])
         self.global_step, self.update = int(state["global_step"]), int(state["update"])
         self.train_time_s = float(state["train_time_s"])
+        self.train_cpu_s = float(state.get("train_cpu_s", 0.0))
         self.history = [UpdateRecord(**record) for record in state["history"]]
         torch.set_rng_state(state["torch_rng"])
         self.shuffle.set_state(state["shuffle_rng"])

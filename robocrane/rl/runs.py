@@ -131,7 +131,8 @@ def run_training(
         entry = None
         if (settings.eval_every and trainer.global_step >= next_eval) or done:
             result = evaluate_vector(trainer.policy, eval_envs, settings.eval_seed, case=settings.case)
-            entry = {"global_step": trainer.global_step, "train_time_s": trainer.train_time_s, **result.to_dict()}
+            entry = {"global_step": trainer.global_step, "train_time_s": trainer.train_time_s,
+                     "train_cpu_s": trainer.train_cpu_s, **result.to_dict()}
             evals.append(entry)
             next_eval = _next_mark(trainer.global_step, settings.eval_every)
         stop = entry is not None and settings.stop_success is not None and entry["success"] >= settings.stop_success
@@ -157,7 +158,8 @@ def run_training(
         save_checkpoint(folder / "policy.pt", result.policy, identity, {**meta, "global_step": result.global_step})
     final = None
     if evals:
-        final = EvalResult(**{k: v for k, v in evals[-1].items() if k not in ("global_step", "train_time_s")})
+        timing = ("global_step", "train_time_s", "train_cpu_s")
+        final = EvalResult(**{k: v for k, v in evals[-1].items() if k not in timing})
     return RunSummary(folder, result.history, evals, result.global_step, result.train_time_s, final)
 
 

@@ -1,0 +1,60 @@
+"""The actor-critic of Figure 4: layer sizes, and the written-out Gaussian against torch's Normal."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+torch = pytest.importorskip("torch")
+
+from torch.distributions import Normal  # noqa: E402
+
+from robocrane.rl.config import PPOConfig  # noqa: E402
+from robocrane.rl.networks import ActorCritic, Policy  # noqa: E402
+
+
+def test_layers_are_14_64_64_3_and_14_64_64_1_with_the_chosen_activation():
+    model = ActorCritic(14, 3, 64, "relu", -1.0)
+    shapes = [tuple(p.shape) for p in model.actor.parameters()]
+    assert shapes == [(64, 14), (64,), (64, 64), (64,), (3, 64), (3,)]
+    assert [tuple(p.shape) for p in model.critic.parameters()][-2:] == [(1, 64), (1,)]
+    assert type(model.actor[1]).__name__ == "ReLU"
+    assert type(ActorCritic(14, 3).critic[1]).__name__ == "Tanh"
+    np.testing.assert_allclose(model.log_std.detach().numpy(), [-1.0, -1.0, -1.0])
+
+
+def test_log_prob_and_entropy_match_torch_normal(rng):
+    torch.manual_seed(1)
+    model = ActorCritic(14, 3, init_log_std=-0.3)
+    with torch.no_grad():
+        model.log_std.copy_(torch.tensor([-0.3, 0.2, -1.5]))
+    obs = torch.as_tensor(rng.normal(size=(50, 14)), dtype=torch.float32)
+    actions = torch.as_tensor(rng.normal(size=(50, 3)), dtype=torch.float32)
+    logp, entropy, value = model.evaluate(obs, actions)
+    reference = Normal(model.actor(obs), model.log_std.exp())
+    torch.testing.assert_close(logp, reference.log_prob(actions).sum(-1))
+    torch.testing.assert_close(entropy, reference.entropy().sum(-1))
+    torch.testing.assert_close(value, model.critic(obs)[:, 0])
+
+
+def test_sampled_actions_carry_their_own_log_prob(rng):
+    torch.manual_seed(2)
+    model = ActorCritic(14, 3, init_log_std=0.1)
+    obs = torch.as_tensor(rng.normal(size=(200, 14)), dtype=torch.float32)
+    action, logp, _ = model.act(obs)
+    torch.testing.assert_close(logp, model.evaluate(obs, action)[0])
+    std = (action - model.actor(obs)).std(dim=0)
+    assert torch.all((std - np.exp(0.1)).abs() < 0.15)
+
+
+def test_policy_acts_deterministically_and_clips(rng):
+    torch.manual_seed(3)
+    policy = Policy.new(14, 3, PPOConfig.default())
+    with torch.no_grad():
+        policy.model.actor[-1].bias.copy_(torch.tensor([5.0, -5.0, 0.0]))
+    obs = rng.normal(size=(4, 14))
+    a = policy.act(obs)
+    np.testing.assert_array_equal(a, policy.act(obs))
+    assert a.dtype == np.float32 and a.shape == (4, 3)
+    assert np.all(a[:, 0] == 1.0) and np.all(a[:, 1] == -1.0)
+    assert policy.act(obs[0]).shape == (3,)
