@@ -1,0 +1,148 @@
+"""Table 3: each reward term fires in a constructed situation, with the value computed by hand."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from robocrane.env import CraneLiftEnv, RewardParams, Scenario
+from robocrane.env.rewards import step_reward, step_reward_batch
+from robocrane.errors import InvalidInputError
+
+OTHERS = ((12.0, -19.0, 1.5), (0.0, -19.0, 1.5))
+TARGET = (3.0, 1.25, 9.5)
+P = RewardParams()
+
+
+@pytest.fixture(scope="module")
+def env() -> CraneLiftEnv:
+    return CraneLiftEnv(case=1)
+
+
+def dist(a, b) -> float:
+    return math.dist(a, b)
+
+
+def test_defaults_follow_table3_signs_and_never_pay_for_waiting() -> None:
+    assert P.p1 > 0 and P.p2 > 0 and P.p3 < 0 and P.p4 > 0 and P.p5 < 0 and P.p6 < 0 and P.p7 < 0
+    assert P.p1 <= abs(P.p3)  # CR1 + CR3 <= 0: loitering never pays
+    assert P.cr2 == "progress"
+
+
+def test_continuous_terms_cr1_cr2_cr3(env: CraneLiftEnv) -> None:
+    start = (4.0, -14.0, 5.0)
+    env.reset(options={"scenario": Scenario(1, start, TARGET, OTHERS)})
+    _, reward, terminated, truncated, _ = env.step(np.array([0.0, 1.0, 0.5]))
+    hook = (4.0, -13.0, 5.5)
+    d0, d = dist(start, TARGET), dist(hook, TARGET)
+    assert not terminated and not truncated
+    assert reward == pytest.approx(0.1 * math.exp(-d / 10.0) + 0.1 * (d0 - d) - 0.1, abs=1e-12)
+
+
+def test_cr2_cosine_reading(env: CraneLiftEnv) -> None:
+    cosine_env = CraneLiftEnv(case=1, rewards=RewardParams(cr2="cosine"))
+    start = np.array([4.0, -14.0, 5.0])
+    cosine_env.reset(options={"scenario": Scenario(1, tuple(start), TARGET, OTHERS)})
+    _, reward, *_ = cosine_env.step(np.array([1.0, 0.0, 0.0]))
+    hook = start + [1.0, 0.0, 0.0]
+    target = np.array(TARGET)
+    v_cdm = (target - hook) / np.linalg.norm(target - hook)
+    v_tdm = (target - start) / np.linalg.norm(target - start)
+    d = np.linalg.norm(target - hook)
+    assert reward == pytest.approx(0.1 * math.exp(-d / 10.0) + 0.1 * float(v_cdm @ v_tdm) - 0.1, abs=1e-12)
+
+
+def test_dr4_reaching_the_target(env: CraneLiftEnv) -> None:
+    target = (4.0, -14.0, 8.0)
+    start = (4.0, -14.0, 6.8)
+    env.reset(options={"scenario": Scenario(1, start, target, OTHERS)})
+    _, reward, terminated, truncated, info = env.step(np.array([0.0, 0.0, 1.0]))
+    assert terminated and not truncated and info["is_success"]
+    assert reward == pytest.approx(0.1 * math.exp(-0.02) + 0.1 * (1.2 - 0.2) - 0.1 + 10.0, abs=1e-12)
+
+
+def test_dr5_collision_with_the_ground(env: CraneLiftEnv) -> None:
+    start = (4.0, -14.0, 4.0)  # container bottom 1 m above the ground
+    env.reset(options={"scenario": Scenario(1, start, TARGET, OTHERS)})
+    _, reward, terminated, truncated, info = env.step(np.array([0.0, 0.0, -1.0]))
+    d0, d = dist(start, TARGET), dist((4.0, -14.0, 3.0), TARGET)
+    assert terminated and not truncated and info["collision"] and not info["is_success"]
+    assert info["clearance"] == 0.0
+    assert reward == pytest.approx(0.1 * math.exp(-d / 10.0) + 0.1 * (d0 - d) - 0.1 - 10.0, abs=1e-12)
+
+
+def test_dr5_collision_with_another_container(env: CraneLiftEnv) -> None:
+    start = (0.0, -15.8, 5.0)  # beside the container at (0, -19): 0.7 m off in y, overlapping in z
+    env.reset(options={"scenario": Scenario(1, start, TARGET, OTHERS)})
+    _, _, terminated, _, info = env.step(np.array([0.0, -1.0, -1.0]))
+    assert terminated and info["collision"] and info["clearance"] == 0.0
+
+
+def test_dr6_move_the_crane_cannot_make(env: CraneLiftEnv) -> None:
+    crane, base = env.world.crane, env.world.site.setup(1).base
+    # walk south from the crane at a fixed height until the next metre leaves the exact workspace
+    z_tip = 8.0
+    y = -6.0
+    while bool(crane.reachable(base.crane_from_site([6.0, y - 1.0, z_tip]))):
+        y -= 1.0
+    start = (6.0, y, z_tip - env.world.rope_length)
+    env.reset(options={"scenario": Scenario(1, start, TARGET, OTHERS)})
+    _, reward, terminated, truncated, info = env.step(np.array([0.0, -1.0, 0.0]))
+    assert terminated and not truncated and info["out_of_workspace"] and not info["collision"]
+    assert env.hook == start  # the crane refused the move
+    d = dist(start, TARGET)
+    assert reward == pytest.approx(0.1 * math.exp(-d / 10.0) + 0.0 - 0.1 - 10.0, abs=1e-12)
+
+
+def test_dr6_leaving_the_site(env: CraneLiftEnv) -> None:
+    assert env.world.site.workspace_hi[2] == 24.0
+    env.reset(options={"scenario": Scenario(1, (4.0, -14.0, 5.0), TARGET, OTHERS)})
+    env.world.ws_hi = (61.0, 40.0, 5.4)  # a lower ceiling for this test only
+    try:
+        _, _, terminated, _, info = env.step(np.array([0.0, 0.0, 0.5]))
+    finally:
+        env.world.ws_hi = (61.0, 40.0, 24.0)
+    assert terminated and info["out_of_workspace"]
+
+
+def test_dr7_step_limit_truncates() -> None:
+    short = CraneLiftEnv(case=1)
+    short.dynamics = dataclasses.replace(short.dynamics, max_steps=1)  # (a pool needs longer episodes)
+    start = (4.0, -14.0, 5.0)
+    short.reset(options={"scenario": Scenario(1, start, TARGET, OTHERS)})
+    _, reward, terminated, truncated, _ = short.step(np.array([0.0, 0.0, 0.5]))
+    d0, d = dist(start, TARGET), dist((4.0, -14.0, 5.5), TARGET)
+    assert truncated and not terminated
+    assert reward == pytest.approx(0.1 * math.exp(-d / 10.0) + 0.1 * (d0 - d) - 0.1 - 5.0, abs=1e-12)
+
+
+def test_batch_reward_equals_the_scalar_one(rng: np.random.Generator) -> None:
+    n = 64
+    d_prev, d, cosine = rng.uniform(0, 30, n), rng.uniform(0, 30, n), rng.uniform(-1, 1, n)
+    flags = rng.random((4, n)) < 0.3
+    for params in (P, RewardParams(cr2="cosine", p1=0.05, p4=3.0)):
+        batch = step_reward_batch(params, d_prev, d, cosine, *flags)
+        scalar = [step_reward(params, d_prev[i], d[i], cosine[i], *flags[:, i]) for i in range(n)]
+        np.testing.assert_allclose(batch, scalar, rtol=0, atol=1e-12)
+
+
+def test_progress_cannot_be_farmed_by_crossing_the_target() -> None:
+    # hovering across the target: the progress reading sums to the net approach, the cosine one grows
+    d = [1.0, 0.5, 0.5, 0.5, 0.5]  # 0.5 m before, then 0.5 m beyond, before, beyond...
+    progress = sum(step_reward(P, a, b, 1.0, False, False, False, False) - (0.1 * math.exp(-b / 10) - 0.1)
+                   for a, b in zip(d, d[1:], strict=False))
+    assert progress == pytest.approx(0.1 * (d[0] - d[-1]))
+
+
+def test_reward_params_are_validated() -> None:
+    with pytest.raises(InvalidInputError, match="p3 must be negative"):
+        RewardParams(p3=0.1)
+    with pytest.raises(InvalidInputError, match="p4 must be positive"):
+        RewardParams(p4=-1.0)
+    with pytest.raises(InvalidInputError, match="cr2 must be"):
+        RewardParams(cr2="literal")
+    with pytest.raises(InvalidInputError, match="finite number"):
+        RewardParams(p1=float("nan"))

@@ -1,0 +1,93 @@
+"""Site files: the four cases as the issue describes them, and clear errors for malformed files."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import robocrane
+from robocrane.env.scenarios import sample_scenarios
+from robocrane.env.sites import builtin_site, load_site
+from robocrane.env.world import LiftWorld
+from robocrane.errors import InvalidInputError, ModelFileError
+
+SITES = Path(__file__).resolve().parents[2] / "robocrane" / "env" / "sites"
+
+
+def test_cases_use_the_papers_setups() -> None:
+    assert builtin_site(1).case_setups == (1, 3, 4, 6)
+    assert builtin_site(2).case_setups == (2, 5, 7, 8)
+    assert builtin_site(3).case_setups == (1, 3, 4, 6)
+    for case in (1, 2, 3, 4):
+        site = builtin_site(case)
+        assert site.case == case and len(site.setups) == 8
+        assert all(len(site.setup(i).slots) > 0 for i in site.case_setups)
+
+
+def test_case_obstacles() -> None:
+    kinds = {c: builtin_site(c).box_kinds for c in (1, 2, 3, 4)}
+    assert "wall" not in kinds[1] and "wall" in kinds[2]                           # case 2: the central wall
+    assert kinds[3].count("guardrail") == 1 and kinds[3].count("timber") >= 3     # case 3: guardrail, timber
+    assert kinds[3].count("module") == kinds[1].count("module")                   # on case 1's building
+    assert kinds[4].count("module") > kinds[1].count("module")                    # case 4: a larger building
+    wall_index = kinds[2].index("wall")
+    site2 = builtin_site(2)
+    assert site2.box_hi[wall_index, 2] > site2.box_hi[:wall_index, 2].max()       # above the structure
+
+
+def test_storey_maps_become_modules() -> None:
+    site = builtin_site(1)
+    modules = np.array([k == "module" for k in site.box_kinds])
+    assert modules.sum() == 36 + 36 + 12  # two full storeys of 6 x 6 and 12 placed on storey 3
+    np.testing.assert_allclose(site.box_hi[modules] - site.box_lo[modules], np.tile([6.0, 2.5, 3.0], (84, 1)))
+    assert site.merged_lo.shape[0] < 10  # merged for the distances, same union (tests/env/test_geometry.py)
+    slot = site.setup(1).slots
+    np.testing.assert_allclose(slot, [[3.0, 1.25, 6.0], [9.0, 1.25, 6.0]])  # row 5 "11....", floor at 6 m
+
+
+@pytest.mark.parametrize("case", [1, 2, 3, 4])
+def test_scenarios_follow_the_rules(case: int, rng: np.random.Generator) -> None:
+    world = LiftWorld(builtin_site(case), robocrane.copma510())
+    scen = sample_scenarios(world, rng, 3000)
+    assert len(scen) > 300
+    lifted = scen.start - [0.0, 0.0, world.half[2] + world.site.start_clearance]
+    pair = np.linalg.norm(np.maximum(np.abs(lifted[:, None] - scen.others) - world.size, 0.0), axis=2)
+    assert pair.min() >= 1.2 and pair.max() <= 27.0   # section 5.1: 1.2 m to 27 m
+    base = world.base_xy[scen.setup_row]
+    r_lifted = np.hypot(*(lifted[:, :2] - base).T)
+    r_others = np.hypot(*np.moveaxis(scen.others[:, :, :2] - base[:, None], 2, 0))
+    assert np.all(r_lifted[:, None] <= r_others)     # the crane lifts the nearest container
+    assert set(np.unique(scen.setup_row)) == {world.setup_index(i) for i in world.site.case_setups}
+
+
+def test_builtin_site_rejects_unknown_cases() -> None:
+    with pytest.raises(InvalidInputError, match="case must be one of 1, 2, 3, 4"):
+        builtin_site(5)
+
+
+def test_malformed_site_files(tmp_path: Path) -> None:
+    good = (SITES / "case1.toml").read_text()
+    cases = {
+        "missing": None,
+        "not toml": "name = [",
+        "storey letter": good.replace('"8X..X.",', '"8X..Q.",'),
+        "no workspace": good.replace("[workspace]", "[elsewhere]"),
+        "bad size": good.replace("size = [6.0, 2.5, 3.0]", "size = [6.0, -2.5, 3.0]", 1),
+        "unknown case setup": good.replace("case_setups = [1, 3, 4, 6]", "case_setups = [1, 9]"),
+    }
+    messages = {
+        "missing": "does not exist", "not toml": "not readable TOML", "storey letter": "use X",
+        "no workspace": r"missing \[workspace\]", "bad size": "must be positive",
+        "unknown case setup": "names setup 9",
+    }
+    for name, text in cases.items():
+        path = tmp_path / f"{name.replace(' ', '_')}.toml"
+        if text is not None:
+            path.write_text(text)
+        with pytest.raises(ModelFileError, match=messages[name]):
+            load_site(path)
+    path = tmp_path / "ok.toml"
+    path.write_text(good)
+    assert load_site(path).case_setups == (1, 3, 4, 6)

@@ -1,0 +1,96 @@
+"""The native vector env: equal to N single envs, gymnasium's next-step autoreset, seeding and spaces."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.vector import AutoresetMode
+
+from robocrane.env import CraneLiftEnv, CraneLiftVectorEnv, make_vec
+from robocrane.errors import InvalidInputError
+
+
+@pytest.mark.parametrize("case", [2, 3])
+def test_vector_env_equals_single_envs(case: int) -> None:
+    n, seed = 6, 40
+    envs = make_vec(case, n, seed=seed)
+    singles = [CraneLiftEnv(case=case) for _ in range(n)]
+    obs, info = envs.reset()
+    for i, single in enumerate(singles):
+        s_obs, s_info = single.reset(seed=seed + i)
+        np.testing.assert_allclose(obs[i], s_obs, rtol=0, atol=1e-6)
+        assert info["setup"][i] == s_info["setup"]
+    rng = np.random.default_rng(case)
+    ended_before = np.zeros(n, dtype=bool)
+    resets = 0
+    for _ in range(150):
+        actions = rng.uniform(-1, 1, (n, 3)).astype(np.float32)
+        actions[:, 2] = np.abs(actions[:, 2])  # mostly upward, so that episodes last a few steps
+        obs, reward, terminated, truncated, info = envs.step(actions)
+        for i, single in enumerate(singles):
+            if ended_before[i]:  # next-step autoreset: this step was a reset
+                s_obs, _ = single.reset()
+                s_reward, s_term, s_trunc = 0.0, False, False
+                resets += 1
+            else:
+                s_obs, s_reward, s_term, s_trunc, s_info = single.step(actions[i])
+                np.testing.assert_allclose(info["q"][i], s_info["q"], rtol=0, atol=1e-9)
+                assert info["is_success"][i] == s_info["is_success"]
+                assert info["collision"][i] == s_info["collision"]
+            np.testing.assert_allclose(obs[i], s_obs, rtol=0, atol=1e-6)
+            assert reward[i] == pytest.approx(s_reward, abs=1e-9)
+            assert (terminated[i], truncated[i]) == (s_term, s_trunc)
+        ended_before = terminated | truncated
+    assert resets >= 3
+
+
+def test_autoreset_is_next_step() -> None:
+    envs = make_vec(1, 2, seed=0)
+    assert envs.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
+    envs.reset()
+    down = np.array([[0.0, 0.0, -1.0], [0.0, 0.0, 1.0]], dtype=np.float32)
+    _, reward, terminated, _, info = envs.step(down)  # env 0: 1 m above the ground, now on it
+    assert terminated[0] and info["collision"][0] and not terminated[1]
+    obs, reward, terminated, truncated, _ = envs.step(down)
+    assert reward[0] == 0.0 and not terminated[0] and not truncated[0]  # the reset step
+    assert obs[0, 12] == 1.0  # a fresh episode: distance ratio 1
+    assert envs.batch.steps[0] == 0
+
+
+def test_spaces_and_info_masks() -> None:
+    envs = make_vec(4, 3, seed=1)
+    single = CraneLiftEnv(case=4)
+    assert envs.single_observation_space == single.observation_space
+    assert envs.single_action_space == single.action_space
+    assert envs.observation_space.shape == (3, 14) and envs.action_space.shape == (3, 3)
+    obs, info = envs.reset()
+    assert obs.dtype == np.float32 and envs.observation_space.contains(obs)
+    assert info["q"].shape == (3, 7) and info["_q"].all() and info["_is_success"].all()
+
+
+def test_seeding() -> None:
+    a = make_vec(1, 4, seed=7)
+    b = CraneLiftVectorEnv(4, case=1)
+    np.testing.assert_array_equal(a.reset()[0], b.reset(seed=7)[0])
+    assert not np.array_equal(b.reset(seed=8)[0], b.reset(seed=7)[0])
+    np.testing.assert_array_equal(b.reset(seed=[7, 8, 9, 10])[0], a.reset(seed=7)[0])  # seed + i
+
+
+def test_gymnasium_make_vec_entry_point() -> None:
+    envs = gym.make_vec("robocrane/CraneLift-v0", num_envs=2, vectorization_mode="vector_entry_point", case=1)
+    obs, _ = envs.reset(seed=0)
+    assert obs.shape == (2, 14)
+
+
+def test_errors() -> None:
+    envs = make_vec(1, 2)
+    with pytest.raises(InvalidInputError, match="before reset"):
+        envs.step(np.zeros((2, 3)))
+    envs.reset(seed=0)
+    with pytest.raises(InvalidInputError, match=r"shape \(2, 3\)"):
+        envs.step(np.zeros((3, 3)))
+    with pytest.raises(InvalidInputError, match="num_envs"):
+        CraneLiftVectorEnv(0)
+    with pytest.raises(InvalidInputError, match="seed must be"):
+        envs.reset(seed=[1])

@@ -1,0 +1,115 @@
+"""The container's clearance (the lidar) and the boom check, against coal on the real sites."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import robocrane
+from robocrane.env.sites import builtin_site
+from robocrane.env.world import LiftWorld
+from robocrane.errors import InvalidInputError
+
+coal = pytest.importorskip("coal")
+
+
+@pytest.fixture(scope="module")
+def world3() -> LiftWorld:
+    return LiftWorld(builtin_site(3), robocrane.copma510())
+
+
+def coal_clearance(world: LiftWorld, k: int, others: np.ndarray, hook: np.ndarray) -> float:
+    """Distance from the container under ``hook`` to every drawn site box, the carrier, the others and the ground."""
+    site, size = world.site, world.size
+    setup = site.setups[k]
+    boxes = [((a + b) / 2, b - a) for a, b in zip(site.box_lo, site.box_hi, strict=True)]  # unmerged
+    boxes += [((a + b) / 2, b - a) for a, b in zip(setup.carrier_lo, setup.carrier_hi, strict=True)]
+    boxes += [(c, size) for c in others]
+    boxes.append((np.array([0.0, 0.0, -50.0]), np.array([1e4, 1e4, 100.0])))  # the ground
+    center = hook - [0.0, 0.0, size[2] / 2]
+    req = coal.DistanceRequest()
+    best = math.inf
+    for c, s in boxes:
+        d = coal.distance(coal.Box(*map(float, size)), coal.Transform3s(np.eye(3), center),
+                          coal.Box(*map(float, s)), coal.Transform3s(np.eye(3), np.asarray(c, float)), req,
+                          coal.DistanceResult())
+        best = min(best, d)
+    return max(best, 0.0)
+
+
+def test_clearance_matches_coal(world3: LiftWorld, rng: np.random.Generator) -> None:
+    site = world3.site
+    n = 150
+    k = rng.integers(len(site.setups), size=n)
+    base = world3.base_xy[k]
+    hooks = np.column_stack([base + rng.uniform(-16, 16, (n, 2)), rng.uniform(2.0, 14.0, n)])
+    others = np.stack([base + rng.uniform(-14, 14, (n, 2)) for _ in range(2)], axis=1)
+    others = np.concatenate([others, np.full((n, 2, 1), world3.half[2])], axis=2)
+    box_lo = np.concatenate([world3.static_lo[k], others - world3.size], axis=1)
+    box_hi = np.concatenate([world3.static_hi[k], others + world3.size], axis=1)
+    batch = world3.clearance_batch(box_lo, box_hi, hooks)
+    ref = np.array([coal_clearance(world3, int(k[i]), others[i], hooks[i]) for i in range(n)])
+    assert (ref == 0).sum() > 10 and (ref > 0).sum() > 50 and (ref < 6).sum() > 30  # contacts, clear, in range
+    np.testing.assert_allclose(batch, ref, atol=1e-7)
+    for i in range(n):
+        grown = tuple(world3.grown_container(c) for c in others[i])
+        assert world3.clearance(int(k[i]), grown, *hooks[i].tolist()) == pytest.approx(batch[i], abs=1e-12)
+
+
+def test_inner_boom_check_matches_coal(rng: np.random.Generator) -> None:
+    crane = robocrane.copma510()
+    world = LiftWorld(builtin_site(1), crane, booms="all")
+    inner = LiftWorld(builtin_site(1), crane, booms="inner")
+    n = 300
+    k = np.zeros(n, dtype=np.intp)
+    q = crane.random_configurations(n, rng)
+    bx, by = world.base_xy[0]
+    hooks = np.column_stack([bx + rng.uniform(-9, 9, n), by + rng.uniform(-9, 9, n), rng.uniform(1.0, 10.0, n)])
+    hit_all = world.boom_hit_batch(k, q, hooks)
+    hit_inner = inner.boom_hit_batch(k, q, hooks)
+    assert np.all(hit_all >= hit_inner)  # the outer boom only adds hits
+    r = world.boom_half_width
+    for i in range(n):
+        knuckle = inner_knuckle_site(world, q[i])
+        lo = hooks[i] - [*world.half[:2], world.size[2]] - r
+        hi = hooks[i] + [*world.half[:2], 0.0] + r
+        ref = _coal_segment_box(np.array([bx, by, crane.l1]), knuckle, lo, hi)
+        if abs(ref) > 1e-6:
+            assert hit_inner[i] == (ref <= 0.0)
+        assert inner.boom_hit(0, tuple(q[i]), *hooks[i].tolist()) == hit_inner[i]
+        assert world.boom_hit(0, tuple(q[i]), *hooks[i].tolist()) == hit_all[i]
+    assert hit_inner.sum() > 5 and (~hit_inner).sum() > 50
+
+
+def inner_knuckle_site(world: LiftWorld, q: np.ndarray) -> np.ndarray:
+    """The knuckle by forward kinematics of frames 0-3 (Table 2), independent of the env's formula."""
+    knuckle_crane = world.crane.chain.frames(q)[3][:3, 3]  # DH frame 3 sits at the end of the inner boom
+    return world.site.setups[0].base.site_from_crane(knuckle_crane)
+
+
+def _coal_segment_box(start: np.ndarray, end: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> float:
+    """Distance from a segment (a capsule of radius 0) to a box, by coal."""
+    axis = end - start
+    length = float(np.linalg.norm(axis))
+    z = axis / length
+    x = np.cross(z, [1.0, 0.0, 0.0])
+    if np.linalg.norm(x) < 1e-6:
+        x = np.cross(z, [0.0, 1.0, 0.0])
+    x /= np.linalg.norm(x)
+    rot = np.column_stack([x, np.cross(z, x), z])  # the capsule lies along its local z
+    cap = coal.Transform3s(rot, (start + end) / 2)
+    box = coal.Transform3s(np.eye(3), (lo + hi) / 2)
+    return float(coal.distance(coal.Capsule(0.0, length), cap, coal.Box(*map(float, hi - lo)), box,
+                               coal.DistanceRequest(), coal.DistanceResult()))
+
+
+def test_world_rejects_bad_settings() -> None:
+    site, crane = builtin_site(1), robocrane.copma510()
+    with pytest.raises(InvalidInputError, match="rope_length must be a positive number"):
+        LiftWorld(site, crane, rope_length=-1.0)
+    with pytest.raises(InvalidInputError, match="booms must be one of"):
+        LiftWorld(site, crane, booms="outer")
+    with pytest.raises(InvalidInputError, match="must be below rope_length"):
+        LiftWorld(site, crane, rope_length=0.2, boom_half_width=0.3)
