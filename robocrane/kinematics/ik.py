@@ -143,18 +143,54 @@ def solve(crane: Crane, target: Any, method: str = "closed-form", q0: Any = None
     return result
 
 
+def start_configurations(crane: Crane, q0: Any, n: int) -> FloatArray:
+    """Starts for ``n`` targets: ``q0`` of shape (7,) (shared) or (n, 7), validated and clipped; home when None."""
+    if q0 is None:
+        return np.broadcast_to(crane.home, (n, 7)).copy()
+    arr = crane.check_q(q0)
+    if arr.ndim == 1:
+        arr = np.broadcast_to(arr, (n, 7))
+    if arr.shape != (n, 7):
+        raise InvalidInputError(f"q0 must have shape (7,) or ({n}, 7) for {n} targets, got {arr.shape}")
+    return crane.limits.clip(arr)
+
+
+def finalize_batch(crane: Crane, raw: IKBatchResult, points: FloatArray, tol: float) -> IKBatchResult:
+    """Vectorized :func:`finalize`: re-check every row by the closed-form FK and the joint limits."""
+    q = np.asarray(raw.q, dtype=np.float64).reshape(-1, 7)
+    finite = np.all(np.isfinite(q), axis=1)
+    q = np.where(finite[:, None], q, crane.home)
+    inside = crane.limits.contains(q, tol=LIMIT_TOL)
+    q = crane.limits.clip(q)
+    error = np.linalg.norm(crane.position(q) - points, axis=1)
+    success = np.asarray(raw.success, dtype=bool) & finite & inside & (error <= tol)
+    reasons = [""] * len(success)
+    for i in np.flatnonzero(~success).tolist():
+        if not finite[i]:
+            reasons[i] = f"backend {raw.method} returned an invalid configuration"
+        elif not inside[i]:
+            reasons[i] = (f"backend {raw.method} returned joints outside the limits: "
+                          + "; ".join(crane.limits.violations(raw.q[i], tol=LIMIT_TOL)))
+        else:
+            reasons[i] = raw.reasons[i] or f"the boom tip ends {error[i]:.3g} m from the target (tolerance {tol:g} m)"
+    return IKBatchResult(q=q, success=success, position_error=error, reasons=tuple(reasons), method=raw.method)
+
+
 def solve_batch(crane: Crane, targets: Any, method: str = "closed-form", q0: Any = None, *,
                 tol: float = DEFAULT_TOL, **options: Any) -> IKBatchResult:
-    """Solve many targets; the closed form is vectorized, other backends loop. See :meth:`Crane.ik_batch`."""
+    """Solve many targets; the closed form is vectorized, other backends loop. See :meth:`Crane.ik_batch`.
+
+    ``q0`` is one start for every target (shape (7,)) or one per target (shape (N, 7)).
+    """
     points = check_vector(targets, 3, "targets", hint="an (N, 3) array of x, y, z in metres")
     if points.ndim != 2:
         raise InvalidInputError(f"targets must have shape (N, 3), got {points.shape}")
+    starts = start_configurations(crane, q0, points.shape[0])
     backend = get_backend(method)
     batch = getattr(backend, "solve_batch", None)
     if batch is not None:
-        result: IKBatchResult = batch(crane, points, start_configuration(crane, q0), tol=tol, **options)
-        return result
-    results = [solve(crane, p, method, q0, tol=tol, **options) for p in points]
+        return finalize_batch(crane, batch(crane, points, starts, tol=tol, **options), points, tol)
+    results = [solve(crane, p, method, start, tol=tol, **options) for p, start in zip(points, starts, strict=True)]
     return IKBatchResult(
         q=np.array([r.q for r in results]).reshape(-1, 7),
         success=np.array([r.success for r in results], dtype=bool),
