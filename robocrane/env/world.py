@@ -78,8 +78,9 @@ class LiftWorld:
         self.height = float(self.size[2])
         self._half_xy = (float(self.half[0]), float(self.half[1]))
         self._half_z = float(self.half[2])
-        # horizontal reach of the inner boom plus the container's half diagonal (grown by the boom)
-        self._inner_reach = self.kin.l3 + math.hypot(self.half[0] + boom_half_width, self.half[1] + boom_half_width)
+        # the container's horizontal half diagonal, grown by the boom's half width
+        self._half_diag = math.hypot(self.half[0] + boom_half_width, self.half[1] + boom_half_width)
+        self._inner_reach = self.kin.l3 + self._half_diag
         self.setup_ids = tuple(s.id for s in site.setups)
         setups = site.setups
         self.base_xy = np.array([[s.base.x, s.base.y] for s in setups])
@@ -222,9 +223,15 @@ class LiftWorld:
         if self.booms == "none":
             return hit
         if self.booms == "inner":
-            # Every point of the inner boom is within l3 of the slew axis horizontally: only containers
-            # reaching that close can meet it (exact filter; the slab test runs on the few others).
-            near = np.hypot(hook[:, 0] - self.base_xy[k, 0], hook[:, 1] - self.base_xy[k, 1]) <= self._inner_reach
+            # Exact filter: the inner boom stays within l3 |cos t2| of the slew axis horizontally and below
+            # max(l1, knuckle height); only containers reaching into that region go to the slab test.
+            t2 = q[:, 1]
+            reach = np.abs(np.cos(t2))
+            reach *= self.kin.l3
+            reach += self._half_diag
+            near = np.hypot(hook[:, 0] - self.base_xy[k, 0], hook[:, 1] - self.base_xy[k, 1]) <= reach
+            top = np.maximum(self.kin.l1 - self.kin.l3 * np.sin(t2), self.kin.l1)
+            near &= hook[:, 2] - (self.height + self.boom_half_width) <= top
             rows = np.flatnonzero(near)
             if len(rows) == 0:
                 return hit

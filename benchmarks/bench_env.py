@@ -1,0 +1,91 @@
+"""Steps per second of the lifting environment: one environment and the native vector env at 64 and 256.
+
+Random actions (uniform in [-1, 1]^3, fixed seed) on the full site of case 3 (the building, the
+guardrail and the timber stacks), autoreset included, one process on one core. Each configuration is
+timed in several rounds, round-robin with the others so that load from other processes on the shared
+cores falls on all alike; the medians are printed with the load average. The targets of issue 5 are
+30,000 steps/s for one environment, 150,000 at 64 and 500,000 at 256 environments.
+
+    python benchmarks/bench_env.py                 # as in docs/benchmarks.md
+    python benchmarks/bench_env.py --rounds 9 --case 1
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import statistics
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from robocrane.env import CraneLiftEnv, make_vec
+
+SEED = 20261213
+TARGETS = {"single env": 30_000, "vector, 64 envs": 150_000, "vector, 256 envs": 500_000}
+
+
+def single_runner(case: int, steps: int) -> Callable[[], float]:
+    """A function running ``steps`` random steps of one env and returning the elapsed seconds."""
+    env = CraneLiftEnv(case=case)
+    actions = np.random.default_rng(SEED).uniform(-1, 1, (steps, 3)).astype(np.float32)
+    env.reset(seed=SEED)
+
+    def run() -> float:
+        start = time.perf_counter()
+        for action in actions:
+            _, _, terminated, truncated, _ = env.step(action)
+            if terminated or truncated:
+                env.reset()
+        return time.perf_counter() - start
+
+    return run
+
+
+def vector_runner(case: int, num_envs: int, calls: int) -> Callable[[], float]:
+    """A function running ``calls`` vector steps of ``num_envs`` envs and returning the elapsed seconds."""
+    envs = make_vec(case, num_envs, seed=SEED)
+    actions = np.random.default_rng(SEED).uniform(-1, 1, (calls, num_envs, 3)).astype(np.float32)
+    envs.reset()
+
+    def run() -> float:
+        start = time.perf_counter()
+        for action in actions:
+            envs.step(action)
+        return time.perf_counter() - start
+
+    return run
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--case", type=int, default=3, choices=(1, 2, 3, 4))
+    parser.add_argument("--rounds", type=int, default=7)
+    parser.add_argument("--steps", type=int, default=60_000, help="env steps per sample and configuration")
+    args = parser.parse_args()
+    runners = {
+        "single env": (single_runner(args.case, args.steps), args.steps),
+        "vector, 64 envs": (vector_runner(args.case, 64, args.steps // 64), (args.steps // 64) * 64),
+        "vector, 256 envs": (vector_runner(args.case, 256, args.steps // 256), (args.steps // 256) * 256),
+    }
+    rates: dict[str, list[float]] = {name: [] for name in runners}
+    for fn, _ in runners.values():
+        fn()  # warm-up (pools are built at construction)
+    for _ in range(args.rounds):
+        for name, (fn, steps) in runners.items():
+            rates[name].append(steps / fn())
+    print(f"robocrane env benchmark: case {args.case}, random actions, {args.rounds} rounds of {args.steps} steps")
+    print(f"python {platform.python_version()}, numpy {np.__version__}, {platform.machine()}, "
+          f"load average {' '.join(f'{v:.2f}' for v in os.getloadavg())}")
+    print(f"{'configuration':<18} {'median steps/s':>15} {'min':>10} {'max':>10} {'target':>10}")
+    for name, values in rates.items():
+        median = statistics.median(values)
+        mark = "met" if median >= TARGETS[name] else "MISSED"
+        print(f"{name:<18} {median:>15,.0f} {min(values):>10,.0f} {max(values):>10,.0f} "
+              f"{TARGETS[name]:>10,} {mark}")
+
+
+if __name__ == "__main__":
+    main()
