@@ -1,9 +1,23 @@
 """robocrane: kinematics-first robotics for robotized cranes.
 
+The public API, re-exported here (``import robocrane`` loads numpy and nothing heavier):
+
+- the Craig-DH core: :class:`DHLink`, :class:`DHChain`, :class:`JointLimits`, :func:`craig_from_standard`;
+- the crane: :func:`copma510`, :class:`Crane` (closed-form FK, ``ik``/``ik_batch``/``ik_all``, ``reachable``);
+- IK results: :class:`IKResult`, :class:`IKBatchResult`, :class:`IKBranch`;
+- localization: :class:`Camera`, :class:`BasePose`, :class:`Site`, :func:`plan_pick`;
+- the error hierarchy rooted at :class:`RobocraneError`.
+
+The optional layers are subpackages: ``robocrane.env`` (``pip install "robocrane[env]"``) and
+``robocrane.rl`` (``pip install "robocrane[rl]"``).
+
 >>> import robocrane
 >>> crane = robocrane.copma510()
 >>> [round(float(v), 6) for v in crane.position(crane.home)]
 [3.959798, 0.0, 10.159798]
+>>> result = crane.ik([6.0, 2.0, 8.0])
+>>> result.success, result.position_error < 1e-9
+(True, True)
 """
 
 from robocrane.dh import DHChain, DHLink, JointLimits, StandardDHRow, craig_from_standard
@@ -17,23 +31,35 @@ from robocrane.errors import (
     UnknownBackendError,
 )
 from robocrane.kinematics import Crane, copma510
+from robocrane.kinematics.branches import IKBranch
+from robocrane.kinematics.result import IKBatchResult, IKResult
+from robocrane.localization import BasePose, Camera, PickPlan, Site, bbox_center, plan_pick
 
 __version__ = "0.1.0"
 
 __all__ = [
     "BackendUnavailableError",
+    "BasePose",
+    "Camera",
     "Crane",
     "DHChain",
     "DHLink",
+    "IKBatchResult",
+    "IKBranch",
     "IKFailedError",
+    "IKResult",
     "InvalidInputError",
     "JointLimitError",
     "JointLimits",
     "ModelFileError",
+    "PickPlan",
     "RobocraneError",
+    "Site",
     "StandardDHRow",
     "UnknownBackendError",
     "__version__",
+    "bbox_center",
     "copma510",
     "craig_from_standard",
+    "plan_pick",
 ]
