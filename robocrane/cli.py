@@ -15,6 +15,7 @@ import click
 
 from robocrane import __version__
 from robocrane.commands import env as env_commands
+from robocrane.commands import ik as ik_commands
 from robocrane.commands import kinematics as kinematics_commands
 from robocrane.commands import localization as localization_commands
 from robocrane.commands import rl as rl_commands
@@ -55,7 +56,7 @@ def cli() -> None:
     """Kinematics, IK, localization and lifting-path planning for robotized cranes."""
 
 
-for module in (kinematics_commands, localization_commands, env_commands, rl_commands):
+for module in (kinematics_commands, ik_commands, localization_commands, env_commands, rl_commands):
     module.register(cli)
 
 

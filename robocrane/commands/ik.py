@@ -1,0 +1,237 @@
+"""CLI commands of the IK layer: ``ik`` (single target or ``--batch`` CSV) and ``workspace``.
+
+Each command parses its arguments, makes one library call (``Crane.ik``, ``Crane.ik_batch``,
+``plotting.plot_crane``) and renders the answer. Angles are degrees unless ``--radians``; positions
+and extensions are metres; ``--json`` output is SI.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import time
+from pathlib import Path
+
+import click
+import numpy as np
+
+from robocrane.commands._common import (
+    EXIT_FAILURE,
+    crane_option,
+    fmt_joint,
+    fmt_point,
+    json_option,
+    numbers_callback,
+    parse_numbers,
+    print_json,
+    print_table,
+    radians_option,
+    simple_table,
+    stderr_console,
+)
+from robocrane.commands.kinematics import _q_si
+from robocrane.errors import InvalidInputError
+from robocrane.kinematics.crane import Crane
+from robocrane.kinematics.ik import BACKENDS
+
+#: Rows per ``Crane.ik_batch`` call in ``ik --batch``: the progress bar advances once per block.
+BATCH_BLOCK = {"closed-form": 4096}
+BATCH_BLOCK_DEFAULT = 128
+#: Files with at least this many targets get a progress bar.
+PROGRESS_MIN_ROWS = 1000
+
+
+def register(group: click.Group) -> None:
+    """Add this module's commands to the ``robocrane`` group."""
+    for command in (ik, workspace):
+        group.add_command(command)
+
+
+# -- ik ----------------------------------------------------------------------------------------
+@click.command("ik", context_settings={"ignore_unknown_options": True})
+@click.argument("target", nargs=-1, metavar="X Y Z")
+@click.option("--method", type=click.Choice(list(BACKENDS)), default="closed-form", show_default=True,
+              help="IK backend.")
+@click.option("--from", "q_from", nargs=7, default=None, metavar="T1 T2 T3 D4 D5 D6 D7",
+              callback=numbers_callback,
+              help="Current configuration: solutions stay close to it [deg, m]. Default: home.")
+@radians_option
+@click.option("--batch", type=click.Path(exists=True, dir_okay=False, path_type=Path), metavar="CSV",
+              help="Solve every row of a CSV file with the header x,y,z [m].")
+@click.option("-o", "--output", type=click.Path(dir_okay=False, allow_dash=True, path_type=Path), metavar="CSV",
+              help="With --batch: where to write the solutions (default: stdout).")
+@json_option
+@crane_option
+def ik(target: tuple[str, ...], method: str, q_from: tuple[float, ...] | None, radians: bool,
+       batch: Path | None, output: Path | None, as_json: bool, crane: Crane) -> None:
+    """Inverse kinematics: joint values that put the boom tip at X Y Z [m].
+
+    Exit 0 on success, 1 when the target cannot be reached (the reason and the nearest reachable
+    point are printed), 2 on bad input. With --batch, the output CSV has the columns x, y, z,
+    success, position_error, the 7 joints in SI units ([rad], [m]) and reason; the exit code is 1
+    when any row was not solved.
+
+    \b
+    Examples:  robocrane ik 6 2 9 --method qp
+               robocrane ik --batch targets.csv -o solutions.csv
+    In Python: crane.ik([6, 2, 9], method="qp", q0=q)   /   crane.ik_batch(points)
+    """
+    q0 = None if q_from is None else _q_si(crane, q_from, radians)
+    if batch is not None:
+        if target:
+            raise click.UsageError("give either a target X Y Z or --batch CSV, not both")
+        if as_json:
+            raise click.UsageError("--json does not apply to --batch (the output is CSV)")
+        _ik_batch(crane, batch, output, method, q0)
+        return
+    if output is not None:
+        raise click.UsageError("-o/--output needs --batch CSV")
+    if not target:
+        raise click.UsageError("give a target X Y Z [m] or --batch CSV")
+    point = parse_numbers(target, "X Y Z [m]", count=3)
+    _ik_single(crane, point, method, q0, as_json)
+
+
+def _ik_single(crane: Crane, point: tuple[float, ...], method: str, q0: list[float] | None, as_json: bool) -> None:
+    # Backends import their solvers and build their models on first use (0.3-0.5 s for qp and
+    # pinocchio); a solve of the home position first keeps that setup out of the time printed below.
+    crane.ik(crane.position(crane.home), method=method)
+    start = time.perf_counter()
+    result = crane.ik(point, method=method, q0=q0)
+    elapsed_s = time.perf_counter() - start
+    nearest = None if result.success else crane.nearest_reachable(point)
+    if as_json:
+        print_json({"success": result.success, "q": result.q, "position_error": result.position_error,
+                    "method": result.method, "reason": result.reason, "iterations": result.iterations,
+                    "target": list(point), "solve_time_s": elapsed_s, "nearest_reachable": nearest})
+    else:
+        title = "Joints" if result.success else "Joints (best configuration found, not a solution)"
+        joints = simple_table("joint", "value", "unit")
+        for name, kind, value in zip(crane.joint_names, crane.joint_kinds, result.q.tolist(), strict=True):
+            joints.add_row(name, *fmt_joint(value, kind))
+        print_table(joints, title)
+        summary = simple_table("", "", show_header=False)
+        summary.add_row("target [m]", fmt_point(point))
+        summary.add_row("method", result.method)
+        summary.add_row("success", "yes" if result.success else "no")
+        summary.add_row("position error [m]", f"{result.position_error:.3g}")
+        summary.add_row("iterations", str(result.iterations))
+        summary.add_row("solve time [ms]", f"{elapsed_s * 1e3:.3f}")
+        print_table(summary)
+    if not result.success:
+        assert nearest is not None
+        reason = result.reason.rstrip(". ") or "not solved"
+        if "nearest reachable point" not in reason.lower():  # the closed form names it, the numeric backends do not
+            reason += f". Nearest reachable point: {fmt_point(nearest)} m"
+        click.echo(f"Error: {reason}.", err=True)
+        raise click.exceptions.Exit(EXIT_FAILURE)
+
+
+def read_targets_csv(path: Path) -> np.ndarray:
+    """The ``(N, 3)`` targets [m] of a CSV file whose header names the columns x, y, z (any order).
+
+    Raises:
+        InvalidInputError: Naming the line (and column) of the first malformed entry.
+    """
+    points: list[tuple[float, ...]] = []
+    try:
+        with path.open(newline="") as handle:
+            reader = csv.reader(handle)
+            header = next((row for row in reader if any(cell.strip() for cell in row)), None)
+            if header is None:
+                raise InvalidInputError(f"{path} is empty: expected a header line naming the columns x, y, z")
+            names = [cell.strip().lower() for cell in header]
+            if not {"x", "y", "z"} <= set(names):
+                raise InvalidInputError(f"{path} line {reader.line_num}: the header must name the columns x, y, z, "
+                                        f"got {','.join(header)!r}")
+            columns = [names.index(axis) for axis in "xyz"]
+            for row in reader:
+                if not any(cell.strip() for cell in row):
+                    continue
+                if len(row) != len(names):
+                    raise InvalidInputError(f"{path} line {reader.line_num}: expected {len(names)} fields "
+                                            f"({','.join(names)}), got {len(row)}")
+                points.append(tuple(_csv_number(row[c], path, reader.line_num, axis)
+                                    for c, axis in zip(columns, "xyz", strict=True)))
+    except csv.Error as exc:
+        raise InvalidInputError(f"{path}: malformed CSV: {exc}") from exc
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InvalidInputError(f"cannot read {path}: {exc}") from exc
+    if not points:
+        raise InvalidInputError(f"{path} has a header but no targets")
+    return np.array(points)
+
+
+def _csv_number(cell: str, path: Path, line: int, column: str) -> float:
+    try:
+        value = float(cell)
+    except ValueError:
+        raise InvalidInputError(f"{path} line {line}, column {column}: {cell.strip()!r} is not a number") from None
+    if not math.isfinite(value):
+        raise InvalidInputError(f"{path} line {line}, column {column}: {cell.strip()!r} is not a finite number")
+    return value
+
+
+def _ik_batch(crane: Crane, batch: Path, output: Path | None, method: str, q0: list[float] | None) -> None:
+    points = read_targets_csv(batch)
+    destination = "-" if output is None else str(output)
+    name = "stdout" if destination == "-" else destination
+    try:
+        handle = click.open_file(destination, "w")  # opened before solving: a bad path fails fast
+    except OSError as exc:
+        raise click.ClickException(f"cannot write {name}: {exc.strerror}") from exc
+    with handle:
+        q, success, error, reasons = _solve_in_blocks(crane, points, method, q0)
+        units = ["m" if kind == "prismatic" else "rad" for kind in crane.joint_kinds]
+        writer = csv.writer(handle, lineterminator="\n")
+        try:
+            writer.writerow(["x", "y", "z", "success", "position_error",
+                             *(f"{n}_{u}" for n, u in zip(crane.joint_names, units, strict=True)), "reason"])
+            for i in range(len(points)):
+                writer.writerow([*map(repr, points[i].tolist()), "true" if success[i] else "false",
+                                 repr(float(error[i])), *map(repr, q[i].tolist()), reasons[i]])
+        except OSError as exc:
+            raise click.ClickException(f"cannot write {name}: {exc.strerror}") from exc
+    solved = int(success.sum())
+    where = "" if destination == "-" else f"; wrote {destination}"
+    click.echo(f"Solved {solved} of {len(points)} targets with {method}{where}", err=True)
+    if solved < len(points):
+        raise click.exceptions.Exit(EXIT_FAILURE)
+
+
+def _solve_in_blocks(crane: Crane, points: np.ndarray, method: str,
+                     q0: list[float] | None) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
+    """``Crane.ik_batch`` block by block, with a progress bar on stderr for large files."""
+    from rich.progress import Progress
+
+    block = BATCH_BLOCK.get(method, BATCH_BLOCK_DEFAULT)
+    results = []
+    with Progress(console=stderr_console(), transient=True, disable=len(points) < PROGRESS_MIN_ROWS) as progress:
+        task = progress.add_task(f"IK ({method})", total=len(points))
+        for start in range(0, len(points), block):
+            results.append(crane.ik_batch(points[start:start + block], method=method, q0=q0))
+            progress.advance(task, len(results[-1]))
+    return (np.concatenate([r.q for r in results]), np.concatenate([r.success for r in results]),
+            np.concatenate([r.position_error for r in results]), [text for r in results for text in r.reasons])
+
+
+# -- workspace ---------------------------------------------------------------------------------
+@click.command("workspace")
+@click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=Path), required=True, metavar="FILE",
+              help="Image file to write (.png, .svg or .pdf).")
+@crane_option
+def workspace(output: Path, crane: Crane) -> None:
+    """Draw the reach envelope of the boom tip: side view (r, z) and top view.
+
+    The envelope is the exact workspace test (Crane.reachable) within the joint limits, drawn behind
+    the crane at its home configuration.
+
+    \b
+    Example:   robocrane workspace -o workspace.png
+    In Python: robocrane.plotting.plot_crane(crane, crane.home, "workspace.png")
+    """
+    from robocrane import plotting
+
+    path = plotting.plot_crane(crane, crane.home, output, labels=["home"],
+                               title=f"{crane.name}: reach envelope of the boom tip, crane at home [m]")
+    click.echo(f"Wrote {path}")
