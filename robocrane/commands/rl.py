@@ -8,7 +8,6 @@ install gives one line saying what to install. Each command parses, makes one li
 from __future__ import annotations
 
 import dataclasses
-import importlib.util
 import math
 from pathlib import Path
 from typing import Any
@@ -32,8 +31,14 @@ def register(group: click.Group) -> None:
 
 
 def _require_torch(command: str) -> None:
-    if importlib.util.find_spec("torch") is None:
-        raise BackendUnavailableError(f'`robocrane {command}` needs torch: pip install "robocrane[rl]"')
+    """Import torch (and gymnasium) now, or raise the one-line install hint."""
+    try:
+        import gymnasium  # noqa: F401
+        import torch  # noqa: F401
+    except ImportError as exc:
+        raise BackendUnavailableError(
+            f'`robocrane {command}` needs torch and gymnasium: pip install "robocrane[rl]" ({exc})'
+        ) from exc
 
 
 def _parse_overrides(items: tuple[str, ...]) -> dict[str, Any]:
@@ -54,7 +59,7 @@ def _parse_overrides(items: tuple[str, ...]) -> dict[str, Any]:
             else:
                 changes[key] = kind(text)
         except ValueError:
-            raise click.BadParameter(f"{key} needs a {kind.__name__}, got {text!r}", param_hint="--set") from None
+            raise click.BadParameter(f"{key} takes a {kind.__name__} value, got {text!r}", param_hint="--set") from None
     return changes
 
 
@@ -201,9 +206,10 @@ def lift_command(case: int, seed: int, checkpoint: Path | None, image: Path | No
     if as_json:
         print_json(trajectory.to_dict())
         return
-    table = simple_table("Step", "Action x y z [m]", "Hook x y z [m]", "q (slew luff fold [deg], tele [m])")
+    table = simple_table("Step", "Hook x y z [m]", "Slew luff fold [deg]", "Telescopes d4-d7 [m]")
     for i, step in enumerate(trajectory.steps, start=1):
-        table.add_row(str(i), _fmt(step["action_m"], 2), _fmt(step["hook"], 2), _fmt_q(step["q"]))
+        q = [float(v) for v in step["q"]]
+        table.add_row(str(i), _fmt(step["hook"], 2), " ".join(f"{math.degrees(v):.1f}" for v in q[:3]), _fmt(q[3:], 2))
     outcome = "reached the target" if trajectory.success else f"failed: {trajectory.outcome}"
     note = f"; drawing: {image}" if image is not None else ""
     print_table(table, f"Case {case}, scenario seed {seed}: {len(trajectory.steps)} steps, {outcome}{note}")
@@ -211,11 +217,6 @@ def lift_command(case: int, seed: int, checkpoint: Path | None, image: Path | No
 
 def _fmt(values: Any, digits: int) -> str:
     return " ".join(f"{float(v):.{digits}f}" for v in values)
-
-
-def _fmt_q(q: Any) -> str:
-    q = [float(v) for v in q]
-    return " ".join([f"{math.degrees(v):.1f}" for v in q[:3]] + [f"{v:.2f}" for v in q[3:]])
 
 
 # -- plot-training -----------------------------------------------------------------------------

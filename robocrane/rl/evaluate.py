@@ -139,16 +139,9 @@ def heldout_vec(case: int, num_envs: int, seed: int, pool_seed: int = HELDOUT_PO
     Raises:
         InvalidInputError: For an unknown case or a bad count.
     """
-    import inspect
-
     from robocrane.env import make_vec  # lazy: gymnasium and the site files load only here
-    from robocrane.env.pool import scenario_pool
 
-    if "pool_seed" in inspect.signature(make_vec).parameters:
-        return make_vec(case, num_envs, seed, pool_seed=pool_seed)
-    envs = make_vec(case, num_envs, seed)
-    # make_vec has no pool_seed yet: swap in the pool drawn with the held-out seed (same size and rules).
-    envs.pool, envs.pool_stats = scenario_pool(envs.world, envs.dynamics, len(envs.pool), seed=pool_seed)
+    envs: VectorEnv = make_vec(case, num_envs, seed, pool_seed=pool_seed)
     return envs
 
 

@@ -1,0 +1,109 @@
+"""The rl commands through click's runner on the real lifting env and the shipped policies."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+torch = pytest.importorskip("torch")
+pytest.importorskip("gymnasium")
+
+from click.testing import CliRunner  # noqa: E402
+
+from robocrane.cli import cli  # noqa: E402
+
+JSON_KEYS = ["case", "episodes", "success", "xi_ac", "collision", "working_space", "timeout"]
+
+
+def invoke(*args: str):
+    return CliRunner().invoke(cli, list(args))
+
+
+def test_evaluate_json_has_exactly_the_documented_fields():
+    result = invoke("evaluate", "--case", "1", "--episodes", "8", "--seed", "5", "--json")
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.output)
+    assert list(data) == ["cases"] and len(data["cases"]) == 1
+    row = data["cases"][0]
+    assert list(row) == JSON_KEYS
+    assert row["case"] == 1 and row["episodes"] == 8
+    assert row["success"] + row["collision"] + row["working_space"] + row["timeout"] == pytest.approx(1.0)
+
+
+def test_evaluate_table_sits_beside_the_papers_figures():
+    result = invoke("evaluate", "--case", "2", "--episodes", "5")
+    assert result.exit_code == 0, result.output
+    assert result.output.startswith("Table 6: 5 scenarios per case, shipped policies\n")
+    row = next(line for line in result.output.splitlines() if line.strip().startswith("2 "))
+    assert row.split()[2] == "0.97" and row.split()[4] == "0.74"  # the paper's case-2 success and xi_ac
+
+
+def test_evaluate_rejects_case_and_all_and_bad_checkpoints(tmp_path):
+    both = invoke("evaluate", "--case", "1", "--all")
+    assert both.exit_code == 2 and "give either --case or --all, not both" in both.output
+    junk = tmp_path / "junk.pt"
+    junk.write_bytes(b"not a checkpoint")
+    bad = invoke("evaluate", "--case", "1", "--checkpoint", str(junk))
+    assert bad.exit_code == 2
+    assert "cannot be read (truncated, corrupted or not a torch file)" in bad.output
+    assert "Traceback" not in bad.output
+
+
+def test_lift_prints_commands_and_draws(tmp_path):
+    image = tmp_path / "lift.png"
+    result = invoke("lift", "--case", "2", "--seed", "3", "-o", str(image), "--json")
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.output)
+    assert data["case"] == 2 and data["seed"] == 3 and len(data["q_start"]) == 7
+    assert data["steps"] and all(len(step["q"]) == 7 and len(step["action_m"]) == 3 for step in data["steps"])
+    assert data["outcome"] in ("success", "collision", "working_space", "timeout")
+    assert image.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    table = invoke("lift", "--case", "2", "--seed", "3")
+    assert table.exit_code == 0
+    assert table.output.startswith(f"Case 2, scenario seed 3: {len(data['steps'])} steps, ")
+
+
+def test_train_writes_a_run_and_resumes(tmp_path):
+    out = tmp_path / "run"
+    args = ["train", "--case", "1", "--steps", "2048", "--eval-every", "0", "--eval-episodes", "4", "-o", str(out)]
+    first = invoke(*args, "--set", "num_envs=8", "--set", "num_steps=64")
+    assert first.exit_code == 0, first.output
+    assert "Held-out evaluation (4 scenarios)" in first.output
+    assert {p.name for p in out.iterdir()} >= {"run.json", "history.json", "checkpoint.pt", "policy.pt"}
+    args[4] = "3072"
+    resumed = invoke(*args, "--set", "num_envs=8", "--set", "num_steps=64", "--resume")
+    assert resumed.exit_code == 0, resumed.output
+    history = json.loads((out / "history.json").read_text())
+    assert [u["global_step"] for u in history["updates"]][-1] == 3072
+    other = invoke(*args, "--resume")
+    assert other.exit_code == 2 and "the PPO config differs" in other.output
+
+
+def test_train_rejects_bad_overrides():
+    unknown = invoke("train", "-o", "x", "--set", "batch=3")
+    assert unknown.exit_code == 2 and "expected KEY=VALUE with KEY one of num_envs" in unknown.output
+    typed = invoke("train", "-o", "x", "--set", "num_envs=many")
+    assert typed.exit_code == 2 and "num_envs takes a int value, got 'many'" in typed.output
+    bad = invoke("train", "-o", "x", "--set", "gamma=2")
+    assert bad.exit_code == 2 and "gamma must lie in [0.0, 1.0]" in bad.output
+
+
+def test_missing_torch_gives_the_install_hint():
+    code = (
+        "import sys; sys.modules['torch'] = None\n"
+        "from robocrane.cli import main\n"
+        "main(['evaluate', '--case', '1'])"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert proc.returncode == 1
+    assert 'needs torch and gymnasium: pip install "robocrane[rl]"' in proc.stderr
+    assert "Traceback" not in proc.stderr
+
+
+def test_cli_import_does_not_import_torch():
+    code = "import robocrane.cli, sys; print('torch' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "False"
