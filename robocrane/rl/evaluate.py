@@ -16,7 +16,7 @@ scenario), with actions in metres (the policy's output in [-1, 1] times the env'
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 from gymnasium.vector import VectorEnv
@@ -26,6 +26,14 @@ from robocrane.rl.episodes import autoreset_mode, info_flag
 from robocrane.rl.networks import Policy
 
 __all__ = ["HELDOUT_POOL_SEED", "HELDOUT_SEED", "EvalResult", "evaluate", "evaluate_vector", "heldout_vec"]
+
+class Actor(Protocol):
+    """Anything that maps a batch of observations to actions (:class:`Policy`, or an adapter around another library)."""
+
+    def act(self, obs: Any, deterministic: bool = True) -> Any:
+        """Actions in [-1, 1], shape ``(n, act_dim)``, for observations of shape ``(n, obs_dim)``."""
+        ...
+
 
 #: Seed of the held-out scenario set used by training's periodic evaluation and the docs' tables;
 #: far from the small training seeds, whose sub-environments use seeds ``seed + i``.
@@ -75,7 +83,7 @@ def _unwrap_step_size(envs: VectorEnv) -> float:
 
 
 def evaluate_vector(
-    policy: Policy, envs: VectorEnv, seed: int, step_size: float | None = None, case: int | None = None
+    policy: Actor, envs: VectorEnv, seed: int, step_size: float | None = None, case: int | None = None
 ) -> EvalResult:
     """Run the deterministic policy for one episode in every sub-environment of ``envs``.
 
