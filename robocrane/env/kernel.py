@@ -91,7 +91,7 @@ class LiftBatch:
         self.world = world
         self.dyn = dynamics
         self.n = n
-        self.layout = Layout(world.static_lo.shape[1] + 2)
+        self.layout = Layout(world.static_lo.shape[2] + 2)
         lay = self.layout
         self.state = np.zeros((n, lay.width))
         self.setup_row = np.zeros(n, dtype=np.intp)
@@ -102,8 +102,13 @@ class LiftBatch:
         self.d = self.state[:, lay.d]
         self.clear = self.state[:, lay.clear]
         self.q = self.state[:, lay.q]
-        self.box_lo = self.state[:, lay.box_lo].reshape(n, lay.boxes, 3)
-        self.box_hi = self.state[:, lay.box_hi].reshape(n, lay.boxes, 3)
+        self.base = self.state[:, lay.base]
+        self._bx = self.state[:, lay.base.start]
+        self._by = self.state[:, lay.base.start + 1]
+        self._cos = self.state[:, lay.cos_h]
+        self._sin = self.state[:, lay.sin_h]
+        self.box_lo = self.state[:, lay.box_lo].reshape(n, 3, lay.boxes)
+        self.box_hi = self.state[:, lay.box_hi].reshape(n, 3, lay.boxes)
         self.steps = np.zeros(n, dtype=np.int64)
         self._inv_scale = 1.0 / world.site.obs_scale
         self._center = world.site.obs_center
@@ -123,14 +128,14 @@ class LiftBatch:
         new += self.hook
         self.steps += 1
         inside = w.in_workspace_batch(new)
-        q_new, ok = w.kin.solve_batch(w.tips_in_crane(self.setup_row, new), self.q)
+        q_new, ok = w.kin.solve_batch(self._tips(new), self.q)
         moved = inside & ok
         exit_ = ~moved
         np.copyto(self.hook, new, where=moved[:, None])
         np.copyto(self.q, q_new, where=moved[:, None])
         self.clear[:] = w.clearance_batch(self.box_lo, self.box_hi, self.hook)
         collision = self.clear <= 0.0
-        collision |= w.boom_hit_batch(self.setup_row, self.q, self.hook)
+        collision |= w.boom_hit_batch(self.setup_row, self.q, self.hook, self.base)
         collision &= moved
         d_prev = self.d.copy()
         diff = self.target - self.hook
@@ -147,6 +152,18 @@ class LiftBatch:
             cosine = d_prev  # unused by the progress reading
         reward = step_reward_batch(dyn.rewards, d_prev, self.d, cosine, success, collision, exit_, truncated)
         return StepResult(reward, terminated, truncated, success, collision, exit_)
+
+    def _tips(self, hook: FloatArray) -> FloatArray:
+        """:meth:`LiftWorld.tips_in_crane` with each environment's pose read from the state (no gathers)."""
+        dx = hook[:, 0] - self._bx
+        dy = hook[:, 1] - self._by
+        out = np.empty_like(hook)
+        np.multiply(self._cos, dx, out=out[:, 0])
+        out[:, 0] += self._sin * dy
+        np.multiply(self._cos, dy, out=out[:, 1])
+        out[:, 1] -= self._sin * dx
+        np.add(hook[:, 2], self.world.rope_length, out=out[:, 2])
+        return out
 
     def observations(self) -> np.ndarray:
         """The 14 states of every environment, ``(N, 14)`` float32 (order in :mod:`robocrane.env.crane_env`)."""
@@ -165,7 +182,10 @@ class LiftBatch:
 
 
 class Layout:
-    """Column blocks of :attr:`LiftBatch.state` and of packed scenarios, for ``boxes`` grown boxes per row."""
+    """Column blocks of :attr:`LiftBatch.state` and of packed scenarios, for ``boxes`` grown boxes per row.
+
+    The boxes are stored axis-major: all lower x, then y, then z (``(3, boxes)`` per row).
+    """
 
     def __init__(self, boxes: int) -> None:
         self.boxes = boxes
@@ -177,9 +197,12 @@ class Layout:
         self.d = 11
         self.clear = 12
         self.q = slice(13, 20)
-        self.box_lo = slice(20, 20 + 3 * boxes)
-        self.box_hi = slice(20 + 3 * boxes, 20 + 6 * boxes)
-        self.width = 20 + 6 * boxes
+        self.base = slice(20, 22)  # the setup's slew axis (x, y) [m]
+        self.cos_h = 22  # cosine and sine of its heading
+        self.sin_h = 23
+        self.box_lo = slice(24, 24 + 3 * boxes)
+        self.box_hi = slice(24 + 3 * boxes, 24 + 6 * boxes)
+        self.width = 24 + 6 * boxes
 
 
 def pack(world: LiftWorld, scenarios: ScenarioSet) -> FloatArray:
@@ -189,7 +212,7 @@ def pack(world: LiftWorld, scenarios: ScenarioSet) -> FloatArray:
         InvalidInputError: If a scenario starts closer than 1 m to its target.
     """
     n = len(scenarios)
-    lay = Layout(world.static_lo.shape[1] + 2)
+    lay = Layout(world.static_lo.shape[2] + 2)
     out = np.zeros((n, lay.width))
     k = scenarios.setup_row
     out[:, lay.setup] = k
@@ -204,12 +227,14 @@ def pack(world: LiftWorld, scenarios: ScenarioSet) -> FloatArray:
     out[:, lay.d] = d0
     out[:, lay.v_tdm] = diff / d0[:, None]
     out[:, lay.q] = scenarios.q_start
-    m = world.static_lo.shape[1]
-    box_lo = out[:, lay.box_lo].reshape(n, lay.boxes, 3)
-    box_hi = out[:, lay.box_hi].reshape(n, lay.boxes, 3)
-    box_lo[:, :m] = world.static_lo[k]
-    box_hi[:, :m] = world.static_hi[k]
-    box_lo[:, m:] = scenarios.others - world.size
-    box_hi[:, m:] = scenarios.others + world.size
+    out[:, lay.base] = world.base_xy[k]
+    out[:, lay.cos_h] = world.cos_h[k]
+    out[:, lay.sin_h] = world.sin_h[k]
+    m = world.static_lo.shape[2]
+    box_lo = out[:, lay.box_lo].reshape(n, 3, lay.boxes)
+    box_hi = out[:, lay.box_hi].reshape(n, 3, lay.boxes)
+    box_lo[:, :, :m] = world.static_lo[k]
+    box_hi[:, :, :m] = world.static_hi[k]
+    box_lo[:, :, m:], box_hi[:, :, m:] = world.grown_others(scenarios.others, world.size)
     out[:, lay.clear] = world.clearance_batch(box_lo, box_hi, scenarios.start)
     return out

@@ -182,8 +182,9 @@ def _place_targets(world: LiftWorld, rng: np.random.Generator, k: np.ndarray, ot
     cand[..., :2] += site.target_jitter * (2.0 * rng.random((n, tries, 2)) - 1.0)
     c_lo, c_hi = site.target_clearance
     cand[..., 2] += c_lo + rng.random((n, tries)) * (c_hi - c_lo) + size[2]
-    box_lo = np.concatenate([world.static_lo[k], others - size], axis=1)
-    box_hi = np.concatenate([world.static_hi[k], others + size], axis=1)
+    grown_lo, grown_hi = world.grown_others(others, size)
+    box_lo = np.concatenate([world.static_lo[k], grown_lo], axis=2)
+    box_hi = np.concatenate([world.static_hi[k], grown_hi], axis=2)
     clear = np.stack([world.clearance_batch(box_lo, box_hi, cand[:, j]) for j in range(tries)], axis=1)
     ok = (clear >= site.min_target_clearance) & (count > 0)[:, None]
     first, found = _first_true(ok)

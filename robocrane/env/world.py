@@ -89,14 +89,15 @@ class LiftWorld:
         self._base_scalar = [tuple(row) for row in self.base_xy.tolist()]
         self._cos_sin = list(zip(self.cos_h.tolist(), self.sin_h.tolist(), strict=True))
         count = max(len(site.merged_lo) + len(s.carrier_lo) for s in setups)
-        self.static_lo = np.full((len(setups), count, 3), _FAR)
-        self.static_hi = np.full((len(setups), count, 3), _FAR)
+        # axis-major (setup, axis, box): the distance loops run over contiguous boxes
+        self.static_lo = np.full((len(setups), 3, count), _FAR)
+        self.static_hi = np.full((len(setups), 3, count), _FAR)
         self._static_scalar: list[tuple[tuple[float, ...], ...]] = []
         for k, s in enumerate(setups):
             lo = np.concatenate([site.merged_lo, s.carrier_lo]) - self.half
             hi = np.concatenate([site.merged_hi, s.carrier_hi]) + self.half
-            self.static_lo[k, :len(lo)] = lo
-            self.static_hi[k, :len(hi)] = hi
+            self.static_lo[k, :, :len(lo)] = lo.T
+            self.static_hi[k, :, :len(hi)] = hi.T
             self._static_scalar.append(tuple(tuple(a + b) for a, b in zip(lo.tolist(), hi.tolist(), strict=True)))
         self.ws_lo = tuple(site.workspace_lo.tolist())
         self.ws_hi = tuple(site.workspace_hi.tolist())
@@ -202,23 +203,38 @@ class LiftWorld:
         return np.asarray(inside)
 
     def clearance_batch(self, box_lo: FloatArray, box_hi: FloatArray, hook: FloatArray) -> FloatArray:
-        """Batched :meth:`clearance` against per-environment grown boxes ``(N, M, 3)`` and the ground."""
+        """Batched :meth:`clearance` against per-environment grown boxes ``(N, 3, M)`` and the ground."""
         ground = np.maximum(hook[:, 2] - self.height, 0.0)
         out: FloatArray = np.minimum(self.box_clearance_batch(box_lo, box_hi, hook), ground)
         return out
 
     def box_clearance_batch(self, box_lo: FloatArray, box_hi: FloatArray, hook: FloatArray) -> FloatArray:
-        """Distance [m] from the containers under ``hook`` ``(N, 3)`` to the nearest grown box (not the ground)."""
-        center = hook.copy()
+        """Distance [m] from the containers under ``hook`` ``(N, 3)`` to the nearest grown box (not the ground).
+
+        Args:
+            box_lo: Lower corners, axis-major ``(N, 3, M)`` [m] (as :attr:`static_lo`).
+            box_hi: Upper corners ``(N, 3, M)`` [m].
+            hook: Hook positions ``(N, 3)`` [m].
+        """
+        center = hook[:, :, None].copy()
         center[:, 2] -= self.half[2]
-        gap = box_lo - center[:, None, :]
-        np.maximum(gap, center[:, None, :] - box_hi, out=gap)
+        gap = box_lo - center
+        np.maximum(gap, center - box_hi, out=gap)
         np.maximum(gap, 0.0, out=gap)
-        out: FloatArray = np.sqrt(np.einsum("nmk,nmk->nm", gap, gap).min(axis=1))
+        np.multiply(gap, gap, out=gap)
+        sq = gap[:, 0] + gap[:, 1]  # x^2 + y^2 + z^2 in this order, as the scalar twin
+        sq += gap[:, 2]
+        out: FloatArray = np.sqrt(sq.min(axis=1))
         return out
 
-    def boom_hit_batch(self, k: np.ndarray, q: FloatArray, hook: FloatArray) -> BoolArray:
-        """Batched :meth:`boom_hit`."""
+    @staticmethod
+    def grown_others(others: FloatArray, size: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Containers at centres ``(N, K, 3)`` grown by the carried one's half size, axis-major ``(N, 3, K)``."""
+        return (others - size).transpose(0, 2, 1), (others + size).transpose(0, 2, 1)
+
+    def boom_hit_batch(self, k: np.ndarray, q: FloatArray, hook: FloatArray,
+                       base: FloatArray | None = None) -> BoolArray:
+        """Batched :meth:`boom_hit`; ``base`` is ``base_xy[k]`` when the caller has it at hand."""
         hit = np.zeros(len(hook), dtype=bool)
         if self.booms == "none":
             return hit
@@ -229,7 +245,9 @@ class LiftWorld:
             reach = np.abs(np.cos(t2))
             reach *= self.kin.l3
             reach += self._half_diag
-            near = np.hypot(hook[:, 0] - self.base_xy[k, 0], hook[:, 1] - self.base_xy[k, 1]) <= reach
+            if base is None:
+                base = self.base_xy[k]
+            near = np.hypot(hook[:, 0] - base[:, 0], hook[:, 1] - base[:, 1]) <= reach
             top = np.maximum(self.kin.l1 - self.kin.l3 * np.sin(t2), self.kin.l1)
             near &= hook[:, 2] - (self.height + self.boom_half_width) <= top
             rows = np.flatnonzero(near)

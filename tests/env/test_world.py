@@ -47,8 +47,9 @@ def test_clearance_matches_coal(world3: LiftWorld, rng: np.random.Generator) -> 
     hooks = np.column_stack([base + rng.uniform(-16, 16, (n, 2)), rng.uniform(2.0, 14.0, n)])
     others = np.stack([base + rng.uniform(-14, 14, (n, 2)) for _ in range(2)], axis=1)
     others = np.concatenate([others, np.full((n, 2, 1), world3.half[2])], axis=2)
-    box_lo = np.concatenate([world3.static_lo[k], others - world3.size], axis=1)
-    box_hi = np.concatenate([world3.static_hi[k], others + world3.size], axis=1)
+    grown_lo, grown_hi = world3.grown_others(others, world3.size)
+    box_lo = np.concatenate([world3.static_lo[k], grown_lo], axis=2)
+    box_hi = np.concatenate([world3.static_hi[k], grown_hi], axis=2)
     batch = world3.clearance_batch(box_lo, box_hi, hooks)
     ref = np.array([coal_clearance(world3, int(k[i]), others[i], hooks[i]) for i in range(n)])
     assert (ref == 0).sum() > 10 and (ref > 0).sum() > 50 and (ref < 6).sum() > 30  # contacts, clear, in range
