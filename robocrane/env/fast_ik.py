@@ -66,13 +66,13 @@ class NearestIK:
         rest = np.nonzero(~good)
         if len(rest[0]):
             pr, pz, start = p_r[rest], p_z[rest[1]], t2_0[rest[1]]
-            here = self._feasible(pr, pz, start, cos_0[rest[1]], sin_0[rest[1]])
-            bps = self._breakpoints(pr, pz)
-            feas = self._feasible(pr[:, None], pz[:, None], bps, np.cos(bps), np.sin(bps))
-            key = np.where(feas, np.abs(bps - start[:, None]), np.inf)
-            pick = bps[np.arange(len(pr)), np.argmin(key, axis=1)]
-            t2[rest] = np.where(here, start, pick)
-            good[rest] = feas.any(axis=1)
+            # column 0 is the current luff, then the breakpoints: one feasibility pass for all of them
+            cand = self._breakpoints(pr, pz, start)
+            feas = self._feasible(pr[:, None], pz[:, None], cand, np.cos(cand), np.sin(cand))
+            key = np.where(feas[:, 1:], np.abs(cand[:, 1:] - start[:, None]), np.inf)
+            pick = cand[np.arange(len(pr)), 1 + np.argmin(key, axis=1)]
+            t2[rest] = np.where(feas[:, 0], start, pick)
+            good[rest] = feas[:, 1:].any(axis=1)
         good &= ok_side
         t2 = np.minimum(np.maximum(t2, lim.t2_lo), lim.t2_hi)
         w_r = p_r - lim.l3 * np.cos(t2)
@@ -144,9 +144,12 @@ class NearestIK:
             ok &= (t2 >= lim.t2_lo - self.eps_rad) & (t2 <= lim.t2_hi + self.eps_rad)
         return ok
 
-    def _breakpoints(self, p_r: FloatArray, p_z: FloatArray) -> FloatArray:
+    def _breakpoints(self, p_r: FloatArray, p_z: FloatArray, start: FloatArray) -> FloatArray:
+        """``start`` then ``planar.breakpoints`` in its order, ``(R, 1 + n_breaks)`` [rad]."""
         lim = self.lim
-        out = np.empty((len(p_r), lim.n_breaks))
+        full = np.empty((len(p_r), 1 + lim.n_breaks))
+        full[:, 0] = start
+        out = full[:, 1:]
         out[:, 0] = lim.t2_lo
         out[:, 1] = lim.t2_hi
         rho2 = p_r * p_r + p_z * p_z
@@ -165,7 +168,7 @@ class NearestIK:
         mapped -= lim.t2_mid
         mapped -= _TAU * np.rint(mapped / _TAU)
         mapped += lim.t2_mid
-        return out
+        return full
 
     def _pair(self, out: FloatArray, col: int, base: FloatArray, cos_arg: FloatArray) -> None:
         bad = ~(np.abs(cos_arg) <= 1.0 + self.acos_tol)
