@@ -30,6 +30,7 @@ from robocrane.env._build import build_world, observation_space
 from robocrane.env.kernel import LiftBatch, LiftDynamics, pack
 from robocrane.env.pool import pool_index, scenario_pool
 from robocrane.env.rewards import RewardParams
+from robocrane.env.scenarios import ScenarioSet
 from robocrane.env.sites import LiftSite
 from robocrane.errors import InvalidInputError
 
@@ -68,13 +69,13 @@ class CraneLiftVectorEnv(VectorEnv):
         self.world = build_world(case, crane, site, rope_length, booms)
         self.dynamics = LiftDynamics(step_size=step_size, max_steps=max_steps, goal_tolerance=goal_tolerance,
                                      rewards=rewards if rewards is not None else RewardParams())
-        self.pool, self.pool_stats = scenario_pool(self.world, self.dynamics, pool_size, pool_seed)
+        self._pool, self.pool_stats = scenario_pool(self.world, self.dynamics, pool_size, pool_seed)
         self.single_observation_space = observation_space(self.world)
         self.single_action_space = gym.spaces.Box(-1.0, 1.0, (3,), np.float32)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.batch = LiftBatch(self.world, self.dynamics, self.num_envs)
-        self._packed = pack(self.world, self.pool)
+        self._packed = pack(self.world, self._pool)
         self._rngs: list[np.random.Generator] = []
         # Each environment's scenario draws, taken from its generator in blocks: rng.random(B) yields the
         # same numbers as B calls of rng.random(), so the scenarios equal those of CraneLiftEnv.
@@ -84,6 +85,16 @@ class CraneLiftVectorEnv(VectorEnv):
         self._all = np.ones(self.num_envs, dtype=bool)
         self.render_mode = None
         self.first_seed: int | None = None  # used by the first reset() without a seed (set by make_vec)
+
+    @property
+    def pool(self) -> ScenarioSet:
+        """The scenarios that resets draw from (assigning another set repacks it)."""
+        return self._pool
+
+    @pool.setter
+    def pool(self, scenarios: ScenarioSet) -> None:
+        self._pool = scenarios
+        self._packed = pack(self.world, scenarios)
 
     def reset(self, *, seed: int | list[int | None] | None = None,
               options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
@@ -151,7 +162,8 @@ class CraneLiftVectorEnv(VectorEnv):
         return infos
 
 
-def make_vec(case: int = 1, num_envs: int = 8, seed: int | None = None, **kwargs: Any) -> CraneLiftVectorEnv:
+def make_vec(case: int = 1, num_envs: int = 8, seed: int | None = None, *, pool_seed: int = 0,
+             **kwargs: Any) -> CraneLiftVectorEnv:
     """``num_envs`` lifting environments of case ``case`` as one native vector environment.
 
     Args:
@@ -159,12 +171,13 @@ def make_vec(case: int = 1, num_envs: int = 8, seed: int | None = None, **kwargs
         num_envs: Number of environments.
         seed: When given, the first ``reset()`` without a seed uses seeds ``seed + i`` (as
             ``reset(seed=seed)``), and the action space is seeded with ``seed``.
+        pool_seed: Seed of the scenario pool (0 for training; another seed gives a held-out pool).
         **kwargs: Further :class:`CraneLiftVectorEnv` arguments (``rewards``, ``max_steps``, ``step_size``, ...).
 
     Returns:
         The vector environment.
     """
-    env = CraneLiftVectorEnv(num_envs, case=case, **kwargs)
+    env = CraneLiftVectorEnv(num_envs, case=case, pool_seed=pool_seed, **kwargs)
     if seed is not None:
         if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
             raise InvalidInputError(f"seed must be an int or None, got {seed!r}")

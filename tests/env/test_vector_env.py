@@ -94,3 +94,13 @@ def test_errors() -> None:
         CraneLiftVectorEnv(0)
     with pytest.raises(InvalidInputError, match="seed must be"):
         envs.reset(seed=[1])
+
+
+def test_held_out_pool() -> None:
+    from robocrane.env.pool import scenario_pool
+
+    train, held = make_vec(1, 4, seed=0), make_vec(1, 4, seed=0, pool_seed=7)
+    assert not np.array_equal(train.reset()[0], held.reset()[0])
+    swapped = make_vec(1, 4, seed=0)
+    swapped.pool, swapped.pool_stats = scenario_pool(swapped.world, swapped.dynamics, len(swapped.pool), seed=7)
+    np.testing.assert_array_equal(swapped.reset()[0], held.reset(seed=0)[0])  # assigning a pool repacks it
