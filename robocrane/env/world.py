@@ -258,26 +258,27 @@ class LiftWorld:
         return self._boom_hit_rows(k, q, hook)
 
     def _boom_hit_rows(self, k: np.ndarray, q: FloatArray, hook: FloatArray) -> BoolArray:
-        knuckle_c = self.kin.knuckle_batch(q)
+        kc = self.kin.knuckle_batch(q)
         c, s = self.cos_h[k], self.sin_h[k]
         bx, by = self.base_xy[k, 0], self.base_xy[k, 1]
-        n = len(hook)
-        pts = np.empty((n, 3, 3))  # pivot, knuckle, tip
-        pts[:, 0, 0] = bx
-        pts[:, 0, 1] = by
-        pts[:, 0, 2] = self.kin.l1
-        pts[:, 1, 0] = bx + c * knuckle_c[:, 0] - s * knuckle_c[:, 1]
-        pts[:, 1, 1] = by + s * knuckle_c[:, 0] + c * knuckle_c[:, 1]
-        pts[:, 1, 2] = knuckle_c[:, 2]
-        pts[:, 2] = hook
-        pts[:, 2, 2] += self.rope_length
+        pivot = np.empty_like(hook)
+        pivot[:, 0] = bx
+        pivot[:, 1] = by
+        pivot[:, 2] = self.kin.l1
+        knuckle = np.empty_like(hook)
+        knuckle[:, 0] = bx + c * kc[:, 0] - s * kc[:, 1]
+        knuckle[:, 1] = by + s * kc[:, 0] + c * kc[:, 1]
+        knuckle[:, 2] = kc[:, 2]
         r = self.boom_half_width
-        lo = hook - self.half - r
-        lo[:, 2] = hook[:, 2] - self.height - r
-        hi = hook + self.half + r
-        hi[:, 2] = hook[:, 2] + r
-        if self.booms == "inner":
-            inner: BoolArray = segments_hit_boxes(pts[:, 0], pts[:, 1], lo, hi)
-            return inner
-        both = segments_hit_boxes(pts[:, :2], pts[:, 1:], lo[:, None, :], hi[:, None, :]).any(axis=1)
-        return np.asarray(both)
+        lo = hook - self.half  # the same operations in the same order as boom_hit
+        lo[:, 2] = hook[:, 2] - self.height
+        lo -= r
+        hi = hook + self.half
+        hi[:, 2] = hook[:, 2]
+        hi += r
+        hit: BoolArray = segments_hit_boxes(pivot, knuckle, lo, hi)
+        if self.booms == "all":
+            tip = hook.copy()
+            tip[:, 2] += self.rope_length
+            hit |= segments_hit_boxes(knuckle, tip, lo, hi)
+        return hit
