@@ -94,8 +94,9 @@ def render_command(case: int, seed: int, policy: str, checkpoint: Path | None, i
         if importlib.util.find_spec("torch") is None:
             raise BackendUnavailableError('--checkpoint needs torch: pip install "robocrane[rl]"')
         from robocrane.rl.checkpoint import load_policy
+        from robocrane.rl.runs import env_identity
 
-        act = load_policy(checkpoint).act
+        act = load_policy(checkpoint, expected_env=env_identity()).act
         who = f"policy {checkpoint.name}"
     elif policy == "scripted":
         act = ScriptedPlanner(env)
