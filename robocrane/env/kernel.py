@@ -113,6 +113,8 @@ class LiftBatch:
         self._inv_scale = 1.0 / world.site.obs_scale
         self._center = world.site.obs_center
         self._obs = np.empty((n, OBS_SIZE))
+        self._ws_lo = world.site.workspace_lo
+        self._ws_hi = world.site.workspace_hi
 
     def load(self, rows: np.ndarray, packed: FloatArray) -> None:
         """Start new episodes in environments ``rows`` from packed scenarios (:func:`pack`), one per row."""
@@ -123,16 +125,19 @@ class LiftBatch:
     def step(self, actions: FloatArray) -> StepResult:
         """Advance every environment by one action, ``(N, 3)``."""
         w, dyn = self.world, self.dyn
-        new = np.clip(actions, -1.0, 1.0)
+        new = np.maximum(actions, -1.0)
+        np.minimum(new, 1.0, out=new)
         new *= dyn.step_size
         new += self.hook
         self.steps += 1
-        inside = w.in_workspace_batch(new)
+        inside = (new >= self._ws_lo) & (new <= self._ws_hi)
         q_new, ok = w.kin.solve_batch(self._tips(new), self.q)
-        moved = inside & ok
+        moved = inside.all(axis=1)
+        moved &= ok
         exit_ = ~moved
-        np.copyto(self.hook, new, where=moved[:, None])
-        np.copyto(self.q, q_new, where=moved[:, None])
+        where = moved[:, None]
+        np.copyto(self.hook, new, where=where)
+        np.copyto(self.q, q_new, where=where)
         self.clear[:] = w.clearance_batch(self.box_lo, self.box_hi, self.hook)
         collision = self.clear <= 0.0
         collision |= w.boom_hit_batch(self.setup_row, self.q, self.hook, self.base)
@@ -143,7 +148,8 @@ class LiftBatch:
         success = self.d <= dyn.goal_tolerance
         success &= moved
         success &= ~collision
-        terminated = exit_ | collision | success
+        terminated = exit_ | collision
+        terminated |= success
         truncated = self.steps >= dyn.max_steps
         truncated &= ~terminated
         if dyn.rewards.cr2 == "cosine":

@@ -102,7 +102,14 @@ def step_reward(params: RewardParams, d_prev: float, d: float, cosine: float, su
 def step_reward_batch(params: RewardParams, d_prev: FloatArray, d: FloatArray, cosine: FloatArray,
                       success: BoolArray, collision: BoolArray, exit_: BoolArray, truncated: BoolArray) -> FloatArray:
     """:func:`step_reward` for arrays of shape ``(N,)``."""
-    cr2 = params.p2 * (d_prev - d) if params.cr2 == "progress" else params.p2 * cosine
-    reward: FloatArray = params.p1 * np.exp(-d / 10.0) + cr2 + params.p3
-    reward += params.p4 * success + params.p5 * collision + params.p6 * exit_ + params.p7 * truncated
+    reward: FloatArray = np.exp(d / -10.0)  # = exp(-d / 10), as the scalar reward
+    reward *= params.p1
+    if params.cr2 == "progress":
+        reward += params.p2 * (d_prev - d)
+    else:
+        reward += params.p2 * cosine
+    reward += params.p3
+    for flags, value in ((success, params.p4), (collision, params.p5), (exit_, params.p6), (truncated, params.p7)):
+        if flags.any():
+            reward[flags] += value
     return reward
