@@ -79,8 +79,8 @@ def run(cases: Sequence[int], seeds: Sequence[int], steps: int, out: Path, jobs:
 def summary(out: Path, threshold: float = 0.97) -> str:
     """The Markdown table of every finished run under ``out``."""
     lines = [
-        f"| case | variant | steps to {threshold:.0%} per seed | median | time to {threshold:.0%} [s] (median) "
-        "| final success per seed | best success per seed |",
+        f"| case | variant | steps to {threshold:.0%} per seed | median | wall / CPU time to {threshold:.0%} [s] "
+        "(median) | final success per seed | best success per seed |",
         "|---|---|---|---|---|---|---|",
     ]
     for case_dir in sorted(out.glob("case*")):
@@ -89,12 +89,14 @@ def summary(out: Path, threshold: float = 0.97) -> str:
             if not runs:
                 continue
             reached = [steps_to_success(r["evals"], threshold) for r in runs]
-            times = [_time_at(r["evals"], s) for r, s in zip(runs, reached, strict=True)]
+            times = [_time_at(r["evals"], s, "train_time_s") for r, s in zip(runs, reached, strict=True)]
+            cpu = [_time_at(r["evals"], s, "train_cpu_s") for r, s in zip(runs, reached, strict=True)]
             final = [r["evals"][-1]["success"] for r in runs]
             best = [max(e["success"] for e in r["evals"]) for r in runs]
+            timing = f"{_fmt_time(_median(times))} / {_fmt_time(_median(cpu))}"
             lines.append(
                 f"| {case_dir.name[4:]} | {variant_dir.name} | {', '.join(_k(s) for s in reached)} | "
-                f"{_k(_median(reached))} | {_fmt_time(_median(times))} | {', '.join(f'{v:.2f}' for v in final)} | "
+                f"{_k(_median(reached))} | {timing} | {', '.join(f'{v:.2f}' for v in final)} | "
                 f"{', '.join(f'{v:.2f}' for v in best)} |"
             )
     return "\n".join(lines)
@@ -104,10 +106,10 @@ def _order(name: str) -> tuple[int, str]:
     return ({"ppo": 0, "ppo-i": 1, "default": 2}.get(name, 3), name)
 
 
-def _time_at(evals: list[dict[str, Any]], step: int | None) -> float | None:
+def _time_at(evals: list[dict[str, Any]], step: int | None, key: str) -> float | None:
     if step is None:
         return None
-    return next(float(e["train_time_s"]) for e in evals if e["global_step"] == step)
+    return next(float(e.get(key, float("nan"))) for e in evals if e["global_step"] == step)
 
 
 def _median(values: Sequence[float | int | None]) -> float | None:

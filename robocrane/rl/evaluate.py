@@ -27,6 +27,7 @@ from robocrane.rl.networks import Policy
 
 __all__ = ["HELDOUT_POOL_SEED", "HELDOUT_SEED", "EvalResult", "evaluate", "evaluate_vector", "heldout_vec"]
 
+
 class Actor(Protocol):
     """Anything that maps a batch of observations to actions (:class:`Policy`, or an adapter around another library)."""
 
