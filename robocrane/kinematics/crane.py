@@ -140,18 +140,15 @@ class Crane:
         """
         values: Any = None
         if type(q) is np.ndarray:
-            if q.shape == (7,):
+            if q.shape == (7,) and q.dtype.char == "d":  # float64: tolist() gives Python floats
                 values = q.tolist()
-        elif type(q) in (list, tuple) and len(q) == 7:
-            values = q
+        elif type(q) is list or type(q) is tuple:
+            values = self.chain.as_single(q)  # Python floats and ints only (no float32 arithmetic)
         if values is not None:
-            try:
-                t1, t2, t3, d4, d5, d6, d7 = values
-                ext = d4 + d5 + d6 + d7
-                if math.isfinite(t1 + t2 + t3 + ext):
-                    return np.array(self._position_scalar(t1, t2, t3, ext))
-            except TypeError:
-                pass  # text or nested values: check_q below produces the message
+            t1, t2, t3, d4, d5, d6, d7 = values
+            ext = d4 + d5 + d6 + d7
+            if math.isfinite(t1 + t2 + t3 + ext):
+                return np.array(self._position_scalar(t1, t2, t3, ext))
         arr = self.check_q(q)
         if arr.ndim == 1:  # finite values whose sum overflows: same formulas
             a1, a2, a3 = arr[:3].tolist()

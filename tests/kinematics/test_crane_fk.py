@@ -208,3 +208,13 @@ def test_each_telescope_moves_the_tip_along_the_outer_boom(q: tuple[float, ...],
     np.testing.assert_allclose(step, dq * frames[joint + 1, :3, 2], atol=1e-12)  # along z of its own frame
     np.testing.assert_allclose(step, dq * boom, atol=1e-12)
     np.testing.assert_allclose(crane.fk(moved)[:3, :3], crane.fk(q)[:3, :3], atol=1e-15)
+
+
+def test_numpy_scalars_in_a_list_are_computed_in_float64(crane: robocrane.Crane) -> None:
+    # float32 arithmetic would lose about 1e-7 relative; every single-configuration path works in float64.
+    values = [np.float32(0.1), np.float32(-0.7), 0.7, np.float32(3.3), 0.1, 0.0, 0.0]
+    reference = np.array([float(v) for v in values])
+    for fn in (crane.position, lambda q: crane.fk(q)[:3, 3], lambda q: crane.chain.fk(q)[:3, 3]):
+        np.testing.assert_allclose(fn(values), crane.chain.fk(reference)[:3, 3], atol=1e-12, rtol=0)
+    obj = np.array(values, dtype=object)
+    np.testing.assert_allclose(crane.position(obj), crane.chain.fk(reference)[:3, 3], atol=1e-12, rtol=0)
