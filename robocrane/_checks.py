@@ -24,6 +24,8 @@ def check_vector(value: Any, size: int, what: str, *, hint: str = "") -> FloatAr
     Raises:
         InvalidInputError: On a non-numeric input, a wrong last axis or a NaN/inf entry.
     """
+    if _holds_text(value):
+        raise InvalidInputError(f"{what} must be numeric, got text {value!r}")
     try:
         arr = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError) as exc:
@@ -38,6 +40,17 @@ def check_vector(value: Any, size: int, what: str, *, hint: str = "") -> FloatAr
             f"{what} contains a non-finite value ({arr[tuple(bad)]}) at index {tuple(int(i) for i in bad)}"
         )
     return arr
+
+
+def _holds_text(value: Any) -> bool:
+    """True for strings, bytes and nested lists or arrays holding them (numpy would parse "1.5" silently)."""
+    if isinstance(value, (str, bytes)):
+        return True
+    if isinstance(value, np.ndarray):
+        return value.dtype.kind in "USO" and any(isinstance(v, (str, bytes)) for v in value.ravel().tolist())
+    if isinstance(value, (list, tuple)):
+        return any(_holds_text(v) for v in value)
+    return False
 
 
 def check_transform(value: Any, what: str, *, tol: float = 1e-9) -> FloatArray:

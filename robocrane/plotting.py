@@ -216,3 +216,57 @@ def plot_crane(crane: Crane, configurations: Any, path: str | Path, *, labels: S
     except (OSError, ValueError) as exc:
         raise ModelFileError(f"cannot write the figure to {path}: {exc}") from exc
     return path
+
+
+def plot_workspace(crane: Crane, path: str | Path, *, step_m: float = 0.05, dpi: int = 150) -> Path:
+    """Draw the exact reach envelope of the boom tip: side view (signed R, Z) and top view, and save it.
+
+    The side view fills the boundary polylines of :func:`robocrane.kinematics.workspace.envelope_rz`
+    (the exact region; positive R in front of the slew axis, negative R over the top). The top view
+    shades the horizontal radii the tip reaches at some height (from a ``step_m`` grid of the same
+    exact test), for every azimuth the slew window allows.
+
+    Raises:
+        ModelFileError: If the file cannot be written.
+    """
+    from robocrane.kinematics import workspace
+
+    _, figure_cls = _matplotlib()
+    fig = figure_cls(figsize=(12, 5.5), layout="constrained")
+    ax_side, ax_top = fig.subplots(1, 2, width_ratios=(1.35, 1.0))
+    for i, line in enumerate(workspace.envelope_rz(crane, step_m)):
+        ax_side.fill(line[:, 0], line[:, 1], color=ENVELOPE_COLOR, alpha=0.45, zorder=0,
+                     label="reachable (exact boundary)" if i == 0 else None)
+        ax_side.plot(line[:, 0], line[:, 1], color="#3182bd", linewidth=1.0, zorder=1)
+    draw_crane(crane, crane.home, ax_side, None, envelope=False, color=COLORS[0], label="home")
+    inner, outer = _horizontal_reach(crane, step_m)
+    angle = np.linspace(0.0, 2.0 * math.pi, 361)
+    ring_x = np.concatenate([outer * np.cos(angle), inner * np.cos(angle[::-1])])
+    ring_y = np.concatenate([outer * np.sin(angle), inner * np.sin(angle[::-1])])
+    ax_top.fill(ring_x, ring_y, color=ENVELOPE_COLOR, alpha=0.45, zorder=0,
+                label=f"horizontal reach {inner:.2f} m to {outer:.2f} m")
+    draw_crane(crane, crane.home, None, ax_top, envelope=False, color=COLORS[0], label="home")
+    ax_side.legend(loc="lower left", fontsize=8, framealpha=0.9)
+    ax_top.legend(loc="lower left", fontsize=8, framealpha=0.9)
+    low, high = workspace.reach_limits(crane)
+    fig.suptitle(f"{crane.name}: reach envelope of the boom tip [m] "
+                 f"(distance from the inner-boom pivot {low:.2f} m to {high:.2f} m)")
+    path = Path(path)
+    try:
+        fig.savefig(path, dpi=dpi)
+    except (OSError, ValueError) as exc:
+        raise ModelFileError(f"cannot write the figure to {path}: {exc}") from exc
+    return path
+
+
+def _horizontal_reach(crane: Crane, step_m: float) -> tuple[float, float]:
+    """Least and greatest horizontal distance of a reachable tip from the slew axis [m] (grid of ``step_m``)."""
+    from robocrane.kinematics import workspace
+
+    reach = crane.l3 + crane.extension_range[1]
+    r = np.arange(-reach - step_m, reach + step_m, step_m)
+    z = np.arange(crane.l1 - reach - step_m, crane.l1 + reach + step_m, step_m)
+    grid_r, grid_z = np.meshgrid(r, z)
+    columns = np.asarray(workspace.reachable_rz(crane, grid_r, grid_z)).any(axis=0)
+    radii = np.abs(r[columns])
+    return (float(radii.min()), float(radii.max())) if radii.size else (0.0, 0.0)

@@ -77,3 +77,27 @@ def test_importing_plotting_does_not_load_matplotlib() -> None:
     code = "import sys, json, robocrane.plotting; print(json.dumps('matplotlib' in sys.modules))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=60)
     assert json.loads(out.stdout) is False
+
+
+def test_workspace_top_view_reach_matches_the_exact_test(crane: robocrane.Crane) -> None:
+    from robocrane.plotting import _horizontal_reach
+
+    inner, outer = _horizontal_reach(crane, 0.05)
+    # Independent check: the greatest horizontal reach is attained with the outer boom horizontal
+    # (theta2 + theta3 = 90 deg) and the inner boom as close to horizontal as the fold window allows.
+    q = crane.home.copy()
+    q[1], q[2] = 0.0, math.radians(90.0)
+    q[3:] = crane.limits.upper[3:]
+    assert outer == pytest.approx(float(np.hypot(*crane.position(q)[:2])), abs=0.06)
+    assert 0.0 <= inner < outer
+    assert crane.reachable([outer - 0.1, 0.0, crane.position(q)[2]])
+    assert not crane.reachable([outer + 0.1, 0.0, crane.position(q)[2]])
+
+
+def test_plot_workspace_writes_a_png(crane: robocrane.Crane, tmp_path: Path) -> None:
+    from robocrane.plotting import plot_workspace
+
+    path = plot_workspace(crane, tmp_path / "ws.png")
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    with pytest.raises(ModelFileError):
+        plot_workspace(crane, tmp_path / "missing" / "ws.png")

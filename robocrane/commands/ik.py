@@ -223,15 +223,14 @@ def _solve_in_blocks(crane: Crane, points: np.ndarray, method: str,
 def workspace(output: Path, crane: Crane) -> None:
     """Draw the reach envelope of the boom tip: side view (r, z) and top view.
 
-    The envelope is the exact workspace test (Crane.reachable) within the joint limits, drawn behind
-    the crane at its home configuration.
+    The side view fills the exact boundary of the reachable (signed radius, height) region; the top
+    view shades the horizontal reach. The crane is drawn at home for scale.
 
     \b
     Example:   robocrane workspace -o workspace.png
-    In Python: robocrane.plotting.plot_crane(crane, crane.home, "workspace.png")
+    In Python: robocrane.plotting.plot_workspace(crane, "workspace.png")
     """
     from robocrane import plotting
 
-    path = plotting.plot_crane(crane, crane.home, output, labels=["home"],
-                               title=f"{crane.name}: reach envelope of the boom tip, crane at home [m]")
+    path = plotting.plot_workspace(crane, output)
     click.echo(f"Wrote {path}")

@@ -69,7 +69,7 @@ def check_target(target: Any) -> FloatArray:
     if isinstance(target, (list, tuple)) or (isinstance(target, np.ndarray) and target.shape == (3,)):
         # Fast path for the common single point: no numpy validation machinery.
         values = target.tolist() if isinstance(target, np.ndarray) else target
-        if len(values) == 3:
+        if len(values) == 3 and all(type(v) is float or type(v) is int for v in values):
             try:
                 x, y, z = (float(v) for v in values)
             except (TypeError, ValueError):

@@ -186,7 +186,12 @@ def test_as_single_takes_only_plain_finite_vectors() -> None:
                   [0.0, math.nan, 1.0], [0.0, 0.5, math.inf], [0.0, 0.5], ["0", "0.5", "1"],
                   [np.float32(0.1), 0.5, 1.0], [1e308, 1e308, 0.0]):
         assert chain.as_single(other) is None
-        # Whatever as_single declines, fk validates (and computes when valid) the same way.
+        # Whatever as_single declines, fk validates (and computes when valid) the same way; text
+        # is refused even where numpy would parse it.
+        if any(isinstance(v, str) for v in other):
+            with pytest.raises(InvalidInputError, match="must be numeric, got text"):
+                chain.fk(other)
+            continue
         try:
             expected = chain.fk(np.asarray(other, dtype=np.float64))
         except InvalidInputError:
