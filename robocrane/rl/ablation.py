@@ -49,6 +49,9 @@ def variants(base: str = "default") -> dict[str, PPOConfig]:
     for key, label in (("activation", "tanh"), ("init_log_std", "logstd0")):
         if getattr(base_cfg, key) != getattr(paper, key):
             out[f"{base}-{label}"] = base_cfg.replace(**{key: getattr(paper, key)})
+    # Does the initial std alone rescue plain PPO? (With the default preset = PPO-I + ReLU + log-std -1,
+    # "default-tanh" is PPO-I with log-std -1 and "default-logstd0" is PPO-I with ReLU.)
+    out["ppo-logstd-1"] = PPOConfig.ppo().replace(init_log_std=-1.0)
     return out
 
 
@@ -103,7 +106,7 @@ def summary(out: Path, threshold: float = 0.97) -> str:
 
 
 def _order(name: str) -> tuple[int, str]:
-    return ({"ppo": 0, "ppo-i": 1, "default": 2}.get(name, 3), name)
+    return ({"ppo": 0, "ppo-i": 1, "default": 2}.get(name, 4 if name.startswith("ppo") else 3), name)
 
 
 def _time_at(evals: list[dict[str, Any]], step: int | None, key: str) -> float | None:
