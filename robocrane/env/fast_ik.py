@@ -44,6 +44,8 @@ class NearestIK:
         self.folds = tuple((cos_a, sin_a, sign, lim.l3 * cos_a) for _, cos_a, sin_a, sign in lim.fold_lines)
         self.dists = tuple(lim.l3sq - d * d for d in (lim.d_min, lim.d_max))
         self.fold_breaks = tuple((a, lim.l3 * cos_a) for a, cos_a in lim.fold_breaks)
+        self.outer = tuple(line[1:] for line in lim.outer_lines)  # (cos, sin, sign, l3 cos, l3 sin) per window end
+        self.outer_breaks = lim.outer_breaks
 
     def solve(self, points: FloatArray, q0: FloatArray) -> tuple[FloatArray, BoolArray]:
         """``(N, 3)`` tips [m] (crane frame) from ``(N, 7)`` starts -> ``(N, 7)`` q and ``(N,)`` success.
@@ -134,6 +136,15 @@ class NearestIK:
                 else:
                     fold = fold & this if lim.fold_all else fold | this
             ok &= fold
+        if self.outer:  # the outer-boom window (planar.outer_ok)
+            found: BoolArray | None = None
+            for cos_p, sin_p, sign, l3c, l3s in self.outer:
+                this = sign * ((p_r * cos_p - p_z * sin_p) - (l3c * cos_t2 + l3s * sin_t2)) >= margin
+                if found is None:
+                    found = this
+                else:
+                    found = found & this if lim.outer_all else found | this
+            ok &= found
         return np.asarray(ok)
 
     def _feasible(self, p_r: FloatArray, p_z: FloatArray, t2: FloatArray, cos_t2: FloatArray,
@@ -164,13 +175,17 @@ class NearestIK:
             for a, l3_cos_a in self.fold_breaks:
                 self._pair(out, col, -gamma - a, l3_cos_a * inv)
                 col += 2
+        inv_l3 = 1.0 / lim.l3
+        for phi0, cos_p, sin_p in self.outer_breaks:
+            self._pair(out, col, phi0, (p_r * cos_p - p_z * sin_p) * inv_l3)
+            col += 2
         mapped = out[:, 2:]
         mapped -= lim.t2_mid
         mapped -= _TAU * np.rint(mapped / _TAU)
         mapped += lim.t2_mid
         return full
 
-    def _pair(self, out: FloatArray, col: int, base: FloatArray, cos_arg: FloatArray) -> None:
+    def _pair(self, out: FloatArray, col: int, base: FloatArray | float, cos_arg: FloatArray) -> None:
         bad = ~(np.abs(cos_arg) <= 1.0 + self.acos_tol)
         half = np.arccos(np.minimum(np.maximum(cos_arg, -1.0), 1.0))
         half[bad] = np.nan

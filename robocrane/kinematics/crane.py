@@ -68,8 +68,44 @@ class Crane:
         """
         return cls(read_spec(path))
 
+    def with_outer_boom_window(self, min_angle: float | None, max_angle: float | None = None) -> Crane:
+        """This crane with the outer boom held between ``min_angle`` and ``max_angle`` [rad] from the vertical.
+
+        The outer-boom angle is ``theta2 + theta3`` (0: pointing up, pi/2: horizontal). Every closed-form
+        solver, ``reachable`` and ``ik_all`` honour the window; the numeric backends' answers are
+        re-checked against it. None for an end: the range the luff and fold limits allow. The same as
+        an ``[outer_boom]`` table (``min_angle_deg``, ``max_angle_deg``) in the crane file.
+
+        Raises:
+            InvalidInputError: On an empty, non-finite or ambiguous (modulo 360 deg) window.
+        """
+        from dataclasses import replace
+
+        from robocrane.errors import ModelFileError
+        from robocrane.kinematics.crane_file import check_outer_window
+
+        spec = self.spec
+        ends = []
+        for value, fallback in ((min_angle, spec.lower[1] + spec.lower[2]), (max_angle, spec.upper[1] + spec.upper[2])):
+            if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float, np.floating))):
+                raise InvalidInputError(f"outer-boom window ends must be numbers of radians or None, got {value!r}")
+            ends.append(float(fallback) if value is None else float(value))
+        try:
+            window = check_outer_window(spec.lower, spec.upper, ends[0], ends[1], f"crane {self.name!r}")
+        except ModelFileError as exc:
+            raise InvalidInputError(str(exc)) from None
+        return Crane(replace(spec, outer_boom_window=window))
+
+    @property
+    def outer_boom_window(self) -> tuple[float, float] | None:
+        """The outer boom's window ``(min, max)`` [rad] from the vertical, or None when it has none."""
+        return self.spec.outer_boom_window
+
     def __repr__(self) -> str:
-        return f"Crane({self.name!r}, l1={self.l1} m, l3={self.l3} m)"
+        window = self.spec.outer_boom_window
+        extra = "" if window is None else (f", outer boom {math.degrees(window[0]):.4g}..{math.degrees(window[1]):.4g}"
+                                           " deg")
+        return f"Crane({self.name!r}, l1={self.l1} m, l3={self.l3} m{extra})"
 
     @property
     def joint_names(self) -> tuple[str, ...]:

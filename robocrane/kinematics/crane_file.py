@@ -20,7 +20,13 @@ TABLE2_KINDS = ("revolute", "revolute", "revolute", "prismatic", "prismatic", "p
 
 @dataclass(frozen=True)
 class CraneSpec:
-    """The contents of a crane file in SI units ([m], [rad])."""
+    """The contents of a crane file in SI units ([m], [rad]).
+
+    ``outer_boom_window`` is the optional ``[outer_boom]`` table: the least and greatest angle
+    ``theta2 + theta3`` [rad] of the outer boom from the vertical (None: no such limit). Derive a variant
+    with :meth:`robocrane.Crane.with_outer_boom_window` or ``dataclasses.replace(spec,
+    outer_boom_window=...)`` followed by :func:`check_outer_window`.
+    """
 
     name: str
     description: str
@@ -31,6 +37,52 @@ class CraneSpec:
     lower: FloatArray
     upper: FloatArray
     home: FloatArray
+    outer_boom_window: tuple[float, float] | None = None
+
+
+def check_outer_window(lower: FloatArray, upper: FloatArray, lo: float, hi: float, where: str) -> tuple[float, float]:
+    """Validate an outer-boom window ``[lo, hi]`` [rad] against the luff and fold limits ``lower``, ``upper``.
+
+    The solver works with the outer boom's direction, an angle modulo 360 deg; the window must not meet
+    a copy of itself shifted by 360 deg within the range ``[lower[1] + lower[2], upper[1] + upper[2]]``
+    that theta2 + theta3 can take, so that the direction test and ``lo <= theta2 + theta3 <= hi`` agree.
+
+    Raises:
+        ModelFileError: Naming ``where`` and the bad value.
+    """
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        raise ModelFileError(f"{where}: the outer-boom window must be finite, got [{lo!r}, {hi!r}] rad")
+    lo_deg, hi_deg = math.degrees(lo), math.degrees(hi)
+    if not lo < hi:
+        raise ModelFileError(f"{where}: min_angle_deg {lo_deg:.6g} must be below max_angle_deg {hi_deg:.6g}")
+    phi_lo, phi_hi = float(lower[1] + lower[2]), float(upper[1] + upper[2])
+    if hi - 2.0 * math.pi >= phi_lo or lo + 2.0 * math.pi <= phi_hi:
+        raise ModelFileError(
+            f"{where}: the window [{lo_deg:.6g}, {hi_deg:.6g}] deg is ambiguous modulo 360 deg for the outer-boom "
+            f"angles theta2 + theta3 in [{math.degrees(phi_lo):.6g}, {math.degrees(phi_hi):.6g}] deg allowed by the "
+            f"luff and fold limits; give a window within ({math.degrees(phi_hi) - 360:.6g}, "
+            f"{math.degrees(phi_lo) + 360:.6g}) deg")
+    return float(lo), float(hi)
+
+
+def _outer_window(data: dict[str, Any], lower: FloatArray, upper: FloatArray,
+                  source: str) -> tuple[float, float] | None:
+    """The ``[outer_boom]`` table: min_angle_deg and/or max_angle_deg (the other end: the joints' own range)."""
+    if "outer_boom" not in data:
+        return None
+    table = data["outer_boom"]
+    where = f"{source} [outer_boom]"
+    if not isinstance(table, dict):
+        raise ModelFileError(f"{source}: outer_boom must be a table with min_angle_deg and/or max_angle_deg")
+    unknown = sorted(set(table) - {"min_angle_deg", "max_angle_deg"})
+    if unknown:
+        raise ModelFileError(f"{where}: unknown key(s) {', '.join(unknown)}; the keys are min_angle_deg, max_angle_deg")
+    if not table:
+        raise ModelFileError(f"{where}: give min_angle_deg and/or max_angle_deg (or drop the table)")
+    scale = math.pi / 180.0
+    lo = _number(table, "min_angle_deg", where) * scale if "min_angle_deg" in table else float(lower[1] + lower[2])
+    hi = _number(table, "max_angle_deg", where) * scale if "max_angle_deg" in table else float(upper[1] + upper[2])
+    return check_outer_window(lower, upper, lo, hi, where)
 
 
 def _number(table: dict[str, Any], key: str, where: str) -> float:
@@ -86,12 +138,14 @@ def spec_from_dict(data: dict[str, Any], source: str = "<dict>") -> CraneSpec:
         raise ModelFileError(f"{source}: joint names must be unique, got {names}")
     if lower[3] < 0 or min(lower[4:]) < 0:
         raise ModelFileError(f"{source}: telescope extensions d4..d7 must have non-negative lower limits")
+    lower_arr, upper_arr = np.array(lower), np.array(upper)
     return CraneSpec(
         name=str(data.get("name", Path(source).stem)),
         description=str(data.get("description", "")),
         representative=bool(data.get("representative", False)),
         l1=l1, l3=l3, joint_names=tuple(names),
-        lower=np.array(lower), upper=np.array(upper), home=np.array(home),
+        lower=lower_arr, upper=upper_arr, home=np.array(home),
+        outer_boom_window=_outer_window(data, lower_arr, upper_arr, source),
     )
 
 

@@ -8,6 +8,14 @@ sector boundary where the distance from O is extremal (the four corners, the poi
 inner boom, t3 = +-90 deg, and the feet of the perpendiculars from O on the fold-limit segments).
 Every point of these curves is reachable, so for a target outside the region the nearest reachable
 point is the nearest point on them: a closed-form minimum over about twenty curves.
+
+With an outer-boom window the sector is cut by lines of fixed direction v(phi0), which do not turn with
+t2. The candidate curves then also hold those window segments at the luff ends, at the luffs where the
+knuckle moves along v(phi0) (t2 = phi0, phi0 - 180 deg: the segment is its own envelope), and where
+the sector shrinks to one ray (t2 = phi0 - fold limit); and the circles of radius l3 about
+O + D v(phi0) that its corners trace. Not every point of this superset is reachable: it is cut at its
+crossings and only the pieces with the region on exactly one side are kept (:func:`boundary_pieces`),
+for the nearest points as for the plots.
 """
 
 from __future__ import annotations
@@ -62,10 +70,34 @@ def boundary_curves(lim: PlanarLimits) -> Curves:
     for a, d in _extremal_points(lim):
         br, bz = lim.l3 + d * math.sin(a), d * math.cos(a)  # relative to O at t2 = 0
         arcs.append((0.0, lim.l1, math.hypot(br, bz), math.atan2(br, bz) + lim.t2_lo, sweep2))
+    if lim.outer_lines:
+        _window_curves(lim, arcs, segs)
     arc = np.array(arcs, dtype=np.float64).reshape(-1, 5)
     seg = np.array(segs, dtype=np.float64).reshape(-1, 4)
     return Curves(arc[:, :2].copy(), arc[:, 2].copy(), arc[:, 3].copy(), arc[:, 4].copy(),
                   seg[:, :2].copy(), seg[:, 2:].copy())
+
+
+def _window_curves(lim: PlanarLimits, arcs: list[tuple[float, float, float, float, float]],
+                   segs: list[tuple[float, float, float, float]]) -> None:
+    """Append the outer-boom window's candidate curves (module docstring) to ``arcs`` and ``segs``."""
+    sweep2 = min(lim.t2_hi - lim.t2_lo, TAU)
+    for phi0, *_ in lim.outer_lines:
+        sr, sz = _v(phi0)
+        luffs = [] if lim.t2_full else [lim.t2_lo, lim.t2_hi]
+        luffs += [phi0, phi0 - math.pi] + [phi0 - a for a in ((lim.t3_lo, lim.t3_hi) if lim.fold_lines else ())]
+        for t2 in luffs:
+            t2 = lim.t2_mid + float(wrap_scalar(t2 - lim.t2_mid))
+            if lim.t2_full or lim.t2_lo - 1e-12 <= t2 <= lim.t2_hi + 1e-12:
+                kr, kz = lim.l3 * math.cos(t2), lim.l1 - lim.l3 * math.sin(t2)
+                segs.append((kr + lim.d_min * sr, kz + lim.d_min * sz, kr + lim.d_max * sr, kz + lim.d_max * sz))
+        for d in (lim.d_min, lim.d_max):
+            arcs.append((d * sr, lim.l1 + d * sz, lim.l3, lim.t2_lo + 0.5 * math.pi, sweep2))
+
+
+def wrap_scalar(angle: float) -> float:
+    """``angle`` [rad] wrapped to [-pi, pi]."""
+    return angle - TAU * round(angle / TAU)
 
 
 def _extremal_points(lim: PlanarLimits) -> list[tuple[float, float]]:
@@ -128,10 +160,19 @@ def boundary_polylines(lim: PlanarLimits, step_m: float = 0.05) -> list[FloatArr
     one side of it (1e-6 m off its midpoint) is reachable by the exact test. Closed loops repeat their
     first point at the end.
     """
+    keep = [_sample(c, a, b, step_m) for c, a, b in boundary_pieces(lim)]
+    return _chain(keep)
+
+
+Piece = tuple[tuple[str, tuple[float, ...]], float, float]
+
+
+def boundary_pieces(lim: PlanarLimits) -> list[Piece]:
+    """The candidate curves cut at their crossings, kept where exactly one side (1e-6 m off) is reachable."""
     from robocrane.kinematics.planar import reachable_planar
 
     curves = _curve_list(boundary_curves(lim))
-    pieces: list[tuple[tuple[str, tuple[float, ...]], float, float]] = []
+    pieces: list[Piece] = []
     for i, curve in enumerate(curves):
         cuts = {0.0, 1.0}
         for j, other in enumerate(curves):
@@ -150,8 +191,21 @@ def boundary_polylines(lim: PlanarLimits, step_m: float = 0.05) -> list[FloatArr
     inner = mids - 1e-6 * normals
     on_out = reachable_planar(lim, outer[:, 0], outer[:, 1])
     on_in = reachable_planar(lim, inner[:, 0], inner[:, 1])
-    keep = [_sample(c, a, b, step_m) for (c, a, b), o, n in zip(pieces, on_out, on_in, strict=True) if o != n]
-    return _chain(keep)
+    return [piece for piece, o, n in zip(pieces, on_out, on_in, strict=True) if o != n]
+
+
+def pieces_as_curves(pieces: list[Piece]) -> Curves:
+    """Boundary pieces as :class:`Curves` (sub-arcs and sub-segments), for :func:`nearest_on_curves`."""
+    arcs, segs = [], []
+    for (kind, g), a, b in pieces:
+        if kind == "arc":
+            arcs.append((g[0], g[1], g[2], g[3] + a * g[4], (b - a) * g[4]))
+        else:
+            segs.append(_at((kind, g), a) + _at((kind, g), b))
+    arc = np.array(arcs, dtype=np.float64).reshape(-1, 5)
+    seg = np.array(segs, dtype=np.float64).reshape(-1, 4)
+    return Curves(arc[:, :2].copy(), arc[:, 2].copy(), arc[:, 3].copy(), arc[:, 4].copy(),
+                  seg[:, :2].copy(), seg[:, 2:].copy())
 
 
 def _curve_list(curves: Curves) -> list[tuple[str, tuple[float, ...]]]:

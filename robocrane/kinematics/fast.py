@@ -136,7 +136,7 @@ def _slew(t1_lo: float, t1_hi: float, alpha: float, t1_0: float) -> float | None
 def luff_nearest(k: IKConstants, p_r: float, p_z: float, t2_0: float, c0: float, s0: float) -> float | None:
     """Policy "nearest" in the plane: ``t2_0`` if it reaches, else the nearest feasible breakpoint [rad]."""
     (l3, l3sq, two_l3, t2_lo, t2_hi, t2_mid, w2_lo, w2_hi, fw2_lo, fw2_hi, windowed, folds, fold_all,
-     breaks, pair_scale) = k.fast_planar
+     breaks, pair_scale, outer, outer_all, outer_breaks, inv_l3) = k.fast_planar
     rho2 = p_r * p_r + p_z * p_z
     base = rho2 + l3sq
     a = p_r * c0 - p_z * s0
@@ -148,9 +148,13 @@ def luff_nearest(k: IKConstants, p_r: float, p_z: float, t2_0: float, c0: float,
             if (sign * ((a * cos_a - b * sin_a) - l3c) >= FAST_MARGIN_M) != fold_all:
                 ok = not fold_all
                 break
+        if ok and outer:
+            ok = _outer_ok(p_r, p_z, outer, outer_all, c0, s0, FAST_MARGIN_M)
         if ok:
             return t2_0
     here = _feasible(p_r, p_z, base, two_l3, w2_lo, w2_hi, windowed, t2_lo, t2_hi, folds, fold_all, t2_0, c0, s0)
+    if here and outer:
+        here = _outer_ok(p_r, p_z, outer, outer_all, c0, s0, -EPS_M)
     cands = [t2_lo, t2_hi]
     rho = math.sqrt(rho2)
     if rho > 0.0:
@@ -165,6 +169,14 @@ def luff_nearest(k: IKConstants, p_r: float, p_z: float, t2_0: float, c0: float,
                     v -= t2_mid
                     v -= TAU * round(v / TAU)
                     cands.append(v + t2_mid)
+    for phi0, cos_p, sin_p in outer_breaks:  # the outer-boom lines (also for a target at the pivot)
+        arg = (p_r * cos_p - p_z * sin_p) * inv_l3
+        if -1.0 - ACOS_TOL <= arg <= 1.0 + ACOS_TOL:
+            half = math.acos(-1.0 if arg < -1.0 else (1.0 if arg > 1.0 else arg))
+            for v in (phi0 - half, phi0 + half):
+                v -= t2_mid
+                v -= TAU * round(v / TAU)
+                cands.append(v + t2_mid)
     best, best_key = None, _INF
     lo_w, hi_w = t2_lo - EPS_RAD, t2_hi + EPS_RAD
     for t2 in cands:
@@ -184,11 +196,22 @@ def luff_nearest(k: IKConstants, p_r: float, p_z: float, t2_0: float, c0: float,
             if (sign * ((a * cos_a - b * sin_a) - l3c) >= -EPS_M) != fold_all:
                 ok = not fold_all
                 break
+        if ok and outer:
+            ok = _outer_ok(p_r, p_z, outer, outer_all, c, s, -EPS_M)
         if ok:
             if here:
                 return t2_0
             best, best_key = t2, key
     return best
+
+
+def _outer_ok(p_r: float, p_z: float, outer: tuple[tuple[float, float, float, float, float], ...],
+              outer_all: bool, c: float, s: float, margin: float) -> bool:
+    """The outer-boom window test of :func:`robocrane.kinematics.planar.outer_ok` (slack ``margin`` [m])."""
+    for cos_p, sin_p, sign, l3c, l3s in outer:
+        if (sign * ((p_r * cos_p - p_z * sin_p) - (l3c * c + l3s * s)) >= margin) != outer_all:
+            return not outer_all
+    return outer_all
 
 
 def _feasible(p_r: float, p_z: float, base: float, two_l3: float, w2_lo: float, w2_hi: float, windowed: bool,

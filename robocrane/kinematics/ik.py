@@ -117,6 +117,11 @@ def finalize(crane: Crane, raw: IKResult, target: FloatArray, tol: float) -> IKR
         violations = crane.limits.violations(np.array(values), tol=LIMIT_TOL)
         reasons.append(f"backend {raw.method} returned joints outside the limits: " + "; ".join(violations))
     values = clipped
+    window = crane.spec.outer_boom_window
+    if window is not None and raw.success and not reasons:  # a failure's q (often q0) is not an answer
+        outside = outer_window_violation(values[1] + values[2], window, raw.method)
+        if outside:
+            reasons.append(outside)
     error = math.dist(crane.position(values).tolist(), target.tolist())
     success = bool(raw.success) and not reasons and error <= tol
     if not success and not reasons:
@@ -124,6 +129,19 @@ def finalize(crane: Crane, raw: IKResult, target: FloatArray, tol: float) -> IKR
     return IKResult(q=np.array(values), success=success, position_error=error, method=raw.method,
                     iterations=raw.iterations, reason="" if success else " ".join(reasons),
                     target=target.copy())
+
+
+def outer_window_violation(phi: float, window: tuple[float, float], method: str) -> str:
+    """The sentence for an outer-boom angle ``phi`` = theta2 + theta3 [rad] outside ``window``; empty when inside.
+
+    ``LIMIT_TOL`` of slack, as for the joint limits.
+    """
+    lo, hi = window
+    if lo - LIMIT_TOL <= phi <= hi + LIMIT_TOL:
+        return ""
+    return (f"backend {method} returned the outer boom at {math.degrees(phi):.6g} deg from the vertical "
+            f"(theta2 + theta3), outside the crane's outer-boom window [{math.degrees(lo):.6g}, "
+            f"{math.degrees(hi):.6g}] deg; the numeric backends do not know the window, use method 'closed-form'")
 
 
 def solve(crane: Crane, target: Any, method: str = "closed-form", q0: Any = None, *, strict: bool = False,
@@ -163,7 +181,13 @@ def finalize_batch(crane: Crane, raw: IKBatchResult, points: FloatArray, tol: fl
     inside = crane.limits.contains(q, tol=LIMIT_TOL)
     q = crane.limits.clip(q)
     error = np.linalg.norm(crane.position(q) - points, axis=1)
-    success = np.asarray(raw.success, dtype=bool) & finite & inside & (error <= tol)
+    window = crane.spec.outer_boom_window
+    in_window = np.ones(len(q), dtype=bool)
+    if window is not None:
+        phi = q[:, 1] + q[:, 2]
+        in_window = (phi >= window[0] - LIMIT_TOL) & (phi <= window[1] + LIMIT_TOL)
+        in_window |= ~np.asarray(raw.success, dtype=bool)  # a failure's q (often q0) is not an answer
+    success = np.asarray(raw.success, dtype=bool) & finite & inside & in_window & (error <= tol)
     reasons = [""] * len(success)
     for i in np.flatnonzero(~success).tolist():
         if not finite[i]:
@@ -171,6 +195,8 @@ def finalize_batch(crane: Crane, raw: IKBatchResult, points: FloatArray, tol: fl
         elif not inside[i]:
             reasons[i] = (f"backend {raw.method} returned joints outside the limits: "
                           + "; ".join(crane.limits.violations(raw.q[i], tol=LIMIT_TOL)))
+        elif not in_window[i] and window is not None:
+            reasons[i] = outer_window_violation(float(q[i, 1] + q[i, 2]), window, raw.method)
         else:
             reasons[i] = raw.reasons[i] or f"the boom tip ends {error[i]:.3g} m from the target (tolerance {tol:g} m)"
     return IKBatchResult(q=q, success=success, position_error=error, reasons=tuple(reasons), method=raw.method)

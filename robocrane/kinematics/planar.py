@@ -10,11 +10,17 @@ The solutions are the 1-D family t2 in T(P), and every limit is a cosine inequal
   Dmin <= |w| <= Dmax is a pair of arcs of t2 (law of cosines);
 * the fold limit t3 >= a keeps P on one side of the line through K(t2) along v(t2 + a); the signed
   distance of P from that line is g = A cos a - B sin a - l3 cos a, B = pR sin t2 + pZ cos t2;
-* t2 within its own window.
+* t2 within its own window;
+* the optional outer-boom window phi_lo <= phi <= phi_hi (``Crane.with_outer_boom_window``): with
+  n(phi0) = (cos phi0, -sin phi0) the normal of v(phi0) towards growing phi, phi >= phi0 keeps P on one
+  side of the line through K(t2) along the FIXED direction v(phi0), n . w >= 0, i.e.
+  h = pR cos phi0 - pZ sin phi0 - l3 cos(t2 - phi0) >= 0 (phi <= phi0: h <= 0); equality at
+  t2 = phi0 -+ acos((pR cos phi0 - pZ sin phi0) / l3).
 
-So T(P) is a union of closed intervals whose ends are among at most 10 breakpoints (the window ends,
-the two D circles, the two fold lines, each giving t2 = -gamma -+ acos(...)). T(P) is non-empty
-exactly when one breakpoint is feasible: the reachability test and the solver share this one test.
+So T(P) is a union of closed intervals whose ends are among at most 14 breakpoints (the window ends,
+the two D circles, the two fold lines, the two outer-boom lines, each giving t2 = base -+ acos(...)).
+T(P) is non-empty exactly when one breakpoint is feasible: the reachability test and the solver share
+this one test.
 """
 
 from __future__ import annotations
@@ -54,10 +60,15 @@ class PlanarLimits:
             ``sign * (A cos a - B sin a - l3 cos a) >= -EPS_M``.
         fold_all: True when every fold line must hold (window <= 180 deg), False when one suffices.
         fold_breaks: The fold angles whose lines give breakpoints (one when the window is 180 deg).
+        phi_lo, phi_hi: The outer-boom window [rad] (angle theta2 + theta3 from the vertical), or None.
+        outer_lines: ``(phi0, cos phi0, sin phi0, sign, l3 cos phi0, l3 sin phi0)`` per window end; the
+            constraint is ``sign * (pR cos phi0 - pZ sin phi0 - l3 cos(t2 - phi0)) >= -EPS_M``.
+        outer_all: True when both outer lines must hold (window <= 180 deg), False when one suffices.
+        outer_breaks: ``(phi0, cos phi0, sin phi0)`` of the outer lines giving breakpoints.
     """
 
     def __init__(self, l1: float, l3: float, t2_lo: float, t2_hi: float, t3_lo: float, t3_hi: float,
-                 d_min: float, d_max: float) -> None:
+                 d_min: float, d_max: float, phi_lo: float | None = None, phi_hi: float | None = None) -> None:
         self.l1, self.l3 = float(l1), float(l3)
         self.t2_lo, self.t2_hi, self.t3_lo, self.t3_hi = float(t2_lo), float(t2_hi), float(t3_lo), float(t3_hi)
         self.d_min, self.d_max = float(d_min), float(d_max)
@@ -80,11 +91,27 @@ class PlanarLimits:
         self.fold_lines = tuple(lines)
         self.fold_all = width3 <= math.pi + 1e-12
         self.fold_breaks = tuple((a, math.cos(a)) for a in breaks)
-        self.n_breaks = 2 + 4 + 2 * len(breaks)
+        self.phi_lo = None if phi_lo is None else float(phi_lo)
+        self.phi_hi = None if phi_hi is None else float(phi_hi)
+        outer: list[tuple[float, float, float, float, float, float]] = []
+        outer_breaks: list[tuple[float, float, float]] = []
+        self.outer_all = True
+        if self.phi_lo is not None and self.phi_hi is not None:
+            width = self.phi_hi - self.phi_lo
+            for phi0, sign in ((self.phi_lo, 1.0), (self.phi_hi, -1.0)):
+                c, s = math.cos(phi0), math.sin(phi0)
+                outer.append((phi0, c, s, sign, self.l3 * c, self.l3 * s))
+            # as for the fold lines: a 180-deg window is one line, both limits its two rays
+            outer_breaks = [o[:3] for o in (outer[:1] if abs(width - math.pi) < 1e-12 else outer)]
+            self.outer_all = width <= math.pi + 1e-12
+        self.outer_lines = tuple(outer)
+        self.outer_breaks = tuple(outer_breaks)
+        self.n_breaks = 2 + 4 + 2 * len(breaks) + 2 * len(outer_breaks)
 
-    def replace(self, **changes: float) -> PlanarLimits:
+    def replace(self, **changes: float | None) -> PlanarLimits:
         """A copy with some limits changed (used to find which limit blocks a target)."""
-        values = {k: getattr(self, k) for k in ("l1", "l3", "t2_lo", "t2_hi", "t3_lo", "t3_hi", "d_min", "d_max")}
+        keys = ("l1", "l3", "t2_lo", "t2_hi", "t3_lo", "t3_hi", "d_min", "d_max", "phi_lo", "phi_hi")
+        values = {k: getattr(self, k) for k in keys}
         values.update(changes)
         return PlanarLimits(**values)
 
@@ -97,7 +124,8 @@ def wrap(angle: FloatArray) -> FloatArray:
 def breakpoints(lim: PlanarLimits, p_r: FloatArray, p_z: FloatArray) -> FloatArray:
     """Candidate ends of the feasible luff set, ``(N,) -> (N, lim.n_breaks)`` [rad], NaN where absent.
 
-    Order: window ends, Dmin -/+, Dmax -/+, then each fold line -/+ (the scalar path keeps it).
+    Order: window ends, Dmin -/+, Dmax -/+, each fold line -/+, then each outer-boom line -/+ (the
+    scalar path keeps it). The outer-boom breakpoints exist also for a target at the pivot.
     """
     n = p_r.shape[0]
     out = np.empty((n, lim.n_breaks))
@@ -115,6 +143,10 @@ def breakpoints(lim: PlanarLimits, p_r: FloatArray, p_z: FloatArray) -> FloatArr
         for a, cos_a in lim.fold_breaks:
             _pair(out, col, -gamma - a, (lim.l3 * cos_a) * inv)
             col += 2
+    inv_l3 = 1.0 / lim.l3
+    for phi0, cos_p, sin_p in lim.outer_breaks:
+        _pair(out, col, phi0, (p_r * cos_p - p_z * sin_p) * inv_l3)
+        col += 2
     mapped = out[:, 2:]
     mapped -= lim.t2_mid
     mapped -= TAU * np.rint(mapped / TAU)
@@ -122,7 +154,7 @@ def breakpoints(lim: PlanarLimits, p_r: FloatArray, p_z: FloatArray) -> FloatArr
     return out
 
 
-def _pair(out: FloatArray, col: int, base: FloatArray, cos_arg: FloatArray) -> None:
+def _pair(out: FloatArray, col: int, base: FloatArray | float, cos_arg: FloatArray) -> None:
     """Write ``base -+ acos(cos_arg)`` into columns ``col, col + 1``; NaN where |cos_arg| > 1."""
     bad = ~(np.abs(cos_arg) <= 1.0 + ACOS_TOL)  # also catches NaN (target at the pivot)
     half = np.arccos(np.clip(cos_arg, -1.0, 1.0))
@@ -152,7 +184,19 @@ def feasible(lim: PlanarLimits, p_r: FloatArray, p_z: FloatArray, t2: FloatArray
         for this in folds[1:]:
             fold = fold & this if lim.fold_all else fold | this
         ok &= fold
+    if lim.outer_lines:
+        ok &= outer_ok(lim, p_r, p_z, c, s, -EPS_M)
     return np.asarray(ok)
+
+
+def outer_ok(lim: PlanarLimits, p_r: FloatArray, p_z: FloatArray, cos_t2: FloatArray, sin_t2: FloatArray,
+             margin: float) -> np.ndarray:
+    """Whether the outer boom's direction lies in its window, every line's slack at least ``margin`` [m]."""
+    found = None
+    for _, cos_p, sin_p, sign, l3c, l3s in lim.outer_lines:
+        this = sign * ((p_r * cos_p - p_z * sin_p) - (l3c * cos_t2 + l3s * sin_t2)) >= margin
+        found = this if found is None else (found & this if lim.outer_all else found | this)
+    return np.asarray(found)
 
 
 def clear(lim: PlanarLimits, p_r: FloatArray, p_z: FloatArray, cos_t2: FloatArray, sin_t2: FloatArray) -> np.ndarray:
@@ -168,6 +212,8 @@ def clear(lim: PlanarLimits, p_r: FloatArray, p_z: FloatArray, cos_t2: FloatArra
         for this in folds[1:]:
             fold = fold & this if lim.fold_all else fold | this
         ok &= fold
+    if lim.outer_lines:
+        ok &= outer_ok(lim, p_r, p_z, cos_t2, sin_t2, FAST_MARGIN_M)
     return np.asarray(ok)
 
 
@@ -207,7 +253,10 @@ class IKConstants:
     def __init__(self, crane: Crane) -> None:
         lo = [float(v) for v in crane.limits.lower]
         hi = [float(v) for v in crane.limits.upper]
-        self.lim = PlanarLimits(crane.l1, crane.l3, lo[1], hi[1], lo[2], hi[2], sum(lo[3:]), sum(hi[3:]))
+        window = crane.spec.outer_boom_window
+        phi_lo, phi_hi = (None, None) if window is None else window
+        self.lim = PlanarLimits(crane.l1, crane.l3, lo[1], hi[1], lo[2], hi[2], sum(lo[3:]), sum(hi[3:]),
+                                phi_lo, phi_hi)
         self.t1_lo, self.t1_hi = lo[0], hi[0]
         widths = (hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], self.lim.d_max - self.lim.d_min)
         self.weights = tuple(1.0 / (w * w) if 0.0 < w < math.inf else 1.0 for w in widths)
@@ -227,8 +276,10 @@ class IKConstants:
         breaks: tuple[tuple[tuple[float, float], float | None], ...] = tuple(
             ((0.0, 0.0), lim.l3sq - d * d) for d in (lim.d_min, lim.d_max))
         breaks += tuple(((a, lim.l3 * cos_a), None) for a, cos_a in lim.fold_breaks)
+        outer = tuple(line[1:] for line in lim.outer_lines)
         planar_pack = (lim.l3, lim.l3sq, 2.0 * lim.l3, lim.t2_lo, lim.t2_hi, lim.t2_mid, lim.w2_lo, lim.w2_hi,
-                       lim.fast_w2_lo, lim.fast_w2_hi, not lim.t2_full, folds, lim.fold_all, breaks, 0.5 / lim.l3)
+                       lim.fast_w2_lo, lim.fast_w2_hi, not lim.t2_full, folds, lim.fold_all, breaks, 0.5 / lim.l3,
+                       outer, lim.outer_all, lim.outer_breaks, 1.0 / lim.l3)
         solve_pack = (lim.l1, lim.l3, lim.t3_lo, lim.t3_hi, lim.t3_mid, lim.d_min, lim.d_max, self.t1_lo, self.t1_hi,
                       *self.weights, tuple(zip(self.tele_lo, self.tele_span, strict=True)))
         return planar_pack, solve_pack

@@ -37,6 +37,9 @@ def breakpoints(lim: PlanarLimits, p_r: float, p_z: float) -> list[float]:
             _pair(out, -gamma, (rho2 + (lim.l3sq - d * d)) * (0.5 / lim.l3) * inv)
         for a, cos_a in lim.fold_breaks:
             _pair(out, -gamma - a, (lim.l3 * cos_a) * inv)
+    inv_l3 = 1.0 / lim.l3
+    for phi0, cos_p, sin_p in lim.outer_breaks:
+        _pair(out, phi0, (p_r * cos_p - p_z * sin_p) * inv_l3)
     mid = lim.t2_mid
     for i in range(2, len(out)):
         v = out[i] - mid
@@ -60,11 +63,16 @@ def feasible(lim: PlanarLimits, p_r: float, p_z: float, t2: float, c: float, s: 
         return False
     if not lim.t2_full and not (lim.t2_lo - EPS_RAD <= t2 <= lim.t2_hi + EPS_RAD):
         return False
-    if not lim.fold_lines:
+    if lim.fold_lines:
+        b = p_r * s + p_z * c
+        oks = [sign * (a * cos_a - b * sin_a - lim.l3 * cos_a) >= -EPS_M for _, cos_a, sin_a, sign in lim.fold_lines]
+        if not (all(oks) if lim.fold_all else any(oks)):
+            return False
+    if not lim.outer_lines:
         return True
-    b = p_r * s + p_z * c
-    oks = [sign * (a * cos_a - b * sin_a - lim.l3 * cos_a) >= -EPS_M for _, cos_a, sin_a, sign in lim.fold_lines]
-    return all(oks) if lim.fold_all else any(oks)
+    outs = [sign * ((p_r * cos_p - p_z * sin_p) - (l3c * c + l3s * s)) >= -EPS_M
+            for _, cos_p, sin_p, sign, l3c, l3s in lim.outer_lines]
+    return all(outs) if lim.outer_all else any(outs)
 
 
 def feasible_at(lim: PlanarLimits, p_r: float, p_z: float, t2: float) -> bool:

@@ -150,7 +150,9 @@ def _nearest_outside(k: IKConstants, pts: FloatArray) -> tuple[FloatArray, Float
 
 def _curves(k: IKConstants) -> envelope.Curves:
     if "curves" not in k.extra:
-        k.extra["curves"] = envelope.boundary_curves(k.lim)
+        # with an outer-boom window not every candidate curve is reachable: keep the boundary pieces only
+        k.extra["curves"] = (envelope.pieces_as_curves(envelope.boundary_pieces(k.lim)) if k.lim.outer_lines
+                             else envelope.boundary_curves(k.lim))
     found: envelope.Curves = k.extra["curves"]
     return found
 
