@@ -47,10 +47,10 @@ def variants(base: str = "default") -> dict[str, PPOConfig]:
             out[f"{base}-no-{name}"] = base_cfg.replace(**changed)
     paper = PPOConfig.ppo_i()
     for key, label in (("activation", "tanh"), ("init_log_std", "logstd0")):
-        if getattr(base_cfg, key) != getattr(paper, key):
-            out[f"{base}-{label}"] = base_cfg.replace(**{key: getattr(paper, key)})
-    # Does the initial std alone rescue plain PPO? (With the default preset = PPO-I + ReLU + log-std -1,
-    # "default-tanh" is PPO-I with log-std -1 and "default-logstd0" is PPO-I with ReLU.)
+        changed = base_cfg.replace(**{key: getattr(paper, key)})
+        if getattr(base_cfg, key) != getattr(paper, key) and changed not in out.values():
+            out[f"{base}-{label}"] = changed
+    # Does the initial std alone rescue plain PPO?
     out["ppo-logstd-1"] = PPOConfig.ppo().replace(init_log_std=-1.0)
     return out
 

@@ -129,8 +129,14 @@ class PPOConfig:
 
     @classmethod
     def default(cls) -> PPOConfig:
-        """What trains best on robocrane's lifting environment (measured, see docs/rl.md)."""
-        return cls(activation="relu", init_log_std=-1.0)
+        """What trains best on robocrane's lifting environment: PPO-I with an initial std of e^-1 = 0.37.
+
+        Measured (docs/rl.md): with std 1 the deterministic policy parks just outside the 0.5 m goal and
+        PPO-I stays below 80 % success for 500k steps; with log-std -1 it reaches 97 % in about 1-2 x 10^5
+        steps. ReLU instead of tanh is faster on case 1 but stalls at 94 % (collisions) in 2 of 6 seeds of
+        case 2, so the paper's tanh is kept.
+        """
+        return cls(init_log_std=-1.0)
 
     @classmethod
     def a2c(cls) -> PPOConfig:

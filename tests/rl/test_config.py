@@ -27,6 +27,16 @@ def test_ppo_i_preset_is_the_papers_bundle():
     assert (cfg.hidden, cfg.num_envs * cfg.num_steps) == (64, cfg.batch_size)
 
 
+def test_default_preset_is_ppo_i_with_a_smaller_initial_std():
+    # The measured choice of docs/rl.md: only the initial log-std differs from the paper's bundle.
+    assert PPOConfig.default() == PPOConfig.ppo_i().replace(init_log_std=-1.0)
+
+
+def test_a2c_preset_is_one_gradient_step_per_short_rollout():
+    cfg = PPOConfig.a2c()
+    assert (cfg.num_steps, cfg.update_epochs, cfg.num_minibatches, cfg.gae_lambda) == (5, 1, 1, 1.0)
+
+
 def test_every_field_has_a_docstring_line():
     source = open(sys.modules[PPOConfig.__module__].__file__).read()
     for f in fields(PPOConfig):

@@ -63,7 +63,7 @@ def test_resume_continues_the_run(tmp_path, env_fn):
     assert [r.global_step for r in summary.history] == [512, 1024, 1536, 2048]
     assert [e["global_step"] for e in run["evals"]] == [512, 1024, 1536, 2048]
     with pytest.raises(InvalidInputError, match="the PPO config differs"):
-        run_training(longer, FAST.replace(activation="tanh"), folder, resume=True, env_fn=env_fn)
+        run_training(longer, FAST.replace(activation="relu"), folder, resume=True, env_fn=env_fn)
     with pytest.raises(InvalidInputError, match="it was run with seed=0, not 5"):
         run_training(RunSettings(case=1, steps=4096, seed=5), FAST, folder, resume=True, env_fn=env_fn)
     with pytest.raises(InvalidInputError, match="does not exist"):
