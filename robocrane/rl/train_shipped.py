@@ -4,7 +4,8 @@
     python -m robocrane.rl.train_shipped --cases 2 --steps 600000
 
 Each case is trained from scratch with :meth:`PPOConfig.default` (seed 0, one torch thread per run,
-``nice``-d), in a normal run folder under ``--work``. The *final* policy is shipped (no pick of the
+``nice``-d; 500,000 steps, 1,000,000 for case 4, whose 500k run ended at 0.98), in a normal run folder
+under ``--work``. The *final* policy is shipped (no pick of the
 best checkpoint, so the held-out figures below are not selected on), stripped of the trainer state
 (a few tens of kB), with the held-out evaluation it reached stored in its metadata. A case that
 ends below ``--min-success`` is reported and not shipped.
@@ -20,8 +21,9 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-#: What the shipped policies are trained with.
-SHIPPED_STEPS = 500_000
+#: What the shipped policies are trained with: steps per case (case 4 at 500k ended at 0.98 held-out
+#: success, oscillating between 0.96 and 1.00 from 250k on; at 1M, with a slower learning-rate decay, 1.00).
+SHIPPED_STEPS = {1: 500_000, 2: 500_000, 3: 500_000, 4: 1_000_000}
 SHIPPED_SEED = 0
 SHIPPED_PRESET = "default"
 
@@ -54,13 +56,13 @@ def main(argv: Sequence[str] | None = None) -> None:
     """Command-line entry point (``python -m robocrane.rl.train_shipped --help``)."""
     parser = argparse.ArgumentParser(description="Regenerate the shipped lifting policies.")
     parser.add_argument("--cases", type=int, nargs="+", default=[1, 2, 3, 4])
-    parser.add_argument("--steps", type=int, default=SHIPPED_STEPS)
+    parser.add_argument("--steps", type=int, default=None, help="steps for every case (default: SHIPPED_STEPS)")
     parser.add_argument("--seed", type=int, default=SHIPPED_SEED)
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--min-success", type=float, default=0.99)
     parser.add_argument("--work", type=Path, default=Path("runs/shipped"))
     args = parser.parse_args(argv)
-    jobs = [(c, args.steps, args.seed, str(args.work), args.min_success) for c in args.cases]
+    jobs = [(c, args.steps or SHIPPED_STEPS[c], args.seed, str(args.work), args.min_success) for c in args.cases]
     print("| case | steps | train time [s] | held-out success | xi_ac [m] | collision | working space | timeout "
           "| shipped |")
     print("|---|---|---|---|---|---|---|---|---|")
