@@ -179,7 +179,8 @@ def finalize_batch(crane: Crane, raw: IKBatchResult, points: FloatArray, tol: fl
     finite = np.all(np.isfinite(q), axis=1)
     q = np.where(finite[:, None], q, crane.home)
     inside = crane.limits.contains(q, tol=LIMIT_TOL)
-    q = crane.limits.clip(q)
+    if not crane.limits.contains(q).all():
+        q = crane.limits.clip(q)
     error = np.linalg.norm(crane.position(q) - points, axis=1)
     window = crane.spec.outer_boom_window
     in_window = np.ones(len(q), dtype=bool)
