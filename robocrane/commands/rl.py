@@ -170,8 +170,8 @@ def evaluate_command(case: int | None, all_cases: bool, checkpoint: Path | None,
     table = simple_table("Case", "Success", "Paper", "xi_ac [m]", "Paper", "Collision", "Working space", "Timeout")
     for r in results:
         paper_success, paper_xi = PAPER_TABLE6[int(r.case or 0)]
-        table.add_row(str(r.case), f"{r.success:.2f}", f"{paper_success:.2f}", f"{r.xi_ac:.2f}", f"{paper_xi:.2f}",
-                      f"{r.collision:.2f}", f"{r.working_space:.2f}", f"{r.timeout:.2f}")
+        table.add_row(str(r.case), f"{r.success:.3f}", f"{paper_success:.2f}", f"{r.xi_ac:.3f}", f"{paper_xi:.2f}",
+                      f"{r.collision:.3f}", f"{r.working_space:.3f}", f"{r.timeout:.3f}")
     source = "shipped policies" if checkpoint is None else str(checkpoint)
     print_table(table, f"Table 6: {episodes} scenarios per case, {source}")
 

@@ -4,10 +4,11 @@ Needs the ``bench`` extra (``pip install "robocrane[bench]"``: stable-baselines3
 
     python -m robocrane.rl.compare_sb3 --case 1 --seeds 0 1 2 --steps 500000 -o runs/sb3
 
-Two SB3 settings are trained: ``sb3-defaults`` (SB3's PPO defaults: one env, 2048-step rollouts,
-minibatches of 64, tanh, log-std 0) and ``sb3-matched`` (robocrane's default preset translated:
-16 envs x 128 steps, 4 minibatches of 512, ReLU, log-std -1, entropy 0.01, gradient clip 0.5,
-linear learning-rate decay). Every ``--eval-every`` steps the deterministic SB3 policy is evaluated
+Three SB3 settings: ``sb3-defaults`` (SB3's PPO defaults: one env, 2048-step rollouts, minibatches
+of 64, tanh, log-std 0), ``sb3-matched`` (robocrane's default preset translated: 16 envs x 128 steps,
+4 minibatches of 512, tanh, log-std -1, entropy 0.01, gradient clip 0.5, linear learning-rate decay)
+and ``sb3-matched-relu`` (the same with ReLU). SB3 normalizes advantages per minibatch and has no
+reward scaling. Every ``--eval-every`` steps the deterministic SB3 policy is evaluated
 with :func:`robocrane.rl.evaluate.evaluate_vector` on the same held-out scenarios as robocrane's runs.
 Each run writes ``OUT/case{c}/{setting}/seed{s}/evals.json``; the summary is a Markdown table.
 SB3 counts steps without gymnasium's next-step autoreset transitions, robocrane counts them (about
@@ -43,7 +44,7 @@ def _settings(name: str) -> tuple[int, dict[str, Any]]:
     """(number of envs, PPO keyword arguments) of an SB3 setting."""
     if name == "sb3-defaults":
         return 1, {}
-    if name == "sb3-matched":
+    if name in ("sb3-matched", "sb3-matched-relu"):
         import torch
 
         def linear(progress_remaining: float) -> float:
@@ -51,7 +52,9 @@ def _settings(name: str) -> tuple[int, dict[str, Any]]:
 
         return 16, {
             "n_steps": 128, "batch_size": 512, "n_epochs": 10, "learning_rate": linear, "ent_coef": 0.01,
-            "max_grad_norm": 0.5, "policy_kwargs": {"activation_fn": torch.nn.ReLU, "log_std_init": -1.0},
+            "max_grad_norm": 0.5,
+            "policy_kwargs": {"activation_fn": torch.nn.ReLU if name.endswith("relu") else torch.nn.Tanh,
+                              "log_std_init": -1.0},
         }
     raise ValueError(f"unknown setting {name!r}")
 
@@ -121,7 +124,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description="stable-baselines3 PPO on the lifting environment.")
     parser.add_argument("--case", type=int, default=1)
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
-    parser.add_argument("--settings", nargs="+", default=["sb3-defaults", "sb3-matched"])
+    parser.add_argument("--settings", nargs="+", default=["sb3-defaults", "sb3-matched", "sb3-matched-relu"])
     parser.add_argument("--steps", type=int, default=500_000)
     parser.add_argument("--eval-every", type=int, default=10_000)
     parser.add_argument("--jobs", type=int, default=2)

@@ -44,7 +44,7 @@ def plot_training(
     Args:
         runs: Runs as returned by :func:`robocrane.rl.runs.read_run`.
         path: Output image (``.png``, ``.pdf``, ``.svg``).
-        labels: Legend entries; default each run's preset, case and seed.
+        labels: Legend entries; default each run's preset, case and seed. Runs with one label share a colour.
         smooth: Trailing-mean window [updates].
 
     Returns:
@@ -66,12 +66,17 @@ def plot_training(
         ("actor_loss", "b) Loss of actor network"),
         ("critic_loss", "c) Loss of critic network"),
     )
+    colors: dict[str, Any] = {}
     for run, name in zip(runs, names, strict=True):
+        # Runs sharing a label (e.g. seeds of one variant) share a colour and one legend entry.
+        first = name not in colors
+        color = colors.setdefault(name, f"C{len(colors) % 10}")
         for ax, (key, _) in zip(axes, panels, strict=True):
             steps, values = _series(run, key)
             if key == "episode_return":
                 values = (values - low) / span
-            ax.plot(steps, _smooth(values, smooth), label=name, linewidth=1.2)
+            ax.plot(steps, _smooth(values, smooth), label=name if first else None, color=color, linewidth=1.0,
+                    alpha=0.85)
     for ax, (key, title) in zip(axes, panels, strict=True):
         ax.set_title(title)
         ax.set_xlabel("Training steps")
@@ -79,7 +84,7 @@ def plot_training(
         if key == "critic_loss":
             ax.set_yscale("log")
     axes[0].set_ylim(-0.05, 1.05)
-    axes[0].legend(fontsize=8, ncol=1 if len(runs) < 8 else 2)
+    axes[0].legend(fontsize=8, ncol=1 if len(colors) < 8 else 2)
     fig.tight_layout()
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
