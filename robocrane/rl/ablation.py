@@ -47,9 +47,9 @@ def variants(base: str = "default") -> dict[str, PPOConfig]:
             out[f"{base}-no-{name}"] = base_cfg.replace(**changed)
     paper = PPOConfig.ppo_i()
     for key, label in (("activation", "tanh"), ("init_log_std", "logstd0")):
-        changed = base_cfg.replace(**{key: getattr(paper, key)})
-        if getattr(base_cfg, key) != getattr(paper, key) and changed not in out.values():
-            out[f"{base}-{label}"] = changed
+        variant = base_cfg.replace(**{key: getattr(paper, key)})
+        if getattr(base_cfg, key) != getattr(paper, key) and variant not in out.values():
+            out[f"{base}-{label}"] = variant
     # Does the initial std alone rescue plain PPO?
     out["ppo-logstd-1"] = PPOConfig.ppo().replace(init_log_std=-1.0)
     return out

@@ -9,7 +9,7 @@ of 64, tanh, log-std 0), ``sb3-matched`` (robocrane's default preset translated:
 4 minibatches of 512, tanh, log-std -1, entropy 0.01, gradient clip 0.5, linear learning-rate decay)
 and ``sb3-matched-relu`` (the same with ReLU). SB3 normalizes advantages per minibatch and has no
 reward scaling. Every ``--eval-every`` steps the deterministic SB3 policy is evaluated
-with :func:`robocrane.rl.evaluate.evaluate_vector` on the same held-out scenarios as robocrane's runs.
+with :func:`robocrane.rl.evaluation.evaluate_vector` on the same held-out scenarios as robocrane's runs.
 Each run writes ``OUT/case{c}/{setting}/seed{s}/evals.json``; the summary is a Markdown table.
 SB3 counts steps without gymnasium's next-step autoreset transitions, robocrane counts them (about
 one extra step per episode), so the step counts slightly favour SB3.
@@ -68,7 +68,7 @@ def _run(job: tuple[int, str, int, int, int, str]) -> str:
     from stable_baselines3.common.env_util import make_vec_env
 
     from robocrane.env import CraneLiftEnv
-    from robocrane.rl.evaluate import HELDOUT_SEED, evaluate_vector, heldout_vec
+    from robocrane.rl.evaluation import HELDOUT_SEED, evaluate_vector, heldout_vec
 
     torch.set_num_threads(1)
     n_envs, kwargs = _settings(name)

@@ -20,7 +20,7 @@ from gymnasium.vector import VectorEnv
 from robocrane.errors import InvalidInputError, ModelFileError
 from robocrane.rl.checkpoint import load_checkpoint, save_checkpoint
 from robocrane.rl.config import PPOConfig
-from robocrane.rl.evaluate import HELDOUT_SEED, EvalResult, evaluate_vector, heldout_vec
+from robocrane.rl.evaluation import HELDOUT_SEED, EvalResult, evaluate_vector, heldout_vec
 from robocrane.rl.history import write_json
 from robocrane.rl.ppo import PPOTrainer, UpdateRecord, train
 

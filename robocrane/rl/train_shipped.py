@@ -33,7 +33,7 @@ def _train_case(job: tuple[int, int, int, str, float]) -> dict[str, Any]:
     os.nice(10)
     from robocrane.rl.checkpoint import load_checkpoint, save_checkpoint
     from robocrane.rl.config import PPOConfig
-    from robocrane.rl.evaluate import HELDOUT_SEED, evaluate
+    from robocrane.rl.evaluation import HELDOUT_SEED, evaluate
     from robocrane.rl.runs import RunSettings, env_identity, run_training
 
     settings = RunSettings(case=case, steps=steps, seed=seed, preset=SHIPPED_PRESET, eval_every=50_000)

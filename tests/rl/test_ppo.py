@@ -11,7 +11,7 @@ from gymnasium.vector import AutoresetMode, SyncVectorEnv  # noqa: E402
 
 from robocrane.errors import InvalidInputError  # noqa: E402
 from robocrane.rl.config import PPOConfig  # noqa: E402
-from robocrane.rl.evaluate import evaluate_vector  # noqa: E402
+from robocrane.rl.evaluation import evaluate_vector  # noqa: E402
 from robocrane.rl.networks import Policy  # noqa: E402
 from robocrane.rl.ppo import train  # noqa: E402
 

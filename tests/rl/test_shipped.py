@@ -9,7 +9,7 @@ pytest.importorskip("gymnasium")
 
 from robocrane.errors import InvalidInputError  # noqa: E402
 from robocrane.rl.checkpoint import load_checkpoint  # noqa: E402
-from robocrane.rl.evaluate import evaluate  # noqa: E402
+from robocrane.rl.evaluation import evaluate  # noqa: E402
 from robocrane.rl.runs import env_identity  # noqa: E402
 from robocrane.rl.shipped import SHIPPED_CASES, shipped_policy, shipped_policy_path  # noqa: E402
 
@@ -36,3 +36,12 @@ def test_shipped_files_are_tiny():
 def test_unknown_case_is_refused():
     with pytest.raises(InvalidInputError, match=r"no shipped policy for case 5; shipped cases: \(1, 2, 3, 4\)"):
         shipped_policy(5)
+
+
+def test_rl_evaluate_is_the_function_even_after_its_module_is_imported() -> None:
+    # Regression: robocrane.rl.evaluate used to be shadowed by the submodule of the same name.
+    import robocrane.rl
+    import robocrane.rl.evaluation  # noqa: F401
+
+    assert callable(robocrane.rl.evaluate)
+    assert robocrane.rl.evaluate is robocrane.rl.evaluation.evaluate
