@@ -151,7 +151,7 @@ def evaluate_command(case: int | None, all_cases: bool, checkpoint: Path | None,
     """
     _require_torch("evaluate")
     from robocrane.rl.checkpoint import load_policy
-    from robocrane.rl.evaluate import HELDOUT_SEED, evaluate
+    from robocrane.rl.evaluation import HELDOUT_SEED, evaluate
     from robocrane.rl.runs import env_identity
     from robocrane.rl.shipped import shipped_policy
 
