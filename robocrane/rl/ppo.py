@@ -96,6 +96,8 @@ class TrainResult:
     global_step: int
     train_time_s: float
     """Rollout + update wall time [s], callbacks (evaluation, checkpoints) excluded."""
+    train_cpu_s: float = float("nan")
+    """Rollout + update CPU time of this process [s] (see :attr:`UpdateRecord.train_cpu_s`)."""
     extras: dict[str, Any] = field(default_factory=dict)
 
     def normalized_returns(self) -> npt.NDArray[np.float64]:
@@ -335,4 +337,4 @@ def train(
         trainer.step_update(steps)
         if callback is not None and callback(trainer):
             break
-    return TrainResult(trainer.policy, trainer.history, trainer.global_step, trainer.train_time_s)
+    return TrainResult(trainer.policy, trainer.history, trainer.global_step, trainer.train_time_s, trainer.train_cpu_s)
