@@ -59,6 +59,26 @@ def radians_option(func: F) -> F:
     return click.option("--radians", is_flag=True, help="Angles are given in radians (default: degrees).")(func)
 
 
+def joint_options(func: F) -> F:
+    """Add ``--theta T1 T2 T3`` (required) and ``--d D4 D5 D6 D7`` (default: retracted) for one configuration."""
+    func = click.option("--d", "d", nargs=4, default=None, metavar="D4 D5 D6 D7", callback=numbers_callback,
+                        help="Telescope extensions d4 d5 d6 d7 [m]. Default: retracted (the lower limits).")(func)
+    return click.option("--theta", nargs=3, required=True, metavar="T1 T2 T3", callback=numbers_callback,
+                        help="Slew, luff and fold angles theta1 theta2 theta3 [deg, or rad with --radians].")(func)
+
+
+def q_si(crane: Crane, values: Sequence[float], radians: bool) -> list[float]:
+    """Joint values as typed (degrees unless ``radians``, metres) -> SI, using the crane's joint kinds."""
+    return [v if radians or kind == "prismatic" else math.radians(v)
+            for v, kind in zip(values, crane.joint_kinds, strict=True)]
+
+
+def q_from_theta_d(crane: Crane, theta: Sequence[float], d: Sequence[float] | None, radians: bool) -> list[float]:
+    """The configuration of ``--theta`` and ``--d`` in SI; a missing ``--d`` means the retracted telescope."""
+    extensions = list(d) if d is not None else crane.limits.lower[3:].tolist()
+    return q_si(crane, [*theta, *extensions], radians)
+
+
 # -- parsing ---------------------------------------------------------------------------------
 def parse_number(text: str, what: str) -> float:
     """``text`` as a finite float.

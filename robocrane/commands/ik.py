@@ -25,11 +25,11 @@ from robocrane.commands._common import (
     parse_numbers,
     print_json,
     print_table,
+    q_si,
     radians_option,
     simple_table,
     stderr_console,
 )
-from robocrane.commands.kinematics import _q_si
 from robocrane.errors import InvalidInputError
 from robocrane.kinematics.crane import Crane
 from robocrane.kinematics.ik import BACKENDS
@@ -76,7 +76,7 @@ def ik(target: tuple[str, ...], method: str, q_from: tuple[float, ...] | None, r
                robocrane ik --batch targets.csv -o solutions.csv
     In Python: crane.ik([6, 2, 9], method="qp", q0=q)   /   crane.ik_batch(points)
     """
-    q0 = None if q_from is None else _q_si(crane, q_from, radians)
+    q0 = None if q_from is None else q_si(crane, q_from, radians)
     if batch is not None:
         if target:
             raise click.UsageError("give either a target X Y Z or --batch CSV, not both")

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -21,10 +20,11 @@ from robocrane.commands._common import (
     crane_option,
     fmt_float,
     fmt_short,
+    joint_options,
     json_option,
-    numbers_callback,
     print_json,
     print_table,
+    q_from_theta_d,
     radians_option,
     simple_table,
 )
@@ -37,18 +37,10 @@ def register(group: click.Group) -> None:
         group.add_command(command)
 
 
-def _q_si(crane: Crane, values: Sequence[float], radians: bool) -> list[float]:
-    """Joint values as typed (degrees unless ``radians``, metres) -> SI, using the crane's joint kinds."""
-    return [v if radians or kind == "prismatic" else math.radians(v)
-            for v, kind in zip(values, crane.joint_kinds, strict=True)]
-
 
 # -- fk ----------------------------------------------------------------------------------------
 @click.command("fk")
-@click.option("--theta", nargs=3, required=True, metavar="T1 T2 T3", callback=numbers_callback,
-              help="Slew, luff and fold angles theta1 theta2 theta3 [deg, or rad with --radians].")
-@click.option("--d", "d", nargs=4, default=None, metavar="D4 D5 D6 D7", callback=numbers_callback,
-              help="Telescope extensions d4 d5 d6 d7 [m]. Default: retracted (the lower limits).")
+@joint_options
 @radians_option
 @click.option("--no-limits", is_flag=True, help="Accept joint values outside the limits.")
 @json_option
@@ -64,8 +56,7 @@ def fk(theta: tuple[float, ...], d: tuple[float, ...] | None, radians: bool, no_
     Example:   robocrane fk --theta 0 -45 45 --d 3.2 0 0 0
     In Python: robocrane.copma510().fk(q)   # q in [rad] and [m]
     """
-    extensions = list(d) if d is not None else crane.limits.lower[3:].tolist()
-    q = _q_si(crane, [*theta, *extensions], radians)
+    q = q_from_theta_d(crane, theta, d, radians)
     if not no_limits:
         crane.check_limits(q)
     pose = crane.fk(q)

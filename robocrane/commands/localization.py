@@ -6,8 +6,6 @@ in :mod:`robocrane.localization` and the drawing in :mod:`robocrane.plotting`.
 
 from __future__ import annotations
 
-import math
-from collections.abc import Sequence
 from pathlib import Path
 
 import click
@@ -18,11 +16,14 @@ from robocrane.commands._common import (
     fmt_float,
     fmt_joint,
     fmt_point,
+    joint_options,
     json_option,
     numbers_callback,
     parse_number,
     print_json,
     print_table,
+    q_from_theta_d,
+    q_si,
     radians_option,
     simple_table,
 )
@@ -36,11 +37,6 @@ def register(group: click.Group) -> None:
     for command in (pick, plot):
         group.add_command(command)
 
-
-def _q_si(crane: Crane, values: Sequence[float], radians: bool) -> list[float]:
-    """Joint values as typed (degrees unless ``radians``, metres) -> SI, by the crane's joint kinds."""
-    return [v if radians or kind == "prismatic" else math.radians(v)
-            for v, kind in zip(values, crane.joint_kinds, strict=True)]
 
 
 def _number_callback(ctx: click.Context, param: click.Parameter, value: str | None) -> float | None:
@@ -82,7 +78,7 @@ def pick(site_path: Path, setup_id: int, bbox: tuple[float, ...], z: float, clea
     In Python: robocrane.localization.plan_pick(Site.from_file(path), 3, bbox, z=2.6, q0=q)
     """
     site = Site.from_file(site_path)
-    q0 = None if q_from is None else _q_si(site.crane, q_from, radians)
+    q0 = None if q_from is None else q_si(site.crane, q_from, radians)
     plan = plan_pick(site, setup_id, bbox, z, clearance=clearance, q0=q0, method=method)
     if as_json:
         print_json({"success": plan.success, "setup": plan.setup_id, "bbox": plan.bbox, "pixel": plan.pixel,
@@ -117,10 +113,7 @@ def _print_plan(crane: Crane, plan: PickPlan) -> None:
 
 # -- plot --------------------------------------------------------------------------------------
 @click.command("plot")
-@click.option("--theta", nargs=3, required=True, metavar="T1 T2 T3", callback=numbers_callback,
-              help="Slew, luff and fold angles theta1 theta2 theta3 [deg, or rad with --radians].")
-@click.option("--d", "d", nargs=4, default=None, metavar="D4 D5 D6 D7", callback=numbers_callback,
-              help="Telescope extensions d4 d5 d6 d7 [m]. Default: retracted (the lower limits).")
+@joint_options
 @radians_option
 @click.option("-o", "--output", required=True, type=click.Path(dir_okay=False, path_type=Path), metavar="FILE",
               help="Image file to write (.png, .svg or .pdf).")
@@ -132,8 +125,7 @@ def plot(theta: tuple[float, ...], d: tuple[float, ...] | None, radians: bool, o
     Example:   robocrane plot --theta 30 -45 60 --d 4 1 1 0 -o crane.png
     In Python: robocrane.plotting.plot_crane(crane, q, "crane.png")
     """
-    extensions = d if d is not None else tuple(float(v) for v in crane.limits.lower[3:])
-    q = _q_si(crane, (*theta, *extensions), radians)
+    q = q_from_theta_d(crane, theta, d, radians)
     crane.check_limits(q)
     from robocrane.plotting import plot_crane
 
