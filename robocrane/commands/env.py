@@ -59,7 +59,7 @@ def check_command(case: int | None, seed: int, steps: int, as_json: bool) -> Non
             table.add_row(str(r["case"]), "passed" if r["passed"] else "FAILED", str(len(r["warnings"])),
                           str(r["steps"]), str(r["episodes"]), f"{r['return']:.2f}",
                           f"{r['pool_size']} of {r['pool_drawn']} drawn")
-        print_table(table, "robocrane/CraneLift-v0")
+        print_table(table, "robocrane/CraneLift-v1")
     failed = [r for r in rows if not r["passed"]]
     for r in failed:
         for text in r["warnings"]:

@@ -44,7 +44,7 @@ the crane can execute), ``collision``, ``out_of_workspace``, ``clearance`` [m], 
 (hook to target), ``setup`` (setup id).
 
 ## Version
-``robocrane/CraneLift-v0``.
+``robocrane/CraneLift-v1``.
 """
 
 from __future__ import annotations
@@ -57,6 +57,7 @@ import numpy as np
 
 from robocrane.env._build import MIN_START_DISTANCE, build_world, observation_space
 from robocrane.env.kernel import LiftDynamics
+from robocrane.env.load_ik import move
 from robocrane.env.pool import pool_index, scenario_pool
 from robocrane.env.rewards import RewardParams, step_reward
 from robocrane.env.scenarios import ScenarioSet, from_scenario
@@ -77,8 +78,8 @@ class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
         max_steps: Step limit (DR7).
         step_size: Hook displacement per unit action, per axis [m].
         goal_tolerance: Hook-target distance that counts as arrival [m].
-        rope_length: Boom tip to hook [m].
-        booms: Booms that count as obstacles: "inner" (default), "all" or "none" (docs/env.md).
+        rope_length: Boom tip to hook [m] (hoist rope, hook block and rigging).
+        booms: Booms that count as obstacles: "all" (default), "inner" or "none" (docs/env.md).
         pool_size: Number of solvable scenarios drawn for the site.
         pool_seed: Seed of the pool (0 for training; another seed gives a held-out pool).
         render_mode: None or "rgb_array" (top and side view, needs matplotlib).
@@ -88,7 +89,7 @@ class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def __init__(self, case: int = 1, crane: Any = None, site: LiftSite | None = None,
                  rewards: RewardParams | None = None, max_steps: int = 200, step_size: float = 1.0,
-                 goal_tolerance: float = 0.5, rope_length: float = 3.0, booms: str = "inner",
+                 goal_tolerance: float = 0.5, rope_length: float = 5.0, booms: str = "all",
                  pool_size: int = 2048, pool_seed: int = 0, render_mode: str | None = None) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise InvalidInputError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
@@ -153,16 +154,16 @@ class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
         hy = self.hook[1] + min(max(ay, -1.0), 1.0) * step
         hz = self.hook[2] + min(max(az, -1.0), 1.0) * step
         self.steps += 1
-        q = None
+        q, boom_hit = None, False
         if w.in_workspace(hx, hy, hz):
-            q = w.kin.solve(*w.tip_in_crane(self._k, hx, hy, hz), self.q)
+            q, boom_hit = move(w, self._k, (hx, hy, hz), self.q)
         exit_ = q is None
         collision = False
         if q is not None:
             self.hook = (hx, hy, hz)
             self.q = tuple(q)
             self.clear = w.clearance(self._k, self._others, hx, hy, hz)
-            collision = self.clear <= 0.0 or w.boom_hit(self._k, self.q, hx, hy, hz)
+            collision = self.clear <= 0.0 or boom_hit
             self.path.append(self.hook)
         d_prev = self.d
         self.d = self._distance()

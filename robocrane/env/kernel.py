@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from robocrane.env.geometry import BoolArray, FloatArray
+from robocrane.env.load_ik import move_batch
 from robocrane.env.rewards import RewardParams, step_reward_batch
 from robocrane.env.scenarios import ScenarioSet
 from robocrane.env.world import MIN_START_DISTANCE, LiftWorld
@@ -131,7 +132,7 @@ class LiftBatch:
         new += self.hook
         self.steps += 1
         inside = (new >= self._ws_lo) & (new <= self._ws_hi)
-        q_new, ok = w.kin.solve_batch(self._tips(new), self.q)
+        q_new, ok, boom_hit = move_batch(w, self.setup_row, new, self._tips(new), self.q, self.base)
         moved = inside.all(axis=1)
         moved &= ok
         exit_ = ~moved
@@ -140,7 +141,7 @@ class LiftBatch:
         np.copyto(self.q, q_new, where=where)
         self.clear[:] = w.clearance_batch(self.box_lo, self.box_hi, self.hook)
         collision = self.clear <= 0.0
-        collision |= w.boom_hit_batch(self.setup_row, self.q, self.hook, self.base)
+        collision |= boom_hit
         collision &= moved
         d_prev = self.d.copy()
         diff = self.target - self.hook

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from robocrane.env.geometry import FloatArray, box_box_distance
+from robocrane.env.load_ik import move_batch
 from robocrane.env.world import MIN_START_DISTANCE, LiftWorld
 from robocrane.errors import InvalidInputError
 
@@ -95,7 +96,7 @@ def from_scenario(world: LiftWorld, scenario: Scenario) -> ScenarioSet:
     if others.shape != (2, 3):
         raise InvalidInputError(f"scenario.others must hold the 2 other containers, got {len(others)}")
     tip = np.array([world.tip_in_crane(k, *start.tolist())])
-    q, ok = world.kin.solve_batch(tip, np.array([world.crane.home], dtype=np.float64))
+    q, ok, _ = move_batch(world, np.array([k]), start[None], tip, np.array([world.crane.home], dtype=np.float64))
     if not bool(ok[0]):
         raise InvalidInputError(f"the crane at setup {scenario.setup} cannot reach the start hook position "
                                 f"{start.tolist()} m")
@@ -125,10 +126,10 @@ def sample_scenarios(world: LiftWorld, rng: np.random.Generator, n: int, tries: 
     ok &= world.in_workspace_batch(start) & world.in_workspace_batch(target)
     ok &= np.linalg.norm(target - start, axis=1) >= 2.0 * MIN_START_DISTANCE
     home = np.broadcast_to(np.asarray(world.crane.home, dtype=np.float64), (n, 7)).copy()
-    q_start, ok_start = world.kin.solve_batch(world.tips_in_crane(k, start), home)
+    q_start, ok_start, hit_start = move_batch(world, k, start, world.tips_in_crane(k, start), home)
     _, ok_end = world.kin.solve_batch(world.tips_in_crane(k, target), home)
     ok &= ok_start & ok_end
-    ok &= ~world.boom_hit_batch(k, q_start, start)
+    ok &= ~hit_start
     rows = np.flatnonzero(ok)
     return ScenarioSet(k[rows], start[rows], target[rows], others[rows], q_start[rows], np.full(len(rows), -1))
 

@@ -51,8 +51,8 @@ class CraneLiftVectorEnv(VectorEnv):
         max_steps: Step limit (DR7).
         step_size: Hook displacement per unit action, per axis [m].
         goal_tolerance: Hook-target distance that counts as arrival [m].
-        rope_length: Boom tip to hook [m].
-        booms: Booms that count as obstacles: "inner" (default), "all" or "none" (docs/env.md).
+        rope_length: Boom tip to hook [m] (hoist rope, hook block and rigging).
+        booms: Booms that count as obstacles: "all" (default), "inner" or "none" (docs/env.md).
         pool_size: Number of solvable scenarios drawn for the site.
         pool_seed: Seed of the pool (0 for training; another seed gives a held-out pool).
     """
@@ -61,7 +61,7 @@ class CraneLiftVectorEnv(VectorEnv):
 
     def __init__(self, num_envs: int, case: int = 1, crane: Any = None, site: LiftSite | None = None,
                  rewards: RewardParams | None = None, max_steps: int = 200, step_size: float = 1.0,
-                 goal_tolerance: float = 0.5, rope_length: float = 3.0, booms: str = "inner",
+                 goal_tolerance: float = 0.5, rope_length: float = 5.0, booms: str = "all",
                  pool_size: int = 2048, pool_seed: int = 0) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise InvalidInputError(f"num_envs must be a positive integer, got {num_envs!r}")

@@ -22,8 +22,10 @@ import numpy as np
 
 from robocrane.env._kinematics import CraneKinematics
 from robocrane.env.geometry import BoolArray, FloatArray, segment_hits_box, segments_hit_boxes
+from robocrane.env.load_ik import luff_grid
 from robocrane.env.sites import LiftSite
 from robocrane.errors import InvalidInputError
+from robocrane.kinematics import planar
 
 if TYPE_CHECKING:  # pragma: no cover
     from robocrane.kinematics.crane import Crane
@@ -45,17 +47,19 @@ class LiftWorld:
     Args:
         site: The site.
         crane: The crane.
-        rope_length: Boom tip to hook [m].
+        rope_length: Boom tip to hook [m]: the hoist rope, the hook block and the module's rigging
+            (5 m by default; docs/env.md).
         boom_half_width: Half width of the booms' square section [m] (the booms are segments swept by
             an axis-aligned cube of this half width).
         lidar_range: Range of the hook's virtual lidar [m] (6 m in the paper).
-        booms: Which booms count as obstacles of the container: "inner" (default: pivot to knuckle),
-            "all" (inner and outer, knuckle to tip) or "none". The crane's carrier and column are
-            always obstacles (site boxes of the setup). See docs/env.md on why "all" is not the default.
+        booms: Which booms count as obstacles of the container: "all" (default: the inner boom, pivot to
+            knuckle, and the outer boom, knuckle to tip), "inner" or "none". The crane's carrier and
+            column are always obstacles (site boxes of the setup). Moves keep the booms clear of the
+            load when a configuration allows it (:mod:`robocrane.env.load_ik`).
     """
 
-    def __init__(self, site: LiftSite, crane: Crane, *, rope_length: float = 3.0, boom_half_width: float = 0.3,
-                 lidar_range: float = 6.0, booms: str = "inner") -> None:
+    def __init__(self, site: LiftSite, crane: Crane, *, rope_length: float = 5.0, boom_half_width: float = 0.3,
+                 lidar_range: float = 6.0, booms: str = "all") -> None:
         for name, value in (("rope_length", rope_length), ("boom_half_width", boom_half_width),
                             ("lidar_range", lidar_range)):
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
@@ -69,6 +73,9 @@ class LiftWorld:
         self.site = site
         self.crane = crane
         self.kin = CraneKinematics(crane)
+        self.ik_constants = planar.constants(crane)
+        #: candidate luffs [rad] of the load-aware IK's second stage (robocrane.env.load_ik)
+        self.luff_grid = luff_grid(float(crane.limits.lower[1]), float(crane.limits.upper[1]))
         self.rope_length = float(rope_length)
         self.boom_half_width = float(boom_half_width)
         self.lidar_range = float(lidar_range)

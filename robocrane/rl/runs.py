@@ -38,10 +38,10 @@ def _make_vec(case: int, num_envs: int, seed: int) -> VectorEnv:
 
 
 def env_identity() -> dict[str, Any]:
-    """The environment id and version stored in checkpoints: ``robocrane/CraneLift-v0`` -> version "0".
+    """The environment id and version stored in checkpoints: ``robocrane/CraneLift-v1`` -> version "0".
 
     The env layer bumps the id's version whenever its behaviour changes (docs/STYLE: bump
-    ``CraneLift-v0``), so a policy trained on another version is refused rather than silently misused.
+    ``CraneLift-v1``), so a policy trained on another version is refused rather than silently misused.
     """
     import robocrane.env as env_module
 

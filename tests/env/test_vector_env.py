@@ -78,7 +78,7 @@ def test_seeding() -> None:
 
 
 def test_gymnasium_make_vec_entry_point() -> None:
-    envs = gym.make_vec("robocrane/CraneLift-v0", num_envs=2, vectorization_mode="vector_entry_point", case=1)
+    envs = gym.make_vec("robocrane/CraneLift-v1", num_envs=2, vectorization_mode="vector_entry_point", case=1)
     obs, _ = envs.reset(seed=0)
     assert obs.shape == (2, 14)
 

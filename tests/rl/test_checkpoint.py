@@ -12,7 +12,7 @@ from robocrane.rl.checkpoint import load_checkpoint, save_checkpoint  # noqa: E4
 from robocrane.rl.config import PPOConfig  # noqa: E402
 from robocrane.rl.networks import Policy  # noqa: E402
 
-ENV = {"id": "robocrane/CraneLift-v0", "version": "1"}
+ENV = {"id": "robocrane/CraneLift-v1", "version": "1"}
 
 
 @pytest.fixture

@@ -1,0 +1,93 @@
+"""The environment's load-aware IK: the crane's "nearest" answer, or a configuration that clears the load."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import robocrane
+from robocrane.env.load_ik import LUFF_GRID_STEP_DEG, luff_grid, move, move_batch
+from robocrane.env.sites import builtin_site
+from robocrane.env.world import LiftWorld
+
+
+@pytest.fixture(scope="module")
+def world() -> LiftWorld:
+    return LiftWorld(builtin_site(1), robocrane.copma510())  # the defaults: booms "all", 5 m of rope
+
+
+def _draws(world: LiftWorld, rng: np.random.Generator, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Hooks around setup row 0 (near the slew axis, where the booms pass over the load) and random starts."""
+    k = np.zeros(n, dtype=np.intp)
+    bx, by = world.base_xy[0]
+    hooks = np.column_stack([bx + rng.uniform(-12, 12, n), by + rng.uniform(-12, 12, n), rng.uniform(3.0, 15.0, n)])
+    q0 = world.crane.random_configurations(n, rng)
+    return k, hooks, q0
+
+
+def test_luff_grid_spans_the_luff_range() -> None:
+    grid = luff_grid(-1.0, 0.5)
+    assert grid[0] == -1.0 and grid[-1] == 0.5
+    steps = np.diff(grid)
+    assert np.all(steps > 0) and steps.max() <= math.radians(LUFF_GRID_STEP_DEG) + 1e-12
+    assert luff_grid(0.2, 0.2) == (0.2,)
+
+
+def test_answers_reach_the_tip_within_limits_and_clear_the_booms(world: LiftWorld, rng: np.random.Generator) -> None:
+    n = 2000
+    k, hooks, q0 = _draws(world, rng, n)
+    tips = world.tips_in_crane(k, hooks)
+    q, ok, hit = move_batch(world, k, hooks, tips, q0)
+    nearest_q, nearest_ok = world.kin.solve_batch(tips, q0)
+    nearest_hit = world.boom_hit_batch(k, nearest_q, hooks) & nearest_ok
+    assert np.array_equal(ok, nearest_ok)  # stage 2 changes configurations, never reachability
+    assert nearest_hit.sum() > 100 and (nearest_hit & ~hit).sum() > 50  # the fallback is exercised and helps
+    crane = world.crane
+    assert crane.limits.contains(q[ok], tol=1e-9).all()
+    np.testing.assert_allclose(crane.position(q[ok]), tips[ok], atol=1e-9)
+    # the booms of every answer: clear exactly where not flagged (the boom check is pinned to coal elsewhere)
+    assert np.array_equal(world.boom_hit_batch(k, q, hooks) & ok, hit)
+    # where "nearest" was already clear, its answer stands
+    keep = ok & ~nearest_hit
+    assert np.array_equal(q[keep], nearest_q[keep])
+
+
+def test_scalar_and_batch_agree(world: LiftWorld, rng: np.random.Generator) -> None:
+    n = 600
+    k, hooks, q0 = _draws(world, rng, n)
+    tips = world.tips_in_crane(k, hooks)
+    q, ok, hit = move_batch(world, k, hooks, tips, q0)
+    nearest_q, _ = world.kin.solve_batch(tips, q0)
+    changed = ok & np.any(q != nearest_q, axis=1)
+    assert changed.sum() > 20  # rows where the second stage chose the configuration
+    for i in range(n):
+        qs, hit_s = move(world, int(k[i]), tuple(hooks[i].tolist()), tuple(q0[i].tolist()))
+        assert (qs is not None) == bool(ok[i])
+        if qs is None:
+            continue
+        assert hit_s == bool(hit[i])
+        np.testing.assert_allclose(qs, q[i], atol=1e-9)
+
+
+def test_lifting_straight_up_beside_the_crane_keeps_the_booms_clear(world: LiftWorld) -> None:
+    # Setup 1 (row 0) stands at (6, -4) facing north; a container 7 m south of it is lifted straight up.
+    # Keeping the luff ("nearest") steepens the outer boom over the load; the load-aware IK changes the
+    # luff instead, so every step of the lift is collision-free.
+    crane = world.crane
+    bx, by = world.base_xy[0]
+    hook = (bx, by - 7.0, 4.0)
+    q, hit = move(world, 0, hook, tuple(crane.home.tolist()))
+    assert q is not None and not hit
+    nearest_hits = 0
+    for z in np.arange(4.5, 14.01, 0.5):
+        hook = (bx, by - 7.0, float(z))
+        tip = world.tip_in_crane(0, *hook)
+        nearest = world.kin.solve(*tip, q)
+        nearest_hits += nearest is not None and world.boom_hit(0, nearest, *hook)
+        q_next, hit = move(world, 0, hook, q)
+        assert q_next is not None and not hit, z
+        np.testing.assert_allclose(crane.position(np.array(q_next)), tip, atol=1e-9)
+        q = q_next
+    assert nearest_hits > 0  # the situation does need the second stage
