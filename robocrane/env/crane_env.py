@@ -4,7 +4,9 @@
 The crane stands at one setup position of a case-study site (section 5.1) and carries the nearest of
 three containers from its pick-up zone to a target over a slot of the building under construction; the
 other two containers, the building, the site's obstacles, the crane's carrier and booms, and the ground
-are obstacles. Each action moves the hook (the boom tip); the crane executes it through its own IK.
+are obstacles. Each action moves the hook (``rope_length`` under the boom tip); the crane executes it
+through its own closed-form IK, choosing among the configurations of the tip one whose booms clear the
+load when there is one (:mod:`robocrane.env.load_ik`).
 
 ## Action space
 ``Box(-1, 1, (3,), float32)``: the hook's displacement in site x, y, z in units of ``step_size`` [m].
@@ -162,8 +164,11 @@ class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
         if q is not None:
             self.hook = (hx, hy, hz)
             self.q = tuple(q)
-            self.clear = w.clearance(self._k, self._others, hx, hy, hz)
+            self.clear = min(w.clearance(self._k, self._others, hx, hy, hz),
+                             w.boom_distance(self._k, self.q, hx, hy, hz))
             collision = self.clear <= 0.0 or boom_hit
+            if collision:
+                self.clear = 0.0
             self.path.append(self.hook)
         d_prev = self.d
         self.d = self._distance()
@@ -199,7 +204,8 @@ class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
                                     f"{MIN_START_DISTANCE} m are needed")
         self.v_tdm = tuple((t - s) / self.d0 for s, t in zip(self.start, self.target, strict=True))
         self.d = self.d0
-        self.clear = w.clearance(self._k, self._others, *self.hook)
+        self.clear = min(w.clearance(self._k, self._others, *self.hook),
+                         w.boom_distance(self._k, self.q, *self.hook))
         self.path = [self.hook]
 
     def _distance(self) -> float:

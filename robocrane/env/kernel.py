@@ -140,9 +140,12 @@ class LiftBatch:
         np.copyto(self.hook, new, where=where)
         np.copyto(self.q, q_new, where=where)
         self.clear[:] = w.clearance_batch(self.box_lo, self.box_hi, self.hook)
+        np.minimum(self.clear, w.boom_distance_batch(self.setup_row, self.q, self.hook), out=self.clear)
         collision = self.clear <= 0.0
         collision |= boom_hit
         collision &= moved
+        self.clear[collision] = 0.0  # the lidar reads 0 at any contact (the slab test and the distance agree
+        # up to rounding)
         d_prev = self.d.copy()
         diff = self.target - self.hook
         self.d[:] = np.sqrt(np.einsum("nk,nk->n", diff, diff))
@@ -243,5 +246,6 @@ def pack(world: LiftWorld, scenarios: ScenarioSet) -> FloatArray:
     box_lo[:, :, :m] = world.static_lo[k]
     box_hi[:, :, :m] = world.static_hi[k]
     box_lo[:, :, m:], box_hi[:, :, m:] = world.grown_others(scenarios.others, world.size)
-    out[:, lay.clear] = world.clearance_batch(box_lo, box_hi, scenarios.start)
+    clear = world.clearance_batch(box_lo, box_hi, scenarios.start)
+    out[:, lay.clear] = np.minimum(clear, world.boom_distance_batch(k, scenarios.q_start, scenarios.start))
     return out

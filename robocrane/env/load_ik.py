@@ -63,6 +63,8 @@ def move(world: LiftWorld, k: int, hook: tuple[float, float, float],
         return None, False
     if not world.boom_hit(k, q, hx, hy, hz):
         return q, False
+    if not world.clear_booms:
+        return q, True
     k_ik = world.ik_constants
     lim = k_ik.lim
     t1 = q[0]
@@ -98,7 +100,7 @@ def move_batch(world: LiftWorld, k: np.ndarray, hook: FloatArray, tips: FloatArr
     hit = world.boom_hit_batch(k, q, hook, base)
     hit &= ok
     rows = np.flatnonzero(hit)
-    if len(rows) == 0:
+    if len(rows) == 0 or not world.clear_booms:
         return q, ok, hit
     k_ik = world.ik_constants
     lim = k_ik.lim

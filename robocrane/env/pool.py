@@ -94,6 +94,7 @@ def _fingerprint(world: LiftWorld, dynamics: LiftDynamics, size: int, seed: int)
                        s.pickup_hi.tolist(), s.slots.tolist())).encode())
     h.update(repr((site.name, site.case_setups, site.start_clearance, site.target_clearance, site.target_jitter,
                    site.min_target_clearance, site.obstacle_distance, crane.l1, crane.l3, world.rope_length,
-                   world.boom_half_width, world.booms, dynamics.step_size, dynamics.max_steps, dynamics.goal_tolerance,
+                   world.boom_half_width, world.booms, world.clear_booms, dynamics.step_size, dynamics.max_steps,
+                   dynamics.goal_tolerance,
                    size, seed, crane.spec.outer_boom_window)).encode())
     return h.hexdigest()

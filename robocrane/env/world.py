@@ -23,6 +23,7 @@ import numpy as np
 from robocrane.env._kinematics import CraneKinematics
 from robocrane.env.geometry import BoolArray, FloatArray, segment_hits_box, segments_hit_boxes
 from robocrane.env.load_ik import luff_grid
+from robocrane.env.segment_distance import segment_box_distance, segment_box_distance_scalar
 from robocrane.env.sites import LiftSite
 from robocrane.errors import InvalidInputError
 from robocrane.kinematics import planar
@@ -56,10 +57,12 @@ class LiftWorld:
             knuckle, and the outer boom, knuckle to tip), "inner" or "none". The crane's carrier and
             column are always obstacles (site boxes of the setup). Moves keep the booms clear of the
             load when a configuration allows it (:mod:`robocrane.env.load_ik`).
+        clear_booms: Whether the IK looks for a configuration whose booms clear the load when the
+            crane's "nearest" one does not (the second stage of :mod:`robocrane.env.load_ik`).
     """
 
     def __init__(self, site: LiftSite, crane: Crane, *, rope_length: float = 5.0, boom_half_width: float = 0.3,
-                 lidar_range: float = 6.0, booms: str = "all") -> None:
+                 lidar_range: float = 6.0, booms: str = "all", clear_booms: bool = True) -> None:
         for name, value in (("rope_length", rope_length), ("boom_half_width", boom_half_width),
                             ("lidar_range", lidar_range)):
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
@@ -80,6 +83,7 @@ class LiftWorld:
         self.boom_half_width = float(boom_half_width)
         self.lidar_range = float(lidar_range)
         self.booms = booms
+        self.clear_booms = bool(clear_booms)
         self.size = site.container_size.copy()
         self.half = self.size / 2.0
         self.height = float(self.size[2])
@@ -186,6 +190,23 @@ class LiftWorld:
             return True
         return self.booms == "all" and segment_hits_box(knuckle, tip, lo, hi)
 
+    def boom_distance(self, k: int, q: tuple[float, ...], hx: float, hy: float, hz: float) -> float:
+        """Distance [m] from the counted booms of ``q`` to the container under the hook (inf for "none")."""
+        if self.booms == "none":
+            return math.inf
+        bx, by = self._base_scalar[k]
+        kx, ky, kz = self.kin.knuckle(q)
+        c, s = self._cos_sin[k]
+        knuckle = (bx + c * kx - s * ky, by + s * kx + c * ky, kz)
+        r = self.boom_half_width
+        hx_, hy_ = self._half_xy
+        lo = (hx - hx_ - r, hy - hy_ - r, hz - self.height - r)
+        hi = (hx + hx_ + r, hy + hy_ + r, hz + r)
+        best = segment_box_distance_scalar((bx, by, self.kin.l1), knuckle, lo, hi)
+        if self.booms == "all":
+            best = min(best, segment_box_distance_scalar(knuckle, (hx, hy, hz + self.rope_length), lo, hi))
+        return best
+
     def grown_container(self, center: FloatArray) -> tuple[float, ...]:
         """A container at ``center`` grown by the carried container's half size (for :meth:`clearance`)."""
         lo = center - self.size
@@ -264,7 +285,24 @@ class LiftWorld:
             return hit
         return self._boom_hit_rows(k, q, hook)
 
-    def _boom_hit_rows(self, k: np.ndarray, q: FloatArray, hook: FloatArray) -> BoolArray:
+    def boom_distance_batch(self, k: np.ndarray, q: FloatArray, hook: FloatArray) -> FloatArray:
+        """Batched :meth:`boom_distance`: ``(N,)`` [m]."""
+        if self.booms == "none":
+            return np.full(len(hook), np.inf)
+        pivot, knuckle, lo, hi = self._boom_geometry(k, q, hook)
+        if self.booms == "inner":
+            return segment_box_distance(pivot, knuckle, lo, hi)
+        tip = hook.copy()
+        tip[:, 2] += self.rope_length
+        n = len(hook)
+        both = segment_box_distance(np.concatenate((pivot, knuckle)), np.concatenate((knuckle, tip)),
+                                    np.concatenate((lo, lo)), np.concatenate((hi, hi)))
+        out: FloatArray = np.minimum(both[:n], both[n:])
+        return out
+
+    def _boom_geometry(self, k: np.ndarray, q: FloatArray,
+                       hook: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """Pivots, knuckles ``(N, 3)`` [m, site] and the containers grown by the boom's half width (lo, hi)."""
         kc = self.kin.knuckle_batch(q)
         c, s = self.cos_h[k], self.sin_h[k]
         bx, by = self.base_xy[k, 0], self.base_xy[k, 1]
@@ -283,6 +321,10 @@ class LiftWorld:
         hi = hook + self.half
         hi[:, 2] = hook[:, 2]
         hi += r
+        return pivot, knuckle, lo, hi
+
+    def _boom_hit_rows(self, k: np.ndarray, q: FloatArray, hook: FloatArray) -> BoolArray:
+        pivot, knuckle, lo, hi = self._boom_geometry(k, q, hook)
         hit: BoolArray = segments_hit_boxes(pivot, knuckle, lo, hi)
         if self.booms == "all":
             tip = hook.copy()

@@ -58,12 +58,41 @@ def test_observation_is_the_14_states_by_hand(env: CraneLiftEnv) -> None:
     np.testing.assert_allclose(obs, expected.astype(np.float32), rtol=0, atol=1e-7)
 
 
-def test_lidar_sees_the_nearest_other_container(env: CraneLiftEnv) -> None:
+def test_lidar_sees_the_nearest_other_container() -> None:
     # 2.5 m higher the ground is 4.5 m below; the container at (0, -19) overlaps in x and is 2.5 m off in y
     # and 1.5 m below (its top at 3 m, ours at 4.5 m); the one at (12, -19) is also 2 m off in x
+    env = CraneLiftEnv(case=1, booms="none")  # the booms are nearer (next test)
     env.reset(options={"scenario": Scenario(1, (4.0, -14.0, 7.5), TARGET, OTHERS)})
     assert env.clear == pytest.approx(math.hypot(2.5, 1.5))
     assert env._get_obs()[13] == pytest.approx(math.hypot(2.5, 1.5) / 6.0, abs=1e-7)
+
+
+def test_lidar_sees_the_booms(env: CraneLiftEnv) -> None:
+    # The same start with both booms counted: the nearest object is now the crane's own boom. Its distance
+    # is computed here from the joint values in info, the closed-form FK and coal.
+    coal = pytest.importorskip("coal")
+    _, info = env.reset(options={"scenario": Scenario(1, (4.0, -14.0, 7.5), TARGET, OTHERS)})
+    w, q = env.world, info["q"]
+    base = w.site.setups[0].base
+    pivot = base.site_from_crane(np.array([0.0, 0.0, w.crane.l1]))
+    knuckle = base.site_from_crane(w.crane.chain.frames(q)[3][:3, 3])  # DH frame 3 sits at the knuckle
+    tip = np.array(env.hook) + [0.0, 0.0, w.rope_length]
+    r = w.boom_half_width
+    size = w.size + 2 * r
+    center = np.array(env.hook) - [0.0, 0.0, w.size[2] / 2]
+    best = math.inf
+    for a, b in ((pivot, knuckle), (knuckle, tip)):
+        length = float(np.linalg.norm(b - a))
+        axis = (b - a) / length
+        x = np.cross(axis, [1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.cross(axis, [0.0, 1.0, 0.0])
+        x /= np.linalg.norm(x)
+        rot = np.column_stack([x, np.cross(axis, x), axis])
+        d = coal.distance(coal.Capsule(1e-9, length), coal.Transform3s(rot, (a + b) / 2), coal.Box(*size),
+                          coal.Transform3s(np.eye(3), center), coal.DistanceRequest(), coal.DistanceResult())
+        best = min(best, d)
+    assert 0.0 < best < math.hypot(2.5, 1.5)
+    assert env.clear == pytest.approx(best, abs=1e-6)
+    assert env._get_obs()[13] == pytest.approx(best / 6.0, abs=1e-6)
 
 
 def test_info_carries_an_executable_configuration(env: CraneLiftEnv) -> None:
