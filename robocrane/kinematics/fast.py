@@ -1,16 +1,23 @@
-"""The default closed-form IK of one target, inlined for speed: the lifting environment's per-step path.
+"""The default closed-form IK of one target, inlined for speed: ``Crane.ik``'s and the lifting environment's path.
 
 :func:`solve_point` is policy "nearest" with sequential telescoping, the same math as
 :func:`robocrane.kinematics.scalar.solve` and the vectorized
-:func:`robocrane.kinematics.batch.solve_arrays` (tests compare all three), written with local
-variables and no helper calls in the loops: a few microseconds per call in CPython.
+:func:`robocrane.kinematics.batch.solve_arrays` (tests compare them), written with local variables,
+constants unpacked once per call and few helper calls: a few microseconds per call in CPython.
+
+Two exact shortcuts keep the work down (docs/ik.md): the quantities both slew sides share (|p|^2,
+the products of the target with cos and sin of the start luff) are computed once; and the
+breakpoints of a side are tried in order of their distance to the start luff, so the search stops
+at the first feasible one, or, on the second side, as soon as the luff distance alone makes that
+side cost more than the first (it cannot win).
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from operator import itemgetter
+from typing import TYPE_CHECKING, Any
 
 from robocrane.kinematics.planar import (
     ACOS_TOL,
@@ -29,6 +36,16 @@ if TYPE_CHECKING:  # pragma: no cover
 Q7 = tuple[float, float, float, float, float, float, float]
 _INF = math.inf
 _PI = math.pi
+_KEY = itemgetter(0)
+#: How far the clipped luff's distance to the start luff can fall below a breakpoint's key [rad]
+#: (the clip moves a luff by at most EPS_RAD, and the two differences round apart by a few ulps).
+KEY_SLACK = 1e-12
+#: How far the bound of :func:`_ext_floor` on the extension can exceed the solver's extension by rounding [m].
+EXT_SLACK = 1e-9
+#: A side is skipped when a lower bound of its cost exceeds the best cost times this: the bound and the
+#: cost add the same non-negative terms in different orders, which round apart by a few ulps.
+_CEILING_SCALE = 1.0 + 1e-12
+_PACK = "fast"  # key of this module's constants in IKConstants.extra
 
 
 def solve_point(crane: Crane, x: float, y: float, z: float, q0: Sequence[float]) -> Q7 | None:
@@ -53,10 +70,33 @@ def solve_point(crane: Crane, x: float, y: float, z: float, q0: Sequence[float])
     return solve_nearest(k, x, y, z, q0)
 
 
+def pack(k: IKConstants) -> tuple[Any, ...]:
+    """This module's constants of one crane as a flat tuple (one unpacking per call), cached in ``k.extra``."""
+    found: tuple[Any, ...] | None = k.extra.get(_PACK)
+    if found is not None:
+        return found
+    lim = k.lim
+    folds = tuple((cos_a, sin_a, sign, lim.l3 * cos_a) for _, cos_a, sin_a, sign in lim.fold_lines)
+    outer = tuple(line[1:] for line in lim.outer_lines)
+    two_l3 = 2.0 * lim.l3
+    search = (lim.l3, two_l3, lim.t2_lo, lim.t2_hi, lim.t2_mid, lim.w2_lo, lim.w2_hi,
+              not lim.t2_full, folds, lim.fold_all, tuple(lim.l3sq - d * d for d in (lim.d_min, lim.d_max)),
+              tuple((a, lim.l3 * cos_a) for a, cos_a in lim.fold_breaks), 0.5 / lim.l3, outer, lim.outer_all,
+              lim.outer_breaks, 1.0 / lim.l3)
+    narrow = lim.t2_hi - lim.t2_lo < math.pi
+    ends = (narrow, math.cos(lim.t2_lo), math.sin(lim.t2_lo), math.cos(lim.t2_hi), math.sin(lim.t2_hi), two_l3,
+            lim.d_min, lim.d_max, k.weights[3])
+    found = (lim.l1, lim.l3, lim.l3sq, two_l3, k.t1_lo, k.t1_hi, lim.t2_lo, lim.t2_hi, lim.t3_lo, lim.t3_hi,
+             lim.t3_mid, lim.d_min, lim.d_max, *k.weights, lim.fast_w2_lo, lim.fast_w2_hi, folds, lim.fold_all,
+             outer, lim.outer_all, tuple(zip(k.tele_lo, k.tele_span, strict=True)), ends, search)
+    k.extra[_PACK] = found
+    return found
+
+
 def solve_nearest(k: IKConstants, x: float, y: float, z: float, q0: Sequence[float]) -> Q7 | None:
     """:func:`solve_point` on the crane's constants ``k`` (finite inputs)."""
-    l1, l3, t3_lo, t3_hi, t3_mid, d_min, d_max, t1_lo, t1_hi, w1, w2, w3, wd, tele = k.fast_solve
-    t2_lo, t2_hi = k.lim.t2_lo, k.lim.t2_hi
+    (l1, l3, l3sq, two_l3, t1_lo, t1_hi, t2_lo, t2_hi, t3_lo, t3_hi, t3_mid, d_min, d_max, w1, w2, w3, wd,
+     fw2_lo, fw2_hi, folds, fold_all, outer, outer_all, tele, ends, search) = k.extra.get(_PACK) or pack(k)
     t1_0 = q0[0]
     t1_0 = t1_lo if t1_0 < t1_lo else (t1_hi if t1_0 > t1_hi else t1_0)
     t2_0 = q0[1]
@@ -72,27 +112,58 @@ def solve_nearest(k: IKConstants, x: float, y: float, z: float, q0: Sequence[flo
         t1_front = _slew(t1_lo, t1_hi, alpha, t1_0)
         t1_back = _slew(t1_lo, t1_hi, alpha + _PI, t1_0)
     c0, s0 = math.cos(t2_0), math.sin(t2_0)
-    if t1_front is None or (t1_back is not None and abs(t1_back - t1_0) < abs(t1_front - t1_0)):
-        sides = ((t1_back, -r, False), (t1_front, r, True))
-    else:
-        sides = ((t1_front, r, True), (t1_back, -r, False))
-    best_cost = _INF
+    # Shared by both sides (p_r = +-r): |p|^2 and the products giving A = p_r c0 - p_z s0, B = p_r s0 + p_z c0.
+    rho2 = r * r + p_z * p_z
+    base = rho2 + l3sq
+    rc, rs, zc, zs = r * c0, r * s0, p_z * c0, p_z * s0
+    # Per side: (guess, front, slew, signed radius, A, B, |w|^2 at t2_0, slew cost, sqrt(|w|^2) - ext_0),
+    # guess = the side's cost if it keeps t2_0, the fold aside: it orders the sides, nothing more.
+    sides = []
+    if t1_front is not None:
+        d1, a = t1_front - t1_0, rc - zs
+        w2_0 = base - two_l3 * a
+        slew_cost, dd = w1 * d1 * d1, (math.sqrt(w2_0) if w2_0 > 0.0 else 0.0) - ext_0
+        sides.append((slew_cost + wd * dd * dd, True, t1_front, r, a, rs + zc, w2_0, slew_cost, dd))
+    if t1_back is not None:
+        d1, a = t1_back - t1_0, -rc - zs
+        w2_0 = base - two_l3 * a
+        slew_cost, dd = w1 * d1 * d1, (math.sqrt(w2_0) if w2_0 > 0.0 else 0.0) - ext_0
+        side = (slew_cost + wd * dd * dd, False, t1_back, -r, a, zc - rs, w2_0, slew_cost, dd)
+        if sides and side[0] < sides[0][0]:
+            sides.insert(0, side)  # the likelier winner first: the other is then often skipped
+        else:
+            sides.append(side)
+    best_cost = ceiling = _INF
     b1 = b2 = b3 = b4 = 0.0
     found = False
-    for t1, p_r, front in sides:
-        if t1 is None:
-            continue
-        d1 = t1 - t1_0
-        if w1 * d1 * d1 > best_cost:
-            continue
-        t2 = luff_nearest(k, p_r, p_z, t2_0, c0, s0)
-        if t2 is None:
-            continue
-        t2 = t2_lo if t2 < t2_lo else (t2_hi if t2 > t2_hi else t2)
-        if t2 == t2_0:
-            c, s = c0, s0
+    for _, front, t1, p_r, a, b, w2_0, floor, dd in sides:
+        if floor > ceiling:
+            continue  # its slew alone costs more than the best side
+        ok = False
+        if fw2_lo <= w2_0 <= fw2_hi:  # the shortcut: the current luff reaches with a margin
+            ok = fold_all or not folds
+            for cos_a, sin_a, sign, l3c in folds:
+                if (sign * ((a * cos_a - b * sin_a) - l3c) >= FAST_MARGIN_M) != fold_all:
+                    ok = not fold_all
+                    break
+            if ok and outer:
+                ok = _outer_ok(p_r, p_z, outer, outer_all, c0, s0, FAST_MARGIN_M)
+        if ok:
+            if ceiling < _INF:  # keeping t2_0, its extension is sqrt(|w|^2), unclipped (the shortcut's margin)
+                gap = (dd if dd > 0.0 else -dd) - EXT_SLACK
+                if gap > 0.0 and floor + wd * gap * gap > ceiling:
+                    continue
+            t2, c, s = t2_0, c0, s0
         else:
-            c, s = math.cos(t2), math.sin(t2)
+            if ceiling < _INF:  # before a search, a bound on the extension term may rule the side out
+                floor += _ext_floor(ends, p_r, p_z, rho2, base, ext_0)
+                if floor > ceiling:
+                    continue
+            found_t2 = _search(search, p_r, p_z, rho2, base, a, b, w2_0, t2_0, c0, s0, floor, w2, ceiling)
+            if found_t2 is None:
+                continue
+            t2 = t2_lo if found_t2 < t2_lo else (t2_hi if found_t2 > t2_hi else found_t2)
+            c, s = (c0, s0) if t2 == t2_0 else (math.cos(t2), math.sin(t2))
         w_r = p_r - l3 * c
         w_z = p_z + l3 * s
         ext = math.hypot(w_r, w_z)
@@ -100,10 +171,11 @@ def solve_nearest(k: IKConstants, x: float, y: float, z: float, q0: Sequence[flo
         t3 = math.atan2(w_r, w_z) - t2 - t3_mid
         t3 = t3 - TAU * round(t3 / TAU) + t3_mid
         t3 = t3_lo if t3 < t3_lo else (t3_hi if t3 > t3_hi else t3)
-        d2, d3, dd = t2 - t2_0, t3 - t3_0, ext - ext_0
+        d1, d2, d3, dd = t1 - t1_0, t2 - t2_0, t3 - t3_0, ext - ext_0
         cost = w1 * d1 * d1 + w2 * d2 * d2 + w3 * d3 * d3 + wd * dd * dd
         if cost < best_cost or (cost == best_cost and front):
             best_cost, b1, b2, b3, b4, found = cost, t1, t2, t3, ext, True
+            ceiling = cost * _CEILING_SCALE
     if not found:
         return None
     rest = b4 - d_min
@@ -122,6 +194,33 @@ def solve_nearest(k: IKConstants, x: float, y: float, z: float, q0: Sequence[flo
     return b1, b2, b3, lo4 + t4, lo5 + t5, lo6 + t6, lo7 + t7
 
 
+def _ext_floor(ends: tuple[Any, ...], p_r: float, p_z: float, rho2: float, base: float, ext_0: float) -> float:
+    """A lower bound of ``wd * (D - ext_0)^2`` over every luff of the window, D the clipped extension [m].
+
+    ``D = |p - K(t2)|`` with ``|p - K|^2 = base - 2 l3 A(t2)``, ``A = pR cos t2 - pZ sin t2``: over a
+    luff window narrower than 180 deg, A peaks inside it when ``B = pR sin t2 + pZ cos t2`` (= -A')
+    goes from <= 0 to >= 0 across it, dips inside it in the opposite case, and otherwise has its
+    extremes at the window ends. Wider windows use ``|A| <= |p|``. ``EXT_SLACK`` covers the rounding.
+    """
+    narrow, cos_lo, sin_lo, cos_hi, sin_hi, two_l3, d_min, d_max, wd = ends
+    rho = math.sqrt(rho2)
+    a_lo, a_hi = p_r * cos_lo - p_z * sin_lo, p_r * cos_hi - p_z * sin_hi
+    b_lo, b_hi = p_r * sin_lo + p_z * cos_lo, p_r * sin_hi + p_z * cos_hi
+    a_max = rho if not narrow or b_lo <= 0.0 <= b_hi else (a_lo if a_lo > a_hi else a_hi)
+    near = base - two_l3 * a_max
+    near = math.sqrt(near) if near > 0.0 else 0.0
+    near = d_min if near < d_min else (d_max if near > d_max else near)
+    gap = near - ext_0
+    if gap < 0.0:  # the start is longer than the nearest point: the farthest one may bound it
+        a_min = -rho if not narrow or b_hi <= 0.0 <= b_lo else (a_lo if a_lo < a_hi else a_hi)
+        far = base - two_l3 * a_min
+        far = math.sqrt(far) if far > 0.0 else 0.0
+        far = d_min if far < d_min else (d_max if far > d_max else far)
+        gap = ext_0 - far
+    gap -= EXT_SLACK
+    return wd * gap * gap if gap > 0.0 else 0.0
+
+
 def _slew(t1_lo: float, t1_hi: float, alpha: float, t1_0: float) -> float | None:
     t = alpha + TAU * round((t1_0 - alpha) / TAU)
     if t > t1_hi + EPS_RAD:
@@ -134,61 +233,92 @@ def _slew(t1_lo: float, t1_hi: float, alpha: float, t1_0: float) -> float | None
 
 
 def luff_nearest(k: IKConstants, p_r: float, p_z: float, t2_0: float, c0: float, s0: float) -> float | None:
-    """Policy "nearest" in the plane: ``t2_0`` if it reaches, else the nearest feasible breakpoint [rad]."""
-    (l3, l3sq, two_l3, t2_lo, t2_hi, t2_mid, w2_lo, w2_hi, fw2_lo, fw2_hi, windowed, folds, fold_all,
-     breaks, pair_scale, outer, outer_all, outer_breaks, inv_l3) = k.fast_planar
+    """Policy "nearest" in the plane: ``t2_0`` if it reaches, else the nearest feasible breakpoint [rad].
+
+    Args:
+        k: The crane's constants.
+        p_r, p_z: Target relative to the pivot [m] (signed radius, height above the pivot).
+        t2_0: Current luff [rad], within its window; ``c0``, ``s0``: its cosine and sine.
+    """
+    lim = k.lim
+    search = pack(k)[-1]
+    folds, outer = search[8], search[13]
     rho2 = p_r * p_r + p_z * p_z
-    base = rho2 + l3sq
+    base = rho2 + lim.l3sq
     a = p_r * c0 - p_z * s0
-    w2 = base - two_l3 * a
-    if fw2_lo <= w2 <= fw2_hi:  # the shortcut: the current luff reaches with a margin
-        b = p_r * s0 + p_z * c0
-        ok = fold_all or not folds
+    b = p_r * s0 + p_z * c0
+    w2_0 = base - 2.0 * lim.l3 * a
+    if lim.fast_w2_lo <= w2_0 <= lim.fast_w2_hi:  # the shortcut of solve_nearest
+        ok = lim.fold_all or not folds
         for cos_a, sin_a, sign, l3c in folds:
-            if (sign * ((a * cos_a - b * sin_a) - l3c) >= FAST_MARGIN_M) != fold_all:
-                ok = not fold_all
+            if (sign * ((a * cos_a - b * sin_a) - l3c) >= FAST_MARGIN_M) != lim.fold_all:
+                ok = not lim.fold_all
                 break
         if ok and outer:
-            ok = _outer_ok(p_r, p_z, outer, outer_all, c0, s0, FAST_MARGIN_M)
+            ok = _outer_ok(p_r, p_z, outer, lim.outer_all, c0, s0, FAST_MARGIN_M)
         if ok:
             return t2_0
-    here = _feasible(p_r, p_z, base, two_l3, w2_lo, w2_hi, windowed, t2_lo, t2_hi, folds, fold_all, t2_0, c0, s0)
+    return _search(search, p_r, p_z, rho2, base, a, b, w2_0, t2_0, c0, s0, 0.0, 0.0, _INF)
+
+
+def _search(search: tuple[Any, ...], p_r: float, p_z: float, rho2: float, base: float, a: float, b: float,
+            w2_0: float, t2_0: float, c0: float, s0: float, floor: float, w2: float, ceiling: float) -> float | None:
+    """The breakpoint search of :func:`luff_nearest` (``a``, ``b``, ``w2_0``: A, B and |w|^2 at ``t2_0``).
+
+    ``t2_0`` when it is feasible and some breakpoint is (so the solver and the reachability test
+    agree); else the feasible breakpoint nearest to ``t2_0``, the first in breakpoint order on ties,
+    like the vector argmin; None when none is. The breakpoints are tried in order of that distance
+    (the key), and the search gives up (None) once ``floor + w2 * (key - KEY_SLACK)^2 > ceiling``:
+    every later luff then costs the caller more than its best side so far (``ceiling = inf``: never).
+    """
+    (l3, two_l3, t2_lo, t2_hi, t2_mid, w2_lo, w2_hi, windowed, folds, fold_all, circles, fold_breaks, pair_scale,
+     outer, outer_all, outer_breaks, inv_l3) = search
+    here = w2_lo <= w2_0 <= w2_hi and (not windowed or t2_lo - EPS_RAD <= t2_0 <= t2_hi + EPS_RAD)
+    if here and folds:
+        here = fold_all
+        for cos_a, sin_a, sign, l3c in folds:
+            if (sign * ((a * cos_a - b * sin_a) - l3c) >= -EPS_M) != fold_all:
+                here = not fold_all
+                break
     if here and outer:
         here = _outer_ok(p_r, p_z, outer, outer_all, c0, s0, -EPS_M)
-    cands = [t2_lo, t2_hi]
+    # The breakpoints of planar.breakpoints, in its order, those outside the luff window dropped.
+    cands = [(abs(t2_lo - t2_0), t2_lo), (abs(t2_hi - t2_0), t2_hi)]
+    lo_w, hi_w = t2_lo - EPS_RAD, t2_hi + EPS_RAD
     rho = math.sqrt(rho2)
+    pairs: list[tuple[float, float]] = []
     if rho > 0.0:
         gamma = math.atan2(p_z, p_r)
         inv = 1.0 / rho
-        for shift, numer in breaks:
-            arg = ((rho2 + numer) * pair_scale if numer is not None else shift[1]) * inv
-            if -1.0 - ACOS_TOL <= arg <= 1.0 + ACOS_TOL:
-                half = math.acos(-1.0 if arg < -1.0 else (1.0 if arg > 1.0 else arg))
-                mid0 = -gamma - shift[0]
-                for v in (mid0 - half, mid0 + half):
-                    v -= t2_mid
-                    v -= TAU * round(v / TAU)
-                    cands.append(v + t2_mid)
-    for phi0, cos_p, sin_p in outer_breaks:  # the outer-boom lines (also for a target at the pivot)
-        arg = (p_r * cos_p - p_z * sin_p) * inv_l3
+        for numer in circles:
+            pairs.append((-gamma, (rho2 + numer) * pair_scale * inv))
+        for fold, l3c in fold_breaks:
+            pairs.append((-gamma - fold, l3c * inv))
+    for phi0, cos_p, sin_p in outer_breaks:
+        pairs.append((phi0, (p_r * cos_p - p_z * sin_p) * inv_l3))
+    for mid0, arg in pairs:
         if -1.0 - ACOS_TOL <= arg <= 1.0 + ACOS_TOL:
             half = math.acos(-1.0 if arg < -1.0 else (1.0 if arg > 1.0 else arg))
-            for v in (phi0 - half, phi0 + half):
-                v -= t2_mid
-                v -= TAU * round(v / TAU)
-                cands.append(v + t2_mid)
-    best, best_key = None, _INF
-    lo_w, hi_w = t2_lo - EPS_RAD, t2_hi + EPS_RAD
-    for t2 in cands:
-        if windowed and not (lo_w <= t2 <= hi_w):
-            continue
-        key = abs(t2 - t2_0)
-        if not here and key >= best_key:
-            continue  # cannot beat the best so far (and ties keep the first, like the vector argmin)
+            v = mid0 - half - t2_mid
+            v = v - TAU * round(v / TAU) + t2_mid
+            if not windowed or lo_w <= v <= hi_w:
+                cands.append((abs(v - t2_0), v))
+            v = mid0 + half - t2_mid
+            v = v - TAU * round(v / TAU) + t2_mid
+            if not windowed or lo_w <= v <= hi_w:
+                cands.append((abs(v - t2_0), v))
+    if not here:
+        cands.sort(key=_KEY)  # stable: equal keys keep the breakpoint order
+    bounded = ceiling < _INF and not here
+    for key, t2 in cands:
+        if bounded:
+            slack = key - KEY_SLACK
+            if slack > 0.0 and floor + w2 * slack * slack > ceiling:
+                return None  # this breakpoint and every later one cost more than the caller's best
         c, s = math.cos(t2), math.sin(t2)
         a = p_r * c - p_z * s
-        w2 = base - two_l3 * a
-        if not (w2_lo <= w2 <= w2_hi):
+        w2_t = base - two_l3 * a
+        if not (w2_lo <= w2_t <= w2_hi):
             continue
         b = p_r * s + p_z * c
         ok = fold_all or not folds
@@ -199,10 +329,8 @@ def luff_nearest(k: IKConstants, p_r: float, p_z: float, t2_0: float, c0: float,
         if ok and outer:
             ok = _outer_ok(p_r, p_z, outer, outer_all, c, s, -EPS_M)
         if ok:
-            if here:
-                return t2_0
-            best, best_key = t2, key
-    return best
+            return t2_0 if here else t2
+    return None
 
 
 def _outer_ok(p_r: float, p_z: float, outer: tuple[tuple[float, float, float, float, float], ...],
@@ -212,19 +340,3 @@ def _outer_ok(p_r: float, p_z: float, outer: tuple[tuple[float, float, float, fl
         if (sign * ((p_r * cos_p - p_z * sin_p) - (l3c * c + l3s * s)) >= margin) != outer_all:
             return not outer_all
     return outer_all
-
-
-def _feasible(p_r: float, p_z: float, base: float, two_l3: float, w2_lo: float, w2_hi: float, windowed: bool,
-              t2_lo: float, t2_hi: float, folds: tuple[tuple[float, float, float, float], ...], fold_all: bool,
-              t2: float, c: float, s: float) -> bool:
-    a = p_r * c - p_z * s
-    w2 = base - two_l3 * a
-    if not (w2_lo <= w2 <= w2_hi):
-        return False
-    if windowed and not (t2_lo - EPS_RAD <= t2 <= t2_hi + EPS_RAD):
-        return False
-    b = p_r * s + p_z * c
-    for cos_a, sin_a, sign, l3c in folds:
-        if (sign * ((a * cos_a - b * sin_a) - l3c) >= -EPS_M) != fold_all:
-            return not fold_all
-    return fold_all or not folds
