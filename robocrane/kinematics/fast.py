@@ -46,6 +46,8 @@ EXT_SLACK = 1e-9
 #: cost add the same non-negative terms in different orders, which round apart by a few ulps.
 _CEILING_SCALE = 1.0 + 1e-12
 _PACK = "fast"  # key of this module's constants in IKConstants.extra
+_FRONT_FIRST = (True, False)
+_BACK_FIRST = (False, True)
 
 
 def solve_point(crane: Crane, x: float, y: float, z: float, q0: Sequence[float]) -> Q7 | None:
@@ -71,24 +73,37 @@ def solve_point(crane: Crane, x: float, y: float, z: float, q0: Sequence[float])
 
 
 def pack(k: IKConstants) -> tuple[Any, ...]:
-    """This module's constants of one crane as a flat tuple (one unpacking per call), cached in ``k.extra``."""
+    """This module's constants of one crane as a flat tuple (one unpacking per call), cached in ``k.extra``.
+
+    A fold line ``sign * ((A cos a - B sin a) - l3 cos a) >= -EPS_M`` is kept as the signed
+    coefficients ``(sign cos a, sign sin a, sign l3 cos a)``: with ``sign = +-1`` the products and
+    differences round identically, so the test is the same as in :mod:`robocrane.kinematics.planar`.
+    """
     found: tuple[Any, ...] | None = k.extra.get(_PACK)
     if found is not None:
         return found
     lim = k.lim
-    folds = tuple((cos_a, sin_a, sign, lim.l3 * cos_a) for _, cos_a, sin_a, sign in lim.fold_lines)
+    folds = tuple((sign * cos_a, sign * sin_a, sign * (lim.l3 * cos_a)) for _, cos_a, sin_a, sign in lim.fold_lines)
+    # The common fold window (180 deg or less: both lines must hold) gets an unrolled test.
+    pair = lim.fold_all and len(folds) == 2
+    fold_pair = folds[0] + folds[1] if pair else (0.0,) * 6
     outer = tuple(line[1:] for line in lim.outer_lines)
     two_l3 = 2.0 * lim.l3
-    search = (lim.l3, two_l3, lim.t2_lo, lim.t2_hi, lim.t2_mid, lim.w2_lo, lim.w2_hi,
-              not lim.t2_full, folds, lim.fold_all, tuple(lim.l3sq - d * d for d in (lim.d_min, lim.d_max)),
+    search = (lim.l3, two_l3, lim.t2_lo, lim.t2_hi, lim.t2_mid, lim.w2_lo, lim.w2_hi, not lim.t2_full, pair,
+              *fold_pair, folds, lim.fold_all, tuple(lim.l3sq - d * d for d in (lim.d_min, lim.d_max)),
               tuple((a, lim.l3 * cos_a) for a, cos_a in lim.fold_breaks), 0.5 / lim.l3, outer, lim.outer_all,
               lim.outer_breaks, 1.0 / lim.l3)
     narrow = lim.t2_hi - lim.t2_lo < math.pi
     ends = (narrow, math.cos(lim.t2_lo), math.sin(lim.t2_lo), math.cos(lim.t2_hi), math.sin(lim.t2_hi), two_l3,
             lim.d_min, lim.d_max, k.weights[3])
+    # Sequential telescoping, unrolled: strokes, the section values when full, and when empty.
+    (lo4, lo5, lo6, lo7), (s4, s5, s6, s7) = k.tele_lo, k.tele_span
+    f4, f5, f6 = (v if v > 0.0 else 0.0 for v in (s4, s5, s6))
+    tele = (s4, s5, s6, s7, f4, f5, f6, lo4, lo5, lo6, lo7, lo4 + f4, lo5 + f5, lo6 + f6, lo5 + 0.0, lo6 + 0.0,
+            lo7 + 0.0)
     found = (lim.l1, lim.l3, lim.l3sq, two_l3, k.t1_lo, k.t1_hi, lim.t2_lo, lim.t2_hi, lim.t3_lo, lim.t3_hi,
-             lim.t3_mid, lim.d_min, lim.d_max, *k.weights, lim.fast_w2_lo, lim.fast_w2_hi, folds, lim.fold_all,
-             outer, lim.outer_all, tuple(zip(k.tele_lo, k.tele_span, strict=True)), ends, search)
+             lim.t3_mid, lim.d_min, lim.d_max, *k.weights, lim.fast_w2_lo, lim.fast_w2_hi, pair, *fold_pair, folds,
+             lim.fold_all, outer, lim.outer_all, tele, ends, search)
     k.extra[_PACK] = found
     return found
 
@@ -96,7 +111,8 @@ def pack(k: IKConstants) -> tuple[Any, ...]:
 def solve_nearest(k: IKConstants, x: float, y: float, z: float, q0: Sequence[float]) -> Q7 | None:
     """:func:`solve_point` on the crane's constants ``k`` (finite inputs)."""
     (l1, l3, l3sq, two_l3, t1_lo, t1_hi, t2_lo, t2_hi, t3_lo, t3_hi, t3_mid, d_min, d_max, w1, w2, w3, wd,
-     fw2_lo, fw2_hi, folds, fold_all, outer, outer_all, tele, ends, search) = k.extra.get(_PACK) or pack(k)
+     fw2_lo, fw2_hi, pair, f1c, f1s, f1l, f2c, f2s, f2l, folds, fold_all, outer, outer_all, tele, ends,
+     search) = k.extra.get(_PACK) or pack(k)
     t1_0 = q0[0]
     t1_0 = t1_lo if t1_0 < t1_lo else (t1_hi if t1_0 > t1_hi else t1_0)
     t2_0 = q0[1]
@@ -107,45 +123,67 @@ def solve_nearest(k: IKConstants, x: float, y: float, z: float, q0: Sequence[flo
     p_z = z - l1
     t1_front: float | None = t1_0
     t1_back: float | None = t1_0
-    if r != 0.0:
+    if r != 0.0:  # the slews alpha and alpha + pi nearest t1_0 in the window (scalar.slew, inlined)
         alpha = math.atan2(y, x)
-        t1_front = _slew(t1_lo, t1_hi, alpha, t1_0)
-        t1_back = _slew(t1_lo, t1_hi, alpha + _PI, t1_0)
+        t = alpha + TAU * round((t1_0 - alpha) / TAU)
+        if t > t1_hi + EPS_RAD:
+            t -= TAU
+        elif t < t1_lo - EPS_RAD:
+            t += TAU
+        t1_front = None if t < t1_lo - EPS_RAD or t > t1_hi + EPS_RAD else (
+            t1_lo if t < t1_lo else (t1_hi if t > t1_hi else t))
+        alpha += _PI
+        t = alpha + TAU * round((t1_0 - alpha) / TAU)
+        if t > t1_hi + EPS_RAD:
+            t -= TAU
+        elif t < t1_lo - EPS_RAD:
+            t += TAU
+        t1_back = None if t < t1_lo - EPS_RAD or t > t1_hi + EPS_RAD else (
+            t1_lo if t < t1_lo else (t1_hi if t > t1_hi else t))
     c0, s0 = math.cos(t2_0), math.sin(t2_0)
     # Shared by both sides (p_r = +-r): |p|^2 and the products giving A = p_r c0 - p_z s0, B = p_r s0 + p_z c0.
     rho2 = r * r + p_z * p_z
     base = rho2 + l3sq
     rc, rs, zc, zs = r * c0, r * s0, p_z * c0, p_z * s0
-    # Per side: (guess, front, slew, signed radius, A, B, |w|^2 at t2_0, slew cost, sqrt(|w|^2) - ext_0),
-    # guess = the side's cost if it keeps t2_0, the fold aside: it orders the sides, nothing more.
-    sides = []
+    # Per side (front: signed radius r, back: -r): A, |w|^2 at t2_0, the slew cost, sqrt(|w|^2) - ext_0, and a
+    # guess of its cost (keeping t2_0, the fold aside) that only orders the sides: the likelier winner first,
+    # so that the other is often skipped (the order does not change the winner).
+    a_f, a_b = rc - zs, -rc - zs
+    w2_f, w2_b = base - two_l3 * a_f, base - two_l3 * a_b
+    slew_f = slew_b = dd_f = dd_b = 0.0
+    guess_f = guess_b = _INF
     if t1_front is not None:
-        d1, a = t1_front - t1_0, rc - zs
-        w2_0 = base - two_l3 * a
-        slew_cost, dd = w1 * d1 * d1, (math.sqrt(w2_0) if w2_0 > 0.0 else 0.0) - ext_0
-        sides.append((slew_cost + wd * dd * dd, True, t1_front, r, a, rs + zc, w2_0, slew_cost, dd))
+        d1, dd_f = t1_front - t1_0, (math.sqrt(w2_f) if w2_f > 0.0 else 0.0) - ext_0
+        slew_f = w1 * d1 * d1
+        guess_f = slew_f + wd * dd_f * dd_f
     if t1_back is not None:
-        d1, a = t1_back - t1_0, -rc - zs
-        w2_0 = base - two_l3 * a
-        slew_cost, dd = w1 * d1 * d1, (math.sqrt(w2_0) if w2_0 > 0.0 else 0.0) - ext_0
-        side = (slew_cost + wd * dd * dd, False, t1_back, -r, a, zc - rs, w2_0, slew_cost, dd)
-        if sides and side[0] < sides[0][0]:
-            sides.insert(0, side)  # the likelier winner first: the other is then often skipped
-        else:
-            sides.append(side)
+        d1, dd_b = t1_back - t1_0, (math.sqrt(w2_b) if w2_b > 0.0 else 0.0) - ext_0
+        slew_b = w1 * d1 * d1
+        guess_b = slew_b + wd * dd_b * dd_b
     best_cost = ceiling = _INF
     b1 = b2 = b3 = b4 = 0.0
     found = False
-    for _, front, t1, p_r, a, b, w2_0, floor, dd in sides:
+    for front in (_BACK_FIRST if guess_b < guess_f else _FRONT_FIRST):
+        if front:
+            if t1_front is None:
+                continue
+            t1, p_r, a, b, w2_0, floor, dd = t1_front, r, a_f, rs + zc, w2_f, slew_f, dd_f
+        else:
+            if t1_back is None:
+                continue
+            t1, p_r, a, b, w2_0, floor, dd = t1_back, -r, a_b, zc - rs, w2_b, slew_b, dd_b
         if floor > ceiling:
             continue  # its slew alone costs more than the best side
         ok = False
         if fw2_lo <= w2_0 <= fw2_hi:  # the shortcut: the current luff reaches with a margin
-            ok = fold_all or not folds
-            for cos_a, sin_a, sign, l3c in folds:
-                if (sign * ((a * cos_a - b * sin_a) - l3c) >= FAST_MARGIN_M) != fold_all:
-                    ok = not fold_all
-                    break
+            if pair:
+                ok = a * f1c - b * f1s - f1l >= FAST_MARGIN_M and a * f2c - b * f2s - f2l >= FAST_MARGIN_M
+            else:
+                ok = fold_all or not folds
+                for sc, ss, sl in folds:
+                    if (a * sc - b * ss - sl >= FAST_MARGIN_M) != fold_all:
+                        ok = not fold_all
+                        break
             if ok and outer:
                 ok = _outer_ok(p_r, p_z, outer, outer_all, c0, s0, FAST_MARGIN_M)
         if ok:
@@ -178,20 +216,21 @@ def solve_nearest(k: IKConstants, x: float, y: float, z: float, q0: Sequence[flo
             ceiling = cost * _CEILING_SCALE
     if not found:
         return None
+    # Sequential telescoping: d4 first, then d5, d6, d7 (scalar.telescope, unrolled: the sections
+    # after the one partly out are at their lower limits).
+    s4, s5, s6, s7, f4, f5, f6, lo4, lo5, lo6, lo7, full4, full5, full6, zero5, zero6, zero7 = tele
     rest = b4 - d_min
-    (lo4, s4), (lo5, s5), (lo6, s6), (lo7, s7) = tele
-    t4 = rest if rest < s4 else s4
-    t4 = t4 if t4 > 0.0 else 0.0
-    rest -= t4
-    t5 = rest if rest < s5 else s5
-    t5 = t5 if t5 > 0.0 else 0.0
-    rest -= t5
-    t6 = rest if rest < s6 else s6
-    t6 = t6 if t6 > 0.0 else 0.0
-    rest -= t6
+    if rest < s4:
+        return b1, b2, b3, lo4 + (rest if rest > 0.0 else 0.0), zero5, zero6, zero7
+    rest -= f4
+    if rest < s5:
+        return b1, b2, b3, full4, lo5 + (rest if rest > 0.0 else 0.0), zero6, zero7
+    rest -= f5
+    if rest < s6:
+        return b1, b2, b3, full4, full5, lo6 + (rest if rest > 0.0 else 0.0), zero7
+    rest -= f6
     t7 = rest if rest < s7 else s7
-    t7 = t7 if t7 > 0.0 else 0.0
-    return b1, b2, b3, lo4 + t4, lo5 + t5, lo6 + t6, lo7 + t7
+    return b1, b2, b3, full4, full5, full6, lo7 + (t7 if t7 > 0.0 else 0.0)
 
 
 def _ext_floor(ends: tuple[Any, ...], p_r: float, p_z: float, rho2: float, base: float, ext_0: float) -> float:
@@ -221,17 +260,6 @@ def _ext_floor(ends: tuple[Any, ...], p_r: float, p_z: float, rho2: float, base:
     return wd * gap * gap if gap > 0.0 else 0.0
 
 
-def _slew(t1_lo: float, t1_hi: float, alpha: float, t1_0: float) -> float | None:
-    t = alpha + TAU * round((t1_0 - alpha) / TAU)
-    if t > t1_hi + EPS_RAD:
-        t -= TAU
-    elif t < t1_lo - EPS_RAD:
-        t += TAU
-    if t < t1_lo - EPS_RAD or t > t1_hi + EPS_RAD:
-        return None
-    return t1_lo if t < t1_lo else (t1_hi if t > t1_hi else t)
-
-
 def luff_nearest(k: IKConstants, p_r: float, p_z: float, t2_0: float, c0: float, s0: float) -> float | None:
     """Policy "nearest" in the plane: ``t2_0`` if it reaches, else the nearest feasible breakpoint [rad].
 
@@ -242,20 +270,20 @@ def luff_nearest(k: IKConstants, p_r: float, p_z: float, t2_0: float, c0: float,
     """
     lim = k.lim
     search = pack(k)[-1]
-    folds, outer = search[8], search[13]
+    _, two_l3, _, _, _, _, _, _, _, _, _, _, _, _, _, folds, fold_all, _, _, _, outer, outer_all, _, _ = search
     rho2 = p_r * p_r + p_z * p_z
     base = rho2 + lim.l3sq
     a = p_r * c0 - p_z * s0
     b = p_r * s0 + p_z * c0
-    w2_0 = base - 2.0 * lim.l3 * a
+    w2_0 = base - two_l3 * a
     if lim.fast_w2_lo <= w2_0 <= lim.fast_w2_hi:  # the shortcut of solve_nearest
-        ok = lim.fold_all or not folds
-        for cos_a, sin_a, sign, l3c in folds:
-            if (sign * ((a * cos_a - b * sin_a) - l3c) >= FAST_MARGIN_M) != lim.fold_all:
-                ok = not lim.fold_all
+        ok = fold_all or not folds
+        for sc, ss, sl in folds:
+            if (a * sc - b * ss - sl >= FAST_MARGIN_M) != fold_all:
+                ok = not fold_all
                 break
         if ok and outer:
-            ok = _outer_ok(p_r, p_z, outer, lim.outer_all, c0, s0, FAST_MARGIN_M)
+            ok = _outer_ok(p_r, p_z, outer, outer_all, c0, s0, FAST_MARGIN_M)
         if ok:
             return t2_0
     return _search(search, p_r, p_z, rho2, base, a, b, w2_0, t2_0, c0, s0, 0.0, 0.0, _INF)
@@ -271,13 +299,13 @@ def _search(search: tuple[Any, ...], p_r: float, p_z: float, rho2: float, base: 
     (the key), and the search gives up (None) once ``floor + w2 * (key - KEY_SLACK)^2 > ceiling``:
     every later luff then costs the caller more than its best side so far (``ceiling = inf``: never).
     """
-    (l3, two_l3, t2_lo, t2_hi, t2_mid, w2_lo, w2_hi, windowed, folds, fold_all, circles, fold_breaks, pair_scale,
-     outer, outer_all, outer_breaks, inv_l3) = search
+    (l3, two_l3, t2_lo, t2_hi, t2_mid, w2_lo, w2_hi, windowed, pair, f1c, f1s, f1l, f2c, f2s, f2l, folds, fold_all,
+     circles, fold_breaks, pair_scale, outer, outer_all, outer_breaks, inv_l3) = search
     here = w2_lo <= w2_0 <= w2_hi and (not windowed or t2_lo - EPS_RAD <= t2_0 <= t2_hi + EPS_RAD)
     if here and folds:
         here = fold_all
-        for cos_a, sin_a, sign, l3c in folds:
-            if (sign * ((a * cos_a - b * sin_a) - l3c) >= -EPS_M) != fold_all:
+        for sc, ss, sl in folds:
+            if (a * sc - b * ss - sl >= -EPS_M) != fold_all:
                 here = not fold_all
                 break
     if here and outer:
@@ -299,12 +327,13 @@ def _search(search: tuple[Any, ...], p_r: float, p_z: float, rho2: float, base: 
     for mid0, arg in pairs:
         if -1.0 - ACOS_TOL <= arg <= 1.0 + ACOS_TOL:
             half = math.acos(-1.0 if arg < -1.0 else (1.0 if arg > 1.0 else arg))
+            # wrapped about the window centre: v - 2 pi round(v / 2 pi), where round(...) is 0 for |v| <= pi
             v = mid0 - half - t2_mid
-            v = v - TAU * round(v / TAU) + t2_mid
+            v = (v if -_PI <= v <= _PI else v - TAU * round(v / TAU)) + t2_mid
             if not windowed or lo_w <= v <= hi_w:
                 cands.append((abs(v - t2_0), v))
             v = mid0 + half - t2_mid
-            v = v - TAU * round(v / TAU) + t2_mid
+            v = (v if -_PI <= v <= _PI else v - TAU * round(v / TAU)) + t2_mid
             if not windowed or lo_w <= v <= hi_w:
                 cands.append((abs(v - t2_0), v))
     if not here:
@@ -321,11 +350,14 @@ def _search(search: tuple[Any, ...], p_r: float, p_z: float, rho2: float, base: 
         if not (w2_lo <= w2_t <= w2_hi):
             continue
         b = p_r * s + p_z * c
-        ok = fold_all or not folds
-        for cos_a, sin_a, sign, l3c in folds:
-            if (sign * ((a * cos_a - b * sin_a) - l3c) >= -EPS_M) != fold_all:
-                ok = not fold_all
-                break
+        if pair:
+            ok = a * f1c - b * f1s - f1l >= -EPS_M and a * f2c - b * f2s - f2l >= -EPS_M
+        else:
+            ok = fold_all or not folds
+            for sc, ss, sl in folds:
+                if (a * sc - b * ss - sl >= -EPS_M) != fold_all:
+                    ok = not fold_all
+                    break
         if ok and outer:
             ok = _outer_ok(p_r, p_z, outer, outer_all, c, s, -EPS_M)
         if ok:
