@@ -9,12 +9,15 @@ from __future__ import annotations
 
 import importlib
 import math
+from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
 from robocrane._checks import FloatArray, check_vector
 from robocrane.errors import IKFailedError, InvalidInputError, UnknownBackendError
+from robocrane.kinematics import fast
+from robocrane.kinematics.planar import CACHE_ATTR, constants
 from robocrane.kinematics.result import IKBatchResult, IKResult
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -22,9 +25,13 @@ if TYPE_CHECKING:  # pragma: no cover
 
 #: Default success tolerance on the boom-tip position [m].
 DEFAULT_TOL = 1e-6
+#: Default iteration limit of the numeric backends.
+DEFAULT_MAX_ITER = 200
 #: Joint-limit tolerance when re-checking a backend's answer ([rad] or [m]); answers are clipped to the
 #: limits when they overshoot by less than this (floating-point noise), and rejected otherwise.
 LIMIT_TOL = 1e-9
+_INF = math.inf
+_FLOAT64 = np.dtype(np.float64)
 
 
 class IKBackend(Protocol):
@@ -145,8 +152,12 @@ def outer_window_violation(phi: float, window: tuple[float, float], method: str)
 
 
 def solve(crane: Crane, target: Any, method: str = "closed-form", q0: Any = None, *, strict: bool = False,
-          tol: float = DEFAULT_TOL, max_iter: int = 200, **options: Any) -> IKResult:
+          tol: float = DEFAULT_TOL, max_iter: int = DEFAULT_MAX_ITER, **options: Any) -> IKResult:
     """Validate, dispatch to ``method``, re-check; see :meth:`Crane.ik`."""
+    if method == "closed-form" and not options:
+        lean = solve_lean(crane, target, q0, tol, max_iter)
+        if lean is not None:
+            return lean
     if not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol > 0):
         raise InvalidInputError(f"tol must be a positive number of metres, got {tol!r}")
     if not (isinstance(max_iter, int) and max_iter > 0):
@@ -159,6 +170,73 @@ def solve(crane: Crane, target: Any, method: str = "closed-form", q0: Any = None
     if strict and not result.success:
         raise IKFailedError(result)
     return result
+
+
+def solve_lean(crane: Crane, target: Any, q0: Any, tol: Any, max_iter: Any) -> IKResult | None:
+    """The default closed form (policy "nearest", sequential telescoping) on plain Python floats, re-checked.
+
+    The same answer as the general path of :func:`solve` (tests compare them), for the common call
+    ``crane.ik(target)`` or ``crane.ik(target, q0=q)`` with a float64 ``(3,)`` array or a list or tuple
+    of 3 floats, and ``q0`` None or 7 plain numbers: the input is checked by plain float tests, the
+    solver is :func:`robocrane.kinematics.fast.solve_nearest` on the cached constants, and its answer
+    is re-checked exactly as :func:`finalize` does (the joint limits with ``LIMIT_TOL``, clipping the
+    rounding; the outer-boom window; the closed-form FK of equations 4-6, ``Crane._position_scalar``,
+    within ``tol``). Returns None for anything else (other inputs, an unreachable target, a failed
+    re-check): the general path then validates, words the reason or raises, as before.
+    """
+    if tol is not DEFAULT_TOL and not (type(tol) is float and 0.0 < tol < _INF):
+        return None
+    if max_iter is not DEFAULT_MAX_ITER and not (type(max_iter) is int and max_iter > 0):
+        return None
+    if type(target) is np.ndarray:
+        if target.shape != (3,) or target.dtype is not _FLOAT64:
+            return None
+        x, y, z = target.tolist()
+    elif (type(target) is list or type(target) is tuple) and len(target) == 3:
+        x, y, z = target
+        if not (type(x) is float and type(y) is float and type(z) is float):
+            return None
+    else:
+        return None
+    if not math.isfinite(x + y + z):
+        return None
+    k = crane.__dict__.get(CACHE_ATTR) or constants(crane)
+    lower, upper = crane._lower, crane._upper
+    if q0 is None:
+        start = k.extra.get("home") or k.extra.setdefault("home", tuple(crane.home.tolist()))
+    else:
+        values = crane.chain.as_single(q0)
+        if values is None:
+            return None
+        start = [lo if v < lo else (hi if v > hi else v) for v, lo, hi in zip(values, lower, upper, strict=True)]
+    found = fast.solve_nearest(k, x, y, z, start)
+    if found is None:
+        return None
+    # The re-check of finalize, for a success: every joint within its limits (clipping the rounding).
+    q: Sequence[float] = found
+    t1, t2, t3, d4, d5, d6, d7 = found
+    lo1, lo2, lo3, lo4, lo5, lo6, lo7 = lower
+    hi1, hi2, hi3, hi4, hi5, hi6, hi7 = upper
+    if not (lo1 <= t1 <= hi1 and lo2 <= t2 <= hi2 and lo3 <= t3 <= hi3 and lo4 <= d4 <= hi4 and lo5 <= d5 <= hi5
+            and lo6 <= d6 <= hi6 and lo7 <= d7 <= hi7):
+        q = [_clip_or_nan(v, lo, hi) for v, lo, hi in zip(found, lower, upper, strict=True)]
+        t1, t2, t3, d4, d5, d6, d7 = q  # a NaN (beyond LIMIT_TOL) fails the FK test below
+    window = crane.spec.outer_boom_window
+    if window is not None and not window[0] - LIMIT_TOL <= t2 + t3 <= window[1] + LIMIT_TOL:
+        return None
+    error = math.dist(crane._position_scalar(t1, t2, t3, d4 + d5 + d6 + d7), (x, y, z))
+    if not error <= tol:
+        return None
+    return IKResult.solved(q, (x, y, z), error, "closed-form")
+
+
+def _clip_or_nan(value: float, lo: float, hi: float) -> float:
+    """``value`` clipped into ``[lo, hi]`` when it overshoots by at most ``LIMIT_TOL``; NaN beyond."""
+    if value < lo:
+        return lo if value >= lo - LIMIT_TOL else math.nan
+    if value > hi:
+        return hi if value <= hi + LIMIT_TOL else math.nan
+    return value
 
 
 def start_configurations(crane: Crane, q0: Any, n: int) -> FloatArray:

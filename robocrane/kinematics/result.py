@@ -2,11 +2,18 @@
 
 from __future__ import annotations
 
+import struct
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from robocrane._checks import FloatArray
+
+_PACK_Q = struct.Struct("7d").pack
+_PACK_TARGET = struct.Struct("3d").pack
+_array = np.frombuffer  # float64 by default; read-only over bytes
+_set = object.__setattr__  # the frozen dataclass refuses its own __setattr__
 
 
 @dataclass(frozen=True)
@@ -38,6 +45,21 @@ class IKResult:
 
     def __bool__(self) -> bool:
         return self.success
+
+    @classmethod
+    def solved(cls, q: Sequence[float], target: Sequence[float], position_error: float, method: str) -> IKResult:
+        """A successful result from plain floats: 7 joint values [rad, m] and the target (x, y, z) [m].
+
+        The lean path of ``Crane.ik`` (:func:`robocrane.kinematics.ik.solve`): the same fields as the
+        constructor gives (``iterations`` 0, ``reason`` empty), with ``q`` and ``target`` read-only
+        float64 arrays viewing immutable bytes (their WRITEABLE flag cannot be set back), built
+        without the dataclass machinery (a few hundred nanoseconds instead of about two microseconds).
+        """
+        result = object.__new__(cls)
+        _set(result, "__dict__", {"q": _array(_PACK_Q(*q)), "success": True, "position_error": position_error,
+                                  "method": method, "iterations": 0, "reason": "",
+                                  "target": _array(_PACK_TARGET(*target))})
+        return result
 
 
 @dataclass(frozen=True)
