@@ -25,8 +25,7 @@ Actions outside [-1, 1] are clipped.
 | 13 | lidar: ``min(clearance, 6 m) / 6 m``, 1 with nothing in range, 0 at contact | 1 |
 
 The clearance is the exact distance from the container to the nearest object (other containers, site
-obstacles, the crane's carrier, the ground); the crane's own booms are masked from the lidar, as a
-real hook lidar would be, but they do count for collisions.
+obstacles, the crane's carrier, the ground and the crane's counted booms), 0 at any contact.
 
 ## Rewards
 Table 3 (:class:`~robocrane.env.rewards.RewardParams`): CR1 + CR2 + CR3 every step, plus DR4 on reaching

@@ -4,7 +4,8 @@
     python -m robocrane.rl.train_shipped --cases 2 --steps 600000
 
 Each case is trained from scratch with :meth:`PPOConfig.default` (seed 0, one torch thread per run,
-``nice``-d; 500,000 steps, 1,000,000 for case 4, whose 500k run ended at 0.98), in a normal run folder
+``nice``-d; 2,000,000 steps: on CraneLift-v1, where both booms count, held-out success climbs to 0.97-1.00
+between 0.6M and 1.5M steps and still oscillates there), in a normal run folder
 under ``--work``. The *final* policy is shipped (no pick of the
 best checkpoint, so the held-out figures below are not selected on), stripped of the trainer state
 (a few tens of kB), with the held-out evaluation it reached stored in its metadata. A case that
@@ -21,9 +22,11 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-#: What the shipped policies are trained with: steps per case (case 4 at 500k ended at 0.98 held-out
-#: success, oscillating between 0.96 and 1.00 from 250k on; at 1M, with a slower learning-rate decay, 1.00).
-SHIPPED_STEPS = {1: 500_000, 2: 500_000, 3: 500_000, 4: 1_000_000}
+#: What the shipped policies are trained with: steps per case. On CraneLift-v0 (inner boom only) 500k
+#: sufficed (1M for case 4); on v1 (both booms, load-aware IK) the held-out success of one seed reached
+#: 0.98 at 1.5M (case 1), 1.00 at 1M (case 2) and 0.97 at 0.6M (case 4), oscillating by a few points on
+#: the way: 2M for every case, so that the learning-rate decay ends well after that.
+SHIPPED_STEPS = {1: 2_000_000, 2: 2_000_000, 3: 2_000_000, 4: 2_000_000}
 SHIPPED_SEED = 0
 SHIPPED_PRESET = "default"
 
