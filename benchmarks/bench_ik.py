@@ -4,9 +4,9 @@ Every solver gets the same targets: the boom-tip positions of ``--targets`` conf
 uniformly within the joint limits (seeded), each solved from the home configuration. A solve counts as
 a success when the closed-form FK of its answer is less than 1e-6 m from the target AND every joint is
 within its limits (to 1e-9, the dispatcher's rounding tolerance); what a solver reports about itself is
-not used. Times are wall-clock per solve (``time.perf_counter``), after one warm-up solve, and each
-statistic is the median over ``--repeat`` passes. The peers are optional: a missing one prints a
-"not installed" row.
+not used. Times are wall-clock per solve (``time.perf_counter``), after one warm-up solve; the solves
+of a pass run back to back and are checked after the pass; each statistic is the median over
+``--repeat`` passes. The peers are optional: a missing one prints a "not installed" row.
 
     python benchmarks/bench_ik.py                 # 1,000 targets, 3 passes, markdown table
     python benchmarks/bench_ik.py --targets 200 --repeat 1
@@ -71,16 +71,23 @@ def solved(crane: robocrane.Crane, q: np.ndarray, target: np.ndarray) -> bool:
 
 def measure(name: str, crane: robocrane.Crane, solve: SolveFn, targets: np.ndarray, repeat: int,
             note: str = "") -> Row:
-    """Time ``solve`` on every target ``repeat`` times; success over all passes, medians of the pass statistics."""
+    """Time ``solve`` on every target ``repeat`` times; success over all passes, medians of the pass statistics.
+
+    The solves of a pass run back to back and their answers are checked after the pass: checking
+    between solves (numpy calls) would evict the solver's code and data from the caches and time that.
+    """
     solve(targets[0])  # warm-up: imports, caches, model loading
     medians, p95s, hits = [], [], 0
+    clock = time.perf_counter
     for _ in range(repeat):
         times = np.empty(len(targets))
+        answers = []
         for i, target in enumerate(targets):
-            start = time.perf_counter()
+            start = clock()
             q = solve(target)
-            times[i] = time.perf_counter() - start
-            hits += solved(crane, q, target)
+            times[i] = clock() - start
+            answers.append(q)
+        hits += sum(solved(crane, q, target) for q, target in zip(answers, targets, strict=True))
         medians.append(float(np.median(times)) * 1e6)
         p95s.append(float(np.percentile(times, 95)) * 1e6)
     return Row(name, hits / (repeat * len(targets)), statistics.median(medians), statistics.median(p95s), note)
@@ -109,15 +116,15 @@ def robocrane_rows(crane: robocrane.Crane, targets: np.ndarray, repeat: int) -> 
                                 targets, repeat))
         except (ImportError, AttributeError, robocrane.RobocraneError) as exc:
             rows.append(Row(f"robocrane {method}", note=f"unavailable: {exc}"))
-    try:  # where the closed form's time goes: the backend alone, without Crane.ik's validation and re-check
-        from robocrane.kinematics.ik import get_backend
+    try:  # where the closed form's time goes: the solver alone, without Crane.ik's validation, re-check and result
+        from robocrane.kinematics.fast import solve_point
 
-        backend, home = get_backend("closed-form"), crane.home.copy()
-        rows.append(measure("robocrane closed-form, backend.solve only", crane,
-                            lambda p: backend.solve(crane, p, home, tol=TOL_M, max_iter=1).q, targets, repeat,
-                            "no input validation, no FK/limit re-check"))
+        home = crane.home.tolist()
+        rows.append(measure("robocrane closed-form, solver core only", crane,
+                            lambda p: solve_point(crane, *p.tolist(), home), targets, repeat,
+                            "fast.solve_point: no input validation, no FK/limit re-check, no IKResult"))
     except (ImportError, AttributeError, robocrane.RobocraneError) as exc:
-        rows.append(Row("robocrane closed-form, backend.solve only", note=f"unavailable: {exc}"))
+        rows.append(Row("robocrane closed-form, solver core only", note=f"unavailable: {exc}"))
     for method in ("qp", "pinocchio", "placo"):
         try:
             rows.append(measure(f"robocrane {method}, no restarts", crane,
@@ -289,8 +296,8 @@ def verdicts(rows: Sequence[Row]) -> list[str]:
         out.append(f"- closed-form 100 % success: {100 * cf.success:.1f} %, {ok(cf.success == 1.0)}")
         if klampt and klampt.median_us and cf.median_us:
             ratio = klampt.median_us / cf.median_us
-            out.append(f"- closed-form single-solve median >= 4x faster than Klampt with restarts: {ratio:.1f}x, "
-                       f"{ok(ratio >= 4.0)}")
+            out.append(f"- closed-form single-solve median >= 4x faster than Klampt with restarts: "
+                       f"{klampt.median_us:.1f} us / {cf.median_us:.1f} us = {ratio:.2f}x, {ok(ratio >= 4.0)}")
     batch = by_name.get("robocrane closed-form, batched")
     if batch and batch.median_us:
         rate = 1e6 / batch.median_us

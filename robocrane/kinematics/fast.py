@@ -40,8 +40,11 @@ _KEY = itemgetter(0)
 #: How far the clipped luff's distance to the start luff can fall below a breakpoint's key [rad]
 #: (the clip moves a luff by at most EPS_RAD, and the two differences round apart by a few ulps).
 KEY_SLACK = 1e-12
-#: How far the bound of :func:`_ext_floor` on the extension can exceed the solver's extension by rounding [m].
+#: How far the extension computed by the solver (``hypot``) can fall below the true distance |p - K| [m].
 EXT_SLACK = 1e-9
+#: Bound on the relative rounding of ``|p - K|^2 = base - 2 l3 A`` computed from ``base = |p|^2 + l3^2``
+#: (a few ulps of ``base``, generously): the extension bounds widen by it before taking the root.
+W2_ROUNDING = 1e-13
 #: A side is skipped when a lower bound of its cost exceeds the best cost times this: the bound and the
 #: cost add the same non-negative terms in different orders, which round apart by a few ulps.
 _CEILING_SCALE = 1.0 + 1e-12
@@ -101,9 +104,12 @@ def pack(k: IKConstants) -> tuple[Any, ...]:
     f4, f5, f6 = (v if v > 0.0 else 0.0 for v in (s4, s5, s6))
     tele = (s4, s5, s6, s7, f4, f5, f6, lo4, lo5, lo6, lo7, lo4 + f4, lo5 + f5, lo6 + f6, lo5 + 0.0, lo6 + 0.0,
             lo7 + 0.0)
+    # When the shortcut holds, |p| <= l3 + d_max and |w| >= d_min + FAST_MARGIN_M: sqrt(|w|^2) is then within
+    # reach_slack of the solver's extension.
+    reach_slack = EXT_SLACK + W2_ROUNDING * ((lim.l3 + lim.d_max) ** 2 + lim.l3sq) / math.sqrt(lim.fast_w2_lo)
     found = (lim.l1, lim.l3, lim.l3sq, two_l3, k.t1_lo, k.t1_hi, lim.t2_lo, lim.t2_hi, lim.t3_lo, lim.t3_hi,
-             lim.t3_mid, lim.d_min, lim.d_max, *k.weights, lim.fast_w2_lo, lim.fast_w2_hi, pair, *fold_pair, folds,
-             lim.fold_all, outer, lim.outer_all, tele, ends, search)
+             lim.t3_mid, lim.d_min, lim.d_max, *k.weights, lim.fast_w2_lo, lim.fast_w2_hi, reach_slack, pair,
+             *fold_pair, folds, lim.fold_all, outer, lim.outer_all, tele, ends, search)
     k.extra[_PACK] = found
     return found
 
@@ -111,8 +117,8 @@ def pack(k: IKConstants) -> tuple[Any, ...]:
 def solve_nearest(k: IKConstants, x: float, y: float, z: float, q0: Sequence[float]) -> Q7 | None:
     """:func:`solve_point` on the crane's constants ``k`` (finite inputs)."""
     (l1, l3, l3sq, two_l3, t1_lo, t1_hi, t2_lo, t2_hi, t3_lo, t3_hi, t3_mid, d_min, d_max, w1, w2, w3, wd,
-     fw2_lo, fw2_hi, pair, f1c, f1s, f1l, f2c, f2s, f2l, folds, fold_all, outer, outer_all, tele, ends,
-     search) = k.extra.get(_PACK) or pack(k)
+     fw2_lo, fw2_hi, reach_slack, pair, f1c, f1s, f1l, f2c, f2s, f2l, folds, fold_all, outer, outer_all, tele,
+     ends, search) = k.extra.get(_PACK) or pack(k)
     t1_0 = q0[0]
     t1_0 = t1_lo if t1_0 < t1_lo else (t1_hi if t1_0 > t1_hi else t1_0)
     t2_0 = q0[1]
@@ -187,8 +193,8 @@ def solve_nearest(k: IKConstants, x: float, y: float, z: float, q0: Sequence[flo
             if ok and outer:
                 ok = _outer_ok(p_r, p_z, outer, outer_all, c0, s0, FAST_MARGIN_M)
         if ok:
-            if ceiling < _INF:  # keeping t2_0, its extension is sqrt(|w|^2), unclipped (the shortcut's margin)
-                gap = (dd if dd > 0.0 else -dd) - EXT_SLACK
+            if ceiling < _INF:  # keeping t2_0, its extension is sqrt(|w|^2) to reach_slack, unclipped (the margin)
+                gap = (dd if dd > 0.0 else -dd) - reach_slack
                 if gap > 0.0 and floor + wd * gap * gap > ceiling:
                     continue
             t2, c, s = t2_0, c0, s0
@@ -246,13 +252,14 @@ def _ext_floor(ends: tuple[Any, ...], p_r: float, p_z: float, rho2: float, base:
     a_lo, a_hi = p_r * cos_lo - p_z * sin_lo, p_r * cos_hi - p_z * sin_hi
     b_lo, b_hi = p_r * sin_lo + p_z * cos_lo, p_r * sin_hi + p_z * cos_hi
     a_max = rho if not narrow or b_lo <= 0.0 <= b_hi else (a_lo if a_lo > a_hi else a_hi)
-    near = base - two_l3 * a_max
+    slack = W2_ROUNDING * base
+    near = base - two_l3 * a_max - slack
     near = math.sqrt(near) if near > 0.0 else 0.0
     near = d_min if near < d_min else (d_max if near > d_max else near)
     gap = near - ext_0
     if gap < 0.0:  # the start is longer than the nearest point: the farthest one may bound it
         a_min = -rho if not narrow or b_hi <= 0.0 <= b_lo else (a_lo if a_lo < a_hi else a_hi)
-        far = base - two_l3 * a_min
+        far = base - two_l3 * a_min + slack
         far = math.sqrt(far) if far > 0.0 else 0.0
         far = d_min if far < d_min else (d_max if far > d_max else far)
         gap = ext_0 - far

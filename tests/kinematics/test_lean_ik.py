@@ -16,12 +16,13 @@ from robocrane.kinematics import batch, fast, planar
 DEG = math.pi / 180.0
 
 
-def _variant(crane: robocrane.Crane, **limits_deg: tuple[float, float]) -> robocrane.Crane:
-    """``crane`` with some revolute windows changed, e.g. ``fold=(-120, 130)`` [deg]; home clipped into them."""
+def _variant(crane: robocrane.Crane, **limits: tuple[float, float]) -> robocrane.Crane:
+    """``crane`` with some windows changed, e.g. ``fold=(-120, 130)`` [deg] or ``tele1=(0, 5.8)`` [m]; home clipped."""
     lo, hi = crane.spec.lower.copy(), crane.spec.upper.copy()
-    for name, (a, b) in limits_deg.items():
+    for name, (a, b) in limits.items():
         j = crane.joint_names.index(name)
-        lo[j], hi[j] = a * DEG, b * DEG
+        scale = DEG if crane.joint_kinds[j] == "revolute" else 1.0
+        lo[j], hi[j] = a * scale, b * scale
     return robocrane.Crane(dataclasses.replace(crane.spec, lower=lo, upper=hi, home=np.clip(crane.spec.home, lo, hi)))
 
 
@@ -46,6 +47,7 @@ CRANES = {
     "fold 250": lambda c: _variant(c, fold=(-120, 130)),
     "luff 200": lambda c: _variant(c, luff=(-150, 50)),
     "slew 300, luff 360": lambda c: _variant(c, slew=(-150, 150), luff=(-180, 180)),
+    "no minimum extension": lambda c: _variant(c, tele1=(0.0, 5.8)),
 }
 
 
