@@ -91,3 +91,17 @@ def test_lifting_straight_up_beside_the_crane_keeps_the_booms_clear(world: LiftW
         np.testing.assert_allclose(crane.position(np.array(q_next)), tip, atol=1e-9)
         q = q_next
     assert nearest_hits > 0  # the situation does need the second stage
+
+
+def test_clear_booms_false_keeps_the_nearest_answer(world: LiftWorld, rng: np.random.Generator) -> None:
+    plain = LiftWorld(world.site, world.crane, clear_booms=False)
+    k, hooks, q0 = _draws(world, rng, 800)
+    tips = plain.tips_in_crane(k, hooks)
+    q, ok, hit = move_batch(plain, k, hooks, tips, q0)
+    nearest_q, nearest_ok = plain.kin.solve_batch(tips, q0)
+    assert np.array_equal(q, nearest_q) and np.array_equal(ok, nearest_ok)
+    assert np.array_equal(hit, plain.boom_hit_batch(k, nearest_q, hooks) & nearest_ok) and hit.sum() > 50
+    i = int(np.flatnonzero(hit)[0])
+    q_s, hit_s = move(plain, int(k[i]), tuple(hooks[i].tolist()), tuple(q0[i].tolist()))
+    assert hit_s and q_s is not None
+    np.testing.assert_allclose(q_s, nearest_q[i], atol=1e-12)
