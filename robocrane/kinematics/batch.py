@@ -13,6 +13,7 @@ import numpy as np
 
 from robocrane._checks import FloatArray
 from robocrane.kinematics import planar
+from robocrane.kinematics.batch_nearest import nearest_luff, nearest_solver
 from robocrane.kinematics.planar import EPS_RAD, TAU, IKConstants, PlanarLimits
 
 #: Targets per block (measured best of 1024..8192 on the 2-core machine).
@@ -23,6 +24,8 @@ def solve_arrays(k: IKConstants, points: FloatArray, q0: FloatArray, policy: str
                  knuckle: str | None = None, telescoping: str = "sequential") -> tuple[FloatArray, np.ndarray]:
     """Closed-form IK of ``points`` ``(N, 3)`` [m] from ``q0`` ``(7,)`` or ``(N, 7)``.
 
+    Policy "nearest" (the default) is :class:`robocrane.kinematics.batch_nearest.NearestBatch`.
+
     Returns:
         ``q`` ``(N, 7)`` within the limits (rows that fail hold ``q0``) and ``ok`` ``(N,)``: True where
         ``policy`` found a configuration.
@@ -31,9 +34,17 @@ def solve_arrays(k: IKConstants, points: FloatArray, q0: FloatArray, policy: str
     starts = np.broadcast_to(q0, (n, 7))
     q = np.array(starts, dtype=np.float64)
     ok = np.zeros(n, dtype=bool)
+    nearest = nearest_solver(k) if policy == "nearest" else None
     for lo in range(0, n, BLOCK):
         hi = min(lo + BLOCK, n)
-        q4, good = _solve_block(k, points[lo:hi], starts[lo:hi], policy, value, knuckle)
+        if nearest is not None and telescoping == "sequential":
+            q[lo:hi], ok[lo:hi] = nearest.solve(points[lo:hi], starts[lo:hi])
+            continue
+        if nearest is not None:
+            out, good = nearest.solve4(points[lo:hi], starts[lo:hi])
+            q4 = out.T
+        else:
+            q4, good = _solve_block(k, points[lo:hi], starts[lo:hi], policy, value, knuckle)
         ok[lo:hi] = good
         block = q[lo:hi]
         block[good, :3] = q4[good, :3]
@@ -101,7 +112,7 @@ def choose_luff(lim: PlanarLimits, p_r: FloatArray, p_z: FloatArray, t2_0: Float
         key = np.where(feas, np.abs(cands - t2_0[:, None]), np.inf)
         return cands[rows, np.argmin(key, axis=1)], np.asarray(feas.any(axis=1))
     if policy == "nearest":
-        return _nearest(lim, p_r, p_z, t2_0)
+        return nearest_luff(lim).luffs(p_r, p_z, t2_0)
     bps = planar.breakpoints(lim, p_r, p_z)
     feas = planar.feasible(lim, pr, pz, bps)
     reach = feas.any(axis=1)
@@ -113,24 +124,6 @@ def choose_luff(lim: PlanarLimits, p_r: FloatArray, p_z: FloatArray, t2_0: Float
     tied = w2 <= w2.min(axis=1, keepdims=True) + 1e-9
     key = np.where(tied, np.abs(cands - t2_0[:, None]), np.inf)
     return cands[rows, np.argmin(key, axis=1)], np.asarray(reach)
-
-
-def _nearest(lim: PlanarLimits, p_r: FloatArray, p_z: FloatArray, t2_0: FloatArray) -> tuple[FloatArray, np.ndarray]:
-    """The "nearest" policy: the current luff if it reaches, else the nearest feasible breakpoint."""
-    cos_0, sin_0 = np.cos(t2_0), np.sin(t2_0)
-    good = planar.clear(lim, p_r, p_z, cos_0, sin_0)  # the shortcut of scalar._nearest_fast
-    t2 = t2_0.copy()
-    rest = np.flatnonzero(~good)
-    if rest.size:
-        pr, pz, start = p_r[rest], p_z[rest], t2_0[rest]
-        bps = planar.breakpoints(lim, pr, pz)
-        feas = planar.feasible(lim, pr[:, None], pz[:, None], bps)
-        key = np.where(feas, np.abs(bps - start[:, None]), np.inf)
-        pick = bps[np.arange(rest.size), np.argmin(key, axis=1)]
-        here = planar.feasible(lim, pr, pz, start, cos_0[rest], sin_0[rest])
-        t2[rest] = np.where(here, start, pick)
-        good[rest] = feas.any(axis=1)
-    return t2, good
 
 
 def extension_luffs(lim: PlanarLimits, p_r: FloatArray, p_z: FloatArray, ext: float,

@@ -1,0 +1,401 @@
+"""The batched closed-form IK of the default policy ("nearest"): lean numpy, few calls per batch.
+
+Policy "nearest" (:mod:`robocrane.kinematics.scalar`, :mod:`robocrane.kinematics.fast`): on each side
+of the slew axis (front, signed radius R = r; over the top, R = -r) the current luff when it still
+reaches the tip, else the feasible luff breakpoint nearest to it (:mod:`robocrane.kinematics.planar`);
+of the two sides the one cheaper in the joint metric, the front on ties. For the batches of the
+lifting environment (64-256 targets) the cost is mostly per numpy call, so the work is ordered to
+need few calls and few rows in the breakpoint search, with the planar formulas in their order:
+
+1. the *near* side of every row (the side whose slew is nearer the current one; the scalar solver
+   tries it first): where the current luff reaches with the margin ``FAST_MARGIN_M`` it is taken
+   without breakpoints (the feasible set then holds an interval around it; docs/ik.md);
+2. the rows whose near side needs the breakpoint search get their far side searched in the same
+   stacked pass, and both sides completed and compared;
+3. the other rows' far side is solved only where it can win: its cost is at least its slew term
+   ``w1 d1^2``, computed by the same floating-point operations as the first term of the cost (the
+   later terms are non-negative, so rounding keeps the bound), so a far side whose slew term is not
+   below the near side's cost cannot be picked.
+
+:func:`robocrane.kinematics.batch.solve_arrays` uses it for policy "nearest" (so ``Crane.ik_batch``),
+and the lifting environment's step through ``robocrane.env._kinematics``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import numpy.typing as npt
+
+from robocrane._checks import FloatArray
+from robocrane.kinematics.planar import ACOS_TOL, EPS_M, EPS_RAD, FAST_MARGIN_M, TAU, IKConstants, PlanarLimits
+
+#: Angular margin of the shortcut on the fold and the outer boom's direction [rad].
+FAST_MARGIN_RAD = 1e-7
+#: The shortcut needs at least this total extension [m] (so the fold margin is a distance margin too).
+FAST_EXT_FLOOR_M = 1e-3
+#: From this many columns on, a side tests the shortcut before completing (see NearestBatch._side).
+LARGE = 1024
+
+BoolArray = npt.NDArray[np.bool_]
+
+__all__ = ["NearestBatch", "NearestLuff", "nearest_luff", "nearest_solver"]
+
+_CACHE = "batch_nearest"  # key of the solvers in IKConstants.extra and PlanarLimits.__dict__
+
+
+def nearest_solver(k: IKConstants) -> NearestBatch:
+    """The :class:`NearestBatch` of the crane's constants ``k`` (built on first use, cached in ``k.extra``)."""
+    found = k.extra.get(_CACHE)
+    if not isinstance(found, NearestBatch):
+        found = NearestBatch(k)
+        k.extra[_CACHE] = found
+    return found
+
+
+def nearest_luff(lim: PlanarLimits) -> NearestLuff:
+    """The :class:`NearestLuff` of the planar limits ``lim`` (built on first use, cached on ``lim``)."""
+    found = lim.__dict__.get(_CACHE)
+    if not isinstance(found, NearestLuff):
+        found = NearestLuff(lim)
+        lim.__dict__[_CACHE] = found
+    return found
+
+
+class NearestLuff:
+    """Policy "nearest" in the plane of the boom for many targets (``batch.choose_luff``, policy "nearest").
+
+    Args:
+        lim: The crane's :class:`robocrane.kinematics.planar.PlanarLimits`.
+    """
+
+    def __init__(self, lim: PlanarLimits) -> None:
+        self.lim = lim
+        self.two_l3 = 2.0 * lim.l3
+        # limit lines as (cos, sin, l3 cos, lower side?): the constraint sign * g >= -EPS_M is g >= -EPS_M
+        # for sign +1 and g <= EPS_M for sign -1 (negation is exact)
+        self.folds = tuple((cos_a, sin_a, lim.l3 * cos_a, sign > 0) for _, cos_a, sin_a, sign in lim.fold_lines)
+        self.outer = tuple((cos_p, sin_p, l3c, l3s, sign > 0) for _, cos_p, sin_p, sign, l3c, l3s in lim.outer_lines)
+        # breakpoint pairs base -+ acos(arg) with arg = (rho2 * A + B) * K / rho and base = -gamma - shift:
+        # the two extension circles ((rho2 + l3^2 - d^2) / (2 l3 rho)), then the fold lines (l3 cos a / rho)
+        pairs = [(1.0, lim.l3sq - d * d, 0.5 / lim.l3, 0.0) for d in (lim.d_min, lim.d_max)]
+        pairs += [(0.0, lim.l3 * cos_a, 1.0, a) for a, cos_a in lim.fold_breaks]
+        self.pair_a, self.pair_b, self.pair_k, self.pair_shift = (np.array(col) for col in zip(*pairs, strict=True))
+        self.n_pairs = len(pairs)
+        self.window = np.array([lim.t2_lo, lim.t2_hi])
+
+    def luffs(self, p_r: FloatArray, p_z: FloatArray, t2_0: FloatArray) -> tuple[FloatArray, BoolArray]:
+        """The "nearest" luff [rad] of each target ``(N,)`` from luffs ``t2_0`` in the window, and whether it exists."""
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return self.search(p_r, p_z, np.asarray(t2_0, dtype=np.float64))
+
+    def search(self, p_r: FloatArray, p_z: FloatArray, start: FloatArray) -> tuple[FloatArray, BoolArray]:
+        """``start`` if feasible, else the feasible breakpoint nearest to it (the first on ties).
+
+        Args:
+            p_r, p_z: Targets relative to the pivot ``(R,)`` [m] (signed radius, height).
+            start: Current luffs ``(R,)`` [rad], within the window.
+
+        Returns:
+            The luffs ``(R,)`` [rad] and whether the side reaches the target (some breakpoint is feasible).
+        """
+        lim = self.lim
+        n_rows = p_r.shape[0]
+        full = np.empty((n_rows, 1 + lim.n_breaks))  # column 0: start; then planar.breakpoints in its order
+        full[:, 0] = start
+        full[:, 1:3] = self.window
+        rho2 = p_r * p_r
+        rho2 += p_z * p_z
+        end = 3 + 2 * self.n_pairs
+        inv = 1.0 / np.sqrt(rho2)  # inf at the pivot: the circle and fold pairs are NaN (the callers silence it)
+        arg = rho2[:, None] * self.pair_a
+        arg += self.pair_b
+        arg *= self.pair_k
+        arg *= inv[:, None]
+        base = -np.arctan2(p_z, p_r)[:, None] - self.pair_shift
+        self._pairs(full[:, 3:end].reshape(n_rows, self.n_pairs, 2), base, arg)
+        col = end
+        for phi0, cos_p, sin_p in lim.outer_breaks:
+            arg_o = (p_r * cos_p - p_z * sin_p) * (1.0 / lim.l3)
+            self._pairs(full[:, col:col + 2].reshape(n_rows, 1, 2), phi0, arg_o[:, None])
+            col += 2
+        mapped = full[:, 3:]
+        mapped -= lim.t2_mid
+        mapped -= TAU * np.rint(mapped / TAU)
+        mapped += lim.t2_mid
+        feas = self.feasible(p_r[:, None], p_z[:, None], (rho2 + lim.l3sq)[:, None], full)
+        # the nearest feasible column; column 0 (the start, key 0) wins when feasible
+        key = np.abs(full - start[:, None])
+        key[~feas] = np.inf
+        pick = full[np.arange(n_rows), key.argmin(axis=1)]
+        return pick, np.asarray(feas[:, 1:].any(axis=1))
+
+    @staticmethod
+    def _pairs(out: FloatArray, base: FloatArray | float, arg: FloatArray) -> None:
+        """``out[..., 0] = base - acos(arg)``, ``out[..., 1] = base + acos(arg)``; NaN where |arg| > 1."""
+        half = np.arccos(np.minimum(np.maximum(arg, -1.0), 1.0))  # NaN stays NaN (a target at the pivot)
+        half[np.abs(arg) > 1.0 + ACOS_TOL] = np.nan
+        np.subtract(base, half, out=out[..., 0])
+        np.add(base, half, out=out[..., 1])
+
+    def feasible(self, p_r: FloatArray, p_z: FloatArray, base: FloatArray, t2: FloatArray) -> BoolArray:
+        """``planar.feasible`` with ``base = |p|^2 + l3^2`` given; arguments broadcast."""
+        lim = self.lim
+        c, s = np.cos(t2), np.sin(t2)
+        ok = self._lengths_and_lines(p_r, p_z, base, c, s, lim.w2_lo, lim.w2_hi, -EPS_M)
+        if not lim.t2_full:
+            ok &= t2 >= lim.t2_lo - EPS_RAD
+            ok &= t2 <= lim.t2_hi + EPS_RAD
+        return ok
+
+    def clear(self, p_r: FloatArray, p_z: FloatArray, base: FloatArray, c: FloatArray, s: FloatArray) -> BoolArray:
+        """``planar.clear``: the luff of cosine ``c`` and sine ``s`` reaches with every slack >= FAST_MARGIN_M."""
+        lim = self.lim
+        return self._lengths_and_lines(p_r, p_z, base, c, s, lim.fast_w2_lo, lim.fast_w2_hi, FAST_MARGIN_M)
+
+    def _lengths_and_lines(self, p_r: FloatArray, p_z: FloatArray, base: FloatArray, c: FloatArray, s: FloatArray,
+                           w2_lo: float, w2_hi: float, margin: float) -> BoolArray:
+        """|w|^2 within ``[w2_lo, w2_hi]``, the fold lines and the outer-boom lines with slack ``margin`` [m]."""
+        lim = self.lim
+        a = p_r * c
+        a -= p_z * s
+        w2 = base - self.two_l3 * a
+        ok = w2 <= w2_hi
+        ok &= w2 >= w2_lo
+        if self.folds:
+            b = p_r * s
+            b += p_z * c
+            ok &= self._combine([(a * cos_a - b * sin_a) - l3c for cos_a, sin_a, l3c, _ in self.folds],
+                                [lower for *_, lower in self.folds], lim.fold_all, margin)
+        if self.outer:
+            values = [(p_r * cos_p - p_z * sin_p) - (l3c * c + l3s * s) for cos_p, sin_p, l3c, l3s, _ in self.outer]
+            ok &= self._combine(values, [lower for *_, lower in self.outer], lim.outer_all, margin)
+        return ok
+
+    @staticmethod
+    def _combine(values: list[FloatArray], lower: list[bool], every: bool, margin: float) -> BoolArray:
+        """Whether every (``every``) or some line holds: ``g >= margin`` (lower side) or ``g <= -margin``."""
+        found = values[0] >= margin if lower[0] else values[0] <= -margin
+        for g, low in zip(values[1:], lower[1:], strict=True):
+            this = g >= margin if low else g <= -margin
+            if every:
+                found &= this
+            else:
+                found |= this
+        return np.asarray(found)
+
+
+class NearestBatch:
+    """Batched "nearest" IK on the constants of one crane.
+
+    Args:
+        k: The crane's :class:`robocrane.kinematics.planar.IKConstants`.
+    """
+
+    def __init__(self, k: IKConstants) -> None:
+        lim = k.lim
+        self.k, self.lim = k, lim
+        self.t1_lo, self.t1_hi = k.t1_lo, k.t1_hi
+        self.t1_lo_eps, self.t1_hi_eps = k.t1_lo - EPS_RAD, k.t1_hi + EPS_RAD
+        self.weights = np.array(k.weights)[:, None]
+        self.luff = nearest_luff(lim)
+        # The shortcut, tested on the near side completed at the current luff: total extension and fold
+        # (and the outer boom's direction) inside their ranges by a margin. Then every planar limit holds
+        # at the current luff with a slack far above the rounding (for the fold, at least
+        # FAST_EXT_FLOOR_M * FAST_MARGIN_RAD), so the breakpoint search would return it as well.
+        self.ext_fast = (max(lim.d_min + FAST_MARGIN_M, FAST_EXT_FLOOR_M), lim.d_max - FAST_MARGIN_M)
+        self.t3_fast = (lim.t3_lo + FAST_MARGIN_RAD, lim.t3_hi - FAST_MARGIN_RAD) if lim.fold_lines else None
+        self.phi_fast: tuple[float, float] | None = None
+        if lim.phi_lo is not None and lim.phi_hi is not None:
+            self.phi_fast = (0.5 * (lim.phi_lo + lim.phi_hi), 0.5 * (lim.phi_hi - lim.phi_lo) - FAST_MARGIN_RAD)
+        self.tele_lo, self.tele_span = np.array(k.tele_lo)[:, None], np.array(k.tele_span)[:, None]
+        self.tele_head = self.tele_span[:-1].copy()
+
+    # -- public -----------------------------------------------------------------------------------
+    def solve(self, points: FloatArray, q0: FloatArray) -> tuple[FloatArray, BoolArray]:
+        """``(N, 3)`` tips [m] (crane frame) from ``(N, 7)`` starts -> ``(N, 7)`` q and ``(N,)`` success.
+
+        Sequential telescoping (d4 first). Rows that fail keep their ``q0``.
+        """
+        out, ok = self.solve4(points, q0)
+        q_t = np.empty((7, points.shape[0]))  # joint-major, transposed at the end
+        q_t[:3] = out[:3]
+        rest = q_t[3:]
+        np.subtract(out[3], self.lim.d_min, out=rest[0])
+        rest[1:] = self.tele_head
+        # rest before each telescope; a partial or empty take leaves nothing for the next ones, which the
+        # running difference then makes negative (take 0): the takes of batch.telescope, sequential mode
+        np.subtract.accumulate(rest, axis=0, out=rest)
+        np.maximum(rest, 0.0, out=rest)
+        np.minimum(rest, self.tele_span, out=rest)
+        rest += self.tele_lo
+        np.copyto(q_t, q0.T, where=~ok)
+        return np.ascontiguousarray(q_t.T), ok
+
+    def solve4(self, points: FloatArray, q0: FloatArray) -> tuple[FloatArray, BoolArray]:
+        """``(N, 3)`` tips [m] from ``(N, 7)`` starts -> ``(4, N)`` rows (t1, t2, t3 [rad], D [m]) and ``(N,)`` ok.
+
+        Columns of failed rows are undefined.
+        """
+        with np.errstate(divide="ignore", invalid="ignore"):  # targets at the pivot (see search)
+            return self._solve4(points, q0)
+
+    def _solve4(self, points: FloatArray, q0: FloatArray) -> tuple[FloatArray, BoolArray]:
+        n = points.shape[0]
+        t1_0 = np.maximum(q0[:, 0], self.t1_lo)
+        np.minimum(t1_0, self.t1_hi, out=t1_0)
+        t2_0 = np.maximum(q0[:, 1], self.lim.t2_lo)
+        np.minimum(t2_0, self.lim.t2_hi, out=t2_0)
+        x, y = points[:, 0], points[:, 1]
+        r = np.hypot(x, y)
+        t1, side_ok = self._slew(np.arctan2(y, x), t1_0)
+        if not r.all():  # on the slew axis any slew reaches: keep the current one
+            axis = r == 0.0
+            t1[:, axis] = t1_0[axis]
+            side_ok[:, axis] = True
+        dist = np.abs(t1 - t1_0)
+        back = side_ok[1] & (dist[1] < dist[0])  # the near side is over the top
+        back |= ~side_ok[0]
+        # the near side of every row: p_r, p_z [m], slew, start slew, start luff, start fold [rad], start D [m]
+        near = np.empty((7, n))
+        near[0] = np.where(back, -r, r)
+        np.subtract(points[:, 2], self.lim.l1, out=near[1])
+        near[2] = np.where(back, t1[1], t1[0])
+        near[3] = t1_0
+        near[4] = t2_0
+        near[5] = q0[:, 2]
+        np.add(q0[:, 3], q0[:, 4], out=near[6])
+        near[6] += q0[:, 5]
+        near[6] += q0[:, 6]
+        ok = np.where(back, side_ok[1], side_ok[0])
+        out, cost, ok = self._side(near, ok)
+        # the far side where its slew term alone does not rule it out (and where the near side fails)
+        far = np.where(back, side_ok[0], side_ok[1])
+        t1_far = np.where(back, t1[0], t1[1])
+        d1 = t1_far - t1_0
+        bound = self.weights[0, 0] * d1 * d1  # the first term of its cost, as _finish computes it
+        far &= bound <= cost
+        if far.any():
+            rows = np.flatnonzero(far)
+            cols = near.take(rows, axis=1)
+            cols[0] *= -1.0  # (not np.negative in place: wrong on some strided views in numpy 2.3.5)
+            cols[2] = t1_far[rows]
+            far_out, far_cost, far_ok = self._side(cols, np.ones(rows.size, dtype=bool))
+            near_cost = cost[rows]
+            take = far_cost < near_cost
+            take |= (far_cost == near_cost) & back[rows]  # ties go to the front
+            take &= far_ok
+            rows = rows[take]
+            out[:, rows] = far_out[:, take]
+            ok[rows] = True
+        return out, ok
+
+    def _side(self, cols: FloatArray, ok: BoolArray) -> tuple[FloatArray, FloatArray, BoolArray]:
+        """One side per column: the start luff where the shortcut holds, else the breakpoint search.
+
+        Small batches (the environment's step) complete every column at its start luff first and test
+        the shortcut on the result (few numpy calls); large ones test it on the start luff's cosine and
+        sine (``planar.clear``) and complete each column once (less arithmetic per column).
+
+        Args:
+            cols: ``(7, M)`` columns as :meth:`_finish` takes them.
+            ok: ``(M,)`` whether the column's slew exists.
+
+        Returns:
+            ``(4, M)`` slew, luff, fold [rad] and total extension [m]; the costs ``(M,)`` (inf where the
+            side does not reach); and whether it reaches ``(M,)``.
+        """
+        if cols.shape[1] < LARGE:
+            out, cost = self._finish(cols, cols[4])
+            good = self._fast(out, ok)
+            rows = np.flatnonzero(ok > good)
+            if rows.size:
+                sub = cols.take(rows, axis=1)
+                luff, good[rows] = self.luff.search(sub[0], sub[1], sub[4])
+                out[:, rows], cost[rows] = self._finish(sub, luff)
+        else:
+            p_r, p_z, t2_0 = cols[0], cols[1], cols[4]
+            base = p_r * p_r
+            base += p_z * p_z
+            base += self.lim.l3sq
+            good = self.luff.clear(p_r, p_z, base, np.cos(t2_0), np.sin(t2_0))
+            good &= ok
+            rows = np.flatnonzero(ok > good)
+            luff = t2_0.copy()
+            if rows.size:
+                luff[rows], good[rows] = self.luff.search(p_r[rows], p_z[rows], t2_0[rows])
+            out, cost = self._finish(cols, luff)
+        cost[~good] = np.inf
+        return out, cost, good
+
+    # -- steps ------------------------------------------------------------------------------------
+    def _slew(self, alpha: FloatArray, t1_0: FloatArray) -> tuple[FloatArray, BoolArray]:
+        """``batch.slew`` of both sides: ``(2, N)`` slews [rad] (front, over the top) and whether they exist."""
+        t = np.empty((2, alpha.shape[0]))
+        t[0] = alpha
+        np.add(alpha, math.pi, out=t[1])
+        turns = t1_0 - t
+        turns /= TAU
+        np.rint(turns, out=turns)
+        turns *= TAU
+        t += turns
+        np.subtract(t, TAU, out=t, where=t > self.t1_hi_eps)
+        np.add(t, TAU, out=t, where=t < self.t1_lo_eps)
+        ok = t >= self.t1_lo_eps
+        ok &= t <= self.t1_hi_eps
+        np.maximum(t, self.t1_lo, out=t)
+        np.minimum(t, self.t1_hi, out=t)
+        return t, ok
+
+    def _fast(self, out: FloatArray, ok: BoolArray) -> BoolArray:
+        """The shortcut: rows whose side reaches at the current luff with margins (see ``__init__``)."""
+        ext = out[3]
+        fast = ext >= self.ext_fast[0]
+        fast &= ext <= self.ext_fast[1]
+        fast &= ok
+        if self.t3_fast is not None:
+            fast &= out[2] >= self.t3_fast[0]
+            fast &= out[2] <= self.t3_fast[1]
+        if self.phi_fast is not None:
+            phi = out[1] + out[2]
+            phi -= self.phi_fast[0]
+            phi -= TAU * np.rint(phi / TAU)
+            fast &= np.abs(phi) <= self.phi_fast[1]
+        return fast
+
+    def _finish(self, cols: FloatArray, luff: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Fold and extension of each column's luff (``planar.complete``) and its cost in the joint metric.
+
+        Args:
+            cols: ``(7, M)`` rows p_r, p_z [m], slew, start slew, start luff, start fold [rad], start total
+                extension [m].
+            luff: ``(M,)`` luffs [rad].
+
+        Returns:
+            ``(4, M)`` rows slew, luff, fold [rad], total extension [m]; and ``(M,)`` costs.
+        """
+        lim = self.lim
+        out = np.empty((4, cols.shape[1]))
+        out[0] = cols[2]
+        t2 = np.maximum(luff, lim.t2_lo, out=out[1])
+        np.minimum(t2, lim.t2_hi, out=t2)
+        w_r = cols[0] - lim.l3 * np.cos(t2)
+        w_z = cols[1] + lim.l3 * np.sin(t2)
+        ext = np.hypot(w_r, w_z, out=out[3])
+        np.maximum(ext, lim.d_min, out=ext)
+        np.minimum(ext, lim.d_max, out=ext)
+        t3 = np.arctan2(w_r, w_z, out=out[2])
+        t3 -= t2
+        t3 -= lim.t3_mid
+        t3 -= TAU * np.rint(t3 / TAU)
+        t3 += lim.t3_mid
+        np.maximum(t3, lim.t3_lo, out=t3)
+        np.minimum(t3, lim.t3_hi, out=t3)
+        d = out - cols[3:]
+        terms = self.weights * d
+        terms *= d
+        cost = terms[0] + terms[1]  # w1 d1^2 + w2 d2^2 + w3 d3^2 + wd dD^2, summed in this order
+        cost += terms[2]
+        cost += terms[3]
+        return out, cost
