@@ -3,8 +3,8 @@
 The environment moves the boom tip; every move goes through the crane's own closed-form IK from the
 current configuration with the joint limits (policy "nearest"): the scalar
 :func:`robocrane.kinematics.backends.closed_form.solve_point` for one environment and its batched twin
-:class:`robocrane.env.fast_ik.NearestIK` for many. A move the IK cannot make is a working-space exit
-(DR6). The booms are the segments pivot -> knuckle (inner boom) and knuckle -> tip (outer boom).
+:class:`robocrane.kinematics.batch_nearest.NearestBatch` for many. A move the IK cannot make is a
+working-space exit (DR6). The booms are the segments pivot -> knuckle (inner boom) and knuckle -> tip (outer boom).
 """
 
 from __future__ import annotations
@@ -14,10 +14,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from robocrane.env.fast_ik import NearestIK
 from robocrane.env.geometry import BoolArray, FloatArray
-from robocrane.kinematics import batch, planar
+from robocrane.kinematics import planar
 from robocrane.kinematics.backends.closed_form import solve_point
+from robocrane.kinematics.batch_nearest import nearest_solver
 
 if TYPE_CHECKING:  # pragma: no cover
     from robocrane.kinematics.crane import Crane
@@ -36,7 +36,7 @@ class CraneKinematics:
         self.crane = crane
         self.l1 = float(crane.l1)
         self.l3 = float(crane.l3)
-        self._nearest = NearestIK(planar.constants(crane), batch.solve_arrays)
+        self._nearest = nearest_solver(planar.constants(crane))
 
     # -- one configuration ----------------------------------------------------------------------
     def solve(self, x: float, y: float, z: float, q0: tuple[float, ...]) -> tuple[float, ...] | None:

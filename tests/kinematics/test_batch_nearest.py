@@ -1,0 +1,122 @@
+"""The batched "nearest" IK (robocrane.kinematics.batch_nearest) equals the scalar closed forms.
+
+The references are the two scalar implementations: the inlined ``fast.solve_point`` and the general
+``scalar.solve`` / ``scalar.choose_luff`` (plain Python, one target at a time). The batch is used by
+``batch.solve_arrays`` (so ``Crane.ik_batch``) and by the lifting environment's vector step.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import robocrane
+from robocrane.env._kinematics import CraneKinematics
+from robocrane.kinematics import batch, planar, scalar
+from robocrane.kinematics.batch_nearest import LARGE, nearest_solver
+from robocrane.kinematics.fast import solve_point
+
+DEG = math.pi / 180.0
+
+
+def _tips_and_starts(crane: robocrane.Crane, rng: np.random.Generator, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Random in-limit starts; tips near them (the env's moves), far away, out of reach, on the slew axis."""
+    q0 = crane.random_configurations(n, rng)
+    near = crane.position(q0)
+    tips = near + np.concatenate([rng.uniform(-1, 1, (n // 2, 3)), rng.uniform(-12, 12, (n - n // 2, 3))])
+    tips[:40, :2] = 0.0  # on the slew axis
+    tips[40] = (0.0, 0.0, crane.l1)  # at the inner-boom pivot
+    tips[41:80] *= 3.0  # mostly out of reach
+    q0[80:120] = crane.home  # one shared start, as Crane.ik_batch's default
+    return tips, q0
+
+
+def _compare_with_scalar(crane: robocrane.Crane, tips: np.ndarray, q0: np.ndarray, q: np.ndarray, ok: np.ndarray,
+                         rows: np.ndarray) -> None:
+    for i in rows:
+        one = solve_point(crane, *tips[i].tolist(), q0[i].tolist())
+        assert (one is None) == (not ok[i]), i
+        if one is not None:
+            np.testing.assert_allclose(one, q[i], rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("window", [None, (15 * DEG, 150 * DEG)])
+def test_batch_equals_the_scalar_solver(window: tuple[float, float] | None, rng: np.random.Generator) -> None:
+    crane = robocrane.copma510()
+    if window is not None:
+        crane = crane.with_outer_boom_window(*window)
+    tips, q0 = _tips_and_starts(crane, rng, 6000)
+    q, ok = batch.solve_arrays(planar.constants(crane), tips, q0)
+    assert 0.2 < ok.mean() < 0.95
+    check = np.concatenate([np.arange(130), rng.choice(np.arange(130, 6000), 500, replace=False)])
+    _compare_with_scalar(crane, tips, q0, q, ok, check)
+    # the far side of the slew axis is picked in some rows (the slew moves by more than 90 deg)
+    assert np.sum(ok & (np.abs(q[:, 0] - q0[:, 0]) > 0.5 * math.pi)) > 20
+
+
+def test_small_and_large_batches_agree_bit_for_bit(rng: np.random.Generator) -> None:
+    # below LARGE columns a side is completed first and then tested, from LARGE on tested first (two code paths)
+    crane = robocrane.copma510()
+    tips, q0 = _tips_and_starts(crane, rng, 3 * LARGE)
+    solver = nearest_solver(planar.constants(crane))
+    q_all, ok_all = solver.solve(tips, q0)
+    parts = [solver.solve(tips[i:i + 64], q0[i:i + 64]) for i in range(0, len(tips), 64)]
+    np.testing.assert_array_equal(np.concatenate([p[0] for p in parts]), q_all)
+    np.testing.assert_array_equal(np.concatenate([p[1] for p in parts]), ok_all)
+    _compare_with_scalar(crane, tips, q0, q_all, ok_all, rng.choice(len(tips), 300, replace=False))
+
+
+def test_the_environment_uses_it(rng: np.random.Generator) -> None:
+    crane = robocrane.copma510()
+    q0 = crane.random_configurations(256, rng)
+    tips = crane.position(q0) + rng.uniform(-1, 1, (256, 3))
+    q, ok = CraneKinematics(crane).solve_batch(tips, q0)
+    _compare_with_scalar(crane, tips, q0, q, ok, np.arange(256))
+
+
+def test_synchronous_telescoping_equals_the_general_scalar_path(rng: np.random.Generator) -> None:
+    crane = robocrane.copma510()
+    k = planar.constants(crane)
+    tips, q0 = _tips_and_starts(crane, rng, 1500)
+    q, ok = batch.solve_arrays(k, tips, q0, telescoping="synchronous")
+    for i in np.concatenate([np.arange(130), rng.choice(np.arange(130, 1500), 200, replace=False)]):
+        one = scalar.solve(k, *tips[i].tolist(), q0[i].tolist(), telescoping="synchronous")
+        assert (one is None) == (not ok[i])
+        if one is not None:
+            np.testing.assert_allclose(one, q[i], rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(q[~ok], q0[~ok])
+
+
+def test_tips_on_target_within_limits_and_failures_keep_the_start(rng: np.random.Generator) -> None:
+    crane = robocrane.copma510()
+    tips, q0 = _tips_and_starts(crane, rng, 4000)
+    q, ok = nearest_solver(planar.constants(crane)).solve(tips, q0)
+    np.testing.assert_allclose(crane.position(q[ok]), tips[ok], rtol=0, atol=1e-9)
+    crane.check_limits(q[ok])
+    np.testing.assert_array_equal(q[~ok], q0[~ok])
+    np.testing.assert_array_equal(ok, crane.reachable(tips))
+
+
+def test_planar_luff_equals_scalar_choose_luff(rng: np.random.Generator) -> None:
+    k = planar.constants(robocrane.copma510())
+    lim = k.lim
+    n = 3000
+    p_r = rng.uniform(-14, 14, n)
+    p_z = rng.uniform(-12, 12, n)
+    t2_0 = rng.uniform(lim.t2_lo, lim.t2_hi, n)
+    t2, good = batch.choose_luff(lim, p_r, p_z, t2_0, "nearest")
+    assert 0.2 < good.mean() < 0.95
+    for i in range(n):
+        one = scalar.choose_luff(lim, float(p_r[i]), float(p_z[i]), float(t2_0[i]), "nearest")
+        assert (one is None) == (not good[i])
+        if one is not None:
+            assert abs(one - t2[i]) <= 1e-12
+
+
+def test_empty_batch() -> None:
+    crane = robocrane.copma510()
+    q, ok = batch.solve_arrays(planar.constants(crane), np.zeros((0, 3)), np.asarray(crane.home))
+    assert q.shape == (0, 7)
+    assert ok.shape == (0,)
