@@ -14,6 +14,7 @@ from robocrane.dh.limits import JointLimits
 from robocrane.dh.link import DHLink
 from robocrane.errors import InvalidInputError
 from robocrane.kinematics.crane_file import CraneSpec, builtin_path, read_spec
+from robocrane.kinematics import ik as _ik
 from robocrane.kinematics.result import IKBatchResult, IKResult
 
 _HALF_PI = math.pi / 2.0
@@ -261,15 +262,15 @@ class Crane:
             InvalidInputError: On malformed targets or configurations.
             UnknownBackendError: On an unknown ``method``.
         """
-        from robocrane.kinematics import ik
-
-        return ik.solve(self, target, method, q0, strict=strict, **options)
+        if method == "closed-form" and not options:  # the common call: no dispatch, one result object
+            lean = _ik.solve_lean(self, target, q0, _ik.DEFAULT_TOL, _ik.DEFAULT_MAX_ITER)
+            if lean is not None:
+                return lean
+        return _ik.solve(self, target, method, q0, strict=strict, **options)
 
     def ik_batch(self, targets: Any, method: str = "closed-form", q0: Any = None, **options: Any) -> IKBatchResult:
         """IK for an ``(N, 3)`` array of targets; vectorized for the closed form."""
-        from robocrane.kinematics import ik
-
-        return ik.solve_batch(self, targets, method, q0, **options)
+        return _ik.solve_batch(self, targets, method, q0, **options)
 
     def ik_all(self, target: Any, **options: Any) -> list[Any]:
         """Every closed-form branch for ``target``, each flagged reachable and within limits."""
