@@ -35,8 +35,11 @@ from robocrane.kinematics.planar import ACOS_TOL, EPS_M, EPS_RAD, FAST_MARGIN_M,
 FAST_MARGIN_RAD = 1e-7
 #: The shortcut needs at least this total extension [m] (so the fold margin is a distance margin too).
 FAST_EXT_FLOOR_M = 1e-3
-#: From this many columns on, a side tests the shortcut before completing (see NearestBatch._side).
+#: From this many rows on, a batch tests the shortcut before completing (NearestBatch._side), below it
+#: after (NearestBatch._small).
 LARGE = 1024
+#: Below this many rows, both sides of every row are solved as one set of columns (NearestBatch._stacked).
+STACKED_MAX = 128
 
 BoolArray = npt.NDArray[np.bool_]
 
@@ -269,34 +272,89 @@ class NearestBatch:
         near[6] += q0[:, 5]
         near[6] += q0[:, 6]
         ok = np.where(back, side_ok[1], side_ok[0])
-        out, cost, ok = self._side(near, ok)
-        # the far side where its slew term alone does not rule it out (and where the near side fails)
         far = np.where(back, side_ok[0], side_ok[1])
         t1_far = np.where(back, t1[0], t1[1])
         d1 = t1_far - t1_0
-        bound = self.weights[0, 0] * d1 * d1  # the first term of its cost, as _finish computes it
-        far &= bound <= cost
+        bound = self.weights[0, 0] * d1 * d1  # the far side's cost is at least this (its first term in _finish)
+        if n < STACKED_MAX:
+            return self._stacked(near, ok, far, t1_far, back)
+        if n < LARGE:
+            return self._small(near, ok, far, t1_far, bound, back)
+        out, cost, ok = self._side(near, ok)
+        far &= bound <= cost  # (where the near side fails too: its cost is inf)
         if far.any():
             rows = np.flatnonzero(far)
-            cols = near.take(rows, axis=1)
-            cols[0] *= -1.0  # (not np.negative in place: wrong on some strided views in numpy 2.3.5)
-            cols[2] = t1_far[rows]
-            far_out, far_cost, far_ok = self._side(cols, np.ones(rows.size, dtype=bool))
-            near_cost = cost[rows]
-            take = far_cost < near_cost
-            take |= (far_cost == near_cost) & back[rows]  # ties go to the front
-            take &= far_ok
-            rows = rows[take]
-            out[:, rows] = far_out[:, take]
-            ok[rows] = True
+            far_out, far_cost, far_ok = self._side(self._far_cols(near, rows, t1_far), np.ones(rows.size, dtype=bool))
+            self._take_far(out, ok, cost, rows, far_out, far_cost, far_ok, back)
         return out, ok
 
-    def _side(self, cols: FloatArray, ok: BoolArray) -> tuple[FloatArray, FloatArray, BoolArray]:
-        """One side per column: the start luff where the shortcut holds, else the breakpoint search.
+    def _stacked(self, near: FloatArray, ok: BoolArray, far_ok: BoolArray, t1_far: FloatArray,
+                 back: BoolArray) -> tuple[FloatArray, BoolArray]:
+        """Both sides of every row of a small batch as one ``(7, 2N)`` set of columns (fewest numpy calls)."""
+        n = near.shape[1]
+        cols = np.concatenate((near, near), axis=1)
+        cols[0, n:] *= -1.0
+        cols[2, n:] = t1_far
+        out, cost, good = self._side(cols, np.concatenate((ok, far_ok)))
+        take = cost[n:] < cost[:n]
+        take |= (cost[n:] == cost[:n]) & back  # ties go to the front
+        take &= good[n:]
+        return np.where(take, out[:, n:], out[:, :n]), good[:n] | good[n:]
 
-        Small batches (the environment's step) complete every column at its start luff first and test
-        the shortcut on the result (few numpy calls); large ones test it on the start luff's cosine and
-        sine (``planar.clear``) and complete each column once (less arithmetic per column).
+    def _small(self, near: FloatArray, ok: BoolArray, far: BoolArray, t1_far: FloatArray, bound: FloatArray,
+               back: BoolArray) -> tuple[FloatArray, BoolArray]:
+        """Both sides of a small batch with one breakpoint search (few numpy calls).
+
+        The near side is completed at the start luff and the shortcut tested on the result; the far
+        side is solved for the rows whose near side needs the search, and for the shortcut rows whose
+        far slew term does not rule it out; one search serves every column off the shortcut.
+        """
+        out, cost = self._finish(near, near[4])
+        good = self._fast(out, ok)
+        search = np.flatnonzero(ok > good)
+        far &= (bound <= cost) | (ok > good)
+        rows = np.flatnonzero(far)
+        if search.size == 0 and rows.size == 0:
+            return out, good
+        far_cols = self._far_cols(near, rows, t1_far)
+        far_out, far_cost = self._finish(far_cols, far_cols[4])
+        far_good = self._fast(far_out, np.ones(rows.size, dtype=bool))
+        far_search = np.flatnonzero(~far_good)
+        cols = np.concatenate((near.take(search, axis=1), far_cols.take(far_search, axis=1)), axis=1)
+        if cols.shape[1]:
+            luff, found_ok = self.luff.search(cols[0], cols[1], cols[4])
+            found, found_cost = self._finish(cols, luff)
+            k = search.size
+            out[:, search], cost[search], good[search] = found[:, :k], found_cost[:k], found_ok[:k]
+            far_out[:, far_search], far_cost[far_search] = found[:, k:], found_cost[k:]
+            far_good[far_search] = found_ok[k:]
+        cost[~good] = np.inf
+        far_cost[~far_good] = np.inf
+        self._take_far(out, good, cost, rows, far_out, far_cost, far_good, back)
+        return out, good
+
+    @staticmethod
+    def _far_cols(near: FloatArray, rows: np.ndarray, t1_far: FloatArray) -> FloatArray:
+        """The far side's columns of ``rows``: the signed radius negated, the far slew."""
+        cols = near.take(rows, axis=1)
+        cols[0] *= -1.0  # (not np.negative in place: wrong on some strided views in numpy 2.3.5)
+        cols[2] = t1_far[rows]
+        return cols
+
+    @staticmethod
+    def _take_far(out: FloatArray, ok: BoolArray, cost: FloatArray, rows: np.ndarray, far_out: FloatArray,
+                  far_cost: FloatArray, far_ok: BoolArray, back: BoolArray) -> None:
+        """Put the far side of ``rows`` into ``out`` where it is cheaper, or as cheap and the front."""
+        near_cost = cost[rows]
+        take = far_cost < near_cost
+        take |= (far_cost == near_cost) & back[rows]  # ties go to the front
+        take &= far_ok
+        rows = rows[take]
+        out[:, rows] = far_out[:, take]
+        ok[rows] = True
+
+    def _side(self, cols: FloatArray, ok: BoolArray) -> tuple[FloatArray, FloatArray, BoolArray]:
+        """One side per column of a large batch: the start luff where ``planar.clear`` holds, else the search.
 
         Args:
             cols: ``(7, M)`` columns as :meth:`_finish` takes them.
@@ -306,26 +364,17 @@ class NearestBatch:
             ``(4, M)`` slew, luff, fold [rad] and total extension [m]; the costs ``(M,)`` (inf where the
             side does not reach); and whether it reaches ``(M,)``.
         """
-        if cols.shape[1] < LARGE:
-            out, cost = self._finish(cols, cols[4])
-            good = self._fast(out, ok)
-            rows = np.flatnonzero(ok > good)
-            if rows.size:
-                sub = cols.take(rows, axis=1)
-                luff, good[rows] = self.luff.search(sub[0], sub[1], sub[4])
-                out[:, rows], cost[rows] = self._finish(sub, luff)
-        else:
-            p_r, p_z, t2_0 = cols[0], cols[1], cols[4]
-            base = p_r * p_r
-            base += p_z * p_z
-            base += self.lim.l3sq
-            good = self.luff.clear(p_r, p_z, base, np.cos(t2_0), np.sin(t2_0))
-            good &= ok
-            rows = np.flatnonzero(ok > good)
-            luff = t2_0.copy()
-            if rows.size:
-                luff[rows], good[rows] = self.luff.search(p_r[rows], p_z[rows], t2_0[rows])
-            out, cost = self._finish(cols, luff)
+        p_r, p_z, t2_0 = cols[0], cols[1], cols[4]
+        base = p_r * p_r
+        base += p_z * p_z
+        base += self.lim.l3sq
+        good = self.luff.clear(p_r, p_z, base, np.cos(t2_0), np.sin(t2_0))
+        good &= ok
+        rows = np.flatnonzero(ok > good)
+        luff = t2_0.copy()
+        if rows.size:
+            luff[rows], good[rows] = self.luff.search(p_r[rows], p_z[rows], t2_0[rows])
+        out, cost = self._finish(cols, luff)
         cost[~good] = np.inf
         return out, cost, good
 

@@ -15,7 +15,7 @@ import pytest
 import robocrane
 from robocrane.env._kinematics import CraneKinematics
 from robocrane.kinematics import batch, planar, scalar
-from robocrane.kinematics.batch_nearest import LARGE, nearest_solver
+from robocrane.kinematics.batch_nearest import LARGE, STACKED_MAX, nearest_solver
 from robocrane.kinematics.fast import solve_point
 
 DEG = math.pi / 180.0
@@ -56,24 +56,27 @@ def test_batch_equals_the_scalar_solver(window: tuple[float, float] | None, rng:
     assert np.sum(ok & (np.abs(q[:, 0] - q0[:, 0]) > 0.5 * math.pi)) > 20
 
 
-def test_small_and_large_batches_agree_bit_for_bit(rng: np.random.Generator) -> None:
-    # below LARGE columns a side is completed first and then tested, from LARGE on tested first (two code paths)
+@pytest.mark.parametrize("chunk", [STACKED_MAX // 2, (STACKED_MAX + LARGE) // 2])
+def test_batch_sizes_agree_bit_for_bit(chunk: int, rng: np.random.Generator) -> None:
+    # the three code paths (both sides stacked; near side first, completed before the shortcut test; near
+    # side first, tested first) give the same answers
     crane = robocrane.copma510()
     tips, q0 = _tips_and_starts(crane, rng, 3 * LARGE)
     solver = nearest_solver(planar.constants(crane))
     q_all, ok_all = solver.solve(tips, q0)
-    parts = [solver.solve(tips[i:i + 64], q0[i:i + 64]) for i in range(0, len(tips), 64)]
+    parts = [solver.solve(tips[i:i + chunk], q0[i:i + chunk]) for i in range(0, len(tips), chunk)]
     np.testing.assert_array_equal(np.concatenate([p[0] for p in parts]), q_all)
     np.testing.assert_array_equal(np.concatenate([p[1] for p in parts]), ok_all)
     _compare_with_scalar(crane, tips, q0, q_all, ok_all, rng.choice(len(tips), 300, replace=False))
 
 
-def test_the_environment_uses_it(rng: np.random.Generator) -> None:
+@pytest.mark.parametrize("n", [64, 256])
+def test_the_environment_uses_it(n: int, rng: np.random.Generator) -> None:
     crane = robocrane.copma510()
-    q0 = crane.random_configurations(256, rng)
-    tips = crane.position(q0) + rng.uniform(-1, 1, (256, 3))
+    q0 = crane.random_configurations(n, rng)
+    tips = crane.position(q0) + rng.uniform(-1, 1, (n, 3))
     q, ok = CraneKinematics(crane).solve_batch(tips, q0)
-    _compare_with_scalar(crane, tips, q0, q, ok, np.arange(256))
+    _compare_with_scalar(crane, tips, q0, q, ok, np.arange(n))
 
 
 def test_synchronous_telescoping_equals_the_general_scalar_path(rng: np.random.Generator) -> None:
