@@ -13,7 +13,8 @@ import numpy as np
 
 from robocrane._checks import FloatArray
 from robocrane.kinematics import planar
-from robocrane.kinematics.batch_nearest import nearest_luff, nearest_solver
+from robocrane.kinematics.batch_luff import nearest_luff
+from robocrane.kinematics.batch_nearest import nearest_solver
 from robocrane.kinematics.planar import EPS_RAD, TAU, IKConstants, PlanarLimits
 
 #: Targets per block (measured best of 1024..8192 on the 2-core machine).
