@@ -153,11 +153,13 @@ class NearestBatch:
             return self._stacked(near, ok, far, t1_far, back)
         if n < LARGE:
             return self._small(near, ok, far, t1_far, bound, back)
-        out, cost, ok = self._side(near, ok)
+        c0, s0 = np.cos(t2_0), np.sin(t2_0)  # both sides start from the same luff
+        out, cost, ok = self._side(near, ok, c0, s0)
         far &= bound <= cost  # (where the near side fails too: its cost is inf)
         if far.any():
             rows = np.flatnonzero(far)
-            far_out, far_cost, far_ok = self._side(self._far_cols(near, rows, t1_far), np.ones(rows.size, dtype=bool))
+            far_out, far_cost, far_ok = self._side(self._far_cols(near, rows, t1_far), np.ones(rows.size, dtype=bool),
+                                                   c0[rows], s0[rows])
             self._take_far(out, ok, cost, rows, far_out, far_cost, far_ok, back)
         return out, ok
 
@@ -168,7 +170,8 @@ class NearestBatch:
         cols = np.concatenate((near, near), axis=1)
         cols[0, n:] *= -1.0
         cols[2, n:] = t1_far
-        out, cost, good = self._side(cols, np.concatenate((ok, far_ok)))
+        c0, s0 = np.cos(near[4]), np.sin(near[4])
+        out, cost, good = self._side(cols, np.concatenate((ok, far_ok)), np.tile(c0, 2), np.tile(s0, 2))
         take = cost[n:] < cost[:n]
         take |= (cost[n:] == cost[:n]) & back  # ties go to the front
         take &= good[n:]
@@ -226,12 +229,14 @@ class NearestBatch:
         out[:, rows] = far_out[:, take]
         ok[rows] = True
 
-    def _side(self, cols: FloatArray, ok: BoolArray) -> tuple[FloatArray, FloatArray, BoolArray]:
-        """One side per column of a large batch: the start luff where ``planar.clear`` holds, else the search.
+    def _side(self, cols: FloatArray, ok: BoolArray, c0: FloatArray, s0: FloatArray) -> tuple[FloatArray, FloatArray,
+                                                                                             BoolArray]:
+        """One side per column: the start luff where ``planar.clear`` holds, else the breakpoint search.
 
         Args:
             cols: ``(7, M)`` columns as :meth:`_finish` takes them.
             ok: ``(M,)`` whether the column's slew exists.
+            c0, s0: ``(M,)`` cosine and sine of the start luffs.
 
         Returns:
             ``(4, M)`` slew, luff, fold [rad] and total extension [m]; the costs ``(M,)`` (inf where the
@@ -241,7 +246,7 @@ class NearestBatch:
         base = p_r * p_r
         base += p_z * p_z
         base += self.lim.l3sq
-        good = self.luff.clear(p_r, p_z, base, np.cos(t2_0), np.sin(t2_0))
+        good = self.luff.clear(p_r, p_z, base, c0, s0)
         good &= ok
         rows = np.flatnonzero(ok > good)
         luff = t2_0.copy()
