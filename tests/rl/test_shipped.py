@@ -13,8 +13,11 @@ from robocrane.rl.evaluation import evaluate  # noqa: E402
 from robocrane.rl.runs import env_identity  # noqa: E402
 from robocrane.rl.shipped import SHIPPED_CASES, shipped_policy, shipped_policy_path  # noqa: E402
 
-#: A small seeded evaluation (held-out pool, seeds other than the documented 100-scenario set).
-EPISODES, SEED = 30, 4242
+#: A seeded evaluation (held-out pool, seeds other than the documented 100-scenario set). The bar is the
+#: lowest success measured on 1,000 other held-out scenarios (case 4: 0.961, docs/benchmarks.md) minus two
+#: binomial standard deviations for 100 episodes (0.02): an environment change that breaks a policy falls far
+#: below it.
+EPISODES, SEED, MIN_SUCCESS = 100, 4242, 0.92
 
 
 @pytest.mark.parametrize("case", SHIPPED_CASES)
@@ -24,7 +27,7 @@ def test_shipped_policy_reaches_its_success(case):
     recorded = checkpoint.meta["heldout"]
     assert recorded["episodes"] == 100 and recorded["success"] >= 0.99
     result = evaluate(shipped_policy(case), case, episodes=EPISODES, seed=SEED)
-    assert result.success >= 0.95, result
+    assert result.success >= MIN_SUCCESS, result
     assert 0.0 < result.xi_ac <= 1.0
 
 
