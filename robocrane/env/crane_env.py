@@ -155,19 +155,16 @@ class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
         hy = self.hook[1] + min(max(ay, -1.0), 1.0) * step
         hz = self.hook[2] + min(max(az, -1.0), 1.0) * step
         self.steps += 1
-        q, boom_hit = None, False
+        q, boom_dist = None, math.inf
         if w.in_workspace(hx, hy, hz):
-            q, boom_hit = move(w, self._k, (hx, hy, hz), self.q)
+            q, boom_dist = move(w, self._k, (hx, hy, hz), self.q)
         exit_ = q is None
         collision = False
         if q is not None:
             self.hook = (hx, hy, hz)
             self.q = tuple(q)
-            self.clear = min(w.clearance(self._k, self._others, hx, hy, hz),
-                             w.boom_distance(self._k, self.q, hx, hy, hz))
-            collision = self.clear <= 0.0 or boom_hit
-            if collision:
-                self.clear = 0.0
+            self.clear = min(w.clearance(self._k, self._others, hx, hy, hz), boom_dist)
+            collision = self.clear <= 0.0
             self.path.append(self.hook)
         d_prev = self.d
         self.d = self._distance()

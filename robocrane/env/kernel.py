@@ -132,20 +132,18 @@ class LiftBatch:
         new += self.hook
         self.steps += 1
         inside = (new >= self._ws_lo) & (new <= self._ws_hi)
-        q_new, ok, boom_hit = move_batch(w, self.setup_row, new, self._tips(new), self.q, self.base)
+        q_new, ok, boom_dist = move_batch(w, self.setup_row, new, self._tips(new), self.q, self.base)
         moved = inside.all(axis=1)
         moved &= ok
         exit_ = ~moved
         where = moved[:, None]
         np.copyto(self.hook, new, where=where)
         np.copyto(self.q, q_new, where=where)
-        self.clear[:] = w.clearance_batch(self.box_lo, self.box_hi, self.hook)
-        np.minimum(self.clear, w.boom_distance_batch(self.setup_row, self.q, self.hook), out=self.clear)
+        clear = w.clearance_batch(self.box_lo, self.box_hi, self.hook)
+        np.minimum(clear, boom_dist, out=clear)
+        np.copyto(self.clear, clear, where=moved)  # a refused move leaves hook, crane and clearance as they were
         collision = self.clear <= 0.0
-        collision |= boom_hit
         collision &= moved
-        self.clear[collision] = 0.0  # the lidar reads 0 at any contact (the slab test and the distance agree
-        # up to rounding)
         d_prev = self.d.copy()
         diff = self.target - self.hook
         self.d[:] = np.sqrt(np.einsum("nk,nk->n", diff, diff))

@@ -10,12 +10,16 @@ So each move is solved in two stages:
 
 1. the crane's "nearest" closed form from the current configuration (one environment:
    :func:`robocrane.kinematics.fast.solve_point`; many: ``CraneKinematics.solve_batch``);
-2. only when that configuration's booms meet the carried container: the luff angles of a fixed grid
+2. only when that configuration's booms meet the carried container (their exact distance to it,
+   :meth:`~robocrane.env.world.LiftWorld.boom_distance`, is 0): the luff angles of a fixed grid
    (:data:`LUFF_GRID_STEP_DEG` over the luff range, both ends included) in order of their distance to
    the current luff (ties: the lower angle first), each completed in closed form on the same side of
    the slew axis (fold and total extension from the planar geometry, sequential telescoping); the first
-   that is within every limit and keeps both booms clear is taken. When none does, the stage-1 answer
-   stands and the step is a collision (DR5).
+   that is within every limit and keeps the booms clear (distance > 0) is taken. When none does, the
+   stage-1 answer stands and the step is a collision (DR5).
+
+Both return the booms' distance to the load for the configuration they chose: the environment's lidar
+and collision test use it, so the booms are measured once per step.
 
 The slew angle is that of stage 1, so the slew side is kept. The scalar and the batched functions do
 the same operations in the same order (tests compare them).
@@ -49,22 +53,22 @@ def luff_grid(lower: float, upper: float, step_deg: float = LUFF_GRID_STEP_DEG) 
 
 
 def move(world: LiftWorld, k: int, hook: tuple[float, float, float],
-         q0: tuple[float, ...]) -> tuple[tuple[float, ...] | None, bool]:
+         q0: tuple[float, ...]) -> tuple[tuple[float, ...] | None, float]:
     """Configuration for the hook at ``hook`` [m, site] from ``q0`` at setup row ``k``.
 
     Returns:
-        ``(q, hit)``: ``q`` None when the crane cannot reach the tip within its limits; ``hit`` True
-        when the booms of ``q`` meet the container (no clear configuration found).
+        ``(q, boom_distance)``: ``q`` None when the crane cannot reach the tip within its limits (the
+        distance is then inf); the distance [m] from the counted booms of ``q`` to the container, 0
+        when they meet it (no clear configuration found).
     """
     hx, hy, hz = hook
     x, y, z = world.tip_in_crane(k, hx, hy, hz)
     q = world.kin.solve(x, y, z, q0)
     if q is None:
-        return None, False
-    if not world.boom_hit(k, q, hx, hy, hz):
-        return q, False
-    if not world.clear_booms:
-        return q, True
+        return None, math.inf
+    dist = world.boom_distance(k, q, hx, hy, hz)
+    if dist > 0.0 or not world.clear_booms:
+        return q, dist
     k_ik = world.ik_constants
     lim = k_ik.lim
     t1 = q[0]
@@ -81,27 +85,28 @@ def move(world: LiftWorld, k: int, hook: tuple[float, float, float],
                 continue
             t2c, t3, ext = scalar.complete(lim, radius, p_z, t2)
             cand = (slew, t2c, t3) + scalar.telescope(k_ik, ext)
-            if not world.boom_hit(k, cand, hx, hy, hz):
-                return cand, False
-    return q, True
+            dist = world.boom_distance(k, cand, hx, hy, hz)
+            if dist > 0.0:
+                return cand, dist
+    return q, 0.0
 
 
 def move_batch(world: LiftWorld, k: np.ndarray, hook: FloatArray, tips: FloatArray, q0: FloatArray,
-               base: FloatArray | None = None) -> tuple[FloatArray, BoolArray, BoolArray]:
+               base: FloatArray | None = None) -> tuple[FloatArray, BoolArray, FloatArray]:
     """Batched :func:`move`: setup rows ``(N,)``, hooks and their tips ``(N, 3)``, starts ``(N, 7)``.
 
     ``base`` is ``world.base_xy[k]`` when the caller has it at hand.
 
     Returns:
-        ``q (N, 7)`` (rows that fail hold ``q0``), ``ok (N,)`` (reachable) and ``hit (N,)`` (the
-        booms of ``q`` meet the container; False where not ok).
+        ``q (N, 7)`` (rows that fail hold ``q0``), ``ok (N,)`` (reachable) and the booms' distance to
+        the container ``(N,)`` [m] (0 where they meet it; inf where not ok).
     """
     q, ok = world.kin.solve_batch(tips, q0)
-    hit = world.boom_hit_batch(k, q, hook, base)
-    hit &= ok
-    rows = np.flatnonzero(hit)
+    dist = world.boom_distance_batch(k, q, hook, base)
+    dist[~ok] = np.inf
+    rows = np.flatnonzero(dist <= 0.0)
     if len(rows) == 0 or not world.clear_booms:
-        return q, ok, hit
+        return q, ok, dist
     k_ik = world.ik_constants
     lim = k_ik.lim
     grid = np.asarray(world.luff_grid)
@@ -120,21 +125,22 @@ def move_batch(world: LiftWorld, k: np.ndarray, hook: FloatArray, tips: FloatArr
     feas[:, side] &= other_ok[:, None]
     row_of, col_of = np.nonzero(feas)  # row-major: within a row, the candidates in their order
     if len(row_of) == 0:
-        return q, ok, hit
+        return q, ok, dist
     t2c, t3, ext = planar.complete(lim, radius[row_of, col_of], p_z[row_of], luffs[row_of, col_of])
     qc = np.empty((len(row_of), 7))
     qc[:, 0] = np.where(side[col_of], t1_other[row_of], t1[row_of])
     qc[:, 1] = t2c
     qc[:, 2] = t3
     qc[:, 3:] = batch.telescope(k_ik, ext)
-    clear = ~world.boom_hit_batch(k[rows[row_of]], qc, hook[rows[row_of]])
+    dist_c = world.boom_distance_batch(k[rows[row_of]], qc, hook[rows[row_of]])
     best = np.full(len(rows), width)
-    np.minimum.at(best, row_of, np.where(clear, col_of, width))  # each row's first clear candidate
+    np.minimum.at(best, row_of, np.where(dist_c > 0.0, col_of, width))  # each row's first clear candidate
     pick = np.flatnonzero(best < width)
     if len(pick) == 0:
-        return q, ok, hit
+        return q, ok, dist
     index = np.full((len(rows), width), -1)
     index[row_of, col_of] = np.arange(len(row_of))
-    q[rows[pick]] = qc[index[pick, best[pick]]]
-    hit[rows[pick]] = False
-    return q, ok, hit
+    chosen = index[pick, best[pick]]
+    q[rows[pick]] = qc[chosen]
+    dist[rows[pick]] = dist_c[chosen]
+    return q, ok, dist

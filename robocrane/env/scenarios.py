@@ -126,10 +126,10 @@ def sample_scenarios(world: LiftWorld, rng: np.random.Generator, n: int, tries: 
     ok &= world.in_workspace_batch(start) & world.in_workspace_batch(target)
     ok &= np.linalg.norm(target - start, axis=1) >= 2.0 * MIN_START_DISTANCE
     home = np.broadcast_to(np.asarray(world.crane.home, dtype=np.float64), (n, 7)).copy()
-    q_start, ok_start, hit_start = move_batch(world, k, start, world.tips_in_crane(k, start), home)
+    q_start, ok_start, boom_start = move_batch(world, k, start, world.tips_in_crane(k, start), home)
     _, ok_end = world.kin.solve_batch(world.tips_in_crane(k, target), home)
     ok &= ok_start & ok_end
-    ok &= ~hit_start
+    ok &= boom_start > 0.0
     rows = np.flatnonzero(ok)
     return ScenarioSet(k[rows], start[rows], target[rows], others[rows], q_start[rows], np.full(len(rows), -1))
 

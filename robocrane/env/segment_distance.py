@@ -48,46 +48,70 @@ def segment_box_distance(start: FloatArray, end: FloatArray, lo: FloatArray, hi:
     return out
 
 
-def _phi(start: tuple[float, ...], d: tuple[float, ...], lo: tuple[float, ...], hi: tuple[float, ...],
-         t: float) -> float:
-    total = 0.0
-    for a in range(3):
-        p = start[a] + t * d[a]
-        total += (p - min(max(p, lo[a]), hi[a])) * d[a]
-    return total
-
-
 def segment_box_distance_scalar(start: tuple[float, float, float], end: tuple[float, float, float],
                                 lo: tuple[float, float, float], hi: tuple[float, float, float]) -> float:
-    """Scalar twin of :func:`segment_box_distance` for one segment and one box (plain Python floats)."""
-    d = (end[0] - start[0], end[1] - start[1], end[2] - start[2])
-    cands = [0.0, 1.0]
-    for bound in (lo, hi):
-        for a in range(3):
-            c = (bound[a] - start[a]) / d[a] if d[a] != 0.0 else 0.0
-            cands.append(min(max(c, 0.0), 1.0) if math.isfinite(c) else 0.0)
-    t_left, phi_left, t_right, phi_right = -1.0, -math.inf, 2.0, math.inf
-    for t in cands:
-        phi = _phi(start, d, lo, hi, t)
-        if phi < 0.0:
-            if t > t_left:
-                t_left = t
-            if phi > phi_left:
-                phi_left = phi
-        else:
-            if t < t_right:
-                t_right = t
-            if phi < phi_right:
-                phi_right = phi
-    if t_left < 0.0:
-        best = 0.0
-    elif t_right > 1.0:
-        best = 1.0
+    """Scalar twin of :func:`segment_box_distance` for one segment and one box (plain Python floats).
+
+    The same minimiser, found by walking the breakpoints in order instead of evaluating ``phi`` at all of
+    them: between two breakpoints every axis is below, inside or above its slab, so ``phi(t) = A t + B``
+    with ``A = sum d_a^2`` and ``B = sum (S_a - bound_a) d_a`` over the axes outside; the first interval
+    whose root lies in it (or whose start already has ``phi >= 0``) holds ``t*``.
+    """
+    a = b = 0.0
+    events: list[tuple[float, float, float]] = []  # (t, change of A, change of B) at each breakpoint
+    for s, e, lo_a, hi_a in ((start[0], end[0], lo[0], hi[0]), (start[1], end[1], lo[1], hi[1]),
+                       (start[2], end[2], lo[2], hi[2])):
+        d = e - s
+        if d > 0.0:
+            if s < lo_a:
+                a += d * d
+                b += (s - lo_a) * d
+                t_in = (lo_a - s) / d
+                if t_in < 1.0:
+                    events.append((t_in, -d * d, -(s - lo_a) * d))
+            if s <= hi_a:
+                t_out = (hi_a - s) / d
+                if t_out < 1.0:
+                    events.append((t_out, d * d, (s - hi_a) * d))
+            else:
+                a += d * d
+                b += (s - hi_a) * d
+        elif d < 0.0:
+            if s > hi_a:
+                a += d * d
+                b += (s - hi_a) * d
+                t_in = (hi_a - s) / d
+                if t_in < 1.0:
+                    events.append((t_in, -d * d, -(s - hi_a) * d))
+            if s >= lo_a:
+                t_out = (lo_a - s) / d
+                if t_out < 1.0:
+                    events.append((t_out, d * d, (s - lo_a) * d))
+            else:
+                a += d * d
+                b += (s - lo_a) * d
+    events.sort()
+    best = 1.0
+    t_prev = 0.0
+    for t_event, da, db in events:
+        if a * t_prev + b >= 0.0:
+            best = t_prev
+            break
+        if a > 0.0 and a * t_event + b >= 0.0:
+            best = -b / a
+            break
+        a += da
+        b += db
+        t_prev = t_event
     else:
-        best = t_left - phi_left * (t_right - t_left) / (phi_right - phi_left)
+        if a * t_prev + b >= 0.0:
+            best = t_prev
+        elif a > 0.0 and a + b >= 0.0:
+            best = -b / a
     sq = 0.0
-    for a in range(3):
-        p = start[a] + best * d[a]
-        g = p - min(max(p, lo[a]), hi[a])
+    for s, e, lo_a, hi_a in ((start[0], end[0], lo[0], hi[0]), (start[1], end[1], lo[1], hi[1]),
+                       (start[2], end[2], lo[2], hi[2])):
+        p = s + best * (e - s)
+        g = lo_a - p if p < lo_a else (p - hi_a if p > hi_a else 0.0)
         sq += g * g
     return math.sqrt(sq)

@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from robocrane.env._kinematics import CraneKinematics
-from robocrane.env.geometry import BoolArray, FloatArray, segment_hits_box, segments_hit_boxes
+from robocrane.env.geometry import BoolArray, FloatArray
 from robocrane.env.load_ik import luff_grid
 from robocrane.env.segment_distance import segment_box_distance, segment_box_distance_scalar
 from robocrane.env.sites import LiftSite
@@ -37,6 +37,10 @@ _FAR = 1.0e6  # corner of the padding box: farther than any lidar range
 
 #: Smallest start-to-target distance of a scenario [m]; it bounds the distance ratio (state 5).
 MIN_START_DISTANCE = 1.0
+
+#: Boom-to-load distances up to this [m] count as contact: the scalar and the batched distance differ by
+#: rounding (about 1e-15 m), and both must call the same poses a collision.
+CONTACT_TOL = 1e-9
 
 #: Values of ``LiftWorld(booms=...)``.
 BOOM_MODES = ("inner", "all", "none")
@@ -89,9 +93,6 @@ class LiftWorld:
         self.height = float(self.size[2])
         self._half_xy = (float(self.half[0]), float(self.half[1]))
         self._half_z = float(self.half[2])
-        # the container's horizontal half diagonal, grown by the boom's half width
-        self._half_diag = math.hypot(self.half[0] + boom_half_width, self.half[1] + boom_half_width)
-        self._inner_reach = self.kin.l3 + self._half_diag
         self.setup_ids = tuple(s.id for s in site.setups)
         setups = site.setups
         self.base_xy = np.array([[s.base.x, s.base.y] for s in setups])
@@ -170,26 +171,6 @@ class LiftWorld:
                 best_sq = sq
         return math.sqrt(best_sq)
 
-    def boom_hit(self, k: int, q: tuple[float, ...], hx: float, hy: float, hz: float) -> bool:
-        """Whether the inner or outer boom of configuration ``q`` meets the container under the hook."""
-        if self.booms == "none":
-            return False
-        bx, by = self._base_scalar[k]
-        if self.booms == "inner" and math.hypot(hx - bx, hy - by) > self._inner_reach:
-            return False  # the filter of boom_hit_batch
-        kx, ky, kz = self.kin.knuckle(q)
-        c, s = self._cos_sin[k]
-        knuckle = (bx + c * kx - s * ky, by + s * kx + c * ky, kz)
-        pivot = (bx, by, self.kin.l1)
-        tip = (hx, hy, hz + self.rope_length)
-        r = self.boom_half_width
-        hx_, hy_ = self._half_xy
-        lo = (hx - hx_ - r, hy - hy_ - r, hz - self.height - r)
-        hi = (hx + hx_ + r, hy + hy_ + r, hz + r)
-        if segment_hits_box(pivot, knuckle, lo, hi):
-            return True
-        return self.booms == "all" and segment_hits_box(knuckle, tip, lo, hi)
-
     def boom_distance(self, k: int, q: tuple[float, ...], hx: float, hy: float, hz: float) -> float:
         """Distance [m] from the counted booms of ``q`` to the container under the hook (inf for "none")."""
         if self.booms == "none":
@@ -205,7 +186,7 @@ class LiftWorld:
         best = segment_box_distance_scalar((bx, by, self.kin.l1), knuckle, lo, hi)
         if self.booms == "all":
             best = min(best, segment_box_distance_scalar(knuckle, (hx, hy, hz + self.rope_length), lo, hi))
-        return best
+        return best if best > CONTACT_TOL else 0.0
 
     def grown_container(self, center: FloatArray) -> tuple[float, ...]:
         """A container at ``center`` grown by the carried container's half size (for :meth:`clearance`)."""
@@ -260,52 +241,32 @@ class LiftWorld:
         """Containers at centres ``(N, K, 3)`` grown by the carried one's half size, axis-major ``(N, 3, K)``."""
         return (others - size).transpose(0, 2, 1), (others + size).transpose(0, 2, 1)
 
-    def boom_hit_batch(self, k: np.ndarray, q: FloatArray, hook: FloatArray,
-                       base: FloatArray | None = None) -> BoolArray:
-        """Batched :meth:`boom_hit`; ``base`` is ``base_xy[k]`` when the caller has it at hand."""
-        hit = np.zeros(len(hook), dtype=bool)
-        if self.booms == "none":
-            return hit
-        if self.booms == "inner":
-            # Exact filter: the inner boom stays within l3 |cos t2| of the slew axis horizontally and below
-            # max(l1, knuckle height); only containers reaching into that region go to the slab test.
-            t2 = q[:, 1]
-            reach = np.abs(np.cos(t2))
-            reach *= self.kin.l3
-            reach += self._half_diag
-            if base is None:
-                base = self.base_xy[k]
-            near = np.hypot(hook[:, 0] - base[:, 0], hook[:, 1] - base[:, 1]) <= reach
-            top = np.maximum(self.kin.l1 - self.kin.l3 * np.sin(t2), self.kin.l1)
-            near &= hook[:, 2] - (self.height + self.boom_half_width) <= top
-            rows = np.flatnonzero(near)
-            if len(rows) == 0:
-                return hit
-            hit[rows] = self._boom_hit_rows(k[rows], q[rows], hook[rows])
-            return hit
-        return self._boom_hit_rows(k, q, hook)
-
-    def boom_distance_batch(self, k: np.ndarray, q: FloatArray, hook: FloatArray) -> FloatArray:
-        """Batched :meth:`boom_distance`: ``(N,)`` [m]."""
+    def boom_distance_batch(self, k: np.ndarray, q: FloatArray, hook: FloatArray,
+                            base: FloatArray | None = None) -> FloatArray:
+        """Batched :meth:`boom_distance`: ``(N,)`` [m]; ``base`` is ``base_xy[k]`` when the caller has it."""
         if self.booms == "none":
             return np.full(len(hook), np.inf)
-        pivot, knuckle, lo, hi = self._boom_geometry(k, q, hook)
+        pivot, knuckle, lo, hi = self._boom_geometry(k, q, hook, base)
         if self.booms == "inner":
-            return segment_box_distance(pivot, knuckle, lo, hi)
-        tip = hook.copy()
-        tip[:, 2] += self.rope_length
-        n = len(hook)
-        both = segment_box_distance(np.concatenate((pivot, knuckle)), np.concatenate((knuckle, tip)),
-                                    np.concatenate((lo, lo)), np.concatenate((hi, hi)))
-        out: FloatArray = np.minimum(both[:n], both[n:])
+            out = segment_box_distance(pivot, knuckle, lo, hi)
+        else:
+            tip = hook.copy()
+            tip[:, 2] += self.rope_length
+            n = len(hook)
+            both = segment_box_distance(np.concatenate((pivot, knuckle)), np.concatenate((knuckle, tip)),
+                                        np.concatenate((lo, lo)), np.concatenate((hi, hi)))
+            out = np.minimum(both[:n], both[n:])
+        out[out <= CONTACT_TOL] = 0.0
         return out
 
-    def _boom_geometry(self, k: np.ndarray, q: FloatArray,
-                       hook: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    def _boom_geometry(self, k: np.ndarray, q: FloatArray, hook: FloatArray,
+                       base: FloatArray | None = None) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         """Pivots, knuckles ``(N, 3)`` [m, site] and the containers grown by the boom's half width (lo, hi)."""
         kc = self.kin.knuckle_batch(q)
         c, s = self.cos_h[k], self.sin_h[k]
-        bx, by = self.base_xy[k, 0], self.base_xy[k, 1]
+        if base is None:
+            base = self.base_xy[k]
+        bx, by = base[:, 0], base[:, 1]
         pivot = np.empty_like(hook)
         pivot[:, 0] = bx
         pivot[:, 1] = by
@@ -322,12 +283,3 @@ class LiftWorld:
         hi[:, 2] = hook[:, 2]
         hi += r
         return pivot, knuckle, lo, hi
-
-    def _boom_hit_rows(self, k: np.ndarray, q: FloatArray, hook: FloatArray) -> BoolArray:
-        pivot, knuckle, lo, hi = self._boom_geometry(k, q, hook)
-        hit: BoolArray = segments_hit_boxes(pivot, knuckle, lo, hi)
-        if self.booms == "all":
-            tip = hook.copy()
-            tip[:, 2] += self.rope_length
-            hit |= segments_hit_boxes(knuckle, tip, lo, hi)
-        return hit

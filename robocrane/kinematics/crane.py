@@ -13,8 +13,8 @@ from robocrane.dh.chain import DHChain
 from robocrane.dh.limits import JointLimits
 from robocrane.dh.link import DHLink
 from robocrane.errors import InvalidInputError
-from robocrane.kinematics.crane_file import CraneSpec, builtin_path, read_spec
 from robocrane.kinematics import ik as _ik
+from robocrane.kinematics.crane_file import CraneSpec, builtin_path, read_spec
 from robocrane.kinematics.result import IKBatchResult, IKResult
 
 _HALF_PI = math.pi / 2.0

@@ -39,16 +39,18 @@ def test_answers_reach_the_tip_within_limits_and_clear_the_booms(world: LiftWorl
     n = 2000
     k, hooks, q0 = _draws(world, rng, n)
     tips = world.tips_in_crane(k, hooks)
-    q, ok, hit = move_batch(world, k, hooks, tips, q0)
+    q, ok, dist = move_batch(world, k, hooks, tips, q0)
+    hit = ok & (dist <= 0.0)
     nearest_q, nearest_ok = world.kin.solve_batch(tips, q0)
-    nearest_hit = world.boom_hit_batch(k, nearest_q, hooks) & nearest_ok
+    nearest_hit = (world.boom_distance_batch(k, nearest_q, hooks) <= 0.0) & nearest_ok
     assert np.array_equal(ok, nearest_ok)  # stage 2 changes configurations, never reachability
     assert nearest_hit.sum() > 100 and (nearest_hit & ~hit).sum() > 50  # the fallback is exercised and helps
     crane = world.crane
     assert crane.limits.contains(q[ok], tol=1e-9).all()
     np.testing.assert_allclose(crane.position(q[ok]), tips[ok], atol=1e-9)
-    # the booms of every answer: clear exactly where not flagged (the boom check is pinned to coal elsewhere)
-    assert np.array_equal(world.boom_hit_batch(k, q, hooks) & ok, hit)
+    # the returned distance is that of the returned configuration (the boom distance is pinned to coal elsewhere)
+    np.testing.assert_allclose(dist[ok], world.boom_distance_batch(k, q, hooks)[ok], rtol=0, atol=1e-12)
+    assert np.all(np.isinf(dist[~ok]))
     # where "nearest" was already clear, its answer stands
     keep = ok & ~nearest_hit
     assert np.array_equal(q[keep], nearest_q[keep])
@@ -58,16 +60,16 @@ def test_scalar_and_batch_agree(world: LiftWorld, rng: np.random.Generator) -> N
     n = 600
     k, hooks, q0 = _draws(world, rng, n)
     tips = world.tips_in_crane(k, hooks)
-    q, ok, hit = move_batch(world, k, hooks, tips, q0)
+    q, ok, dist = move_batch(world, k, hooks, tips, q0)
     nearest_q, _ = world.kin.solve_batch(tips, q0)
     changed = ok & np.any(q != nearest_q, axis=1)
     assert changed.sum() > 20  # rows where the second stage chose the configuration
     for i in range(n):
-        qs, hit_s = move(world, int(k[i]), tuple(hooks[i].tolist()), tuple(q0[i].tolist()))
+        qs, dist_s = move(world, int(k[i]), tuple(hooks[i].tolist()), tuple(q0[i].tolist()))
         assert (qs is not None) == bool(ok[i])
         if qs is None:
             continue
-        assert hit_s == bool(hit[i])
+        assert dist_s == pytest.approx(dist[i], abs=1e-9)
         np.testing.assert_allclose(qs, q[i], atol=1e-9)
 
 
@@ -78,16 +80,16 @@ def test_lifting_straight_up_beside_the_crane_keeps_the_booms_clear(world: LiftW
     crane = world.crane
     bx, by = world.base_xy[0]
     hook = (bx, by - 7.0, 4.0)
-    q, hit = move(world, 0, hook, tuple(crane.home.tolist()))
-    assert q is not None and not hit
+    q, dist = move(world, 0, hook, tuple(crane.home.tolist()))
+    assert q is not None and dist > 0.0
     nearest_hits = 0
     for z in np.arange(4.5, 14.01, 0.5):
         hook = (bx, by - 7.0, float(z))
         tip = world.tip_in_crane(0, *hook)
         nearest = world.kin.solve(*tip, q)
-        nearest_hits += nearest is not None and world.boom_hit(0, nearest, *hook)
-        q_next, hit = move(world, 0, hook, q)
-        assert q_next is not None and not hit, z
+        nearest_hits += nearest is not None and world.boom_distance(0, nearest, *hook) <= 0.0
+        q_next, dist = move(world, 0, hook, q)
+        assert q_next is not None and dist > 0.0, z
         np.testing.assert_allclose(crane.position(np.array(q_next)), tip, atol=1e-9)
         q = q_next
     assert nearest_hits > 0  # the situation does need the second stage
@@ -97,11 +99,12 @@ def test_clear_booms_false_keeps_the_nearest_answer(world: LiftWorld, rng: np.ra
     plain = LiftWorld(world.site, world.crane, clear_booms=False)
     k, hooks, q0 = _draws(world, rng, 800)
     tips = plain.tips_in_crane(k, hooks)
-    q, ok, hit = move_batch(plain, k, hooks, tips, q0)
+    q, ok, dist = move_batch(plain, k, hooks, tips, q0)
     nearest_q, nearest_ok = plain.kin.solve_batch(tips, q0)
     assert np.array_equal(q, nearest_q) and np.array_equal(ok, nearest_ok)
-    assert np.array_equal(hit, plain.boom_hit_batch(k, nearest_q, hooks) & nearest_ok) and hit.sum() > 50
+    hit = ok & (dist <= 0.0)
+    assert hit.sum() > 50
     i = int(np.flatnonzero(hit)[0])
-    q_s, hit_s = move(plain, int(k[i]), tuple(hooks[i].tolist()), tuple(q0[i].tolist()))
-    assert hit_s and q_s is not None
+    q_s, dist_s = move(plain, int(k[i]), tuple(hooks[i].tolist()), tuple(q0[i].tolist()))
+    assert dist_s == 0.0 and q_s is not None
     np.testing.assert_allclose(q_s, nearest_q[i], atol=1e-12)

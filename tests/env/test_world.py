@@ -59,29 +59,34 @@ def test_clearance_matches_coal(world3: LiftWorld, rng: np.random.Generator) -> 
         assert world3.clearance(int(k[i]), grown, *hooks[i].tolist()) == pytest.approx(batch[i], abs=1e-12)
 
 
-def test_inner_boom_check_matches_coal(rng: np.random.Generator) -> None:
+def test_boom_distances_match_coal(rng: np.random.Generator) -> None:
     crane = robocrane.copma510()
     world = LiftWorld(builtin_site(1), crane, booms="all")
     inner = LiftWorld(builtin_site(1), crane, booms="inner")
+    none = LiftWorld(builtin_site(1), crane, booms="none")
     n = 300
     k = np.zeros(n, dtype=np.intp)
     q = crane.random_configurations(n, rng)
     bx, by = world.base_xy[0]
     hooks = np.column_stack([bx + rng.uniform(-9, 9, n), by + rng.uniform(-9, 9, n), rng.uniform(1.0, 10.0, n)])
-    hit_all = world.boom_hit_batch(k, q, hooks)
-    hit_inner = inner.boom_hit_batch(k, q, hooks)
-    assert np.all(hit_all >= hit_inner)  # the outer boom only adds hits
+    d_all = world.boom_distance_batch(k, q, hooks)
+    d_inner = inner.boom_distance_batch(k, q, hooks)
+    assert np.all(d_all <= d_inner)  # the outer boom only adds
+    assert np.all(np.isinf(none.boom_distance_batch(k, q, hooks)))
     r = world.boom_half_width
     for i in range(n):
+        pivot = np.array([bx, by, crane.l1])
         knuckle = inner_knuckle_site(world, q[i])
+        tip = hooks[i] + [0.0, 0.0, world.rope_length]
         lo = hooks[i] - [*world.half[:2], world.size[2]] - r
         hi = hooks[i] + [*world.half[:2], 0.0] + r
-        ref = _coal_segment_box(np.array([bx, by, crane.l1]), knuckle, lo, hi)
-        if abs(ref) > 1e-6:
-            assert hit_inner[i] == (ref <= 0.0)
-        assert inner.boom_hit(0, tuple(q[i]), *hooks[i].tolist()) == hit_inner[i]
-        assert world.boom_hit(0, tuple(q[i]), *hooks[i].tolist()) == hit_all[i]
-    assert hit_inner.sum() > 5 and (~hit_inner).sum() > 50
+        ref_inner = max(_coal_segment_box(pivot, knuckle, lo, hi), 0.0)
+        ref_all = min(ref_inner, max(_coal_segment_box(knuckle, tip, lo, hi), 0.0))
+        assert d_inner[i] == pytest.approx(ref_inner, abs=1e-6)
+        assert d_all[i] == pytest.approx(ref_all, abs=1e-6)
+        assert inner.boom_distance(0, tuple(q[i]), *hooks[i].tolist()) == pytest.approx(d_inner[i], abs=1e-12)
+        assert world.boom_distance(0, tuple(q[i]), *hooks[i].tolist()) == pytest.approx(d_all[i], abs=1e-12)
+    assert (d_inner == 0).sum() > 5 and (d_inner > 0).sum() > 50 and (d_all == 0).sum() > (d_inner == 0).sum()
 
 
 def inner_knuckle_site(world: LiftWorld, q: np.ndarray) -> np.ndarray:
