@@ -29,6 +29,7 @@ __all__ = [
     "box_box_distance",
     "point_box_distance",
     "merge_boxes",
+    "points_boxes_min_distance",
     "segments_boxes_distance",
     "segments_hit_boxes",
     "segment_hits_box",
@@ -48,6 +49,29 @@ def box_box_distance(center_a: FloatArray, half_a: FloatArray, lo_b: FloatArray,
     All arguments broadcast against each other on their leading axes; the last axis has 3 entries.
     """
     return point_box_distance(center_a, lo_b - half_a, hi_b + half_a)
+
+
+def points_boxes_min_distance(points_t: FloatArray, lo_t: FloatArray, hi_t: FloatArray) -> FloatArray:
+    """Distance [m] from each of N points to the nearest of its M boxes, axis-major; 0 inside.
+
+    Args:
+        points_t: Points ``(3, N)`` [m].
+        lo_t: Lower box corners ``(3, M, N)`` [m] (box ``j`` of point ``i`` at ``[:, j, i]``).
+        hi_t: Upper box corners ``(3, M, N)`` [m].
+
+    Returns:
+        ``(N,)`` distances; the squares are summed x, y, z as in :func:`point_box_distance_scalar`. With
+        N innermost every numpy call runs over contiguous rows (the vector step's lidar, M about 15).
+    """
+    centre = points_t[:, None, :]
+    gap = lo_t - centre
+    np.maximum(gap, centre - hi_t, out=gap)
+    np.maximum(gap, 0.0, out=gap)
+    gap *= gap
+    sq = gap[0] + gap[1]
+    sq += gap[2]
+    out: FloatArray = np.sqrt(sq.min(axis=0))
+    return out
 
 
 def segments_hit_boxes(start: FloatArray, end: FloatArray, lo: FloatArray, hi: FloatArray) -> BoolArray:

@@ -1,4 +1,4 @@
-"""geometry.segments_boxes_distance (axis-major, for the vector step) against hand values, a dense search and coal."""
+"""geometry: the segment-to-box distance and the points-to-boxes distance (axis-major, for the vector step)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from robocrane.env.geometry import segments_boxes_distance
+from robocrane.env.geometry import point_box_distance_scalar, points_boxes_min_distance, segments_boxes_distance
 from robocrane.env.segment_distance import segment_box_distance, segment_box_distance_scalar
 
 
@@ -75,3 +75,16 @@ def test_matches_coal(rng: np.random.Generator) -> None:
 
 def test_empty() -> None:
     assert segments_boxes_distance(*(np.zeros((0, 3)),) * 4).shape == (0,)
+
+
+def test_points_boxes_min_distance_equals_the_scalar_twin(rng: np.random.Generator) -> None:
+    n, m = 200, 15
+    points = rng.uniform(-6, 6, (n, 3))
+    centre = rng.uniform(-5, 5, (3, m, n))
+    half = rng.uniform(0.1, 2.0, (3, m, n))
+    lo_t, hi_t = centre - half, centre + half
+    got = points_boxes_min_distance(np.ascontiguousarray(points.T), lo_t, hi_t)
+    for i in range(n):
+        boxes = [tuple(lo_t[:, j, i].tolist() + hi_t[:, j, i].tolist()) for j in range(m)]
+        assert got[i] == min(point_box_distance_scalar(*points[i].tolist(), box) for box in boxes)
+    assert (got == 0.0).sum() > 10 and (got > 0.3).sum() > 50
