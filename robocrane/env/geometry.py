@@ -30,7 +30,6 @@ __all__ = [
     "point_box_distance",
     "merge_boxes",
     "points_boxes_min_distance",
-    "segments_boxes_distance",
     "segments_hit_boxes",
     "segment_hits_box",
 ]
@@ -99,57 +98,6 @@ def segments_hit_boxes(start: FloatArray, end: FloatArray, lo: FloatArray, hi: F
     t_exit = np.fmin(np.fmin(np.fmin(t_far[..., 0], t_far[..., 1]), t_far[..., 2]), 1.0)
     result: BoolArray = t_enter <= t_exit
     return result
-
-
-def segments_boxes_distance(start: FloatArray, end: FloatArray, lo: FloatArray, hi: FloatArray) -> FloatArray:
-    """Exact distances [m] from segments ``start -> end`` to boxes ``[lo, hi]``, all ``(N, 3)``; 0 on contact.
-
-    The algorithm of :func:`robocrane.env.segment_distance.segment_box_distance` (the squared distance
-    along the segment is convex and piecewise quadratic; its half-derivative ``phi`` is evaluated at
-    ``t = 0``, ``1`` and the six face crossings, and the minimiser follows in closed form between the
-    last negative and the first non-negative one), computed axis-major, ``(candidates, axes, N)``, so
-    that every numpy call runs over contiguous rows of N values (the environment's step calls it for
-    two booms of 64-256 environments). The sums over the axes go x, y, z, as the scalar twin's.
-    """
-    s_t = np.ascontiguousarray(start.T)
-    d_t = np.ascontiguousarray((end - start).T)
-    lo_t = np.ascontiguousarray(lo.T)
-    hi_t = np.ascontiguousarray(hi.T)
-    n = s_t.shape[1]
-    t = np.empty((8, 1, n))
-    t[0] = 0.0
-    t[1] = 1.0
-    cross = t[2:, 0].reshape(2, 3, n)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        np.subtract(lo_t, s_t, out=cross[0])
-        np.subtract(hi_t, s_t, out=cross[1])
-        cross /= d_t
-    np.copyto(cross, 0.0, where=~np.isfinite(cross))
-    np.maximum(cross, 0.0, out=cross)
-    np.minimum(cross, 1.0, out=cross)
-    p = t * d_t  # (8, 3, N): the candidate points
-    p += s_t
-    g = p - np.minimum(np.maximum(p, lo_t), hi_t)
-    g *= d_t
-    phi = g[:, 0] + g[:, 1]
-    phi += g[:, 2]
-    t = t[:, 0]
-    neg = phi < 0.0
-    t_left = np.where(neg, t, -1.0).max(axis=0)
-    t_right = np.where(neg, 2.0, t).min(axis=0)
-    phi_left = np.where(neg, phi, -np.inf).max(axis=0)
-    phi_right = np.where(neg, np.inf, phi).min(axis=0)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        root = t_left - phi_left * (t_right - t_left) / (phi_right - phi_left)
-    best = np.where(neg[0], np.where(neg[1], 1.0, root), 0.0)
-    p_best = best * d_t
-    p_best += s_t
-    gap = p_best - np.minimum(np.maximum(p_best, lo_t), hi_t)
-    gap *= gap
-    sq = gap[0] + gap[1]
-    sq += gap[2]
-    out: FloatArray = np.sqrt(sq)
-    return out
 
 
 def segment_hits_box(start: tuple[float, float, float], end: tuple[float, float, float],

@@ -110,6 +110,9 @@ class LiftBatch:
         self._sin = self.state[:, lay.sin_h]
         self.box_lo = self.state[:, lay.box_lo].reshape(n, 3, lay.boxes)
         self.box_hi = self.state[:, lay.box_hi].reshape(n, 3, lay.boxes)
+        # the same boxes axis-major, (3, boxes, n), for the step's clearance (contiguous rows of n values)
+        self._box_lo_t = np.zeros((3, lay.boxes, n))
+        self._box_hi_t = np.zeros((3, lay.boxes, n))
         self.steps = np.zeros(n, dtype=np.int64)
         self._inv_scale = 1.0 / world.site.obs_scale
         self._center = world.site.obs_center
@@ -122,6 +125,8 @@ class LiftBatch:
         self.state[rows] = packed
         self.setup_row[rows] = packed[:, self.layout.setup].astype(np.intp)
         self.steps[rows] = 0
+        self._box_lo_t[:, :, rows] = self.box_lo[rows].transpose(1, 2, 0)
+        self._box_hi_t[:, :, rows] = self.box_hi[rows].transpose(1, 2, 0)
 
     def step(self, actions: FloatArray) -> StepResult:
         """Advance every environment by one action, ``(N, 3)``."""
@@ -139,7 +144,7 @@ class LiftBatch:
         where = moved[:, None]
         np.copyto(self.hook, new, where=where)
         np.copyto(self.q, q_new, where=where)
-        clear = w.clearance_batch(self.box_lo, self.box_hi, self.hook)
+        clear = w.clearance_axis_major(self._box_lo_t, self._box_hi_t, self.hook)
         np.minimum(clear, boom_dist, out=clear)
         np.copyto(self.clear, clear, where=moved)  # a refused move leaves hook, crane and clearance as they were
         collision = self.clear <= 0.0

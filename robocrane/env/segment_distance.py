@@ -23,28 +23,52 @@ __all__ = ["segment_box_distance", "segment_box_distance_scalar"]
 
 
 def segment_box_distance(start: FloatArray, end: FloatArray, lo: FloatArray, hi: FloatArray) -> FloatArray:
-    """Distances [m] from segments ``start -> end`` ``(N, 3)`` to boxes ``[lo, hi]`` ``(N, 3)``, 0 on contact."""
-    d = end - start
+    """Exact distances [m] from segments ``start -> end`` to boxes ``[lo, hi]``, all ``(N, 3)``; 0 on contact.
+
+    The algorithm of the module docstring: ``phi`` evaluated at ``t = 0``, ``1`` and the six face
+    crossings, the minimiser in closed form between the last negative and the first non-negative one;
+    computed axis-major, ``(candidates, axes, N)``, so that every numpy call runs over contiguous rows of
+    N values (the environment's step calls it for two booms of 64-256 environments). The sums over the
+    axes go x, y, z, as the scalar twin's.
+    """
+    s_t = np.ascontiguousarray(start.T)
+    d_t = np.ascontiguousarray((end - start).T)
+    lo_t = np.ascontiguousarray(lo.T)
+    hi_t = np.ascontiguousarray(hi.T)
+    n = s_t.shape[1]
+    t = np.empty((8, 1, n))
+    t[0] = 0.0
+    t[1] = 1.0
+    cross = t[2:, 0].reshape(2, 3, n)
     with np.errstate(divide="ignore", invalid="ignore"):
-        cross = np.concatenate(((lo - start) / d, (hi - start) / d), axis=1)  # (N, 6)
-    cross = np.where(np.isfinite(cross), cross, 0.0)
-    np.clip(cross, 0.0, 1.0, out=cross)
-    n = start.shape[0]
-    t = np.concatenate((np.zeros((n, 1)), np.ones((n, 1)), cross), axis=1)  # (N, 8)
-    p = start[:, None, :] + t[:, :, None] * d[:, None, :]
-    g = p - np.minimum(np.maximum(p, lo[:, None, :]), hi[:, None, :])
-    phi = np.einsum("nka,na->nk", g, d)
+        np.subtract(lo_t, s_t, out=cross[0])
+        np.subtract(hi_t, s_t, out=cross[1])
+        cross /= d_t
+    np.copyto(cross, 0.0, where=~np.isfinite(cross))
+    np.maximum(cross, 0.0, out=cross)
+    np.minimum(cross, 1.0, out=cross)
+    p = t * d_t  # (8, 3, N): the candidate points
+    p += s_t
+    g = p - np.minimum(np.maximum(p, lo_t), hi_t)
+    g *= d_t
+    phi = g[:, 0] + g[:, 1]
+    phi += g[:, 2]
+    t = t[:, 0]
     neg = phi < 0.0
-    t_left = np.where(neg, t, -1.0).max(axis=1)
-    t_right = np.where(neg, 2.0, t).min(axis=1)
-    phi_left = np.where(neg, phi, -np.inf).max(axis=1)
-    phi_right = np.where(neg, np.inf, phi).min(axis=1)
+    t_left = np.where(neg, t, -1.0).max(axis=0)
+    t_right = np.where(neg, 2.0, t).min(axis=0)
+    phi_left = np.where(neg, phi, -np.inf).max(axis=0)
+    phi_right = np.where(neg, np.inf, phi).min(axis=0)
     with np.errstate(divide="ignore", invalid="ignore"):
         root = t_left - phi_left * (t_right - t_left) / (phi_right - phi_left)
-    best = np.where(~neg[:, 0], 0.0, np.where(neg[:, 1], 1.0, root))
-    p_best = start + best[:, None] * d
-    gap = p_best - np.minimum(np.maximum(p_best, lo), hi)
-    out: FloatArray = np.sqrt(np.einsum("na,na->n", gap, gap))
+    best = np.where(neg[0], np.where(neg[1], 1.0, root), 0.0)
+    p_best = best * d_t
+    p_best += s_t
+    gap = p_best - np.minimum(np.maximum(p_best, lo_t), hi_t)
+    gap *= gap
+    sq = gap[0] + gap[1]
+    sq += gap[2]
+    out: FloatArray = np.sqrt(sq)
     return out
 
 

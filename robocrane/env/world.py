@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from robocrane.env._kinematics import CraneKinematics
-from robocrane.env.geometry import BoolArray, FloatArray
+from robocrane.env.geometry import BoolArray, FloatArray, points_boxes_min_distance
 from robocrane.env.load_ik import luff_grid
 from robocrane.env.segment_distance import segment_box_distance, segment_box_distance_scalar
 from robocrane.env.sites import LiftSite
@@ -215,6 +215,14 @@ class LiftWorld:
         """Batched :meth:`clearance` against per-environment grown boxes ``(N, 3, M)`` and the ground."""
         ground = np.maximum(hook[:, 2] - self.height, 0.0)
         out: FloatArray = np.minimum(self.box_clearance_batch(box_lo, box_hi, hook), ground)
+        return out
+
+    def clearance_axis_major(self, lo_t: FloatArray, hi_t: FloatArray, hook: FloatArray) -> FloatArray:
+        """:meth:`clearance_batch` with the grown boxes axis-major, ``(3, M, N)``: the same values, faster."""
+        centre = hook.T.copy()  # a copy: a single environment's hook must not change
+        centre[2] -= self.half[2]
+        out: FloatArray = np.minimum(points_boxes_min_distance(centre, lo_t, hi_t),
+                                     np.maximum(hook[:, 2] - self.height, 0.0))
         return out
 
     def box_clearance_batch(self, box_lo: FloatArray, box_hi: FloatArray, hook: FloatArray) -> FloatArray:

@@ -255,11 +255,15 @@ def finalize_batch(crane: Crane, raw: IKBatchResult, points: FloatArray, tol: fl
     """Vectorized :func:`finalize`: re-check every row by the closed-form FK and the joint limits."""
     q = np.asarray(raw.q, dtype=np.float64).reshape(-1, 7)
     finite = np.all(np.isfinite(q), axis=1)
-    q = np.where(finite[:, None], q, crane.home)
+    if not finite.all():
+        q = np.where(finite[:, None], q, crane.home)
     inside = crane.limits.contains(q, tol=LIMIT_TOL)
-    if not crane.limits.contains(q).all():
-        q = crane.limits.clip(q)
-    error = np.linalg.norm(crane.position(q) - points, axis=1)
+    clipped = crane.limits.clip(q)
+    if not np.array_equal(clipped, q):  # rounding (or, on failure, gross) overshoots: return q within the limits
+        q = clipped
+    diff = crane.position(q)
+    diff -= points
+    error = np.sqrt(np.einsum("ij,ij->i", diff, diff))
     window = crane.spec.outer_boom_window
     in_window = np.ones(len(q), dtype=bool)
     if window is not None:

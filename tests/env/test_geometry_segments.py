@@ -1,4 +1,4 @@
-"""geometry: the segment-to-box distance and the points-to-boxes distance (axis-major, for the vector step)."""
+"""The batched segment-to-box distance (more cases) and the axis-major points-to-boxes distance."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from robocrane.env.geometry import point_box_distance_scalar, points_boxes_min_distance, segments_boxes_distance
+from robocrane.env.geometry import point_box_distance_scalar, points_boxes_min_distance
 from robocrane.env.segment_distance import segment_box_distance, segment_box_distance_scalar
 
 
@@ -32,16 +32,15 @@ def test_hand_values() -> None:
     # through the box; a point beside it (3, 4, 0); across a face in its plane (0 / 0 crossings); a point in
     # a face's plane, 2 beyond the box
     expected = [4.0, math.sqrt(8.0), math.sqrt(8.0), 0.0, 5.0, 0.0, 2.0]
-    np.testing.assert_allclose(segments_boxes_distance(start, end, lo, hi), expected, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(segment_box_distance(start, end, lo, hi), expected, rtol=0, atol=1e-12)
 
 
 def test_equals_the_scalar_twin_and_a_dense_search(rng: np.random.Generator) -> None:
     start, end, lo, hi = _cases(rng, 800)
-    got = segments_boxes_distance(start, end, lo, hi)
+    got = segment_box_distance(start, end, lo, hi)
     scalar = [segment_box_distance_scalar(tuple(a), tuple(b), tuple(c), tuple(d))
               for a, b, c, d in zip(start.tolist(), end.tolist(), lo.tolist(), hi.tolist(), strict=True)]
     np.testing.assert_allclose(got, scalar, rtol=0, atol=1e-12)
-    np.testing.assert_allclose(got, segment_box_distance(start, end, lo, hi), rtol=0, atol=1e-12)
     t = np.linspace(0.0, 1.0, 20001)[:, None, None]
     for i in range(0, 300, 100):  # the first 300 (parallel, axis-aligned and point cases among them)
         rows = slice(i, i + 100)
@@ -55,7 +54,7 @@ def test_equals_the_scalar_twin_and_a_dense_search(rng: np.random.Generator) -> 
 def test_matches_coal(rng: np.random.Generator) -> None:
     coal = pytest.importorskip("coal")
     start, end, lo, hi = _cases(rng, 300)
-    got = segments_boxes_distance(start, end, lo, hi)
+    got = segment_box_distance(start, end, lo, hi)
     checked = 0
     for i in range(len(start)):
         length = float(np.linalg.norm(end[i] - start[i]))
@@ -74,7 +73,7 @@ def test_matches_coal(rng: np.random.Generator) -> None:
 
 
 def test_empty() -> None:
-    assert segments_boxes_distance(*(np.zeros((0, 3)),) * 4).shape == (0,)
+    assert segment_box_distance(*(np.zeros((0, 3)),) * 4).shape == (0,)
 
 
 def test_points_boxes_min_distance_equals_the_scalar_twin(rng: np.random.Generator) -> None:
