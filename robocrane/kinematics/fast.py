@@ -157,7 +157,8 @@ def solve_nearest(k: IKConstants, x: float, y: float, z: float, q0: Sequence[flo
     t1_back: float | None = t1_0
     if r != 0.0:  # the slews alpha and alpha + pi nearest t1_0 in the window (scalar.slew, inlined)
         alpha = math.atan2(y, x)
-        t = alpha + TAU * round((t1_0 - alpha) / TAU)
+        t = t1_0 - alpha  # round(t / TAU) is 0 when |t| <= pi (a builtin call saved)
+        t = alpha + (0.0 if -_PI <= t <= _PI else TAU * round(t / TAU))
         if t > t1_hi + EPS_RAD:
             t -= TAU
         elif t < t1_lo - EPS_RAD:
@@ -165,7 +166,8 @@ def solve_nearest(k: IKConstants, x: float, y: float, z: float, q0: Sequence[flo
         t1_front = None if t < t1_lo - EPS_RAD or t > t1_hi + EPS_RAD else (
             t1_lo if t < t1_lo else (t1_hi if t > t1_hi else t))
         alpha += _PI
-        t = alpha + TAU * round((t1_0 - alpha) / TAU)
+        t = t1_0 - alpha
+        t = alpha + (0.0 if -_PI <= t <= _PI else TAU * round(t / TAU))
         if t > t1_hi + EPS_RAD:
             t -= TAU
         elif t < t1_lo - EPS_RAD:
@@ -248,7 +250,7 @@ def solve_nearest(k: IKConstants, x: float, y: float, z: float, q0: Sequence[flo
         ext = math.hypot(w_r, w_z)
         ext = d_min if ext < d_min else (d_max if ext > d_max else ext)
         t3 = math.atan2(w_r, w_z) - t2 - t3_mid
-        t3 = t3 - TAU * round(t3 / TAU) + t3_mid
+        t3 = (t3 if -_PI <= t3 <= _PI else t3 - TAU * round(t3 / TAU)) + t3_mid
         t3 = t3_lo if t3 < t3_lo else (t3_hi if t3 > t3_hi else t3)
         d1, d2, d3, dd = t1 - t1_0, t2 - t2_0, t3 - t3_0, ext - ext_0
         cost = w1 * d1 * d1 + w2 * d2 * d2 + w3 * d3 * d3 + wd * dd * dd
@@ -485,9 +487,13 @@ def _walk(walk: tuple[Any, ...], p_r: float, p_z: float, rho2: float, base: floa
     if not mask:
         return _UNSURE
     gamma, inv = math.atan2(p_z, p_r), 1.0 / rho
-    up, dn, up_gen, dn_gen = -_INF, _INF, 0, 0
-    for bit in _BITS[mask]:  # the first jump each way: the farthest next boundary of the violated constraints
-        if bit == 1:  # the enumeration's breakpoints mid0 -+ acos(arg), by its formulas
+    # The first jump each way, to the farthest next boundary of the violated constraints: its distance from t2_0
+    # [rad], the breakpoint (centre mid0 and offset -+acos, by the enumeration's formulas) and its constraint.
+    up = dn = -1.0
+    up_mid = up_off = dn_mid = dn_off = 0.0
+    up_gen = dn_gen = 0
+    for bit in _BITS[mask]:
+        if bit == 1:
             mid0, arg, inside = -gamma, (rho2 + numer_min) * pair_scale * inv, False
         elif bit == 2:
             mid0, arg, inside = -gamma, (rho2 + numer_max) * pair_scale * inv, True
@@ -502,30 +508,38 @@ def _walk(walk: tuple[Any, ...], p_r: float, p_z: float, rho2: float, base: floa
             # everywhere, which a violated constraint cannot)
             return None if (arg > 0.0) == inside else _UNSURE
         half = math.acos(arg)
-        v = mid0 - half - t2_mid
-        lower = (v if -_PI <= v <= _PI else v - TAU * round(v / TAU)) + t2_mid
-        v = mid0 + half - t2_mid
-        upper = (v if -_PI <= v <= _PI else v - TAU * round(v / TAU)) + t2_mid
-        # going up, a constraint holding inside its arc is entered at its lower breakpoint, else at its upper
-        v, v_dn = (lower, upper) if inside else (upper, lower)
-        if v <= t2_0:
-            v += TAU
-        if v > up:
-            up, up_gen = v, bit
-        if v_dn >= t2_0:
-            v_dn -= TAU
-        if v_dn < dn:
-            dn, dn_gen = v_dn, bit
-    key_up, key_dn = up - t2_0, t2_0 - dn
-    first_up = key_up <= key_dn
-    x, gen, key, other = (up, up_gen, key_up, key_dn) if first_up else (dn, dn_gen, key_dn, key_up)
+        d = t2_0 - mid0
+        if not -_PI <= d <= _PI:
+            d -= TAU * round(d / TAU)
+        if inside:  # violated off the arc |d| <= half: entered at mid0 - half going up, at mid0 + half going down
+            to_up = -half - d if d < 0.0 else TAU - half - d
+            to_dn = TAU - half - half - to_up
+            off = -half
+        else:  # violated on the arc |d| < half: left at mid0 + half going up, at mid0 - half going down
+            to_up = half - d
+            to_dn = half + half - to_up
+            off = half
+        if to_up > up:
+            up, up_mid, up_off, up_gen = to_up, mid0, off, bit
+        if to_dn > dn:
+            dn, dn_mid, dn_off, dn_gen = to_dn, mid0, -off, bit
+    # The nearer way; if it has no breakpoint in the luff window, the other, with no competitor.
+    if up <= dn:
+        key, other, mid0, off, gen, far_mid, far_off, far_gen = up, dn, up_mid, up_off, up_gen, dn_mid, dn_off, dn_gen
+    else:
+        key, other, mid0, off, gen, far_mid, far_off, far_gen = dn, up, dn_mid, dn_off, dn_gen, up_mid, up_off, up_gen
+    v = mid0 + off - t2_mid
+    x = (v if -_PI <= v <= _PI else v - TAU * round(v / TAU)) + t2_mid
     if not t2_lo + WALK_DELTA < x < t2_hi - WALK_DELTA:
         if t2_lo - WALK_DELTA <= x <= t2_hi + WALK_DELTA:
             return _UNSURE  # at a window end
-        # none this way: the other way
-        x, gen, key, other = (dn, dn_gen, key_dn, _INF) if first_up else (up, up_gen, key_up, _INF)
+        v = far_mid + far_off - t2_mid
+        x = (v if -_PI <= v <= _PI else v - TAU * round(v / TAU)) + t2_mid
+        key, other, gen = other, _INF, far_gen
         if not t2_lo + WALK_DELTA < x < t2_hi - WALK_DELTA:
             return None if x < t2_lo - WALK_DELTA or x > t2_hi + WALK_DELTA else _UNSURE
+    if abs(abs(x - t2_0) - key) > WALK_DELTA:
+        return _UNSURE  # not the breakpoint at that distance (a luff window of nearly 360 deg)
     c, s = math.cos(x), math.sin(x)
     a = p_r * c - p_z * s
     b = p_r * s + p_z * c
@@ -538,7 +552,7 @@ def _walk(walk: tuple[Any, ...], p_r: float, p_z: float, rho2: float, base: floa
             or (gen != 4 and g1 <= m_f) or (narrow and gen != 8 and g2 <= m_f):
         return _UNSURE  # the other way may be as near, or another boundary is within WALK_DELTA
     if ceiling < _INF:  # the enumeration's bound at the answer's key (every earlier key is smaller)
-        key -= KEY_SLACK
+        key = abs(x - t2_0) - KEY_SLACK
         if key > 0.0 and floor + w2 * key * key > ceiling:
             return None
     return x
