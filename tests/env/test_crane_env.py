@@ -67,10 +67,9 @@ def test_lidar_sees_the_nearest_other_container() -> None:
     assert env._get_obs()[13] == pytest.approx(math.hypot(2.5, 1.5) / 6.0, abs=1e-7)
 
 
-def test_lidar_sees_the_booms(env: CraneLiftEnv) -> None:
+def test_lidar_sees_the_booms(env: CraneLiftEnv, coal_segment_box_distance) -> None:
     # The same start with both booms counted: the nearest object is now the crane's own boom. Its distance
     # is computed here from the joint values in info, the closed-form FK and coal.
-    coal = pytest.importorskip("coal")
     _, info = env.reset(options={"scenario": Scenario(1, (4.0, -14.0, 7.5), TARGET, OTHERS)})
     w, q = env.world, info["q"]
     base = w.site.setups[0].base
@@ -78,18 +77,9 @@ def test_lidar_sees_the_booms(env: CraneLiftEnv) -> None:
     knuckle = base.site_from_crane(w.crane.chain.frames(q)[3][:3, 3])  # DH frame 3 sits at the knuckle
     tip = np.array(env.hook) + [0.0, 0.0, w.rope_length]
     r = w.boom_half_width
-    size = w.size + 2 * r
-    center = np.array(env.hook) - [0.0, 0.0, w.size[2] / 2]
-    best = math.inf
-    for a, b in ((pivot, knuckle), (knuckle, tip)):
-        length = float(np.linalg.norm(b - a))
-        axis = (b - a) / length
-        x = np.cross(axis, [1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.cross(axis, [0.0, 1.0, 0.0])
-        x /= np.linalg.norm(x)
-        rot = np.column_stack([x, np.cross(axis, x), axis])
-        d = coal.distance(coal.Capsule(1e-9, length), coal.Transform3s(rot, (a + b) / 2), coal.Box(*size),
-                          coal.Transform3s(np.eye(3), center), coal.DistanceRequest(), coal.DistanceResult())
-        best = min(best, d)
+    lo = np.array(env.hook) - [*w.half[:2], w.size[2]] - r
+    hi = np.array(env.hook) + [*w.half[:2], 0.0] + r
+    best = min(coal_segment_box_distance(pivot, knuckle, lo, hi), coal_segment_box_distance(knuckle, tip, lo, hi))
     assert 0.0 < best < math.hypot(2.5, 1.5)
     assert env.clear == pytest.approx(best, abs=1e-6)
     assert env._get_obs()[13] == pytest.approx(best / 6.0, abs=1e-6)

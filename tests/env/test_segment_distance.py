@@ -33,7 +33,8 @@ def _random_cases(rng: np.random.Generator, n: int) -> tuple[np.ndarray, ...]:
     start = rng.uniform(-3, 3, (n, 3))
     end = rng.uniform(-3, 3, (n, 3))
     end[: n // 10, 0] = start[: n // 10, 0]  # segments parallel to a face
-    end[n // 10: n // 8] = start[n // 10: n // 8]  # points
+    end[n // 10: n // 8, 1:] = start[n // 10: n // 8, 1:]  # along an axis
+    end[n // 8: n // 6] = start[n // 8: n // 6]  # points
     center = rng.uniform(-1, 1, (n, 3))
     half = rng.uniform(0.1, 1.5, (n, 3))
     return start, end, center - half, center + half
@@ -53,19 +54,17 @@ def test_matches_a_dense_search_and_the_scalar_twin(rng: np.random.Generator) ->
     np.testing.assert_allclose(scalar, got, rtol=0, atol=1e-12)
 
 
-def test_matches_coal(rng: np.random.Generator) -> None:
-    coal = pytest.importorskip("coal")
+def test_matches_coal(rng: np.random.Generator, coal_segment_box_distance) -> None:
     start, end, lo, hi = _random_cases(rng, 300)
     got = segment_box_distance(start, end, lo, hi)
+    checked = 0
     for i in range(len(start)):
-        length = float(np.linalg.norm(end[i] - start[i]))
-        if length < 1e-9:
+        if np.linalg.norm(end[i] - start[i]) < 1e-9:
             continue
-        axis = (end[i] - start[i]) / length
-        x = np.cross(axis, [1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.cross(axis, [0.0, 1.0, 0.0])
-        x /= np.linalg.norm(x)
-        rot = np.column_stack([x, np.cross(axis, x), axis])
-        ref = coal.distance(coal.Capsule(1e-9, length), coal.Transform3s(rot, (start[i] + end[i]) / 2),
-                            coal.Box(*(hi[i] - lo[i])), coal.Transform3s(np.eye(3), (lo[i] + hi[i]) / 2),
-                            coal.DistanceRequest(), coal.DistanceResult())
-        assert max(ref, 0.0) == pytest.approx(got[i], abs=1e-7)
+        assert coal_segment_box_distance(start[i], end[i], lo[i], hi[i]) == pytest.approx(got[i], abs=1e-7)
+        checked += 1
+    assert checked > 200
+
+
+def test_empty() -> None:
+    assert segment_box_distance(*(np.zeros((0, 3)),) * 4).shape == (0,)

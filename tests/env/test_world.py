@@ -59,7 +59,7 @@ def test_clearance_matches_coal(world3: LiftWorld, rng: np.random.Generator) -> 
         assert world3.clearance(int(k[i]), grown, *hooks[i].tolist()) == pytest.approx(batch[i], abs=1e-12)
 
 
-def test_boom_distances_match_coal(rng: np.random.Generator) -> None:
+def test_boom_distances_match_coal(rng: np.random.Generator, coal_segment_box_distance) -> None:
     crane = robocrane.copma510()
     world = LiftWorld(builtin_site(1), crane, booms="all")
     inner = LiftWorld(builtin_site(1), crane, booms="inner")
@@ -80,8 +80,8 @@ def test_boom_distances_match_coal(rng: np.random.Generator) -> None:
         tip = hooks[i] + [0.0, 0.0, world.rope_length]
         lo = hooks[i] - [*world.half[:2], world.size[2]] - r
         hi = hooks[i] + [*world.half[:2], 0.0] + r
-        ref_inner = max(_coal_segment_box(pivot, knuckle, lo, hi), 0.0)
-        ref_all = min(ref_inner, max(_coal_segment_box(knuckle, tip, lo, hi), 0.0))
+        ref_inner = coal_segment_box_distance(pivot, knuckle, lo, hi)
+        ref_all = min(ref_inner, coal_segment_box_distance(knuckle, tip, lo, hi))
         assert d_inner[i] == pytest.approx(ref_inner, abs=1e-6)
         assert d_all[i] == pytest.approx(ref_all, abs=1e-6)
         assert inner.boom_distance(0, tuple(q[i]), *hooks[i].tolist()) == pytest.approx(d_inner[i], abs=1e-12)
@@ -93,22 +93,6 @@ def inner_knuckle_site(world: LiftWorld, q: np.ndarray) -> np.ndarray:
     """The knuckle by forward kinematics of frames 0-3 (Table 2), independent of the env's formula."""
     knuckle_crane = world.crane.chain.frames(q)[3][:3, 3]  # DH frame 3 sits at the end of the inner boom
     return world.site.setups[0].base.site_from_crane(knuckle_crane)
-
-
-def _coal_segment_box(start: np.ndarray, end: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> float:
-    """Distance from a segment (a capsule of radius 0) to a box, by coal."""
-    axis = end - start
-    length = float(np.linalg.norm(axis))
-    z = axis / length
-    x = np.cross(z, [1.0, 0.0, 0.0])
-    if np.linalg.norm(x) < 1e-6:
-        x = np.cross(z, [0.0, 1.0, 0.0])
-    x /= np.linalg.norm(x)
-    rot = np.column_stack([x, np.cross(z, x), z])  # the capsule lies along its local z
-    cap = coal.Transform3s(rot, (start + end) / 2)
-    box = coal.Transform3s(np.eye(3), (lo + hi) / 2)
-    return float(coal.distance(coal.Capsule(0.0, length), cap, coal.Box(*map(float, hi - lo)), box,
-                               coal.DistanceRequest(), coal.DistanceResult()))
 
 
 def test_world_rejects_bad_settings() -> None:
