@@ -38,6 +38,7 @@ if TYPE_CHECKING:  # pragma: no cover
 
 Q7 = tuple[float, float, float, float, float, float, float]
 _INF = math.inf
+_NAN = math.nan
 _PI = math.pi
 _KEY = itemgetter(0)
 #: How far the clipped luff's distance to the start luff can fall below a breakpoint's key [rad]
@@ -184,16 +185,19 @@ def solve_nearest(k: IKConstants, x: float, y: float, z: float, q0: Sequence[flo
     # so that the other is often skipped (the order does not change the winner).
     a_f, a_b = rc - zs, -rc - zs
     w2_f, w2_b = base - two_l3 * a_f, base - two_l3 * a_b
-    slew_f = slew_b = dd_f = dd_b = 0.0
+    slew_f = slew_b = dd_f = 0.0
+    dd_b = _NAN  # computed when needed: the back guess matters only when its slew term is below the front guess
     guess_f = guess_b = _INF
     if t1_front is not None:
         d1, dd_f = t1_front - t1_0, (math.sqrt(w2_f) if w2_f > 0.0 else 0.0) - ext_0
         slew_f = w1 * d1 * d1
         guess_f = slew_f + wd * dd_f * dd_f
     if t1_back is not None:
-        d1, dd_b = t1_back - t1_0, (math.sqrt(w2_b) if w2_b > 0.0 else 0.0) - ext_0
+        d1 = t1_back - t1_0
         slew_b = w1 * d1 * d1
-        guess_b = slew_b + wd * dd_b * dd_b
+        if slew_b < guess_f:  # else guess_b >= slew_b >= guess_f: the front goes first either way
+            dd_b = (math.sqrt(w2_b) if w2_b > 0.0 else 0.0) - ext_0
+            guess_b = slew_b + wd * dd_b * dd_b
     best_cost = ceiling = _INF
     b1 = b2 = b3 = b4 = 0.0
     found = False
@@ -222,6 +226,8 @@ def solve_nearest(k: IKConstants, x: float, y: float, z: float, q0: Sequence[flo
                 ok = _outer_ok(p_r, p_z, outer, outer_all, c0, s0, FAST_MARGIN_M)
         if ok:
             if ceiling < _INF:  # keeping t2_0, its extension is sqrt(|w|^2) to reach_slack, unclipped (the margin)
+                if dd != dd:
+                    dd = (math.sqrt(w2_0) if w2_0 > 0.0 else 0.0) - ext_0
                 gap = (dd if dd > 0.0 else -dd) - reach_slack
                 if gap > 0.0 and floor + wd * gap * gap > ceiling:
                     continue
