@@ -120,9 +120,10 @@ def pack(k: IKConstants) -> tuple[Any, ...]:
     # When the shortcut holds, |p| <= l3 + d_max and |w| >= d_min + FAST_MARGIN_M: sqrt(|w|^2) is then within
     # reach_slack of the solver's extension.
     reach_slack = EXT_SLACK + W2_ROUNDING * ((lim.l3 + lim.d_max) ** 2 + lim.l3sq) / math.sqrt(lim.fast_w2_lo)
-    found = (lim.l1, lim.l3, lim.l3sq, two_l3, k.t1_lo, k.t1_hi, lim.t2_lo, lim.t2_hi, lim.t3_lo, lim.t3_hi,
-             lim.t3_mid, lim.d_min, lim.d_max, *k.weights, lim.fast_w2_lo, lim.fast_w2_hi, lim.w2_lo, lim.w2_hi,
-             reach_slack, pair, *fold_pair, folds, lim.fold_all, outer, lim.outer_all, tele, ends, search, search[-1])
+    found = (lim.l1, lim.l3, lim.l3sq, two_l3, k.t1_lo, k.t1_hi, k.t1_lo - EPS_RAD, k.t1_hi + EPS_RAD, lim.t2_lo,
+             lim.t2_hi, lim.t3_lo, lim.t3_hi, lim.t3_mid, lim.d_min, lim.d_max, *k.weights, lim.fast_w2_lo,
+             lim.fast_w2_hi, lim.w2_lo, lim.w2_hi, reach_slack, pair, *fold_pair, folds, lim.fold_all, outer,
+             lim.outer_all, tele, ends, search, search[-1])
     k.extra[_PACK] = found
     return found
 
@@ -143,9 +144,9 @@ def _walk_pack(lim: PlanarLimits, fold_pair: tuple[float, ...]) -> tuple[Any, ..
 
 def solve_nearest(k: IKConstants, x: float, y: float, z: float, q0: Sequence[float]) -> Q7 | None:
     """:func:`solve_point` on the crane's constants ``k`` (finite inputs)."""
-    (l1, l3, l3sq, two_l3, t1_lo, t1_hi, t2_lo, t2_hi, t3_lo, t3_hi, t3_mid, d_min, d_max, w1, w2, w3, wd,
-     fw2_lo, fw2_hi, w2_lo, w2_hi, reach_slack, pair, f1c, f1s, f1l, f2c, f2s, f2l, folds, fold_all, outer,
-     outer_all, tele, ends, search, walk) = k.extra.get(_PACK) or pack(k)
+    (l1, l3, l3sq, two_l3, t1_lo, t1_hi, t1_lo_w, t1_hi_w, t2_lo, t2_hi, t3_lo, t3_hi, t3_mid, d_min, d_max, w1,
+     w2, w3, wd, fw2_lo, fw2_hi, w2_lo, w2_hi, reach_slack, pair, f1c, f1s, f1l, f2c, f2s, f2l, folds, fold_all,
+     outer, outer_all, tele, ends, search, walk) = k.extra.get(_PACK) or pack(k)
     t1_0 = q0[0]
     t1_0 = t1_lo if t1_0 < t1_lo else (t1_hi if t1_0 > t1_hi else t1_0)
     t2_0 = q0[1]
@@ -160,20 +161,20 @@ def solve_nearest(k: IKConstants, x: float, y: float, z: float, q0: Sequence[flo
         alpha = math.atan2(y, x)
         t = t1_0 - alpha  # round(t / TAU) is 0 when |t| <= pi (a builtin call saved)
         t = alpha + (0.0 if -_PI <= t <= _PI else TAU * round(t / TAU))
-        if t > t1_hi + EPS_RAD:
+        if t > t1_hi_w:
             t -= TAU
-        elif t < t1_lo - EPS_RAD:
+        elif t < t1_lo_w:
             t += TAU
-        t1_front = None if t < t1_lo - EPS_RAD or t > t1_hi + EPS_RAD else (
+        t1_front = None if t < t1_lo_w or t > t1_hi_w else (
             t1_lo if t < t1_lo else (t1_hi if t > t1_hi else t))
         alpha += _PI
         t = t1_0 - alpha
         t = alpha + (0.0 if -_PI <= t <= _PI else TAU * round(t / TAU))
-        if t > t1_hi + EPS_RAD:
+        if t > t1_hi_w:
             t -= TAU
-        elif t < t1_lo - EPS_RAD:
+        elif t < t1_lo_w:
             t += TAU
-        t1_back = None if t < t1_lo - EPS_RAD or t > t1_hi + EPS_RAD else (
+        t1_back = None if t < t1_lo_w or t > t1_hi_w else (
             t1_lo if t < t1_lo else (t1_hi if t > t1_hi else t))
     c0, s0 = math.cos(t2_0), math.sin(t2_0)
     # Shared by both sides (p_r = +-r): |p|^2 and the products giving A = p_r c0 - p_z s0, B = p_r s0 + p_z c0.
@@ -202,16 +203,14 @@ def solve_nearest(k: IKConstants, x: float, y: float, z: float, q0: Sequence[flo
     b1 = b2 = b3 = b4 = 0.0
     found = False
     for front in (_BACK_FIRST if guess_b < guess_f else _FRONT_FIRST):
-        if front:
-            if t1_front is None:
+        if front:  # (a side whose slew alone costs more than the best side cannot win)
+            if t1_front is None or slew_f > ceiling:
                 continue
             t1, p_r, a, b, w2_0, floor, dd = t1_front, r, a_f, rs + zc, w2_f, slew_f, dd_f
         else:
-            if t1_back is None:
+            if t1_back is None or slew_b > ceiling:
                 continue
             t1, p_r, a, b, w2_0, floor, dd = t1_back, -r, a_b, zc - rs, w2_b, slew_b, dd_b
-        if floor > ceiling:
-            continue  # its slew alone costs more than the best side
         ok = False
         if fw2_lo <= w2_0 <= fw2_hi:  # the shortcut: the current luff reaches with a margin
             if pair:
