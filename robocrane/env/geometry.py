@@ -10,9 +10,8 @@ the centre of ``A`` to ``B`` grown by the half sizes of ``A`` (their Minkowski d
 It is 0 for touching or overlapping boxes (no penetration depth is needed: contact ends the episode).
 A box is stored as ``lo``/``hi`` corner arrays of shape ``(..., 3)`` [m].
 
-The crane's booms are segments swept by an axis-aligned cube of half width ``r`` (the Minkowski sum of
-the segment and the cube); such a boom meets a box exactly when the segment meets the box grown by ``r``,
-which the slab test of :func:`segments_hit_boxes` decides.
+The crane's booms are segments swept by an axis-aligned cube of half width ``r``; their distances to the
+container are in :mod:`robocrane.env.segment_distance`.
 """
 
 from __future__ import annotations
@@ -30,8 +29,6 @@ __all__ = [
     "point_box_distance",
     "merge_boxes",
     "points_boxes_min_distance",
-    "segments_hit_boxes",
-    "segment_hits_box",
 ]
 
 
@@ -71,54 +68,6 @@ def points_boxes_min_distance(points_t: FloatArray, lo_t: FloatArray, hi_t: Floa
     sq += gap[2]
     out: FloatArray = np.sqrt(sq.min(axis=0))
     return out
-
-
-def segments_hit_boxes(start: FloatArray, end: FloatArray, lo: FloatArray, hi: FloatArray) -> BoolArray:
-    """Whether segments ``start -> end`` meet closed boxes ``[lo, hi]``: the slab test, broadcast on leading axes.
-
-    Args:
-        start: Segment starts, ``(..., 3)`` [m].
-        end: Segment ends, ``(..., 3)`` [m].
-        lo: Lower box corners, ``(..., 3)`` [m].
-        hi: Upper box corners, ``(..., 3)`` [m].
-
-    Returns:
-        Booleans of the broadcast leading shape; touching counts as meeting.
-    """
-    direction = end - start
-    with np.errstate(divide="ignore", invalid="ignore"):
-        inv = 1.0 / direction
-        t_a = (lo - start) * inv
-        t_b = (hi - start) * inv
-    t_near = np.minimum(t_a, t_b)
-    t_far = np.maximum(t_a, t_b)
-    # A zero direction component gives +-inf (outside the slab: empty interval) or nan (start on a face):
-    # fmax/fmin ignore nan, which keeps that axis unconstrained, as it must be for a start on the face.
-    t_enter = np.fmax(np.fmax(np.fmax(t_near[..., 0], t_near[..., 1]), t_near[..., 2]), 0.0)
-    t_exit = np.fmin(np.fmin(np.fmin(t_far[..., 0], t_far[..., 1]), t_far[..., 2]), 1.0)
-    result: BoolArray = t_enter <= t_exit
-    return result
-
-
-def segment_hits_box(start: tuple[float, float, float], end: tuple[float, float, float],
-                     lo: tuple[float, float, float], hi: tuple[float, float, float]) -> bool:
-    """Scalar twin of :func:`segments_hit_boxes` for one segment and one box (plain Python floats)."""
-    t_enter, t_exit = 0.0, 1.0
-    for axis in range(3):
-        s, d = start[axis], end[axis] - start[axis]
-        if d == 0.0:
-            if s < lo[axis] or s > hi[axis]:
-                return False
-            continue
-        t_a = (lo[axis] - s) / d
-        t_b = (hi[axis] - s) / d
-        if t_a > t_b:
-            t_a, t_b = t_b, t_a
-        t_enter = max(t_enter, t_a)
-        t_exit = min(t_exit, t_b)
-        if t_enter > t_exit:
-            return False
-    return True
 
 
 def point_box_distance_scalar(x: float, y: float, z: float, box: tuple[float, ...]) -> float:

@@ -10,8 +10,6 @@ from robocrane.env.geometry import (
     merge_boxes,
     point_box_distance,
     point_box_distance_scalar,
-    segment_hits_box,
-    segments_hit_boxes,
 )
 
 coal = pytest.importorskip("coal")
@@ -53,46 +51,6 @@ def test_point_box_distance_scalar_twin(rng: np.random.Generator) -> None:
     ref = np.array([coal_box_distance(p, (1e-9,) * 3, (a + b) / 2, b - a) for p, a, b in zip(pts, lo, hi, strict=True)])
     outside = ref > 1e-6
     np.testing.assert_allclose(vec[outside], ref[outside], atol=1e-7)
-
-
-def coal_segment_box(start, end, lo, hi) -> float:
-    """Distance from a segment (a capsule of radius 0) to a box, by coal."""
-    start, end = np.asarray(start, float), np.asarray(end, float)
-    axis = end - start
-    length = float(np.linalg.norm(axis))
-    z = axis / length
-    x = np.cross(z, [1.0, 0.0, 0.0])
-    if np.linalg.norm(x) < 1e-6:
-        x = np.cross(z, [0.0, 1.0, 0.0])
-    x /= np.linalg.norm(x)
-    rot = np.column_stack([x, np.cross(z, x), z])  # the capsule lies along its local z
-    req, res = coal.DistanceRequest(), coal.DistanceResult()
-    cap = coal.Transform3s(rot, (start + end) / 2)
-    box = coal.Transform3s(np.eye(3), (np.asarray(lo) + np.asarray(hi)) / 2)
-    return float(coal.distance(coal.Capsule(0.0, length), cap, coal.Box(*(np.asarray(hi) - lo)), box, req, res))
-
-
-def test_segment_box_slab_test_matches_coal(rng: np.random.Generator) -> None:
-    start = rng.uniform(-4, 4, (400, 3))
-    end = start + rng.uniform(-6, 6, (400, 3))
-    lo = rng.uniform(-2, 0, (400, 3))
-    hi = lo + rng.uniform(1.0, 4, (400, 3))
-    ours = segments_hit_boxes(start, end, lo, hi)
-    ref = np.array([coal_segment_box(*args) for args in zip(start, end, lo, hi, strict=True)])
-    clear = np.abs(ref) > 1e-6  # leave out grazing contacts, where rounding decides
-    assert ours[clear].sum() > 25 and (~ours[clear]).sum() > 25  # both outcomes were drawn
-    np.testing.assert_array_equal(ours[clear], ref[clear] <= 0.0)
-    for args, hit in zip(zip(start, end, lo, hi, strict=True), ours, strict=True):
-        assert segment_hits_box(*(tuple(a) for a in args)) == hit
-
-
-def test_segment_parallel_to_a_face() -> None:
-    lo, hi = np.zeros(3), np.ones(3)
-    along_face = segments_hit_boxes(np.array([-1.0, 0.0, 0.5]), np.array([2.0, 0.0, 0.5]), lo, hi)
-    outside = segments_hit_boxes(np.array([-1.0, -0.1, 0.5]), np.array([2.0, -0.1, 0.5]), lo, hi)
-    assert bool(along_face) and not bool(outside)
-    assert segment_hits_box((-1.0, 0.0, 0.5), (2.0, 0.0, 0.5), (0, 0, 0), (1, 1, 1))
-    assert not segment_hits_box((-1.0, -0.1, 0.5), (2.0, -0.1, 0.5), (0, 0, 0), (1, 1, 1))
 
 
 def test_merge_boxes_keeps_the_union(rng: np.random.Generator) -> None:
