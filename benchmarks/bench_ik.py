@@ -25,6 +25,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import importlib.metadata
+import math
 import os
 import platform
 import statistics
@@ -178,8 +179,29 @@ def klampt_rows(crane: robocrane.Crane, urdf: Path, targets: np.ndarray, repeat:
         return config()
 
     set_random_seed(0)
+    KLAMPT_GLOBAL.append((world, restarts))  # the world too: the robot lives only as long as it does
     return [measure(names[0], crane, local, targets, repeat),
             measure(names[1], crane, restarts, targets, repeat, "seed 0 via set_random_seed")]
+
+
+#: Klampt's world and ``solve_global`` solve function once :func:`klampt_rows` has built them (for
+#: :func:`head_to_head`).
+KLAMPT_GLOBAL: list[tuple[object, SolveFn]] = []
+
+
+def head_to_head(crane: robocrane.Crane, targets: np.ndarray, ours: SolveFn, theirs: SolveFn,
+                 rounds: int) -> tuple[list[float], list[float]]:
+    """Pass medians [us] of ``ours`` and ``theirs``, their passes alternated ``rounds`` times.
+
+    The table's rows time each solver's passes back to back, minutes apart from the other solvers',
+    and the shared cores drift by up to 50 % within minutes; alternating the passes puts both solvers
+    in the same phases of the machine, so the ratio of their medians is the fairer comparison.
+    """
+    mine, peer = [], []
+    for _ in range(rounds):
+        mine.append(measure("ours", crane, ours, targets, 1).median_us or math.nan)
+        peer.append(measure("theirs", crane, theirs, targets, 1).median_us or math.nan)
+    return mine, peer
 
 
 def rtb_rows(crane: robocrane.Crane, urdf: Path, targets: np.ndarray, repeat: int) -> list[Row]:
@@ -283,8 +305,8 @@ def table(rows: Sequence[Row]) -> str:
     return "\n".join(lines)
 
 
-def verdicts(rows: Sequence[Row]) -> list[str]:
-    """The issue's targets, each with the measured figure and met / NOT met."""
+def verdicts(rows: Sequence[Row], duel: tuple[list[float], list[float]] | None = None) -> list[str]:
+    """The issue's targets, each with the measured figure and met / NOT met (the 4x one head to head if run)."""
     by_name = {row.name: row for row in rows}
 
     def ok(flag: bool) -> str:
@@ -294,7 +316,11 @@ def verdicts(rows: Sequence[Row]) -> list[str]:
     cf, klampt = by_name.get("robocrane closed-form"), by_name.get("Klampt ik.solve_global (100 restarts)")
     if cf and cf.success is not None:
         out.append(f"- closed-form 100 % success: {100 * cf.success:.1f} %, {ok(cf.success == 1.0)}")
-        if klampt and klampt.median_us and cf.median_us:
+        if duel is not None:
+            mine, peer = statistics.median(duel[0]), statistics.median(duel[1])
+            out.append(f"- closed-form single-solve median >= 4x faster than Klampt with restarts (head to head): "
+                       f"{peer:.1f} us / {mine:.1f} us = {peer / mine:.2f}x, {ok(peer / mine >= 4.0)}")
+        elif klampt and klampt.median_us and cf.median_us:
             ratio = klampt.median_us / cf.median_us
             out.append(f"- closed-form single-solve median >= 4x faster than Klampt with restarts: "
                        f"{klampt.median_us:.1f} us / {cf.median_us:.1f} us = {ratio:.2f}x, {ok(ratio >= 4.0)}")
@@ -315,6 +341,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=2026, help="seed of the target sample (default 2026)")
     parser.add_argument("--repeat", type=int, default=3, help="passes per solver; medians reported (default 3)")
     parser.add_argument("--batch", type=int, default=1_000_000, help="targets for the batched closed form")
+    parser.add_argument("--rounds", type=int, default=5,
+                        help="alternated passes of Crane.ik and Klampt's solve_global for the 4x verdict (0: off)")
     args = parser.parse_args(argv)
     if args.targets < 1 or args.repeat < 1 or args.batch < 100:
         parser.error("--targets and --repeat must be positive, --batch at least 100")
@@ -327,12 +355,23 @@ def main(argv: Sequence[str] | None = None) -> int:
         rows += klampt_rows(crane, urdf, targets, args.repeat)
         rows += rtb_rows(crane, urdf, targets, args.repeat)
         rows += qp_solver_rows(crane, targets)
+        duel = None
+        if KLAMPT_GLOBAL and args.rounds > 0:
+            duel = head_to_head(crane, targets, lambda p: crane.ik(p, method="closed-form").q, KLAMPT_GLOBAL[0][1],
+                                args.rounds)
     print(f"# IK benchmark: {args.targets} targets (seed {args.seed}), each from home, {args.repeat} passes\n")
     print(f"Machine: {environment()}\n")
     print(f"Command: {' '.join(['python benchmarks/bench_ik.py', *(argv if argv is not None else sys.argv[1:])])}\n")
     print(table(rows))
+    if duel is not None:
+        mine, peer = duel
+        ratios = [b / a for a, b in zip(mine, peer, strict=True)]
+        print(f"\nHead to head, passes alternated ({args.rounds} rounds): Klampt ik.solve_global "
+              f"{statistics.median(peer):.1f} us, Crane.ik closed-form {statistics.median(mine):.1f} us (medians of "
+              f"the pass medians), ratio {statistics.median(peer) / statistics.median(mine):.2f}x (per round "
+              f"{min(ratios):.2f}-{max(ratios):.2f}x)")
     print("\nTargets of issue 3:")
-    print("\n".join(verdicts(rows)))
+    print("\n".join(verdicts(rows, duel)))
     return 0
 
 

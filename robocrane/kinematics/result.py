@@ -53,13 +53,23 @@ class IKResult:
         The lean path of ``Crane.ik`` (:func:`robocrane.kinematics.ik.solve`): the same fields as the
         constructor gives (``iterations`` 0, ``reason`` empty), with ``q`` and ``target`` read-only
         float64 arrays viewing immutable bytes (their WRITEABLE flag cannot be set back), built
-        without the dataclass machinery (a few hundred nanoseconds instead of about two microseconds).
+        without the dataclass machinery (a few hundred nanoseconds instead of about two microseconds);
+        ``target`` is built on first access.
         """
         result = object.__new__(cls)
         _set(result, "__dict__", {"q": _array(_PACK_Q(*q)), "success": True, "position_error": position_error,
-                                  "method": method, "iterations": 0, "reason": "",
-                                  "target": _array(_PACK_TARGET(*target))})
+                                  "method": method, "iterations": 0, "reason": "", "_target": tuple(target)})
         return result
+
+    def __getattr__(self, name: str) -> FloatArray:
+        # Only for results of ``solved``: their ``target`` array is built on first access (most callers
+        # read only ``q``), from the floats kept under ``_target``; every other missing name is an error.
+        found = self.__dict__.get("_target") if name == "target" else None
+        if found is None:
+            raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+        array: FloatArray = _array(_PACK_TARGET(*found))
+        self.__dict__["target"] = array
+        return array
 
 
 @dataclass(frozen=True)
