@@ -33,9 +33,10 @@ def solve_arrays(k: IKConstants, points: FloatArray, q0: FloatArray, policy: str
     """
     n = points.shape[0]
     starts = np.broadcast_to(q0, (n, 7))
-    q = np.array(starts, dtype=np.float64)
-    ok = np.zeros(n, dtype=bool)
     nearest = nearest_solver(k) if policy == "nearest" else None
+    # NearestBatch.solve fills whole rows (failed rows with their q0): no copy of the starts is needed then
+    q = np.empty((n, 7)) if nearest is not None and telescoping == "sequential" else np.array(starts, dtype=np.float64)
+    ok = np.zeros(n, dtype=bool)
     for lo in range(0, n, BLOCK):
         hi = min(lo + BLOCK, n)
         if nearest is not None and telescoping == "sequential":

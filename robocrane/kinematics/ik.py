@@ -240,12 +240,15 @@ def _clip_or_nan(value: float, lo: float, hi: float) -> float:
 
 
 def start_configurations(crane: Crane, q0: Any, n: int) -> FloatArray:
-    """Starts for ``n`` targets: ``q0`` of shape (7,) (shared) or (n, 7), validated and clipped; home when None."""
+    """Starts for ``n`` targets, ``(n, 7)``: ``q0`` of shape (7,) (shared) or (n, 7), validated and clipped.
+
+    Home when None. A shared start is a read-only broadcast view (no copy of n rows).
+    """
     if q0 is None:
-        return np.broadcast_to(crane.home, (n, 7)).copy()
+        return np.broadcast_to(crane.home, (n, 7))
     arr = crane.check_q(q0)
     if arr.ndim == 1:
-        arr = np.broadcast_to(arr, (n, 7))
+        return np.broadcast_to(crane.limits.clip(arr), (n, 7))
     if arr.shape != (n, 7):
         raise InvalidInputError(f"q0 must have shape (7,) or ({n}, 7) for {n} targets, got {arr.shape}")
     return crane.limits.clip(arr)
@@ -257,10 +260,14 @@ def finalize_batch(crane: Crane, raw: IKBatchResult, points: FloatArray, tol: fl
     finite = np.all(np.isfinite(q), axis=1)
     if not finite.all():
         q = np.where(finite[:, None], q, crane.home)
-    inside = crane.limits.contains(q, tol=LIMIT_TOL)
-    clipped = crane.limits.clip(q)
-    if not np.array_equal(clipped, q):  # rounding (or, on failure, gross) overshoots: return q within the limits
-        q = clipped
+    lower, upper = crane.limits.lower, crane.limits.upper
+    low, high = (q.min(axis=0), q.max(axis=0)) if len(q) else (lower, upper)
+    if np.all(low >= lower - LIMIT_TOL) and np.all(high <= upper + LIMIT_TOL):
+        inside = np.ones(len(q), dtype=bool)  # every row within the limits (column extremes say so)
+    else:
+        inside = crane.limits.contains(q, tol=LIMIT_TOL)
+    if np.any(low < lower) or np.any(high > upper):  # rounding (or, on failure, gross) overshoots: clip them
+        q = crane.limits.clip(q)
     diff = crane.position(q)
     diff -= points
     error = np.sqrt(np.einsum("ij,ij->i", diff, diff))

@@ -131,23 +131,21 @@ class ClosedFormBackend:
                     **options: Any) -> IKBatchResult:
         """Vectorized solve of ``(N, 3)`` targets [m] from ``q0`` ``(7,)`` or ``(N, 7)``.
 
-        Equals a loop of :meth:`solve`: rows that fail hold ``q0`` and a reason.
+        Equals a loop of :meth:`solve`: rows that fail hold ``q0`` and a reason. ``position_error`` is
+        NaN here: the dispatch (:func:`robocrane.kinematics.ik.finalize_batch`) measures it by the
+        closed-form FK of every row, and a second FK here would only repeat that.
         """
         policy, value, knuckle, telescoping = parse_options(crane, options)
         k = constants(crane)
         q, ok = batch.solve_arrays(k, points, q0, policy, value, knuckle, telescoping)
-        error = np.linalg.norm(crane.position(q) - points, axis=1) if points.shape[0] else np.zeros(0)
-        success = ok & (error <= tol)
         reasons: tuple[str, ...] = ("",) * points.shape[0]
-        failed = np.flatnonzero(~success)
-        if failed.size:
+        unsolved = np.flatnonzero(~ok)
+        if unsolved.size:
             listed = list(reasons)
             starts = np.broadcast_to(q0, (points.shape[0], 7))
-            unsolved = failed[~ok[failed]]
             texts = policy_reasons(crane, points[unsolved], starts[unsolved], policy, value, knuckle)
             for i, text in zip(unsolved.tolist(), texts, strict=True):
                 listed[i] = text
-            for i in failed[ok[failed]].tolist():  # pragma: no cover - the closed form is exact to ~1e-14 m
-                listed[i] = f"the closed-form answer misses the target by {error[i]:.3g} m (tolerance {tol:g} m)"
             reasons = tuple(listed)
-        return IKBatchResult(q=q, success=success, position_error=error, reasons=reasons, method=self.name)
+        return IKBatchResult(q=q, success=ok, position_error=np.full(points.shape[0], np.nan), reasons=reasons,
+                             method=self.name)
