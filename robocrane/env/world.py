@@ -213,16 +213,12 @@ class LiftWorld:
 
     def clearance_batch(self, box_lo: FloatArray, box_hi: FloatArray, hook: FloatArray) -> FloatArray:
         """Batched :meth:`clearance` against per-environment grown boxes ``(N, 3, M)`` and the ground."""
-        ground = np.maximum(hook[:, 2] - self.height, 0.0)
-        out: FloatArray = np.minimum(self.box_clearance_batch(box_lo, box_hi, hook), ground)
-        return out
+        return self.clearance_axis_major(box_lo.transpose(1, 2, 0), box_hi.transpose(1, 2, 0), hook)
 
     def clearance_axis_major(self, lo_t: FloatArray, hi_t: FloatArray, hook: FloatArray) -> FloatArray:
-        """:meth:`clearance_batch` with the grown boxes axis-major, ``(3, M, N)``: the same values, faster."""
-        centre = hook.T.copy()  # a copy: a single environment's hook must not change
-        centre[2] -= self.half[2]
-        out: FloatArray = np.minimum(points_boxes_min_distance(centre, lo_t, hi_t),
-                                     np.maximum(hook[:, 2] - self.height, 0.0))
+        """:meth:`clearance_batch` with the grown boxes axis-major, ``(3, M, N)`` (the vector step's layout)."""
+        ground = np.maximum(hook[:, 2] - self.height, 0.0)
+        out: FloatArray = np.minimum(self._box_clearance(lo_t, hi_t, hook), ground)
         return out
 
     def box_clearance_batch(self, box_lo: FloatArray, box_hi: FloatArray, hook: FloatArray) -> FloatArray:
@@ -233,16 +229,12 @@ class LiftWorld:
             box_hi: Upper corners ``(N, 3, M)`` [m].
             hook: Hook positions ``(N, 3)`` [m].
         """
-        center = hook[:, :, None].copy()
-        center[:, 2] -= self.half[2]
-        gap = box_lo - center
-        np.maximum(gap, center - box_hi, out=gap)
-        np.maximum(gap, 0.0, out=gap)
-        np.multiply(gap, gap, out=gap)
-        sq = gap[:, 0] + gap[:, 1]  # x^2 + y^2 + z^2 in this order, as the scalar twin
-        sq += gap[:, 2]
-        out: FloatArray = np.sqrt(sq.min(axis=1))
-        return out
+        return self._box_clearance(box_lo.transpose(1, 2, 0), box_hi.transpose(1, 2, 0), hook)
+
+    def _box_clearance(self, lo_t: FloatArray, hi_t: FloatArray, hook: FloatArray) -> FloatArray:
+        centre = hook.T.copy()  # a copy: a single environment's hook must not change
+        centre[2] -= self.half[2]
+        return points_boxes_min_distance(centre, lo_t, hi_t)
 
     @staticmethod
     def grown_others(others: FloatArray, size: FloatArray) -> tuple[FloatArray, FloatArray]:
