@@ -84,36 +84,25 @@ def segment_box_distance_scalar(start: tuple[float, float, float], end: tuple[fl
     a = b = 0.0
     events: list[tuple[float, float, float]] = []  # (t, change of A, change of B) at each breakpoint
     for s, e, lo_a, hi_a in ((start[0], end[0], lo[0], hi[0]), (start[1], end[1], lo[1], hi[1]),
-                       (start[2], end[2], lo[2], hi[2])):
+                             (start[2], end[2], lo[2], hi[2])):
         d = e - s
-        if d > 0.0:
-            if s < lo_a:
-                a += d * d
-                b += (s - lo_a) * d
-                t_in = (lo_a - s) / d
-                if t_in < 1.0:
-                    events.append((t_in, -d * d, -(s - lo_a) * d))
-            if s <= hi_a:
-                t_out = (hi_a - s) / d
-                if t_out < 1.0:
-                    events.append((t_out, d * d, (s - hi_a) * d))
-            else:
-                a += d * d
-                b += (s - hi_a) * d
-        elif d < 0.0:
-            if s > hi_a:
-                a += d * d
-                b += (s - hi_a) * d
-                t_in = (hi_a - s) / d
-                if t_in < 1.0:
-                    events.append((t_in, -d * d, -(s - hi_a) * d))
-            if s >= lo_a:
-                t_out = (lo_a - s) / d
-                if t_out < 1.0:
-                    events.append((t_out, d * d, (s - lo_a) * d))
-            else:
-                a += d * d
-                b += (s - lo_a) * d
+        if d == 0.0:
+            continue  # the axis never changes side: phi gets nothing from it
+        if d < 0.0:  # mirror the axis: the same events and terms, the segment now moving up
+            s, lo_a, hi_a, d = -s, -hi_a, -lo_a, -d
+        if s < lo_a:
+            a += d * d
+            b += (s - lo_a) * d
+            t_in = (lo_a - s) / d
+            if t_in < 1.0:
+                events.append((t_in, -d * d, -(s - lo_a) * d))
+        if s <= hi_a:
+            t_out = (hi_a - s) / d
+            if t_out < 1.0:
+                events.append((t_out, d * d, (s - hi_a) * d))
+        else:
+            a += d * d
+            b += (s - hi_a) * d
     events.sort()
     best = 1.0
     t_prev = 0.0
@@ -134,7 +123,7 @@ def segment_box_distance_scalar(start: tuple[float, float, float], end: tuple[fl
             best = -b / a
     sq = 0.0
     for s, e, lo_a, hi_a in ((start[0], end[0], lo[0], hi[0]), (start[1], end[1], lo[1], hi[1]),
-                       (start[2], end[2], lo[2], hi[2])):
+                             (start[2], end[2], lo[2], hi[2])):
         p = s + best * (e - s)
         g = lo_a - p if p < lo_a else (p - hi_a if p > hi_a else 0.0)
         sq += g * g
