@@ -10,7 +10,6 @@ targets a tiny step away, and targets where a law-of-cosines or fold-line argume
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from collections.abc import Callable, Iterator
 
@@ -24,21 +23,12 @@ DEG = math.pi / 180.0
 N = 700  # targets per case family and crane
 
 
-def _variant(crane: robocrane.Crane, **limits: tuple[float, float]) -> robocrane.Crane:
-    """``crane`` with some windows changed ([deg] or [m]); home clipped into them."""
-    lo, hi = crane.spec.lower.copy(), crane.spec.upper.copy()
-    for name, (a, b) in limits.items():
-        j = crane.joint_names.index(name)
-        scale = DEG if crane.joint_kinds[j] == "revolute" else 1.0
-        lo[j], hi[j] = a * scale, b * scale
-    return robocrane.Crane(dataclasses.replace(crane.spec, lower=lo, upper=hi, home=np.clip(crane.spec.home, lo, hi)))
-
-
-CRANES: dict[str, Callable[[], robocrane.Crane]] = {
-    "copma510": robocrane.copma510,
-    "fold 120 (two fold lines)": lambda: _variant(robocrane.copma510(), fold=(-20, 100)),
-    "luff 200": lambda: _variant(robocrane.copma510(), luff=(-150, 50)),
-    "no minimum extension": lambda: _variant(robocrane.copma510(), tele1=(0.0, 5.8)),
+#: name -> the crane, made with the ``crane_variant`` fixture (conftest.py)
+CRANES: dict[str, Callable[[Callable[..., robocrane.Crane]], robocrane.Crane]] = {
+    "copma510": lambda variant: robocrane.copma510(),
+    "fold 120 (two fold lines)": lambda variant: variant(robocrane.copma510(), fold=(-20, 100)),
+    "luff 200": lambda variant: variant(robocrane.copma510(), luff=(-150, 50)),
+    "no minimum extension": lambda variant: variant(robocrane.copma510(), tele1=(0.0, 5.8)),
 }
 
 
@@ -102,12 +92,12 @@ FAMILIES = {"at limits": _at_limits, "near the start": _near_start, "tangent": _
 
 
 @pytest.fixture(scope="module")
-def cases() -> dict[str, tuple[robocrane.Crane, np.ndarray, np.ndarray]]:
+def cases(crane_variant: Callable[..., robocrane.Crane]) -> dict[str, tuple[robocrane.Crane, np.ndarray, np.ndarray]]:
     """Per crane: the crane, the targets and the starts of every family."""
     rng = np.random.default_rng(3)
     out = {}
     for name, make in CRANES.items():
-        crane = make()
+        crane = make(crane_variant)
         parts = [family(crane, rng, N) for family in FAMILIES.values()]
         out[name] = crane, np.concatenate([t for t, _ in parts]), np.concatenate([q for _, q in parts])
     return out

@@ -16,16 +16,6 @@ from robocrane.kinematics import batch, fast, planar
 DEG = math.pi / 180.0
 
 
-def _variant(crane: robocrane.Crane, **limits: tuple[float, float]) -> robocrane.Crane:
-    """``crane`` with some windows changed, e.g. ``fold=(-120, 130)`` [deg] or ``tele1=(0, 5.8)`` [m]; home clipped."""
-    lo, hi = crane.spec.lower.copy(), crane.spec.upper.copy()
-    for name, (a, b) in limits.items():
-        j = crane.joint_names.index(name)
-        scale = DEG if crane.joint_kinds[j] == "revolute" else 1.0
-        lo[j], hi[j] = a * scale, b * scale
-    return robocrane.Crane(dataclasses.replace(crane.spec, lower=lo, upper=hi, home=np.clip(crane.spec.home, lo, hi)))
-
-
 def _cases(crane: robocrane.Crane, rng: np.random.Generator, n: int) -> tuple[np.ndarray, np.ndarray]:
     """Targets (sampled reachable ones, random moves, points on the slew axis) and starts (some outside the limits)."""
     q0 = crane.random_configurations(n, rng)
@@ -39,22 +29,24 @@ def _cases(crane: robocrane.Crane, rng: np.random.Generator, n: int) -> tuple[np
     return tips, q0
 
 
+#: name -> the crane, from the session crane and the ``crane_variant`` fixture (conftest.py)
 CRANES = {
-    "copma510": lambda c: c,
-    "window -30..60": lambda c: c.with_outer_boom_window(-30 * DEG, 60 * DEG),
-    "window from 50": lambda c: c.with_outer_boom_window(50 * DEG),
-    "fold 120": lambda c: _variant(c, fold=(-20, 100)),
-    "fold 250": lambda c: _variant(c, fold=(-120, 130)),
-    "luff 200": lambda c: _variant(c, luff=(-150, 50)),
-    "slew 300, luff 360": lambda c: _variant(c, slew=(-150, 150), luff=(-180, 180)),
-    "no minimum extension": lambda c: _variant(c, tele1=(0.0, 5.8)),
+    "copma510": lambda c, v: c,
+    "window -30..60": lambda c, v: c.with_outer_boom_window(-30 * DEG, 60 * DEG),
+    "window from 50": lambda c, v: c.with_outer_boom_window(50 * DEG),
+    "fold 120": lambda c, v: v(c, fold=(-20, 100)),
+    "fold 250": lambda c, v: v(c, fold=(-120, 130)),
+    "luff 200": lambda c, v: v(c, luff=(-150, 50)),
+    "slew 300, luff 360": lambda c, v: v(c, slew=(-150, 150), luff=(-180, 180)),
+    "no minimum extension": lambda c, v: v(c, tele1=(0.0, 5.8)),
 }
 
 
 @pytest.mark.parametrize("name", ["copma510", "window -30..60", "fold 250"])
-def test_lean_path_equals_the_general_path(crane: robocrane.Crane, rng: np.random.Generator, name: str) -> None:
+def test_lean_path_equals_the_general_path(crane: robocrane.Crane, crane_variant, rng: np.random.Generator,
+                                           name: str) -> None:
     """``crane.ik(p)`` (lean) and ``crane.ik(p, policy=..., telescoping=...)`` (backend + finalize) agree exactly."""
-    c = CRANES[name](crane)
+    c = CRANES[name](crane, crane_variant)
     tips, q0 = _cases(c, rng, 1200)
     solved = 0
     for i, (tip, start) in enumerate(zip(tips, q0, strict=True)):
@@ -73,9 +65,10 @@ def test_lean_path_equals_the_general_path(crane: robocrane.Crane, rng: np.rando
 
 
 @pytest.mark.parametrize("name", list(CRANES))
-def test_fast_solver_equals_the_vectorized_solver(crane: robocrane.Crane, rng: np.random.Generator, name: str) -> None:
+def test_fast_solver_equals_the_vectorized_solver(crane: robocrane.Crane, crane_variant, rng: np.random.Generator,
+                                                 name: str) -> None:
     """The scalar solver's side bounds and ordered breakpoint search change no answer (batch.solve_arrays: numpy)."""
-    c = CRANES[name](crane)
+    c = CRANES[name](crane, crane_variant)
     k = planar.constants(c)
     tips, q0 = _cases(c, rng, 1500)
     ref_q, ref_ok = batch.solve_arrays(k, tips, q0)
