@@ -19,7 +19,6 @@ import pytest
 import robocrane
 from robocrane.kinematics import batch, fast, planar
 
-DEG = math.pi / 180.0
 N = 700  # targets per case family and crane
 
 
