@@ -262,6 +262,10 @@ class Crane:
             InvalidInputError: On malformed targets or configurations.
             UnknownBackendError: On an unknown ``method``.
         """
+        if method == "closed-form" and not options:  # the common call: the lean path, one result object
+            lean = _ik.solve_lean(self, target, q0)
+            if lean is not None:
+                return lean
         return _ik.solve(self, target, method, q0, strict=strict, **options)
 
     def ik_batch(self, targets: Any, method: str = "closed-form", q0: Any = None, **options: Any) -> IKBatchResult:

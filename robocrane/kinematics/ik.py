@@ -30,7 +30,6 @@ DEFAULT_MAX_ITER = 200
 #: Joint-limit tolerance when re-checking a backend's answer ([rad] or [m]); answers are clipped to the
 #: limits when they overshoot by less than this (floating-point noise), and rejected otherwise.
 LIMIT_TOL = 1e-9
-_INF = math.inf
 _FLOAT64 = np.dtype(np.float64)
 
 
@@ -153,11 +152,11 @@ def outer_window_violation(phi: float, window: tuple[float, float], method: str)
 
 def solve(crane: Crane, target: Any, method: str = "closed-form", q0: Any = None, *, strict: bool = False,
           tol: float = DEFAULT_TOL, max_iter: int = DEFAULT_MAX_ITER, **options: Any) -> IKResult:
-    """Validate, dispatch to ``method``, re-check; see :meth:`Crane.ik`."""
-    if method == "closed-form" and not options:
-        lean = solve_lean(crane, target, q0, tol, max_iter)
-        if lean is not None:
-            return lean
+    """Validate, dispatch to ``method``, re-check: the general path of :meth:`Crane.ik`.
+
+    ``Crane.ik`` tries :func:`solve_lean` first for the default closed form and comes here for
+    everything else (other methods or options, unreachable targets, inputs the lean path does not take).
+    """
     if not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol > 0):
         raise InvalidInputError(f"tol must be a positive number of metres, got {tol!r}")
     if not (isinstance(max_iter, int) and max_iter > 0):
@@ -172,7 +171,7 @@ def solve(crane: Crane, target: Any, method: str = "closed-form", q0: Any = None
     return result
 
 
-def solve_lean(crane: Crane, target: Any, q0: Any, tol: Any, max_iter: Any) -> IKResult | None:
+def solve_lean(crane: Crane, target: Any, q0: Any) -> IKResult | None:
     """The default closed form (policy "nearest", sequential telescoping) on plain Python floats, re-checked.
 
     The same answer as the general path of :func:`solve` (tests compare them), for the common call
@@ -181,13 +180,9 @@ def solve_lean(crane: Crane, target: Any, q0: Any, tol: Any, max_iter: Any) -> I
     solver is :func:`robocrane.kinematics.fast.solve_nearest` on the cached constants, and its answer
     is re-checked exactly as :func:`finalize` does (the joint limits with ``LIMIT_TOL``, clipping the
     rounding; the outer-boom window; the closed-form FK of equations 4-6, ``Crane._position_scalar``,
-    within ``tol``). Returns None for anything else (other inputs, an unreachable target, a failed
+    within ``DEFAULT_TOL``). Returns None for anything else (other inputs, an unreachable target, a failed
     re-check): the general path then validates, words the reason or raises, as before.
     """
-    if tol is not DEFAULT_TOL and not (type(tol) is float and 0.0 < tol < _INF):
-        return None
-    if max_iter is not DEFAULT_MAX_ITER and not (type(max_iter) is int and max_iter > 0):
-        return None
     if type(target) is np.ndarray:
         if target.shape != (3,) or target.dtype is not _FLOAT64:
             return None
@@ -225,7 +220,7 @@ def solve_lean(crane: Crane, target: Any, q0: Any, tol: Any, max_iter: Any) -> I
     if window is not None and not window[0] - LIMIT_TOL <= t2 + t3 <= window[1] + LIMIT_TOL:
         return None
     error = math.dist(crane._position_scalar(t1, t2, t3, d4 + d5 + d6 + d7), (x, y, z))
-    if not error <= tol:
+    if not error <= DEFAULT_TOL:
         return None
     return IKResult.solved(q, (x, y, z), error, "closed-form")
 
