@@ -136,26 +136,30 @@ def robocrane_rows(crane: robocrane.Crane, targets: np.ndarray, repeat: int) -> 
     return rows
 
 
-def klampt_rows(crane: robocrane.Crane, urdf: Path, targets: np.ndarray, repeat: int) -> list[Row]:
-    """Klampt's local IK and ``ik.solve_global`` on the crane URDF."""
+def klampt_rows(crane: robocrane.Crane, urdf: Path, targets: np.ndarray,
+                repeat: int) -> tuple[list[Row], SolveFn | None]:
+    """Klampt's local IK and ``ik.solve_global`` on the crane URDF, and the ``solve_global`` function (None if absent).
+
+    The function keeps the Klampt world alive (its robot lives only as long as the world does).
+    """
     names = ("Klampt IKSolver (local)", "Klampt ik.solve_global (100 restarts)")
     try:
         from klampt import IKSolver, WorldModel
         from klampt.model import ik as kik
         from klampt.robotsim import set_random_seed
     except ImportError:
-        return [Row(name, note="not installed (pip install klampt)") for name in names]
+        return [Row(name, note="not installed (pip install klampt)") for name in names], None
     world = WorldModel()
     with quiet_stdout():  # Klampt's URDF parser prints progress lines
         loaded = world.loadElement(str(urdf))
     if loaded < 0:
-        return [Row(name, note="could not load the URDF") for name in names]
+        return [Row(name, note="could not load the URDF") for name in names], None
     robot = world.robot(0)
     tip = robot.link("boom_tip")
     # Klampt has one DOF per URDF link; joint i of the export moves link "link<i>".
     index = [robot.link(f"link{i}").getIndex() for i in range(1, crane.dof + 1)]
     if min(index) < 0:
-        return [Row(name, note="unexpected link names in the URDF") for name in names]
+        return [Row(name, note="unexpected link names in the URDF") for name in names], None
     home = [0.0] * robot.numLinks()
     for i, value in zip(index, crane.home, strict=True):
         home[i] = float(value)
@@ -172,21 +176,15 @@ def klampt_rows(crane: robocrane.Crane, urdf: Path, targets: np.ndarray, repeat:
         solver.solve()
         return config()
 
-    def restarts(target: np.ndarray) -> np.ndarray:
+    def restarts(target: np.ndarray, _world: object = world) -> np.ndarray:
         robot.setConfig(home)
         kik.solve_global(kik.objective(tip, local=[0.0, 0.0, 0.0], world=target.tolist()), iters=100, tol=1e-7,
                          numRestarts=100)
         return config()
 
     set_random_seed(0)
-    KLAMPT_GLOBAL.append((world, restarts))  # the world too: the robot lives only as long as it does
     return [measure(names[0], crane, local, targets, repeat),
-            measure(names[1], crane, restarts, targets, repeat, "seed 0 via set_random_seed")]
-
-
-#: Klampt's world and ``solve_global`` solve function once :func:`klampt_rows` has built them (for
-#: :func:`head_to_head`).
-KLAMPT_GLOBAL: list[tuple[object, SolveFn]] = []
+            measure(names[1], crane, restarts, targets, repeat, "seed 0 via set_random_seed")], restarts
 
 
 def head_to_head(crane: robocrane.Crane, targets: np.ndarray, ours: SolveFn, theirs: SolveFn,
@@ -352,12 +350,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         urdf = crane.to_urdf(Path(tmp) / "copma510.urdf")
         rows = robocrane_rows(crane, targets, args.repeat)
         rows.append(batch_row(crane, args.batch, args.seed, args.repeat))
-        rows += klampt_rows(crane, urdf, targets, args.repeat)
+        klampt, klampt_global = klampt_rows(crane, urdf, targets, args.repeat)
+        rows += klampt
         rows += rtb_rows(crane, urdf, targets, args.repeat)
         rows += qp_solver_rows(crane, targets)
         duel = None
-        if KLAMPT_GLOBAL and args.rounds > 0:
-            duel = head_to_head(crane, targets, lambda p: crane.ik(p, method="closed-form").q, KLAMPT_GLOBAL[0][1],
+        if klampt_global is not None and args.rounds > 0:
+            duel = head_to_head(crane, targets, lambda p: crane.ik(p, method="closed-form").q, klampt_global,
                                 args.rounds)
     print(f"# IK benchmark: {args.targets} targets (seed {args.seed}), each from home, {args.repeat} passes\n")
     print(f"Machine: {environment()}\n")
