@@ -36,7 +36,9 @@ class CraneKinematics:
         self.crane = crane
         self.l1 = float(crane.l1)
         self.l3 = float(crane.l3)
-        self._nearest = nearest_solver(planar.constants(crane))
+        #: the crane's closed-form IK constants (cached on the crane; the load-aware stage uses them too)
+        self.constants = planar.constants(crane)
+        self._nearest = nearest_solver(self.constants)
 
     # -- one configuration ----------------------------------------------------------------------
     def solve(self, x: float, y: float, z: float, q0: tuple[float, ...]) -> tuple[float, ...] | None:

@@ -69,7 +69,7 @@ def move(world: LiftWorld, k: int, hook: tuple[float, float, float],
     dist = world.boom_distance(k, q, hx, hy, hz)
     if dist > 0.0 or not world.clear_booms:
         return q, dist
-    k_ik = world.ik_constants
+    k_ik = world.kin.constants
     lim = k_ik.lim
     t1 = q[0]
     p_r = x * math.cos(t1) + y * math.sin(t1)  # signed: negative on the over-the-top side
@@ -107,7 +107,7 @@ def move_batch(world: LiftWorld, k: np.ndarray, hook: FloatArray, tips: FloatArr
     rows = np.flatnonzero(dist <= 0.0)
     if len(rows) == 0 or not world.clear_booms:
         return q, ok, dist
-    k_ik = world.ik_constants
+    k_ik = world.kin.constants
     lim = k_ik.lim
     grid = np.asarray(world.luff_grid)
     t1 = q[rows, 0]

@@ -26,7 +26,6 @@ from robocrane.env.load_ik import luff_grid
 from robocrane.env.segment_distance import segment_box_distance, segment_box_distance_scalar
 from robocrane.env.sites import LiftSite
 from robocrane.errors import InvalidInputError
-from robocrane.kinematics import planar
 
 if TYPE_CHECKING:  # pragma: no cover
     from robocrane.kinematics.crane import Crane
@@ -80,7 +79,6 @@ class LiftWorld:
         self.site = site
         self.crane = crane
         self.kin = CraneKinematics(crane)
-        self.ik_constants = planar.constants(crane)
         #: candidate luffs [rad] of the load-aware IK's second stage (robocrane.env.load_ik)
         self.luff_grid = luff_grid(float(crane.limits.lower[1]), float(crane.limits.upper[1]))
         self.rope_length = float(rope_length)
