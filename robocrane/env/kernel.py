@@ -79,8 +79,11 @@ class StepResult:
 class LiftBatch:
     """The state of N lifting episodes and their step.
 
-    The state is one ``(N, W)`` float array whose column blocks are the fields below (views), so that
-    starting episodes is one row copy from a packed pool (:func:`pack`).
+    The state is one ``(W, N)`` float array, axis-major: each field of :class:`Layout` is a block of
+    rows with one column per environment, so that every numpy call of the step runs over contiguous
+    rows of N values (at 64-256 environments a call costs mostly its fixed overhead, and strided
+    ``(N, 3)`` views cost about twice as much). Starting episodes is one column copy from a packed pool
+    (:func:`pack`). The attributes ``hook``, ``target``, ``q``, ... are ``(N, k)`` views of it.
 
     Args:
         world: Site, crane and load.
@@ -94,65 +97,66 @@ class LiftBatch:
         self.n = n
         self.layout = Layout(world.static_lo.shape[2] + 2)
         lay = self.layout
-        self.state = np.zeros((n, lay.width))
+        self.state_t = np.zeros((lay.width, n))
+        st = self.state_t
         self.setup_row = np.zeros(n, dtype=np.intp)
-        self.hook = self.state[:, lay.hook]
-        self.target = self.state[:, lay.target]
-        self.v_tdm = self.state[:, lay.v_tdm]
-        self.d0 = self.state[:, lay.d0]
-        self.d = self.state[:, lay.d]
-        self.clear = self.state[:, lay.clear]
-        self.q = self.state[:, lay.q]
-        self.base = self.state[:, lay.base]
-        self._bx = self.state[:, lay.base.start]
-        self._by = self.state[:, lay.base.start + 1]
-        self._cos = self.state[:, lay.cos_h]
-        self._sin = self.state[:, lay.sin_h]
-        self.box_lo = self.state[:, lay.box_lo].reshape(n, 3, lay.boxes)
-        self.box_hi = self.state[:, lay.box_hi].reshape(n, 3, lay.boxes)
-        # the same boxes axis-major, (3, boxes, n), for the step's clearance (contiguous rows of n values)
-        self._box_lo_t = np.zeros((3, lay.boxes, n))
-        self._box_hi_t = np.zeros((3, lay.boxes, n))
+        self._hook_t, self._target_t, self._v_tdm_t = st[lay.hook], st[lay.target], st[lay.v_tdm]
+        self._q_t, self._base_t = st[lay.q], st[lay.base]
+        self.d0, self.d, self.clear = st[lay.d0], st[lay.d], st[lay.clear]
+        self.hook, self.target, self.v_tdm = self._hook_t.T, self._target_t.T, self._v_tdm_t.T
+        self.q, self.base = self._q_t.T, self._base_t.T
+        self._bx, self._by = st[lay.base.start], st[lay.base.start + 1]
+        self._cos, self._sin = st[lay.cos_h], st[lay.sin_h]
+        # the grown boxes axis-major, (3, boxes, N): views of the state, as the clearance takes them
+        self._box_lo_t = st[lay.box_lo].reshape(3, lay.boxes, n)
+        self._box_hi_t = st[lay.box_hi].reshape(3, lay.boxes, n)
         self.steps = np.zeros(n, dtype=np.int64)
-        self._inv_scale = 1.0 / world.site.obs_scale
-        self._center = world.site.obs_center
-        self._obs = np.empty((n, OBS_SIZE))
-        self._ws_lo = world.site.workspace_lo
-        self._ws_hi = world.site.workspace_hi
+        self._inv_scale = (1.0 / world.site.obs_scale)[:, None]
+        self._center = world.site.obs_center[:, None]
+        self._obs_t = np.empty((OBS_SIZE, n))
+        self._ws_lo = world.site.workspace_lo[:, None]
+        self._ws_hi = world.site.workspace_hi[:, None]
+        self._tips_t = np.empty((3, n))
+        self._new_t = np.empty((3, n))
+        self._diff_t = np.empty((3, n))
 
     def load(self, rows: np.ndarray, packed: FloatArray) -> None:
         """Start new episodes in environments ``rows`` from packed scenarios (:func:`pack`), one per row."""
-        self.state[rows] = packed
+        self.state_t[:, rows] = packed.T
         self.setup_row[rows] = packed[:, self.layout.setup].astype(np.intp)
         self.steps[rows] = 0
-        self._box_lo_t[:, :, rows] = self.box_lo[rows].transpose(1, 2, 0)
-        self._box_hi_t[:, :, rows] = self.box_hi[rows].transpose(1, 2, 0)
 
     def step(self, actions: FloatArray) -> StepResult:
         """Advance every environment by one action, ``(N, 3)``."""
         w, dyn = self.world, self.dyn
-        new = np.maximum(actions, -1.0)
+        new = self._new_t
+        np.maximum(actions.T, -1.0, out=new)
         np.minimum(new, 1.0, out=new)
         new *= dyn.step_size
-        new += self.hook
+        new += self._hook_t
         self.steps += 1
-        inside = (new >= self._ws_lo) & (new <= self._ws_hi)
-        q_new, ok, boom_dist = move_batch(w, self.setup_row, new, self._tips(new), self.q, self.base)
-        moved = inside.all(axis=1)
+        inside = new >= self._ws_lo
+        inside &= new <= self._ws_hi
+        moved = inside[0] & inside[1]
+        moved &= inside[2]
+        q_new, ok, boom_dist = move_batch(w, self.setup_row, new.T, self._tips(new).T, self.q, self.base)
         moved &= ok
         exit_ = ~moved
-        where = moved[:, None]
-        np.copyto(self.hook, new, where=where)
-        np.copyto(self.q, q_new, where=where)
+        np.copyto(self._hook_t, new, where=moved)
+        np.copyto(self._q_t, q_new.T, where=moved)
         clear = w.clearance_axis_major(self._box_lo_t, self._box_hi_t, self.hook)
         np.minimum(clear, boom_dist, out=clear)
         np.copyto(self.clear, clear, where=moved)  # a refused move leaves hook, crane and clearance as they were
         collision = self.clear <= 0.0
         collision &= moved
         d_prev = self.d.copy()
-        diff = self.target - self.hook
-        self.d[:] = np.sqrt(np.einsum("nk,nk->n", diff, diff))
-        success = self.d <= dyn.goal_tolerance
+        diff = np.subtract(self._target_t, self._hook_t, out=self._diff_t)
+        sq = diff * diff
+        d = self.d
+        np.add(sq[0], sq[1], out=d)  # x, y, z in the scalar step's order
+        d += sq[2]
+        np.sqrt(d, out=d)
+        success = d <= dyn.goal_tolerance
         success &= moved
         success &= ~collision
         terminated = exit_ | collision
@@ -160,38 +164,42 @@ class LiftBatch:
         truncated = self.steps >= dyn.max_steps
         truncated &= ~terminated
         if dyn.rewards.cr2 == "cosine":
-            cosine = np.einsum("nk,nk->n", diff, self.v_tdm) / np.where(self.d > 0.0, self.d, np.inf)
+            dot = diff * self._v_tdm_t
+            cosine = dot[0] + dot[1]
+            cosine += dot[2]
+            cosine /= np.where(d > 0.0, d, np.inf)
         else:
             cosine = d_prev  # unused by the progress reading
-        reward = step_reward_batch(dyn.rewards, d_prev, self.d, cosine, success, collision, exit_, truncated)
+        reward = step_reward_batch(dyn.rewards, d_prev, d, cosine, success, collision, exit_, truncated)
         return StepResult(reward, terminated, truncated, success, collision, exit_)
 
-    def _tips(self, hook: FloatArray) -> FloatArray:
-        """:meth:`LiftWorld.tips_in_crane` with each environment's pose read from the state (no gathers)."""
-        dx = hook[:, 0] - self._bx
-        dy = hook[:, 1] - self._by
-        out = np.empty_like(hook)
-        np.multiply(self._cos, dx, out=out[:, 0])
-        out[:, 0] += self._sin * dy
-        np.multiply(self._cos, dy, out=out[:, 1])
-        out[:, 1] -= self._sin * dx
-        np.add(hook[:, 2], self.world.rope_length, out=out[:, 2])
+    def _tips(self, hook_t: FloatArray) -> FloatArray:
+        """:meth:`LiftWorld.tips_in_crane` of hooks ``(3, N)`` with each environment's pose read from the state."""
+        dx = hook_t[0] - self._bx
+        dy = hook_t[1] - self._by
+        out = self._tips_t
+        np.multiply(self._cos, dx, out=out[0])
+        out[0] += self._sin * dy
+        np.multiply(self._cos, dy, out=out[1])
+        out[1] -= self._sin * dx
+        np.add(hook_t[2], self.world.rope_length, out=out[2])
         return out
 
     def observations(self) -> np.ndarray:
         """The 14 states of every environment, ``(N, 14)`` float32 (order in :mod:`robocrane.env.crane_env`)."""
-        out = self._obs
-        np.subtract(self.hook, self._center, out=out[:, 0:3])
-        out[:, 0:3] *= self._inv_scale
-        np.subtract(self.target, self._center, out=out[:, 3:6])
-        out[:, 3:6] *= self._inv_scale
-        np.subtract(self.target, self.hook, out=out[:, 6:9])
-        out[:, 6:9] /= np.where(self.d > 0.0, self.d, np.inf)[:, None]
-        out[:, 9:12] = self.v_tdm
-        np.divide(self.d, self.d0, out=out[:, 12])
-        np.minimum(self.clear, self.world.lidar_range, out=out[:, 13])
-        out[:, 13] /= self.world.lidar_range
-        return out.astype(np.float32)
+        out = self._obs_t
+        hook, target = self._hook_t, self._target_t
+        np.subtract(hook, self._center, out=out[0:3])
+        out[0:3] *= self._inv_scale
+        np.subtract(target, self._center, out=out[3:6])
+        out[3:6] *= self._inv_scale
+        np.subtract(target, hook, out=out[6:9])
+        out[6:9] /= np.where(self.d > 0.0, self.d, np.inf)
+        out[9:12] = self._v_tdm_t
+        np.divide(self.d, self.d0, out=out[12])
+        np.minimum(self.clear, self.world.lidar_range, out=out[13])
+        out[13] /= self.world.lidar_range
+        return np.ascontiguousarray(out.T, dtype=np.float32)
 
 
 class Layout:
