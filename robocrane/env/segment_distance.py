@@ -1,75 +1,124 @@
 """Exact distance from a segment to an axis-aligned box (the booms to the container, for the lidar).
 
-For the segment ``P(t) = S + t D``, ``t`` in [0, 1], and the box ``[lo, hi]``, the squared distance
-``f(t) = sum_a g_a(t)^2`` with ``g_a = P_a - clip(P_a, lo_a, hi_a)`` is convex and piecewise quadratic in
-``t``; its half-derivative ``phi(t) = sum_a g_a(t) D_a`` is non-decreasing and piecewise linear, with its
-breakpoints where ``P_a`` crosses ``lo_a`` or ``hi_a``. Evaluating ``phi`` at ``0``, ``1`` and the six
-crossings (clipped to [0, 1]) brackets its root between two neighbouring candidates, where ``phi`` is linear:
-the minimiser ``t*`` follows in closed form (``0`` when ``phi(0) >= 0``, ``1`` when ``phi(1) < 0``), and
-the distance is ``sqrt(f(t*))``. A boom swept by a cube of half width ``r`` is at distance ``d`` from a box
-exactly when its axis segment is at distance ``d`` from the box grown by ``r`` (the cube is symmetric).
-Tests check both functions against coal.
+For the segment ``P(u) = S + u D``, ``u`` in [0, 1], and the box ``[lo, hi]``, the squared distance
+``f(u) = sum_a g_a(u)^2`` with ``g_a = P_a - clip(P_a, lo_a, hi_a)`` is convex and piecewise quadratic;
+its half-derivative ``phi(u) = sum_a g_a(u) D_a`` is non-decreasing and piecewise linear. The minimiser on
+[0, 1] is the smallest root of ``phi`` (over all ``u``) clipped to [0, 1], and the distance is
+``sqrt(f(u*))``. A boom swept by a cube of half width ``r`` is at distance ``d`` from a box exactly when
+its axis segment is at distance ``d`` from the box grown by ``r`` (the cube is symmetric).
+
+The batched function finds the root without a search. An axis with ``D_a != 0`` is inside its slab for
+``u`` in ``[t1_a, t2_a]`` (the two face crossings, sorted), so with ``w_a = D_a^2``
+
+    phi(u) = sum_a w_a max(u - t2_a, 0) - sum_a w_a max(t1_a - u, 0).
+
+A sum of positive parts is a maximum over subsets, ``sum_a max(x_a, 0) = max_S sum_(a in S) x_a``, so
+``phi(u) >= 0`` exactly when some ``S`` has ``sum_S w_a (u - t2_a) >= sum_T w_a (t1_a - u)`` for every
+``T``, and the ``T`` disjoint from ``S`` suffice (an axis in both adds ``w_a (t1_a - t2_a) <= 0`` to the
+left side). Each such inequality is ``u >= r(S, T) = (sum_S w_a t2_a + sum_T w_a t1_a) / sum_(S+T) w_a``,
+so the smallest root is ``min_S max_T r(S, T)``: 27 disjoint pairs, 22 after ``S = {}``, whose maximum
+over ``T`` is the largest single ``t1_a`` (a weighted mean never exceeds its largest term). The products
+``w_a t1_a`` and ``w_a t2_a`` are the smaller and the larger of ``D_a (lo_a - S_a)`` and
+``D_a (hi_a - S_a)``, so nothing is divided by ``D_a``. An axis with ``D_a = 0`` is in no slab boundary;
+a pair whose axes all have ``D_a = 0`` stands for no condition (``r = -inf``) and comes out as ``0``
+(the weights get a floor of 1e-300): that raises a group's maximum only to 0, which leaves the root
+clipped to [0, 1] unchanged. The scalar twin walks the breakpoints instead. Tests check both against
+coal and a dense search.
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
 
 from robocrane.env.geometry import FloatArray
 
-__all__ = ["segment_box_distance", "segment_box_distance_scalar"]
+__all__ = ["overhead_segment_box_distance", "overhead_segment_box_distance_scalar", "segment_box_distance",
+           "segment_box_distance_axis_major", "segment_box_distance_scalar"]
+
+_TINY = 1e-300  # floor of the weights: a ratio 0 / 0 comes out as 0, not nan
+
+
+def _pair_selection() -> FloatArray:
+    """Rows ``(64, 9)`` selecting, from ``(w t2, w t1, w)`` per axis, the numerators then the denominators of r(S, T).
+
+    32 pairs, 8 groups of 4 (one per ``S``, each ``T`` disjoint from it; short groups repeat their last
+    pair, which leaves the group's maximum as it is); ``S = {}`` holds the three single axes.
+    """
+    rows = []
+    for size in range(4):
+        for s in itertools.combinations(range(3), size):
+            rest = [a for a in range(3) if a not in s]
+            ts = [(a,) for a in rest] if not s else \
+                [t for k in range(len(rest) + 1) for t in itertools.combinations(rest, k)]
+            ts += [ts[-1]] * (4 - len(ts))
+            for t in ts:
+                row = np.zeros((2, 9))
+                row[0, list(s)] = 1.0
+                row[0, [3 + a for a in t]] = 1.0
+                row[1, [6 + a for a in (*s, *t)]] = 1.0
+                rows.append(row)
+    table = np.array(rows)  # (32, 2, 9)
+    return np.ascontiguousarray(table.transpose(1, 0, 2).reshape(64, 9))
+
+
+_PAIRS = _pair_selection()
 
 
 def segment_box_distance(start: FloatArray, end: FloatArray, lo: FloatArray, hi: FloatArray) -> FloatArray:
     """Exact distances [m] from segments ``start -> end`` to boxes ``[lo, hi]``, all ``(N, 3)``; 0 on contact.
 
-    The algorithm of the module docstring: ``phi`` evaluated at ``t = 0``, ``1`` and the six face
-    crossings, the minimiser in closed form between the last negative and the first non-negative one;
-    computed axis-major, ``(candidates, axes, N)``, so that every numpy call runs over contiguous rows of
-    N values (the environment's step calls it for two booms of 64-256 environments). The sums over the
-    axes go x, y, z, as the scalar twin's.
+    The ``(N, 3)`` entry point of :func:`segment_box_distance_axis_major`.
     """
-    s_t = np.ascontiguousarray(start.T)
-    d_t = np.ascontiguousarray((end - start).T)
-    lo_t = np.ascontiguousarray(lo.T)
-    hi_t = np.ascontiguousarray(hi.T)
-    n = s_t.shape[1]
-    t = np.empty((8, 1, n))
-    t[0] = 0.0
-    t[1] = 1.0
-    cross = t[2:, 0].reshape(2, 3, n)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        np.subtract(lo_t, s_t, out=cross[0])
-        np.subtract(hi_t, s_t, out=cross[1])
-        cross /= d_t
-    np.copyto(cross, 0.0, where=~np.isfinite(cross))
-    np.maximum(cross, 0.0, out=cross)
-    np.minimum(cross, 1.0, out=cross)
-    p = t * d_t  # (8, 3, N): the candidate points
-    p += s_t
-    g = p - np.minimum(np.maximum(p, lo_t), hi_t)
-    g *= d_t
-    phi = g[:, 0] + g[:, 1]
-    phi += g[:, 2]
-    t = t[:, 0]
-    neg = phi < 0.0
-    t_left = np.where(neg, t, -1.0).max(axis=0)
-    t_right = np.where(neg, 2.0, t).min(axis=0)
-    phi_left = np.where(neg, phi, -np.inf).max(axis=0)
-    phi_right = np.where(neg, np.inf, phi).min(axis=0)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        root = t_left - phi_left * (t_right - t_left) / (phi_right - phi_left)
-    best = np.where(neg[0], np.where(neg[1], 1.0, root), 0.0)
-    p_best = best * d_t
-    p_best += s_t
-    gap = p_best - np.minimum(np.maximum(p_best, lo_t), hi_t)
+    return segment_box_distance_axis_major(np.ascontiguousarray(start.T), np.ascontiguousarray((end - start).T),
+                                           np.stack((lo.T, hi.T)))
+
+
+def segment_box_distance_axis_major(start: FloatArray, step: FloatArray, bounds: FloatArray) -> FloatArray:
+    """Exact distances [m] from segments ``start -> start + step`` to boxes, axis-major; 0 on contact.
+
+    Args:
+        start: Segment starts ``(3, N)`` [m].
+        step: Segment end minus start ``(3, N)`` [m].
+        bounds: The boxes' lower and upper corners ``(2, 3, N)``, or ``(2, 3, 1)`` for one box [m].
+    """
+    gap = segment_box_gap(start, step, bounds)
     gap *= gap
-    sq = gap[0] + gap[1]
+    sq = gap[0] + gap[1]  # x, y, z: as the scalar twin
     sq += gap[2]
-    out: FloatArray = np.sqrt(sq)
+    out: FloatArray = np.sqrt(sq, out=sq)
     return out
+
+
+def segment_box_gap(start: FloatArray, step: FloatArray, bounds: FloatArray,
+                    out: FloatArray | None = None) -> FloatArray:
+    """The closest point of each segment minus its nearest point of the box, ``(3, N)`` [m] (its norm is the distance).
+
+    The minimiser of the module docstring: ``min_S max_T r(S, T)`` clipped to [0, 1]. Arguments as
+    :func:`segment_box_distance_axis_major`; ``out`` receives the result when given.
+    """
+    n = start.shape[1]
+    face = bounds - start  # (2, 3, N)
+    face *= step  # D (lo - S), D (hi - S)
+    parts = np.empty((3, 3, n))  # w t2, w t1, w
+    np.maximum(face[0], face[1], out=parts[0])
+    np.minimum(face[0], face[1], out=parts[1])
+    np.multiply(step, step, out=parts[2])
+    parts[2] += _TINY
+    ratio = _PAIRS @ parts.reshape(9, n)  # numerators (32, N), then denominators
+    num = ratio[:32]
+    num /= ratio[32:]
+    u = np.minimum.reduce(np.maximum.reduce(num.reshape(8, 4, n), axis=1), axis=0)
+    np.maximum(u, 0.0, out=u)
+    np.minimum(u, 1.0, out=u)
+    point = np.multiply(step, u, out=out)
+    point += start
+    near = np.maximum(point, bounds[0])
+    np.minimum(near, bounds[1], out=near)
+    point -= near
+    return point
 
 
 def segment_box_distance_scalar(start: tuple[float, float, float], end: tuple[float, float, float],
@@ -128,3 +177,74 @@ def segment_box_distance_scalar(start: tuple[float, float, float], end: tuple[fl
         g = lo_a - p if p < lo_a else (p - hi_a if p > hi_a else 0.0)
         sq += g * g
     return math.sqrt(sq)
+
+
+def overhead_segment_box_distance(offset: FloatArray, half_x: float, half_y: float, height: float) -> FloatArray:
+    """Exact distances [m] to a box from segments that start right above the centre of its top face; 0 on contact.
+
+    The norm of :func:`overhead_segment_box_gap`; arguments as there.
+    """
+    gap = overhead_segment_box_gap(offset, overhead_bound(half_x, half_y, height))
+    gap *= gap
+    sq = gap[0] + gap[1]
+    sq += gap[2]
+    out: FloatArray = np.sqrt(sq, out=sq)
+    return out
+
+
+def overhead_bound(half_x: float, half_y: float, height: float) -> FloatArray:
+    """The constants ``(-c, a_x, a_y)`` of :func:`overhead_segment_box_gap`, ``(3, 1)``."""
+    return np.array([[-height], [half_x], [half_y]])
+
+
+def overhead_segment_box_gap(offset: FloatArray, bound: FloatArray, out: FloatArray | None = None) -> FloatArray:
+    """Closest-point gaps ``(c - w u, e_x u - a_x, e_y u - a_y)`` clipped at 0, ``(3, N)`` [m] (z first).
+
+    The box is ``[-a_x, a_x] x [-a_y, a_y] x [-depth, 0]`` (any depth), every segment starts at
+    ``(0, 0, c)``, ``c > 0``, and ends ``offset`` from there (the outer boom: from the tip above the hook
+    to the knuckle). With ``u`` in [0, 1] along the segment, ``e = |offset_x|, |offset_y|`` (the box is
+    symmetric) and ``w = -offset_z``, the point is inside the slabs of x and y up to ``u = a / e`` and
+    above the top face up to ``u = c / w``, where ``phi`` (module docstring) is already ``>= 0``: the
+    bottom face never matters, and ``phi(u) = -w (c - w u) + sum_a max(0, e_a^2 u - e_a a_a)`` is the
+    maximum over the subsets ``S`` of {x, y} of ``A_S u - B_S``, ``A_S = w^2 + sum_S e_a^2``,
+    ``B_S = w c + sum_S e_a a_a``. Its root is the smallest ``B_S / A_S`` (``w > 0``: all ``A_S > 0``);
+    the minimiser is it clipped to [0, 1]. A knuckle not below the tip (``w <= 0``) gives a root
+    ``<= 0`` (with ``w = 0`` the floor of ``A_S`` makes ``B_{} / A_{} = 0``): ``u = 0`` and the distance ``c``.
+
+    Args:
+        offset: Segment end minus start ``(3, N)`` [m].
+        bound: :func:`overhead_bound` of ``a_x, a_y > 0`` [m] and ``c > 0`` [m].
+        out: Receives the result when given.
+    """
+    n = offset.shape[1]
+    m = np.empty((3, n))  # (offset_z, e_x, e_y): z first, so that B_S and A_S come out as slices
+    np.copyto(m[0], offset[2])
+    np.abs(offset[:2], out=m[1:])
+    nd = np.empty((2, 4, n))  # B_S, A_S for S = {}, {x}, {y}, {x, y}
+    np.multiply(m, bound, out=nd[0, :3])
+    np.multiply(m, m, out=nd[1, :3])
+    nd[1, 0] += _TINY
+    np.add(nd[:, 1], nd[:, 2], out=nd[:, 3])
+    nd[:, 1:] += nd[:, :1]
+    nd[0] /= nd[1]
+    u = np.minimum.reduce(nd[0], axis=0)
+    np.maximum(u, 0.0, out=u)
+    np.minimum(u, 1.0, out=u)
+    gap = np.multiply(m, u, out=out)
+    gap -= bound
+    np.maximum(gap, 0.0, out=gap)
+    return gap
+
+
+def overhead_segment_box_distance_scalar(offset_x: float, offset_y: float, offset_z: float, half_x: float,
+                                         half_y: float, height: float) -> float:
+    """Scalar twin of :func:`overhead_segment_box_distance` (the same operations in the same order)."""
+    e_x, e_y = abs(offset_x), abs(offset_y)
+    b0, b1, b2 = offset_z * -height, e_x * half_x, e_y * half_y
+    a0, a1, a2 = offset_z * offset_z + _TINY, e_x * e_x, e_y * e_y
+    u = min(b0 / a0, (b0 + b1) / (a0 + a1), (b0 + b2) / (a0 + a2), (b0 + (b1 + b2)) / (a0 + (a1 + a2)))
+    u = min(max(u, 0.0), 1.0)
+    g_z = max(offset_z * u + height, 0.0)
+    g_x = max(e_x * u - half_x, 0.0)
+    g_y = max(e_y * u - half_y, 0.0)
+    return math.sqrt(g_z * g_z + g_x * g_x + g_y * g_y)

@@ -23,7 +23,14 @@ import numpy as np
 from robocrane.env._kinematics import CraneKinematics
 from robocrane.env.geometry import BoolArray, FloatArray, points_boxes_min_distance
 from robocrane.env.load_ik import luff_grid
-from robocrane.env.segment_distance import segment_box_distance, segment_box_distance_scalar
+from robocrane.env.segment_distance import (
+    overhead_bound,
+    overhead_segment_box_distance_scalar,
+    overhead_segment_box_gap,
+    segment_box_distance_axis_major,
+    segment_box_distance_scalar,
+    segment_box_gap,
+)
 from robocrane.env.sites import LiftSite
 from robocrane.errors import InvalidInputError
 
@@ -96,6 +103,8 @@ class LiftWorld:
         self.base_xy = np.array([[s.base.x, s.base.y] for s in setups])
         self.cos_h = np.array([math.cos(s.base.heading) for s in setups])
         self.sin_h = np.array([math.sin(s.base.heading) for s in setups])
+        self.heading = np.array([s.base.heading for s in setups])
+        self._heading = self.heading.tolist()
         self._base_scalar = [tuple(row) for row in self.base_xy.tolist()]
         self._cos_sin = list(zip(self.cos_h.tolist(), self.sin_h.tolist(), strict=True))
         count = max(len(site.merged_lo) + len(s.carrier_lo) for s in setups)
@@ -109,6 +118,14 @@ class LiftWorld:
             self.static_lo[k, :, :len(lo)] = lo.T
             self.static_hi[k, :, :len(hi)] = hi.T
             self._static_scalar.append(tuple(tuple(a + b) for a, b in zip(lo.tolist(), hi.tolist(), strict=True)))
+        # the container grown by the booms' half width, relative to the hook: [-a, a] x [-a, a] x [-height - r, r]
+        r = self.boom_half_width
+        self._boom_a = (self._half_xy[0] + r, self._half_xy[1] + r)
+        self._boom_lo = (-self._boom_a[0], -self._boom_a[1], -self.height - r)
+        self._boom_hi = (self._boom_a[0], self._boom_a[1], r)
+        self._boom_bounds = np.array([self._boom_lo, self._boom_hi]).reshape(2, 3, 1)
+        self._tip_height = self.rope_length - r  # the boom tip above the grown container's top face
+        self._overhead = overhead_bound(*self._boom_a, self._tip_height)
         self.ws_lo = tuple(site.workspace_lo.tolist())
         self.ws_hi = tuple(site.workspace_hi.tolist())
 
@@ -170,20 +187,23 @@ class LiftWorld:
         return math.sqrt(best_sq)
 
     def boom_distance(self, k: int, q: tuple[float, ...], hx: float, hy: float, hz: float) -> float:
-        """Distance [m] from the counted booms of ``q`` to the container under the hook (inf for "none")."""
+        """Distance [m] from the counted booms of ``q`` to the container under the hook (inf for "none").
+
+        Computed relative to the hook, as :meth:`boom_distance_batch` (the same formulas).
+        """
         if self.booms == "none":
             return math.inf
         bx, by = self._base_scalar[k]
-        kx, ky, kz = self.kin.knuckle(q)
-        c, s = self._cos_sin[k]
-        knuckle = (bx + c * kx - s * ky, by + s * kx + c * ky, kz)
-        r = self.boom_half_width
-        hx_, hy_ = self._half_xy
-        lo = (hx - hx_ - r, hy - hy_ - r, hz - self.height - r)
-        hi = (hx + hx_ + r, hy + hy_ + r, hz + r)
-        best = segment_box_distance_scalar((bx, by, self.kin.l1), knuckle, lo, hi)
+        l1, l3 = self.kin.l1, self.kin.l3
+        slew = q[0] + self._heading[k]  # the booms' direction in the site frame [rad]
+        radial = math.cos(q[1]) * l3
+        sx, sy, sz = bx - hx, by - hy, l1 - hz  # the pivot
+        kx, ky, kz = sx + math.cos(slew) * radial, sy + math.sin(slew) * radial, sz + math.sin(q[1]) * -l3
+        best = segment_box_distance_scalar((sx, sy, sz), (kx, ky, kz), self._boom_lo, self._boom_hi)
         if self.booms == "all":
-            best = min(best, segment_box_distance_scalar(knuckle, (hx, hy, hz + self.rope_length), lo, hi))
+            ax, ay = self._boom_a
+            best = min(best, overhead_segment_box_distance_scalar(kx, ky, kz - self.rope_length, ax, ay,
+                                                                  self._tip_height))
         return best if best > CONTACT_TOL else 0.0
 
     def grown_container(self, center: FloatArray) -> tuple[float, ...]:
@@ -241,43 +261,56 @@ class LiftWorld:
 
     def boom_distance_batch(self, k: np.ndarray, q: FloatArray, hook: FloatArray,
                             base: FloatArray | None = None) -> FloatArray:
-        """Batched :meth:`boom_distance`: ``(N,)`` [m]; ``base`` is ``base_xy[k]`` when the caller has it."""
+        """Batched :meth:`boom_distance`: ``(N,)`` [m]; ``base`` is ``base_xy[k]`` when the caller has it.
+
+        Relative to the hook: the inner boom by the batched segment-to-box gap, the outer boom (from the
+        tip, right above the grown container's top face, to the knuckle) by its closed form
+        (:mod:`robocrane.env.segment_distance`); the two gaps share one norm.
+        """
         if self.booms == "none":
             return np.full(len(hook), np.inf)
-        pivot, knuckle, lo, hi = self._boom_geometry(k, q, hook, base)
+        pivot, step = self._inner_boom(k, q, hook, base)
         if self.booms == "inner":
-            out = segment_box_distance(pivot, knuckle, lo, hi)
+            out = segment_box_distance_axis_major(pivot, step, self._boom_bounds)
         else:
-            tip = hook.copy()
-            tip[:, 2] += self.rope_length
-            n = len(hook)
-            both = segment_box_distance(np.concatenate((pivot, knuckle)), np.concatenate((knuckle, tip)),
-                                        np.concatenate((lo, lo)), np.concatenate((hi, hi)))
-            out = np.minimum(both[:n], both[n:])
+            gap = np.empty((2, 3, len(hook)))
+            segment_box_gap(pivot, step, self._boom_bounds, out=gap[0])
+            offset = pivot + step  # the knuckle ...
+            offset[2] -= self.rope_length  # ... from the tip
+            overhead_segment_box_gap(offset, self._overhead, out=gap[1])
+            gap *= gap
+            sq = gap[:, 0] + gap[:, 1]
+            sq += gap[:, 2]
+            out = np.sqrt(np.minimum(sq[0], sq[1], out=sq[0]), out=sq[0])
         out[out <= CONTACT_TOL] = 0.0
         return out
+
+    def _inner_boom(self, k: np.ndarray, q: FloatArray, hook: FloatArray,
+                    base: FloatArray | None) -> tuple[FloatArray, FloatArray]:
+        """The pivots relative to the hooks and the inner booms (knuckle minus pivot), axis-major ``(3, N)`` [m]."""
+        n = len(hook)
+        if base is None:
+            base = self.base_xy[k]
+        angle = np.empty((2, n))  # the slew in the site frame, the luff [rad]
+        np.add(q[:, 0], self.heading[k], out=angle[0])
+        angle[1] = q[:, 1]
+        trig = np.empty((2, 2, n))
+        np.cos(angle, out=trig[0])
+        np.sin(angle, out=trig[1])
+        pivot = np.empty((3, n))
+        np.subtract(base.T, hook[:, :2].T, out=pivot[:2])
+        np.subtract(self.kin.l1, hook[:, 2], out=pivot[2])
+        step = np.empty((3, n))
+        radial = trig[0, 1] * self.kin.l3
+        np.multiply(trig[:, 0], radial, out=step[:2])
+        np.multiply(trig[1, 1], -self.kin.l3, out=step[2])
+        return pivot, step
 
     def _boom_geometry(self, k: np.ndarray, q: FloatArray, hook: FloatArray,
                        base: FloatArray | None = None) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         """Pivots, knuckles ``(N, 3)`` [m, site] and the containers grown by the boom's half width (lo, hi)."""
-        kc = self.kin.knuckle_batch(q)
-        c, s = self.cos_h[k], self.sin_h[k]
-        if base is None:
-            base = self.base_xy[k]
-        bx, by = base[:, 0], base[:, 1]
-        pivot = np.empty_like(hook)
-        pivot[:, 0] = bx
-        pivot[:, 1] = by
-        pivot[:, 2] = self.kin.l1
-        knuckle = np.empty_like(hook)
-        knuckle[:, 0] = bx + c * kc[:, 0] - s * kc[:, 1]
-        knuckle[:, 1] = by + s * kc[:, 0] + c * kc[:, 1]
-        knuckle[:, 2] = kc[:, 2]
-        r = self.boom_half_width
-        lo = hook - self.half  # the same operations in the same order as boom_hit
-        lo[:, 2] = hook[:, 2] - self.height
-        lo -= r
-        hi = hook + self.half
-        hi[:, 2] = hook[:, 2]
-        hi += r
-        return pivot, knuckle, lo, hi
+        pivot, step = self._inner_boom(k, q, hook, base)
+        knuckle = pivot + step
+        knuckle += hook.T
+        pivot += hook.T
+        return pivot.T, knuckle.T, hook + self._boom_bounds[0, :, 0], hook + self._boom_bounds[1, :, 0]
