@@ -103,3 +103,35 @@ def test_world_rejects_bad_settings() -> None:
         LiftWorld(site, crane, booms="outer")
     with pytest.raises(InvalidInputError, match="must be below rope_length"):
         LiftWorld(site, crane, rope_length=0.2, boom_half_width=0.3)
+
+
+def test_boom_distances_of_every_setup_match_coal(world3: LiftWorld, rng: np.random.Generator,
+                                                  coal_segment_box_distance) -> None:
+    """Every base heading (0, +-90, 180 deg), hooks near the booms, with and without ``base``; the geometry helper."""
+    site, crane = world3.site, world3.crane
+    n = 240
+    k = np.arange(n) % len(site.setups)
+    q = crane.random_configurations(n, rng)
+    base = world3.base_xy[k]
+    _, knuckle0, _, _ = world3._boom_geometry(k, q, np.zeros((n, 3)))
+    # hooks around the knuckles and the pivots: many near misses and contacts of both booms
+    near = np.where((np.arange(n) % 2 == 0)[:, None], knuckle0, np.column_stack([base, np.full(n, crane.l1)]))
+    hooks = near + rng.uniform(-3.0, 3.0, (n, 3))
+    got = world3.boom_distance_batch(k, q, hooks)
+    np.testing.assert_array_equal(world3.boom_distance_batch(k, q, hooks, base), got)
+    pivot, knuckle, lo, hi = world3._boom_geometry(k, q, hooks, base)
+    r = world3.boom_half_width
+    for i in range(n):
+        setup = site.setups[int(k[i])]
+        ref_knuckle = setup.base.site_from_crane(crane.chain.frames(q[i])[3][:3, 3])
+        np.testing.assert_allclose(knuckle[i], ref_knuckle, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(pivot[i], [*base[i], crane.l1], rtol=0, atol=1e-12)
+        box_lo = hooks[i] - [*world3.half[:2], world3.size[2]] - r
+        box_hi = hooks[i] + [*world3.half[:2], 0.0] + r
+        np.testing.assert_allclose(np.concatenate([lo[i], hi[i]]), np.concatenate([box_lo, box_hi]), atol=1e-12)
+        tip = hooks[i] + [0.0, 0.0, world3.rope_length]
+        ref = min(coal_segment_box_distance(pivot[i], ref_knuckle, box_lo, box_hi),
+                  coal_segment_box_distance(ref_knuckle, tip, box_lo, box_hi))
+        assert got[i] == pytest.approx(ref if ref > 1e-9 else 0.0, abs=1e-6)
+        assert world3.boom_distance(int(k[i]), tuple(q[i]), *hooks[i].tolist()) == pytest.approx(got[i], abs=1e-12)
+    assert (got == 0).sum() > 30 and (got > 0.5).sum() > 30 and len(set(k[got == 0].tolist())) == len(site.setups)
