@@ -27,21 +27,29 @@ the same operations in the same order (tests compare them).
 
 from __future__ import annotations
 
+import bisect
 import math
+from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from robocrane.env.boom_plane import BoomPlane, boom_plane
 from robocrane.env.geometry import BoolArray, FloatArray
-from robocrane.kinematics import batch, planar, scalar
+from robocrane.kinematics import scalar
+from robocrane.kinematics.planar import EPS_RAD, TAU, IKConstants
 
 if TYPE_CHECKING:  # pragma: no cover
     from robocrane.env.world import LiftWorld
 
-__all__ = ["LUFF_GRID_STEP_DEG", "luff_grid", "move", "move_batch"]
+__all__ = ["FEW_ROWS", "LUFF_GRID_STEP_DEG", "luff_grid", "move", "move_batch"]
 
 #: Spacing of the candidate luff angles of stage 2 [deg].
 LUFF_GRID_STEP_DEG = 5.0
+
+#: Up to this many rows in stage 2, :func:`move_batch` runs it row by row with :func:`move`'s search (plain
+#: floats): for so few rows that costs less than numpy's fixed cost per call.
+FEW_ROWS = 6
 
 
 def luff_grid(lower: float, upper: float, step_deg: float = LUFF_GRID_STEP_DEG) -> tuple[float, ...]:
@@ -69,26 +77,60 @@ def move(world: LiftWorld, k: int, hook: tuple[float, float, float],
     dist = world.boom_distance(k, q, hx, hy, hz)
     if dist > 0.0 or not world.clear_booms:
         return q, dist
+    found = _search(world, k, q[0], x * math.cos(q[0]) + y * math.sin(q[0]), z, q0[0], q0[1], hook)
+    return (q, 0.0) if found is None else found
+
+
+def _search(world: LiftWorld, k: int, t1: float, p_r: float, z: float, q0_slew: float, q0_luff: float,
+            hook: Sequence[float]) -> tuple[tuple[float, ...], float] | None:
+    """Stage 2 of one row: the first clear candidate and its boom distance, or None.
+
+    Args:
+        world: The world.
+        k: Setup row.
+        t1: Stage-1 slew [rad].
+        p_r: The tip's signed radius along the stage-1 slew [m] (negative on the over-the-top side).
+        z: The tip's height [m, crane frame].
+        q0_slew: The current slew [rad].
+        q0_luff: The current luff [rad].
+        hook: The hook [m, site].
+    """
+    plane = boom_plane(world)
     k_ik = world.kin.constants
     lim = k_ik.lim
-    t1 = q[0]
-    p_r = x * math.cos(t1) + y * math.sin(t1)  # signed: negative on the over-the-top side
     p_z = z - lim.l1
-    t2_0 = min(max(q0[1], lim.t2_lo), lim.t2_hi)
-    t1_0 = min(max(q0[0], k_ik.t1_lo), k_ik.t1_hi)
-    luffs = sorted(world.luff_grid, key=lambda g: abs(g - t2_0))
-    for slew, radius in ((t1, p_r), (scalar.slew(k_ik, t1 + math.pi, t1_0), -p_r)):
-        if slew is None:
+    t2_0 = min(max(q0_luff, lim.t2_lo), lim.t2_hi)
+    t1_0 = min(max(q0_slew, k_ik.t1_lo), k_ik.t1_hi)
+    other = scalar.slew(k_ik, t1 + math.pi, t1_0)
+    hs = plane.half_widths_scalar(k, t1)
+    hx, hy, hz = hook
+    for col in plane.col_order[bisect.bisect_left(plane.breaks, t2_0)]:
+        if plane.scalar_complete[col][0] > 0.0:
+            slew = t1
+        elif other is None:
+            break  # the over-the-top columns come last
+        else:
+            slew = other
+        feasible, maybe, sure = plane.classify_scalar(col, hs, p_r, p_z)
+        if not feasible or (maybe and sure):
             continue
-        for t2 in luffs:
-            if not scalar.feasible_at(lim, radius, p_z, t2):
-                continue
-            t2c, t3, ext = scalar.complete(lim, radius, p_z, t2)
-            cand = (slew, t2c, t3) + scalar.telescope(k_ik, ext)
-            dist = world.boom_distance(k, cand, hx, hy, hz)
-            if dist > 0.0:
-                return cand, dist
-    return q, 0.0
+        cand = _config(plane, k_ik, slew, p_r, p_z, col)
+        dist = world.boom_distance(k, cand, hx, hy, hz)
+        if not maybe or dist > 0.0:  # the exact distance decides the band between the two boxes
+            return cand, dist
+    return None
+
+
+def _config(plane: BoomPlane, k_ik: IKConstants, slew: float, p_r: float, p_z: float,
+            col: int) -> tuple[float, ...]:
+    """:func:`robocrane.kinematics.scalar.complete` and ``telescope`` of one column (its luff's cos, sin kept)."""
+    lim = k_ik.lim
+    sign, t2, l3_cos, l3_sin = plane.scalar_complete[col]
+    w_r = p_r * sign - l3_cos
+    w_z = p_z + l3_sin
+    ext = min(max(math.hypot(w_r, w_z), lim.d_min), lim.d_max)
+    t3 = scalar.wrap(math.atan2(w_r, w_z) - t2 - lim.t3_mid) + lim.t3_mid
+    return (slew, t2, min(max(t3, lim.t3_lo), lim.t3_hi)) + scalar.telescope(k_ik, ext)
 
 
 def move_batch(world: LiftWorld, k: np.ndarray, hook: FloatArray, tips: FloatArray, q0: FloatArray,
@@ -107,40 +149,90 @@ def move_batch(world: LiftWorld, k: np.ndarray, hook: FloatArray, tips: FloatArr
     rows = np.flatnonzero(dist <= 0.0)
     if len(rows) == 0 or not world.clear_booms:
         return q, ok, dist
+    if len(rows) > FEW_ROWS:
+        _second_stage(world, k, hook, tips, q0, rows, q, dist)
+        return q, ok, dist
+    # a few rows: the scalar search costs less than numpy's fixed cost per call for so few
+    for row, k_row, t1, tip, start, at in zip(rows.tolist(), k[rows].tolist(), q[rows, 0].tolist(),
+                                              tips[rows].tolist(), q0[rows, :2].tolist(), hook[rows].tolist(),
+                                              strict=True):
+        found = _search(world, k_row, t1, tip[0] * math.cos(t1) + tip[1] * math.sin(t1), tip[2], start[0],
+                        start[1], at)
+        if found is not None:
+            q[row], dist[row] = found
+    return q, ok, dist
+
+
+def _second_stage(world: LiftWorld, k: np.ndarray, hook: FloatArray, tips: FloatArray, q0: FloatArray,
+                  rows: np.ndarray, q: FloatArray, dist: FloatArray) -> None:
+    """Stage 2 of :func:`move_batch` for the stage-1 rows ``rows`` that meet the load: writes ``q``, ``dist``."""
+    plane = boom_plane(world)
     k_ik = world.kin.constants
     lim = k_ik.lim
-    grid = np.asarray(world.luff_grid)
     t1 = q[rows, 0]
-    p_r = tips[rows, 0] * np.cos(t1) + tips[rows, 1] * np.sin(t1)
-    p_z = tips[rows, 2] - lim.l1
+    tip = tips[rows]
+    p_r = tip[:, 0] * np.cos(t1) + tip[:, 1] * np.sin(t1)
+    p_z = tip[:, 2] - lim.l1
     t2_0 = np.minimum(np.maximum(q0[rows, 1], lim.t2_lo), lim.t2_hi)
     t1_0 = np.minimum(np.maximum(q0[rows, 0], k_ik.t1_lo), k_ik.t1_hi)
-    t1_other, other_ok = batch.slew(k_ik, t1 + math.pi, t1_0)
-    order = np.argsort(np.abs(grid[None, :] - t2_0[:, None]), axis=1, kind="stable")
-    luffs = np.tile(grid[order], 2)  # (m, 2G): the same side's luffs nearest first, then the other side's
-    width = luffs.shape[1]
-    side = np.arange(width) >= len(grid)
-    radius = np.where(side, -p_r[:, None], p_r[:, None])
-    feas = planar.feasible(lim, radius, p_z[:, None], luffs)
-    feas[:, side] &= other_ok[:, None]
-    row_of, col_of = np.nonzero(feas)  # row-major: within a row, the candidates in their order
-    if len(row_of) == 0:
-        return q, ok, dist
-    t2c, t3, ext = planar.complete(lim, radius[row_of, col_of], p_z[row_of], luffs[row_of, col_of])
-    qc = np.empty((len(row_of), 7))
-    qc[:, 0] = np.where(side[col_of], t1_other[row_of], t1[row_of])
-    qc[:, 1] = t2c
-    qc[:, 2] = t3
-    qc[:, 3:] = batch.telescope(k_ik, ext)
-    dist_c = world.boom_distance_batch(k[rows[row_of]], qc, hook[rows[row_of]])
-    best = np.full(len(rows), width)
-    np.minimum.at(best, row_of, np.where(dist_c > 0.0, col_of, width))  # each row's first clear candidate
-    pick = np.flatnonzero(best < width)
+    # a slew window of a full turn or more holds every over-the-top slew (batch.slew's test is then all True)
+    other_ok = None if plane.slew_full else _slew(k_ik, t1 + math.pi, t1_0)[1]
+    k_rows = k[rows]
+    feas, hit = plane.classify(k_rows, t1, p_r, p_z, other_ok)
+    good = feas > hit[0]  # feasible and missing the grown box: clear
+    band = hit[0] > hit[1]  # meets the grown box, misses the shrunk one: the exact distance decides
+    band &= feas
+    if band.any():
+        r_b, c_b = np.nonzero(band)
+        q_b = _configs(plane, k_ik, t1, t1_0, p_r, p_z, r_b, c_b)
+        good[r_b, c_b] = world.boom_distance_batch(k_rows[r_b], q_b, hook[rows[r_b]]) > 0.0
+    cell = np.searchsorted(plane.breaks_arr, t2_0, side="left")
+    position = np.where(good, plane.rank[cell], plane.width)
+    first = position.min(axis=1)  # each row's first clear candidate in the order
+    pick = np.flatnonzero(first < plane.width)
     if len(pick) == 0:
-        return q, ok, dist
-    index = np.full((len(rows), width), -1)
-    index[row_of, col_of] = np.arange(len(row_of))
-    chosen = index[pick, best[pick]]
-    q[rows[pick]] = qc[chosen]
-    dist[rows[pick]] = dist_c[chosen]
-    return q, ok, dist
+        return
+    col = plane.col_order_arr[cell[pick], first[pick]]
+    target = rows[pick]
+    q_c = _configs(plane, k_ik, t1, t1_0, p_r, p_z, pick, col)
+    q[target] = q_c
+    dist[target] = world.boom_distance_batch(k_rows[pick], q_c, hook[target])
+
+
+def _configs(plane: BoomPlane, k_ik: IKConstants, t1: FloatArray, t1_0: FloatArray, p_r: FloatArray,
+             p_z: FloatArray, r: np.ndarray, col: np.ndarray) -> FloatArray:
+    """Configurations ``(n, 7)`` of rows ``r`` and columns ``col``: :func:`robocrane.kinematics.planar.complete`
+    and ``batch.telescope`` (sequential) with the same operations, the luffs' cos and sin tabulated."""
+    lim = k_ik.lim
+    out = np.empty((len(r), 7))
+    out[:, 0] = t1[r]
+    over = np.flatnonzero(col >= plane.n_grid)
+    if len(over):
+        out[over, 0] = _slew(k_ik, t1[r[over]] + math.pi, t1_0[r[over]])[0]
+    radius = p_r[r] * plane.sign[col]
+    t2 = plane.luff[col]
+    out[:, 1] = t2
+    w_r = radius - plane.l3_cos[col]
+    w_z = p_z[r] + plane.l3_sin[col]
+    t3 = np.arctan2(w_r, w_z) - t2 - lim.t3_mid
+    t3 -= TAU * np.rint(t3 / TAU)
+    t3 += lim.t3_mid
+    np.minimum(np.maximum(t3, lim.t3_lo), lim.t3_hi, out=out[:, 2])  # np.clip's operations, less overhead
+    rest = out[:, 3:]  # the extension left before each telescope, then its take (batch_nearest's accumulate)
+    ext = np.minimum(np.maximum(np.hypot(w_r, w_z), lim.d_min), lim.d_max)
+    np.subtract(ext, lim.d_min, out=rest[:, 0])
+    rest[:, 1:] = plane.tele_head
+    np.subtract.accumulate(rest, axis=1, out=rest)
+    np.maximum(rest, 0.0, out=rest)
+    np.minimum(rest, plane.tele_span, out=rest)
+    rest += plane.tele_lo
+    return out
+
+
+def _slew(k_ik: IKConstants, alpha: FloatArray, t1_0: FloatArray) -> tuple[FloatArray, BoolArray]:
+    """:func:`robocrane.kinematics.batch.slew` with the same operations (its clip as maximum, minimum)."""
+    t = alpha + TAU * np.rint((t1_0 - alpha) / TAU)
+    t -= TAU * (t > k_ik.t1_hi + EPS_RAD)
+    t += TAU * (t < k_ik.t1_lo - EPS_RAD)
+    good = (t >= k_ik.t1_lo - EPS_RAD) & (t <= k_ik.t1_hi + EPS_RAD)
+    return np.minimum(np.maximum(t, k_ik.t1_lo), k_ik.t1_hi), good
