@@ -82,9 +82,12 @@ class BoomPlane:
 
     Args:
         world: The world.
+        margin: Growth and shrinking of the box [m] (capped at a quarter of the boom half width and of the
+            tip's height above the box); any margin gives the same choices, a wider one only sends more
+            candidates to the exact distance.
     """
 
-    def __init__(self, world: LiftWorld) -> None:
+    def __init__(self, world: LiftWorld, margin: float = CONTACT_MARGIN_M) -> None:
         k_ik = world.kin.constants
         lim = self.lim = k_ik.lim
         grid = np.asarray(world.luff_grid, dtype=np.float64)
@@ -112,12 +115,12 @@ class BoomPlane:
         self.tele_lo = np.asarray(k_ik.tele_lo, dtype=np.float64)
         self.tele_span = np.asarray(k_ik.tele_span, dtype=np.float64)
         self.tele_head = self.tele_span[:-1]  # the strokes taken before telescopes 2..4
-        self._contact_constants(world)
+        self._contact_constants(world, margin)
         self._scalar_constants()
 
-    def _contact_constants(self, world: LiftWorld) -> None:
+    def _contact_constants(self, world: LiftWorld, margin: float) -> None:
         r = world.boom_half_width
-        margin = min(CONTACT_MARGIN_M, 0.25 * r, 0.25 * (world.rope_length - r))
+        margin = min(margin, 0.25 * r, 0.25 * (world.rope_length - r))
         self.margins = (margin, -margin)  # [0]: the grown box, [1]: the shrunk box
         self.heading = np.array([s.base.heading for s in world.site.setups], dtype=np.float64)
         self.heading_scalar = self.heading.tolist()
@@ -265,10 +268,13 @@ class BoomPlane:
         return all(outs) if lim.outer_all else any(outs)
 
 
-def boom_plane(world: LiftWorld) -> BoomPlane:
-    """The :class:`BoomPlane` of ``world`` (built on first use, kept on the world: worlds do not change)."""
+def boom_plane(world: LiftWorld, margin: float | None = None) -> BoomPlane:
+    """The :class:`BoomPlane` of ``world`` (built on first use, kept on the world: worlds do not change).
+
+    ``margin`` [m] rebuilds it with that margin (kept for the world's later moves).
+    """
     found: BoomPlane | None = world.__dict__.get(_CACHE_ATTR)
-    if found is None:
-        found = BoomPlane(world)
+    if found is None or margin is not None:
+        found = BoomPlane(world) if margin is None else BoomPlane(world, margin)
         world.__dict__[_CACHE_ATTR] = found
     return found

@@ -21,8 +21,16 @@ So each move is solved in two stages:
 Both return the booms' distance to the load for the configuration they chose: the environment's lidar
 and collision test use it, so the booms are measured once per step.
 
-The slew angle is that of stage 1, so the slew side is kept. The scalar and the batched functions do
-the same operations in the same order (tests compare them).
+The slew angle is that of stage 1, so the slew side is kept. How stage 2 is computed
+(:mod:`robocrane.env.boom_plane`): the order of the grid luffs is tabulated per cell of the current luff
+(the tie rule above, exact up to a current luff within a few ulps of a midpoint of two grid luffs); every
+candidate's feasibility and contact with the load come from the booms' vertical plane (a boom meets the
+container exactly when it meets the container's cross-section with that plane), tested against the box
+grown and shrunk by 1e-6 m, the few candidates between the two by the exact distance; the exact distance
+is then computed for the chosen candidate only. So the choice is the same as testing every candidate's
+exact distance. :func:`move_batch` runs stage 2 on all its rows at once, or, for up to :data:`FEW_ROWS`
+rows, row by row with :func:`move`'s search. The scalar and the batched search do the same operations in
+the same order (tests compare them, and both with the exhaustive rule).
 """
 
 from __future__ import annotations

@@ -8,9 +8,11 @@ import numpy as np
 import pytest
 
 import robocrane
-from robocrane.env.load_ik import LUFF_GRID_STEP_DEG, luff_grid, move, move_batch
+from robocrane.env.boom_plane import boom_plane
+from robocrane.env.load_ik import FEW_ROWS, LUFF_GRID_STEP_DEG, luff_grid, move, move_batch
 from robocrane.env.sites import builtin_site
 from robocrane.env.world import LiftWorld
+from robocrane.kinematics import batch, planar, scalar
 
 
 @pytest.fixture(scope="module")
@@ -108,3 +110,73 @@ def test_clear_booms_false_keeps_the_nearest_answer(world: LiftWorld, rng: np.ra
     q_s, dist_s = move(plain, int(k[i]), tuple(hooks[i].tolist()), tuple(q0[i].tolist()))
     assert dist_s == 0.0 and q_s is not None
     np.testing.assert_allclose(q_s, nearest_q[i], atol=1e-12)
+
+
+def _reference(world: LiftWorld, k: np.ndarray, hooks: np.ndarray, tips: np.ndarray,
+               q0: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The rule of the module docstring, exhaustively: every candidate in order, the exact distance of each."""
+    q, ok = world.kin.solve_batch(tips, q0)
+    dist = world.boom_distance_batch(k, q, hooks)
+    dist[~ok] = np.inf
+    k_ik = world.kin.constants
+    lim = k_ik.lim
+    for i in np.flatnonzero(dist <= 0.0):
+        t1 = q[i, 0]
+        p_r = tips[i, 0] * math.cos(t1) + tips[i, 1] * math.sin(t1)
+        p_z = tips[i, 2] - lim.l1
+        t2_0 = min(max(q0[i, 1], lim.t2_lo), lim.t2_hi)
+        luffs = np.asarray(world.luff_grid)[np.argsort(np.abs(np.asarray(world.luff_grid) - t2_0), kind="stable")]
+        other = scalar.slew(k_ik, t1 + math.pi, min(max(q0[i, 0], k_ik.t1_lo), k_ik.t1_hi))
+        cands = []
+        for slew, radius in ((t1, p_r), (other, -p_r)):
+            feas = planar.feasible(lim, np.full(len(luffs), radius), np.full(len(luffs), p_z), luffs)
+            if slew is None or not feas.any():
+                continue
+            t2, t3, ext = planar.complete(lim, np.full(feas.sum(), radius), np.full(feas.sum(), p_z), luffs[feas])
+            cands.append(np.column_stack([np.full(len(t2), slew), t2, t3, batch.telescope(k_ik, ext)]))
+        if not cands:
+            continue
+        qc = np.concatenate(cands)
+        dc = world.boom_distance_batch(np.full(len(qc), k[i]), qc, np.tile(hooks[i], (len(qc), 1)))
+        clear = np.flatnonzero(dc > 0.0)
+        if len(clear):
+            q[i], dist[i] = qc[clear[0]], dc[clear[0]]
+    return q, ok, dist
+
+
+def _narrow_slew_world() -> LiftWorld:
+    import dataclasses
+
+    from robocrane.kinematics.crane import Crane
+
+    spec = robocrane.copma510().spec
+    lo, hi = spec.lower.copy(), spec.upper.copy()
+    lo[0], hi[0] = -2.0, 2.0  # +-115 deg: some over-the-top slews are out of the window
+    return LiftWorld(builtin_site(1), Crane(dataclasses.replace(spec, lower=lo, upper=hi)))
+
+
+@pytest.mark.parametrize("case", ["default", "wide-band", "inner", "narrow-slew"])
+def test_batch_and_row_by_row_paths_match_the_exhaustive_reference(case: str, rng: np.random.Generator) -> None:
+    if case == "narrow-slew":
+        world = _narrow_slew_world()
+    else:
+        world = LiftWorld(builtin_site(1), robocrane.copma510(), booms="inner" if case == "inner" else "all")
+    if case == "wide-band":  # many candidates between the grown and the shrunk box: the exact distance decides
+        boom_plane(world, margin=0.05)
+    k, hooks, q0 = _draws(world, rng, 500)
+    tips = world.tips_in_crane(k, hooks)
+    want_q, want_ok, want_dist = _reference(world, k, hooks, tips, q0)
+    nearest_q, _ = world.kin.solve_batch(tips, q0)
+    assert (np.any(want_q != nearest_q, axis=1) & want_ok).sum() > 20
+    q, ok, dist = move_batch(world, k, hooks, tips, q0)  # one call: the batched stage 2
+    np.testing.assert_array_equal(ok, want_ok)
+    np.testing.assert_allclose(q, want_q, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(dist[ok], want_dist[ok], rtol=0, atol=1e-12)
+    assert np.array_equal(dist > 0.0, want_dist > 0.0)
+    chunk = 3
+    assert chunk <= FEW_ROWS  # chunks of 3 rows: stage 2 row by row
+    for s in range(0, len(k), chunk):
+        part = slice(s, s + chunk)
+        q_p, ok_p, dist_p = move_batch(world, k[part], hooks[part], tips[part], q0[part])
+        np.testing.assert_allclose(q_p, want_q[part], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(dist_p[ok_p], want_dist[part][ok_p], rtol=0, atol=1e-12)
