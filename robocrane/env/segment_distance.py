@@ -41,13 +41,13 @@ __all__ = ["overhead_segment_box_distance", "overhead_segment_box_distance_scala
 _TINY = 1e-300  # floor of the weights: a ratio 0 / 0 comes out as 0, not nan
 
 
-def _pair_selection() -> FloatArray:
-    """Rows ``(64, 9)`` selecting, from ``(w t2, w t1, w)`` per axis, the numerators then the denominators of r(S, T).
+def _pair_selection() -> tuple[FloatArray, FloatArray]:
+    """The pairs (S, T) as 0/1 rows: ``(32, 6)`` over ``(w t2, w t1)`` per axis (numerators), ``(32, 3)`` over ``w``.
 
-    32 pairs, 8 groups of 4 (one per ``S``, each ``T`` disjoint from it; short groups repeat their last
-    pair, which leaves the group's maximum as it is); ``S = {}`` holds the three single axes.
+    8 groups of 4 (one per ``S``, each ``T`` disjoint from it; short groups repeat their last pair,
+    which leaves the group's maximum as it is); ``S = {}`` holds the three single axes.
     """
-    rows = []
+    num, den = [], []
     for size in range(4):
         for s in itertools.combinations(range(3), size):
             rest = [a for a in range(3) if a not in s]
@@ -55,16 +55,12 @@ def _pair_selection() -> FloatArray:
                 [t for k in range(len(rest) + 1) for t in itertools.combinations(rest, k)]
             ts += [ts[-1]] * (4 - len(ts))
             for t in ts:
-                row = np.zeros((2, 9))
-                row[0, list(s)] = 1.0
-                row[0, [3 + a for a in t]] = 1.0
-                row[1, [6 + a for a in (*s, *t)]] = 1.0
-                rows.append(row)
-    table = np.array(rows)  # (32, 2, 9)
-    return np.ascontiguousarray(table.transpose(1, 0, 2).reshape(64, 9))
+                num.append([float(a in s) for a in range(3)] + [float(a in t) for a in range(3)])
+                den.append([float(a in s or a in t) for a in range(3)])
+    return np.array(num), np.array(den)
 
 
-_PAIRS = _pair_selection()
+_PAIRS_NUM, _PAIRS_DEN = _pair_selection()
 
 
 def segment_box_distance(start: FloatArray, end: FloatArray, lo: FloatArray, hi: FloatArray) -> FloatArray:
@@ -102,14 +98,13 @@ def segment_box_gap(start: FloatArray, step: FloatArray, bounds: FloatArray,
     n = start.shape[1]
     face = bounds - start  # (2, 3, N)
     face *= step  # D (lo - S), D (hi - S)
-    parts = np.empty((3, 3, n))  # w t2, w t1, w
+    parts = np.empty((2, 3, n))  # w t2, w t1
     np.maximum(face[0], face[1], out=parts[0])
     np.minimum(face[0], face[1], out=parts[1])
-    np.multiply(step, step, out=parts[2])
-    parts[2] += _TINY
-    ratio = _PAIRS @ parts.reshape(9, n)  # numerators (32, N), then denominators
-    num = ratio[:32]
-    num /= ratio[32:]
+    weight = step * step
+    weight += _TINY
+    num = _PAIRS_NUM @ parts.reshape(6, n)  # (32, N)
+    num /= _PAIRS_DEN @ weight
     u = np.minimum.reduce(np.maximum.reduce(num.reshape(8, 4, n), axis=1), axis=0)
     np.maximum(u, 0.0, out=u)
     np.minimum(u, 1.0, out=u)
