@@ -194,9 +194,10 @@ class BoomPlane:
         if other_ok is not None:
             feas[:, self.n_grid:] &= other_ok[:, None]
         h = self.half_widths(k, t1)[:, :, None]
-        hit = np.zeros((2, len(p_r), self.width), dtype=bool)
         if self.outer:
             hit = (dz >= self.top_drop) & (np.abs(dr) * self.top_drop <= h * dz)
+        else:
+            hit = np.zeros((2, len(p_r), self.width), dtype=bool)
         if self.inner:
             centre_z = pz - self.mid_drop  # (2, m, 1): the rectangle's centre above the pivot
             inner = np.abs(pr - self.inner_mid_r) <= h + self.inner_half_r

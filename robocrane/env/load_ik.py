@@ -181,18 +181,19 @@ def _second_stage(world: LiftWorld, k: np.ndarray, hook: FloatArray, tips: Float
     tip = tips[rows]
     p_r = tip[:, 0] * np.cos(t1) + tip[:, 1] * np.sin(t1)
     p_z = tip[:, 2] - lim.l1
-    t2_0 = np.minimum(np.maximum(q0[rows, 1], lim.t2_lo), lim.t2_hi)
-    t1_0 = np.minimum(np.maximum(q0[rows, 0], k_ik.t1_lo), k_ik.t1_hi)
+    start = q0[rows, :2]
+    t2_0 = np.minimum(np.maximum(start[:, 1], lim.t2_lo), lim.t2_hi)
     # a slew window of a full turn or more holds every over-the-top slew (batch.slew's test is then all True)
-    other_ok = None if plane.slew_full else _slew(k_ik, t1 + math.pi, t1_0)[1]
+    other_ok = None
+    if not plane.slew_full:
+        other = _slew(k_ik, t1 + math.pi, _clip_slew(k_ik, start[:, 0]))
+        other_ok = (other >= k_ik.t1_lo - EPS_RAD) & (other <= k_ik.t1_hi + EPS_RAD)
     k_rows = k[rows]
     feas, hit = plane.classify(k_rows, t1, p_r, p_z, other_ok)
     good = feas > hit[0]  # feasible and missing the grown box: clear
-    band = hit[0] > hit[1]  # meets the grown box, misses the shrunk one: the exact distance decides
-    band &= feas
-    if band.any():
-        r_b, c_b = np.nonzero(band)
-        q_b = _configs(plane, k_ik, t1, t1_0, p_r, p_z, r_b, c_b)
+    if (hit[0] != hit[1]).any():  # meets the grown box, misses the shrunk one: the exact distance decides
+        r_b, c_b = np.nonzero(hit[0] & ~hit[1] & feas)
+        q_b = _configs(plane, k_ik, t1, start, p_r, p_z, r_b, c_b)
         good[r_b, c_b] = world.boom_distance_batch(k_rows[r_b], q_b, hook[rows[r_b]]) > 0.0
     cell = np.searchsorted(plane.breaks_arr, t2_0, side="left")
     position = np.where(good, plane.rank[cell], plane.width)
@@ -202,21 +203,25 @@ def _second_stage(world: LiftWorld, k: np.ndarray, hook: FloatArray, tips: Float
         return
     col = plane.col_order_arr[cell[pick], first[pick]]
     target = rows[pick]
-    q_c = _configs(plane, k_ik, t1, t1_0, p_r, p_z, pick, col)
+    q_c = _configs(plane, k_ik, t1, start, p_r, p_z, pick, col)
     q[target] = q_c
     dist[target] = world.boom_distance_batch(k_rows[pick], q_c, hook[target])
 
 
-def _configs(plane: BoomPlane, k_ik: IKConstants, t1: FloatArray, t1_0: FloatArray, p_r: FloatArray,
+def _configs(plane: BoomPlane, k_ik: IKConstants, t1: FloatArray, start: FloatArray, p_r: FloatArray,
              p_z: FloatArray, r: np.ndarray, col: np.ndarray) -> FloatArray:
     """Configurations ``(n, 7)`` of rows ``r`` and columns ``col``: :func:`robocrane.kinematics.planar.complete`
-    and ``batch.telescope`` (sequential) with the same operations, the luffs' cos and sin tabulated."""
+    and ``batch.telescope`` (sequential) with the same operations, the luffs' cos and sin tabulated.
+
+    ``start`` holds the rows' current slew and luff ``(m, 2)`` [rad] (the over-the-top slew is the one
+    nearest the current slew)."""
     lim = k_ik.lim
     out = np.empty((len(r), 7))
     out[:, 0] = t1[r]
     over = np.flatnonzero(col >= plane.n_grid)
     if len(over):
-        out[over, 0] = _slew(k_ik, t1[r[over]] + math.pi, t1_0[r[over]])[0]
+        rows = r[over]
+        out[over, 0] = _clip_slew(k_ik, _slew(k_ik, t1[rows] + math.pi, _clip_slew(k_ik, start[rows, 0])))
     radius = p_r[r] * plane.sign[col]
     t2 = plane.luff[col]
     out[:, 1] = t2
@@ -237,10 +242,15 @@ def _configs(plane: BoomPlane, k_ik: IKConstants, t1: FloatArray, t1_0: FloatArr
     return out
 
 
-def _slew(k_ik: IKConstants, alpha: FloatArray, t1_0: FloatArray) -> tuple[FloatArray, BoolArray]:
-    """:func:`robocrane.kinematics.batch.slew` with the same operations (its clip as maximum, minimum)."""
+def _slew(k_ik: IKConstants, alpha: FloatArray, t1_0: FloatArray) -> FloatArray:
+    """:func:`robocrane.kinematics.batch.slew` with the same operations, before its clip into the window."""
     t = alpha + TAU * np.rint((t1_0 - alpha) / TAU)
     t -= TAU * (t > k_ik.t1_hi + EPS_RAD)
     t += TAU * (t < k_ik.t1_lo - EPS_RAD)
-    good = (t >= k_ik.t1_lo - EPS_RAD) & (t <= k_ik.t1_hi + EPS_RAD)
-    return np.minimum(np.maximum(t, k_ik.t1_lo), k_ik.t1_hi), good
+    return t
+
+
+def _clip_slew(k_ik: IKConstants, t1: FloatArray) -> FloatArray:
+    """Slews [rad] clipped into the slew window."""
+    out: FloatArray = np.minimum(np.maximum(t1, k_ik.t1_lo), k_ik.t1_hi)
+    return out
