@@ -14,16 +14,18 @@ The batched function finds the root without a search. An axis with ``D_a != 0`` 
 
 A sum of positive parts is a maximum over subsets, ``sum_a max(x_a, 0) = max_S sum_(a in S) x_a``, so
 ``phi(u) >= 0`` exactly when some ``S`` has ``sum_S w_a (u - t2_a) >= sum_T w_a (t1_a - u)`` for every
-``T``, and the ``T`` disjoint from ``S`` suffice (an axis in both adds ``w_a (t1_a - t2_a) <= 0`` to the
-left side). Each such inequality is ``u >= r(S, T) = (sum_S w_a t2_a + sum_T w_a t1_a) / sum_(S+T) w_a``,
-so the smallest root is ``min_S max_T r(S, T)``: 27 disjoint pairs, 22 after ``S = {}``, whose maximum
-over ``T`` is the largest single ``t1_a`` (a weighted mean never exceeds its largest term). The products
-``w_a t1_a`` and ``w_a t2_a`` are the smaller and the larger of ``D_a (lo_a - S_a)`` and
-``D_a (hi_a - S_a)``, so nothing is divided by ``D_a``. An axis with ``D_a = 0`` is in no slab boundary;
-a pair whose axes all have ``D_a = 0`` stands for no condition (``r = -inf``) and comes out as ``0``
-(the weights get a floor of 1e-300): that raises a group's maximum only to 0, which leaves the root
-clipped to [0, 1] unchanged. The scalar twin walks the breakpoints instead. Tests check both against
-coal and a dense search.
+``T``. The ``T`` disjoint from ``S`` suffice: the test with them still implies ``phi(u) >= 0``, since
+moving the terms of the axes of ``S`` out of the right side leaves each of them with
+``w_a (u - t2_a) + w_a max(t1_a - u, 0) <= w_a max(u - t2_a, 0)`` on the left. Each inequality reads
+``u >= r(S, T) = (sum_S w_a t2_a + sum_T w_a t1_a) / sum_(S+T) w_a``, so the smallest root is
+``min_S max_T r(S, T)``: 27 disjoint pairs, 22 once ``S = {}`` keeps only the single axes (its ratios
+are weighted means of ``t1``, never above the largest). The products ``w_a t1_a`` and ``w_a t2_a`` are
+the smaller and the larger of ``D_a (lo_a - S_a)`` and ``D_a (hi_a - S_a)``, so nothing is divided by
+``D_a``. An axis with ``D_a = 0`` has no crossing; a pair whose axes all have ``D_a = 0`` stands for no
+condition (``r = -inf``) and comes out as ``0`` (every weight gets 1e-300 added, which changes no weight
+above 1e-284): that can raise a group's maximum only to 0, which leaves the root clipped to [0, 1] as
+it was. The scalar twin walks the breakpoints instead.
+Tests check both against coal, a dense search and each other.
 """
 
 from __future__ import annotations
@@ -38,7 +40,7 @@ from robocrane.env.geometry import FloatArray
 __all__ = ["overhead_segment_box_distance", "overhead_segment_box_distance_scalar", "segment_box_distance",
            "segment_box_distance_axis_major", "segment_box_distance_scalar"]
 
-_TINY = 1e-300  # floor of the weights: a ratio 0 / 0 comes out as 0, not nan
+_TINY = 1e-300  # added to the weights: a ratio 0 / 0 comes out as 0, not nan
 
 
 def _pair_selection() -> tuple[FloatArray, FloatArray]:
@@ -120,10 +122,10 @@ def segment_box_distance_scalar(start: tuple[float, float, float], end: tuple[fl
                                 lo: tuple[float, float, float], hi: tuple[float, float, float]) -> float:
     """Scalar twin of :func:`segment_box_distance` for one segment and one box (plain Python floats).
 
-    The same minimiser, found by walking the breakpoints in order instead of evaluating ``phi`` at all of
-    them: between two breakpoints every axis is below, inside or above its slab, so ``phi(t) = A t + B``
-    with ``A = sum d_a^2`` and ``B = sum (S_a - bound_a) d_a`` over the axes outside; the first interval
-    whose root lies in it (or whose start already has ``phi >= 0``) holds ``t*``.
+    The same minimiser, found by walking the breakpoints in order: between two breakpoints every axis is
+    below, inside or above its slab, so ``phi(t) = A t + B`` with ``A = sum d_a^2`` and
+    ``B = sum (S_a - bound_a) d_a`` over the axes outside; the first interval whose root lies in it (or
+    whose start already has ``phi >= 0``) holds ``t*``.
     """
     a = b = 0.0
     events: list[tuple[float, float, float]] = []  # (t, change of A, change of B) at each breakpoint
