@@ -313,4 +313,5 @@ class LiftWorld:
         knuckle = pivot + step
         knuckle += hook.T
         pivot += hook.T
-        return pivot.T, knuckle.T, hook + self._boom_bounds[0, :, 0], hook + self._boom_bounds[1, :, 0]
+        return (np.ascontiguousarray(pivot.T), np.ascontiguousarray(knuckle.T), hook + self._boom_bounds[0, :, 0],
+                hook + self._boom_bounds[1, :, 0])
