@@ -55,9 +55,10 @@ class CraneKinematics:
     def solve_batch(self, points: FloatArray, q0: FloatArray) -> tuple[FloatArray, BoolArray]:
         """Batched :meth:`solve`: ``(N, 3)`` tips and ``(N, 7)`` starts -> ``(N, 7)`` q and ``(N,)`` success.
 
-        Rows that fail keep their ``q0``.
+        Rows that fail keep their ``q0``. Below 128 rows the rows off the closed form's shortcut are solved
+        by the scalar solver (``NearestBatch.solve_mixed``): the same answers to rounding, in half the time.
         """
-        return self._nearest.solve(points, q0)
+        return self._nearest.solve_mixed(points, q0)
 
     def knuckle_batch(self, q: FloatArray) -> FloatArray:
         """Batched :meth:`knuckle`: ``(N, 7) -> (N, 3)`` [m]."""

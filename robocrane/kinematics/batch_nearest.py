@@ -34,6 +34,7 @@ import numpy.typing as npt
 
 from robocrane._checks import FloatArray
 from robocrane.kinematics.batch_luff import nearest_luff
+from robocrane.kinematics.fast import solve_nearest
 from robocrane.kinematics.planar import EPS_RAD, FAST_MARGIN_M, TAU, IKConstants
 
 #: Angular margin of the shortcut on the fold and the outer boom's direction [rad].
@@ -45,6 +46,11 @@ FAST_EXT_FLOOR_M = 1e-3
 LARGE = 1024
 #: Below this many rows, both sides of every row are solved as one set of columns (NearestBatch._stacked).
 STACKED_MAX = 128
+#: NearestBatch.solve_mixed solves up to this many rows off the shortcut one by one (plain floats), more as a batch.
+SCALAR_MAX = 32
+#: NearestBatch.solve_mixed is NearestBatch.solve from this many rows on (about a fifth of the environment's rows are
+#: off the shortcut: one batched search then costs less than that many scalar solves).
+MIXED_MAX = 128
 
 BoolArray = npt.NDArray[np.bool_]
 
@@ -95,7 +101,55 @@ class NearestBatch:
         Sequential telescoping (d4 first). Rows that fail keep their ``q0``.
         """
         out, ok = self.solve4(points, q0)
-        q_t = np.empty((7, points.shape[0]))  # joint-major, transposed at the end
+        return np.ascontiguousarray(self._joints(out, ok, q0).T), ok
+
+    def solve_mixed(self, points: FloatArray, q0: FloatArray,
+                    scalar_max: int = SCALAR_MAX) -> tuple[FloatArray, BoolArray]:
+        """:meth:`solve` for the lifting environment's step: the shortcut vectorized, the other rows one by one.
+
+        The rows whose near side reaches at the current luff with margins (the shortcut) and whose far
+        side's slew term rules it out are answered as :meth:`solve` answers them (bit for bit). The
+        others, 17-19 % of the environment's rows under random actions, need the breakpoint search, whose
+        batched form costs about a hundred numpy calls whatever its size: up to ``scalar_max`` of them are
+        solved one by one by the scalar solver (:func:`robocrane.kinematics.fast.solve_nearest`, the single
+        environment's), more by :meth:`solve` on those rows. Their answers equal :meth:`solve`'s to
+        rounding (they are the scalar solver's), not bit for bit. At 64 rows of the environment this takes
+        about 0.7 times as long as :meth:`solve` (benchmarks: docs/benchmarks.md ## Environment).
+
+        From :data:`MIXED_MAX` rows on it is :meth:`solve`.
+
+        Returns:
+            ``(N, 7)`` q (rows that fail keep ``q0``) and ``(N,)`` success.
+        """
+        if points.shape[0] >= MIXED_MAX:
+            return self.solve(points, q0)
+        with np.errstate(divide="ignore", invalid="ignore"):  # targets at the pivot (see search)
+            near, ok, far, t1_far, bound, back = self._prelude(points, q0)
+            out, cost = self._finish(near, near[4])
+            good = self._fast(out, ok)
+        # the far side's slew term alone at least matches the near side's cost: it could be cheaper
+        good &= ~(far & (bound <= cost))
+        q_t = self._joints(out, good, q0)
+        hard = np.flatnonzero(~good)
+        if hard.size == 0:
+            return np.ascontiguousarray(q_t.T), good
+        if hard.size > scalar_max:
+            q_hard, ok_hard = self.solve(points[hard], q0[hard])
+            q_t[:, hard] = q_hard.T
+            good[hard] = ok_hard
+            return np.ascontiguousarray(q_t.T), good
+        q = np.ascontiguousarray(q_t.T)
+        k = self.k
+        for i, (x, y, z), start in zip(hard.tolist(), points[hard].tolist(), q0[hard].tolist(), strict=True):
+            found = solve_nearest(k, x, y, z, start)
+            if found is not None:
+                q[i] = found
+                good[i] = True
+        return q, good
+
+    def _joints(self, out: FloatArray, ok: BoolArray, q0: FloatArray) -> FloatArray:
+        """``(7, N)`` joints from :meth:`solve4`'s rows (sequential telescoping); columns not ``ok`` are ``q0``'s."""
+        q_t = np.empty((7, out.shape[1]))  # joint-major
         q_t[:3] = out[:3]
         rest = q_t[3:]
         np.subtract(out[3], self.lim.d_min, out=rest[0])
@@ -107,7 +161,7 @@ class NearestBatch:
         np.minimum(rest, self.tele_span, out=rest)
         rest += self.tele_lo
         np.copyto(q_t, q0.T, where=~ok)
-        return np.ascontiguousarray(q_t.T), ok
+        return q_t
 
     def solve4(self, points: FloatArray, q0: FloatArray) -> tuple[FloatArray, BoolArray]:
         """``(N, 3)`` tips [m] from ``(N, 7)`` starts -> ``(4, N)`` rows (t1, t2, t3 [rad], D [m]) and ``(N,)`` ok.
@@ -118,6 +172,27 @@ class NearestBatch:
             return self._solve4(points, q0)
 
     def _solve4(self, points: FloatArray, q0: FloatArray) -> tuple[FloatArray, BoolArray]:
+        near, ok, far, t1_far, bound, back = self._prelude(points, q0)
+        n = near.shape[1]
+        if n < STACKED_MAX:
+            return self._stacked(near, ok, far, t1_far, back)
+        if n < LARGE:
+            return self._small(near, ok, far, t1_far, bound, back)
+        t2_0 = near[4]
+        c0, s0 = np.cos(t2_0), np.sin(t2_0)  # both sides start from the same luff
+        out, cost, ok = self._side(near, ok, c0, s0)
+        far &= bound <= cost  # (where the near side fails too: its cost is inf)
+        if far.any():
+            rows = np.flatnonzero(far)
+            far_out, far_cost, far_ok = self._side(self._far_cols(near, rows, t1_far), np.ones(rows.size, dtype=bool),
+                                                   c0[rows], s0[rows])
+            self._take_far(out, ok, cost, rows, far_out, far_cost, far_ok, back)
+        return out, ok
+
+    def _prelude(self, points: FloatArray, q0: FloatArray) -> tuple[FloatArray, BoolArray, BoolArray, FloatArray,
+                                                                   FloatArray, BoolArray]:
+        """The near side's columns of every row (see :meth:`_finish`), whether it and the far side exist, the far
+        slew, the far side's cost bound and whether the near side is over the top."""
         n = points.shape[0]
         t1_0 = np.maximum(q0[:, 0], self.t1_lo)
         np.minimum(t1_0, self.t1_hi, out=t1_0)
@@ -149,19 +224,7 @@ class NearestBatch:
         t1_far = np.where(back, t1[0], t1[1])
         d1 = t1_far - t1_0
         bound = self.weights[0, 0] * d1 * d1  # the far side's cost is at least this (its first term in _finish)
-        if n < STACKED_MAX:
-            return self._stacked(near, ok, far, t1_far, back)
-        if n < LARGE:
-            return self._small(near, ok, far, t1_far, bound, back)
-        c0, s0 = np.cos(t2_0), np.sin(t2_0)  # both sides start from the same luff
-        out, cost, ok = self._side(near, ok, c0, s0)
-        far &= bound <= cost  # (where the near side fails too: its cost is inf)
-        if far.any():
-            rows = np.flatnonzero(far)
-            far_out, far_cost, far_ok = self._side(self._far_cols(near, rows, t1_far), np.ones(rows.size, dtype=bool),
-                                                   c0[rows], s0[rows])
-            self._take_far(out, ok, cost, rows, far_out, far_cost, far_ok, back)
-        return out, ok
+        return near, ok, far, t1_far, bound, back
 
     def _stacked(self, near: FloatArray, ok: BoolArray, far_ok: BoolArray, t1_far: FloatArray,
                  back: BoolArray) -> tuple[FloatArray, BoolArray]:

@@ -15,7 +15,7 @@ import pytest
 import robocrane
 from robocrane.env._kinematics import CraneKinematics
 from robocrane.kinematics import batch, planar, scalar
-from robocrane.kinematics.batch_nearest import LARGE, STACKED_MAX, nearest_solver
+from robocrane.kinematics.batch_nearest import LARGE, MIXED_MAX, STACKED_MAX, nearest_solver
 from robocrane.kinematics.fast import solve_point
 
 DEG = math.pi / 180.0
@@ -123,3 +123,47 @@ def test_empty_batch() -> None:
     q, ok = batch.solve_arrays(planar.constants(crane), np.zeros((0, 3)), np.asarray(crane.home))
     assert q.shape == (0, 7)
     assert ok.shape == (0,)
+
+
+@pytest.mark.parametrize("n", [1, 17, 64, MIXED_MAX - 1, MIXED_MAX, 300])
+@pytest.mark.parametrize("spread", [0.3, 5.0])  # small moves: mostly the shortcut; large: many rows off it
+def test_solve_mixed_equals_solve(n: int, spread: float, rng: np.random.Generator) -> None:
+    crane = robocrane.copma510()
+    solver = nearest_solver(planar.constants(crane))
+    q0 = crane.random_configurations(n, rng)
+    tips = crane.position(q0) + rng.uniform(-spread, spread, (n, 3))
+    kept = (tips.copy(), q0.copy())
+    q_ref, ok_ref = solver.solve(tips, q0)
+    q, ok = solver.solve_mixed(tips, q0)
+    np.testing.assert_array_equal(ok, ok_ref)
+    np.testing.assert_allclose(q, q_ref, rtol=0, atol=1e-12)
+    if n >= MIXED_MAX:  # the batch as it is
+        np.testing.assert_array_equal(q, q_ref)
+    # with no scalar rows, the rows off the shortcut go to solve() as a batch: bit for bit
+    q_batch, ok_batch = solver.solve_mixed(tips, q0, scalar_max=0)
+    np.testing.assert_array_equal(q_batch, q_ref)
+    np.testing.assert_array_equal(ok_batch, ok_ref)
+    np.testing.assert_array_equal(tips, kept[0])  # inputs untouched
+    np.testing.assert_array_equal(q0, kept[1])
+
+
+def test_solve_mixed_rows_off_the_shortcut_are_the_scalar_solvers(rng: np.random.Generator) -> None:
+    crane = robocrane.copma510()
+    solver = nearest_solver(planar.constants(crane))
+    q0 = crane.random_configurations(40, rng)
+    tips = crane.position(q0) + rng.uniform(-5, 5, (40, 3))
+    q, ok = solver.solve_mixed(tips, q0, scalar_max=40)
+    q_batch, _ = solver.solve_mixed(tips, q0, scalar_max=0)
+    scalar_rows = np.flatnonzero(np.any(q != q_batch, axis=1))
+    assert scalar_rows.size  # some answer differs from the batch in rounding: it came from the scalar solver
+    for i in scalar_rows:
+        assert tuple(q[i]) == solve_point(crane, *tips[i], q0[i])  # exactly the scalar answer
+    for i in np.flatnonzero(~ok):
+        assert solve_point(crane, *tips[i], q0[i]) is None
+        np.testing.assert_array_equal(q[i], q0[i])
+
+
+def test_solve_mixed_empty() -> None:
+    solver = nearest_solver(planar.constants(robocrane.copma510()))
+    q, ok = solver.solve_mixed(np.zeros((0, 3)), np.zeros((0, 7)))
+    assert q.shape == (0, 7) and ok.shape == (0,)
