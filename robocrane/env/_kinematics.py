@@ -55,8 +55,8 @@ class CraneKinematics:
     def solve_batch(self, points: FloatArray, q0: FloatArray) -> tuple[FloatArray, BoolArray]:
         """Batched :meth:`solve`: ``(N, 3)`` tips and ``(N, 7)`` starts -> ``(N, 7)`` q and ``(N,)`` success.
 
-        Rows that fail keep their ``q0``. Below 128 rows the rows off the closed form's shortcut are solved
-        by the scalar solver (``NearestBatch.solve_mixed``): the same answers to rounding, in half the time.
+        Rows that fail keep their ``q0``. ``NearestBatch.solve_mixed``: the rows off the closed form's
+        shortcut (17-19 % here) go to the scalar solver when few; the same answers to rounding.
         """
         return self._nearest.solve_mixed(points, q0)
 

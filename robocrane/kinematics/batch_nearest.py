@@ -46,11 +46,9 @@ FAST_EXT_FLOOR_M = 1e-3
 LARGE = 1024
 #: Below this many rows, both sides of every row are solved as one set of columns (NearestBatch._stacked).
 STACKED_MAX = 128
-#: NearestBatch.solve_mixed solves up to this many rows off the shortcut one by one (plain floats), more as a batch.
-SCALAR_MAX = 32
-#: NearestBatch.solve_mixed is NearestBatch.solve from this many rows on (about a fifth of the environment's rows are
-#: off the shortcut: one batched search then costs less than that many scalar solves).
-MIXED_MAX = 128
+#: NearestBatch.solve_mixed solves up to this many rows off the shortcut one by one (plain floats); more get one batched
+#: search first (about 16 scalar solves cost what one batched search costs here).
+SCALAR_MAX = 16
 
 BoolArray = npt.NDArray[np.bool_]
 
@@ -105,45 +103,55 @@ class NearestBatch:
 
     def solve_mixed(self, points: FloatArray, q0: FloatArray,
                     scalar_max: int = SCALAR_MAX) -> tuple[FloatArray, BoolArray]:
-        """:meth:`solve` for the lifting environment's step: the shortcut vectorized, the other rows one by one.
+        """:meth:`solve` for the lifting environment's step: the common case vectorized, the rare rows one by one.
 
         The rows whose near side reaches at the current luff with margins (the shortcut) and whose far
         side's slew term rules it out are answered as :meth:`solve` answers them (bit for bit). The
         others, 17-19 % of the environment's rows under random actions, need the breakpoint search, whose
-        batched form costs about a hundred numpy calls whatever its size: up to ``scalar_max`` of them are
+        batched form costs about a hundred numpy calls whatever its size. Up to ``scalar_max`` of them are
         solved one by one by the scalar solver (:func:`robocrane.kinematics.fast.solve_nearest`, the single
-        environment's), more by :meth:`solve` on those rows. Their answers equal :meth:`solve`'s to
-        rounding (they are the scalar solver's), not bit for bit. At 64 rows of the environment this takes
-        about 0.7 times as long as :meth:`solve` (benchmarks: docs/benchmarks.md ## Environment).
-
-        From :data:`MIXED_MAX` rows on it is :meth:`solve`.
+        environment's). More get one batched search of their near side (bit for bit as :meth:`solve`),
+        and only the rows left where the far side could still be cheaper, or the near side fails, go to
+        the scalar solver (or, more than ``scalar_max`` of them, to :meth:`solve`). Answers of the scalar
+        solver equal :meth:`solve`'s to rounding, not bit for bit (tests/kinematics/test_batch_nearest.py).
 
         Returns:
             ``(N, 7)`` q (rows that fail keep ``q0``) and ``(N,)`` success.
         """
-        if points.shape[0] >= MIXED_MAX:
-            return self.solve(points, q0)
         with np.errstate(divide="ignore", invalid="ignore"):  # targets at the pivot (see search)
             near, ok, far, t1_far, bound, back = self._prelude(points, q0)
             out, cost = self._finish(near, near[4])
             good = self._fast(out, ok)
-        # the far side's slew term alone at least matches the near side's cost: it could be cheaper
-        good &= ~(far & (bound <= cost))
+            # off the shortcut, or the far side's slew term alone does not exceed the near side's cost
+            hard = ~good
+            hard |= far & (bound <= cost)
+            rows = np.flatnonzero(hard)
+            if rows.size > scalar_max:
+                search = np.flatnonzero(ok > good)
+                if search.size:
+                    cols = near.take(search, axis=1)
+                    luff, found = self.luff.search(cols[0], cols[1], cols[4])
+                    out[:, search], cost[search] = self._finish(cols, luff)
+                    good[search] = found
+                    cost[~good] = np.inf
+                    np.logical_not(good, out=hard)
+                    hard |= far & (bound <= cost)
+                    rows = np.flatnonzero(hard)
+        good &= ~hard
         q_t = self._joints(out, good, q0)
-        hard = np.flatnonzero(~good)
-        if hard.size == 0:
+        if rows.size == 0:
             return np.ascontiguousarray(q_t.T), good
-        if hard.size > scalar_max:
-            q_hard, ok_hard = self.solve(points[hard], q0[hard])
-            q_t[:, hard] = q_hard.T
-            good[hard] = ok_hard
+        if rows.size > scalar_max:
+            q_rows, ok_rows = self.solve(points[rows], q0[rows])
+            q_t[:, rows] = q_rows.T
+            good[rows] = ok_rows
             return np.ascontiguousarray(q_t.T), good
         q = np.ascontiguousarray(q_t.T)
         k = self.k
-        for i, (x, y, z), start in zip(hard.tolist(), points[hard].tolist(), q0[hard].tolist(), strict=True):
-            found = solve_nearest(k, x, y, z, start)
-            if found is not None:
-                q[i] = found
+        for i, (x, y, z), start in zip(rows.tolist(), points[rows].tolist(), q0[rows].tolist(), strict=True):
+            answer = solve_nearest(k, x, y, z, start)
+            if answer is not None:
+                q[i] = answer
                 good[i] = True
         return q, good
 

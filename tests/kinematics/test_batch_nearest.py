@@ -15,7 +15,7 @@ import pytest
 import robocrane
 from robocrane.env._kinematics import CraneKinematics
 from robocrane.kinematics import batch, planar, scalar
-from robocrane.kinematics.batch_nearest import LARGE, MIXED_MAX, STACKED_MAX, nearest_solver
+from robocrane.kinematics.batch_nearest import LARGE, SCALAR_MAX, STACKED_MAX, nearest_solver
 from robocrane.kinematics.fast import solve_point
 
 DEG = math.pi / 180.0
@@ -125,21 +125,20 @@ def test_empty_batch() -> None:
     assert ok.shape == (0,)
 
 
-@pytest.mark.parametrize("n", [1, 17, 64, MIXED_MAX - 1, MIXED_MAX, 300])
+@pytest.mark.parametrize("n", [1, 17, 64, 256])
 @pytest.mark.parametrize("spread", [0.3, 5.0])  # small moves: mostly the shortcut; large: many rows off it
-def test_solve_mixed_equals_solve(n: int, spread: float, rng: np.random.Generator) -> None:
+@pytest.mark.parametrize("scalar_max", [2, SCALAR_MAX, 1000])  # batched near search + few scalar rows; scalar rows
+def test_solve_mixed_equals_solve(n: int, spread: float, scalar_max: int, rng: np.random.Generator) -> None:
     crane = robocrane.copma510()
     solver = nearest_solver(planar.constants(crane))
     q0 = crane.random_configurations(n, rng)
     tips = crane.position(q0) + rng.uniform(-spread, spread, (n, 3))
     kept = (tips.copy(), q0.copy())
     q_ref, ok_ref = solver.solve(tips, q0)
-    q, ok = solver.solve_mixed(tips, q0)
+    q, ok = solver.solve_mixed(tips, q0, scalar_max=scalar_max)
     np.testing.assert_array_equal(ok, ok_ref)
     np.testing.assert_allclose(q, q_ref, rtol=0, atol=1e-12)
-    if n >= MIXED_MAX:  # the batch as it is
-        np.testing.assert_array_equal(q, q_ref)
-    # with no scalar rows, the rows off the shortcut go to solve() as a batch: bit for bit
+    # with no scalar rows, the rows off the shortcut go through the batched search and solve(): bit for bit
     q_batch, ok_batch = solver.solve_mixed(tips, q0, scalar_max=0)
     np.testing.assert_array_equal(q_batch, q_ref)
     np.testing.assert_array_equal(ok_batch, ok_ref)
