@@ -47,14 +47,30 @@ def _random_cases(rng: np.random.Generator, n: int) -> tuple[np.ndarray, ...]:
     return start, end, center - half, center + half
 
 
+def _dense_search(start: np.ndarray, end: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+                  samples: int) -> np.ndarray:
+    """Smallest distance over ``samples`` evenly spaced points of each segment (an upper bound of the minimum)."""
+    t = np.linspace(0.0, 1.0, samples)
+    p = start[:, None, :] + t[None, :, None] * (end - start)[:, None, :]
+    gap = p - np.clip(p, lo[:, None, :], hi[:, None, :])
+    out: np.ndarray = np.sqrt((gap * gap).sum(axis=2)).min(axis=1)
+    return out
+
+
 def test_matches_a_dense_search_and_the_scalar_twin(rng: np.random.Generator) -> None:
     start, end, lo, hi = _random_cases(rng, 1500)
     got = segment_box_distance(start, end, lo, hi)
-    t = np.linspace(0.0, 1.0, 20001)
-    p = start[:, None, :] + t[None, :, None] * (end - start)[:, None, :]
+    # the squared distance is convex along the segment: its minimiser lies within one step of the best of
+    # 1001 points, and 1001 points on those two steps come within 1e-6 of it (1e-6 |D| < 1.1e-5 m)
+    coarse = np.linspace(0.0, 1.0, 1001)
+    p = start[:, None, :] + coarse[None, :, None] * (end - start)[:, None, :]
     gap = p - np.clip(p, lo[:, None, :], hi[:, None, :])
-    dense = np.sqrt((gap * gap).sum(axis=2)).min(axis=1)  # an upper bound, within 1e-4 m of the minimum
-    assert np.all(got <= dense + 1e-12) and np.all(dense - got < 1e-4)
+    best = coarse[np.argmin((gap * gap).sum(axis=2), axis=1)][:, None]
+    a = np.clip(best - 1e-3, 0.0, 1.0)
+    b = np.clip(best + 1e-3, 0.0, 1.0)
+    step = end - start
+    dense = _dense_search(start + a * step, start + b * step, lo, hi, 1001)
+    assert np.all(got <= dense + 1e-12) and np.all(dense - got < 2e-5)
     assert (got == 0.0).sum() > 50 and (got > 0.5).sum() > 300
     scalar = [segment_box_distance_scalar(tuple(a), tuple(b), tuple(c), tuple(d))
               for a, b, c, d in zip(start.tolist(), end.tolist(), lo.tolist(), hi.tolist(), strict=True)]
@@ -104,10 +120,7 @@ def test_grid_cases_match_the_scalar_twin_and_a_dense_search(rng: np.random.Gene
     scalar = [segment_box_distance_scalar(tuple(a), tuple(b), tuple(c), tuple(d))
               for a, b, c, d in zip(start.tolist(), end.tolist(), lo.tolist(), hi.tolist(), strict=True)]
     np.testing.assert_allclose(got, scalar, rtol=0, atol=1e-12)
-    t = np.linspace(0.0, 1.0, 4001)
-    p = start[:, None, :] + t[None, :, None] * (end - start)[:, None, :]
-    gap = p - np.clip(p, lo[:, None, :], hi[:, None, :])
-    dense = np.sqrt((gap * gap).sum(axis=2)).min(axis=1)  # within 11 * 6 / 4000 m of the minimum
+    dense = _dense_search(start, end, lo, hi, 4001)  # within 11 * 6 / 4000 m of the minimum
     assert np.all(got <= dense + 1e-12) and np.all(dense - got < 0.02)
     assert (got == 0.0).sum() > 200 and (got > 1.0).sum() > 200
 
