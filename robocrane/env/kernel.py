@@ -123,7 +123,7 @@ class LiftBatch:
     def load(self, rows: np.ndarray, packed: FloatArray) -> None:
         """Start new episodes in environments ``rows`` from packed scenarios (:func:`pack`), one per row."""
         self.state_t[:, rows] = packed.T
-        self.setup_row[rows] = packed[:, self.layout.setup].astype(np.intp)
+        self.setup_row[rows] = packed[:, self.layout.setup]  # (whole numbers: the cast is exact)
         self.steps[rows] = 0
 
     def step(self, actions: FloatArray) -> StepResult:

@@ -101,7 +101,13 @@ def step_reward(params: RewardParams, d_prev: float, d: float, cosine: float, su
 
 def step_reward_batch(params: RewardParams, d_prev: FloatArray, d: FloatArray, cosine: FloatArray,
                       success: BoolArray, collision: BoolArray, exit_: BoolArray, truncated: BoolArray) -> FloatArray:
-    """:func:`step_reward` for arrays of shape ``(N,)``."""
+    """:func:`step_reward` for arrays of shape ``(N,)``.
+
+    The four end flags are mutually exclusive in the step (success needs a move without collision, a
+    collision needs a move, an exit is a refused move, truncation only an episode that did not end), so
+    each row gets at most one of p4..p7, added once as in :func:`step_reward` (adding 0.0 to the others
+    changes nothing).
+    """
     reward: FloatArray = np.exp(d / -10.0)  # = exp(-d / 10), as the scalar reward
     reward *= params.p1
     if params.cr2 == "progress":
@@ -109,7 +115,7 @@ def step_reward_batch(params: RewardParams, d_prev: FloatArray, d: FloatArray, c
     else:
         reward += params.p2 * cosine
     reward += params.p3
-    for flags, value in ((success, params.p4), (collision, params.p5), (exit_, params.p6), (truncated, params.p7)):
-        if flags.any():
-            reward[flags] += value
+    end = np.where(success, params.p4, np.where(collision, params.p5, np.where(exit_, params.p6,
+                                                                                np.where(truncated, params.p7, 0.0))))
+    reward += end
     return reward

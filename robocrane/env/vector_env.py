@@ -125,15 +125,14 @@ class CraneLiftVectorEnv(VectorEnv):
         if not self._rngs:
             raise InvalidInputError("step() called before reset()")
         acts = np.asarray(actions, dtype=np.float64)
-        if acts.shape != (self.num_envs, 3) or not np.all(np.isfinite(acts)):
+        if acts.shape != (self.num_envs, 3) or not np.isfinite(acts).all():
             raise InvalidInputError(f"actions must be a finite array of shape ({self.num_envs}, 3), got "
                                     f"shape {acts.shape}")
         result = self.batch.step(acts)
         reset_rows = np.flatnonzero(self._done)
         if len(reset_rows):
             self._load(reset_rows)
-            for arr in (result.reward,):
-                arr[reset_rows] = 0.0
+            result.reward[reset_rows] = 0.0
             for flags in (result.terminated, result.truncated, result.success, result.collision, result.exit):
                 flags[reset_rows] = False
         self._done = result.terminated | result.truncated

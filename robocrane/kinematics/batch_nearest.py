@@ -202,9 +202,11 @@ class NearestBatch:
         """The near side's columns of every row (see :meth:`_finish`), whether it and the far side exist, the far
         slew, the far side's cost bound and whether the near side is over the top."""
         n = points.shape[0]
-        t1_0 = np.maximum(q0[:, 0], self.t1_lo)
+        # the near side of every row: p_r, p_z [m], slew, start slew, start luff, start fold [rad], start D [m]
+        near = np.empty((7, n))
+        t1_0 = np.maximum(q0[:, 0], self.t1_lo, out=near[3])
         np.minimum(t1_0, self.t1_hi, out=t1_0)
-        t2_0 = np.maximum(q0[:, 1], self.lim.t2_lo)
+        t2_0 = np.maximum(q0[:, 1], self.lim.t2_lo, out=near[4])
         np.minimum(t2_0, self.lim.t2_hi, out=t2_0)
         x, y = points[:, 0], points[:, 1]
         r = np.hypot(x, y)
@@ -216,13 +218,9 @@ class NearestBatch:
         dist = np.abs(t1 - t1_0)
         back = side_ok[1] & (dist[1] < dist[0])  # the near side is over the top
         back |= ~side_ok[0]
-        # the near side of every row: p_r, p_z [m], slew, start slew, start luff, start fold [rad], start D [m]
-        near = np.empty((7, n))
         near[0] = np.where(back, -r, r)
         np.subtract(points[:, 2], self.lim.l1, out=near[1])
         near[2] = np.where(back, t1[1], t1[0])
-        near[3] = t1_0
-        near[4] = t2_0
         near[5] = q0[:, 2]
         np.add(q0[:, 3], q0[:, 4], out=near[6])
         near[6] += q0[:, 5]

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from robocrane.env import CraneLiftEnv, RewardParams, Scenario
+from robocrane.env import CraneLiftEnv, RewardParams, Scenario, make_vec
 from robocrane.env.rewards import step_reward, step_reward_batch
 from robocrane.errors import InvalidInputError
 
@@ -122,11 +122,25 @@ def test_dr7_step_limit_truncates() -> None:
 def test_batch_reward_equals_the_scalar_one(rng: np.random.Generator) -> None:
     n = 64
     d_prev, d, cosine = rng.uniform(0, 30, n), rng.uniform(0, 30, n), rng.uniform(-1, 1, n)
-    flags = rng.random((4, n)) < 0.3
+    outcome = rng.choice(5, n)  # none, success, collision, exit, truncated: one per row, as in the step
+    flags = np.array([outcome == i for i in range(1, 5)])
     for params in (P, RewardParams(cr2="cosine", p1=0.05, p4=3.0)):
         batch = step_reward_batch(params, d_prev, d, cosine, *flags)
         scalar = [step_reward(params, d_prev[i], d[i], cosine[i], *flags[:, i]) for i in range(n)]
         np.testing.assert_allclose(batch, scalar, rtol=0, atol=1e-12)
+
+
+def test_the_step_ends_an_episode_for_one_reason_at_most() -> None:
+    # step_reward_batch adds one of p4..p7 per row: the kernel's end flags must exclude each other
+    envs = make_vec(3, 64, seed=3, max_steps=20)
+    envs.reset()
+    counts = np.zeros(4, dtype=int)
+    for action in np.random.default_rng(3).uniform(-1, 1, (150, 64, 3)):
+        _, _, _, truncated, info = envs.step(action)
+        flags = np.array([info["is_success"], info["collision"], info["out_of_workspace"], truncated])
+        assert flags.sum(axis=0).max() <= 1
+        counts += flags.sum(axis=1)
+    assert (counts[1:] > 0).all()  # collisions, exits and truncations all happened
 
 
 def test_progress_cannot_be_farmed_by_crossing_the_target() -> None:
