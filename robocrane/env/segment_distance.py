@@ -41,6 +41,7 @@ __all__ = ["overhead_segment_box_distance", "overhead_segment_box_distance_scala
            "segment_box_distance_axis_major", "segment_box_distance_scalar"]
 
 _TINY = 1e-300  # added to the weights: a ratio 0 / 0 comes out as 0, not nan
+_BLOCK = 1024  # columns per product of segment_box_gap: (32, 6) x (6, 1024) stays on one thread
 
 
 def _pair_selection() -> tuple[FloatArray, FloatArray]:
@@ -98,6 +99,13 @@ def segment_box_gap(start: FloatArray, step: FloatArray, bounds: FloatArray,
     :func:`segment_box_distance_axis_major`; ``out`` receives the result when given.
     """
     n = start.shape[1]
+    if n > _BLOCK:  # in blocks: numpy's BLAS runs larger products on several threads, slower here
+        out = np.empty((3, n)) if out is None else out
+        for i in range(0, n, _BLOCK):
+            cols = slice(i, i + _BLOCK)
+            segment_box_gap(start[:, cols], step[:, cols], bounds if bounds.shape[2] == 1 else bounds[:, :, cols],
+                            out=out[:, cols])
+        return out
     face = bounds - start  # (2, 3, N)
     face *= step  # D (lo - S), D (hi - S)
     parts = np.empty((2, 3, n))  # w t2, w t1
