@@ -117,8 +117,8 @@ class CraneLiftVectorEnv(VectorEnv):
         rows = np.arange(self.num_envs)
         self._load(rows)
         self._done[:] = False
-        zero = np.zeros(self.num_envs, dtype=bool)
-        return self.batch.observations(), self._infos(zero, zero, zero)
+        flags = np.zeros((3, self.num_envs), dtype=bool)  # success, collision, exit: three separate rows
+        return self.batch.observations(), self._infos(flags[0], flags[1], flags[2])
 
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         """Step every environment; those that ended on the previous step are reset instead."""
@@ -151,9 +151,9 @@ class CraneLiftVectorEnv(VectorEnv):
     def _infos(self, success: np.ndarray, collision: np.ndarray, exit_: np.ndarray) -> dict[str, Any]:
         b = self.batch
         setup = np.asarray(self.world.setup_ids)[b.setup_row]
-        values = {"is_success": success.copy(), "q": b.q.copy(), "collision": collision.copy(),
-                  "out_of_workspace": exit_.copy(), "clearance": b.clear.copy(), "distance": b.d.copy(),
-                  "setup": setup}
+        # success, collision and exit_ are the step's own arrays; q, clearance and distance views of the state
+        values = {"is_success": success, "q": b.q.copy(), "collision": collision, "out_of_workspace": exit_,
+                  "clearance": b.clear.copy(), "distance": b.d.copy(), "setup": setup}
         infos: dict[str, Any] = {}
         for key, value in values.items():
             infos[key] = value
