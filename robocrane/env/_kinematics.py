@@ -12,8 +12,6 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING
 
-import numpy as np
-
 from robocrane.env.geometry import BoolArray, FloatArray
 from robocrane.kinematics import planar
 from robocrane.kinematics.backends.closed_form import solve_point
@@ -59,12 +57,3 @@ class CraneKinematics:
         shortcut (17-19 % here) go to the scalar solver when few; the same answers to rounding.
         """
         return self._nearest.solve_mixed(points, q0)
-
-    def knuckle_batch(self, q: FloatArray) -> FloatArray:
-        """Batched :meth:`knuckle`: ``(N, 7) -> (N, 3)`` [m]."""
-        radial = self.l3 * np.cos(q[:, 1])
-        out = np.empty((q.shape[0], 3))
-        out[:, 0] = radial * np.cos(q[:, 0])
-        out[:, 1] = radial * np.sin(q[:, 0])
-        out[:, 2] = self.l1 - self.l3 * np.sin(q[:, 1])
-        return out
