@@ -38,7 +38,7 @@ for a current luff within a few ulps of a midpoint.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -88,7 +88,7 @@ class BoomPlane:
     """
 
     def __init__(self, world: LiftWorld, margin: float = CONTACT_MARGIN_M) -> None:
-        k_ik = world.kin.constants
+        k_ik = self.k_ik = world.kin.constants
         lim = self.lim = k_ik.lim
         grid = np.asarray(world.luff_grid, dtype=np.float64)
         g = self.n_grid = len(grid)
@@ -146,19 +146,33 @@ class BoomPlane:
         def col(a: np.ndarray) -> list[float]:
             return [float(v) for v in a]
 
-        folds = [list(zip(col(f_r), col(f_z), strict=True)) for f_r, f_z, _ in self.fold_terms]
-        signs = [sign for _, _, sign in self.fold_terms]
-        self.scalar_cols = tuple(zip(col(self.knuckle_r), col(self.knuckle_drop),
-                                     [tuple((*f[j], s) for f, s in zip(folds, signs, strict=True))
-                                      for j in range(self.width)],
-                                     self.window_ok.tolist(), strict=True))
-        self.scalar_inner = tuple(zip(col(self.inner_mid_r), col(self.inner_half_r), col(self.inner_mid_z),
-                                      col(self.normal_r), col(self.normal_z), col(self.abs_normal_r),
-                                      [tuple(v) for v in self.abs_nz_half[:, 0, :].T.tolist()],
-                                      [tuple(v) for v in self.inner_reach_z[:, 0, :].T.tolist()], strict=True))
-        self.scalar_complete = tuple(zip(col(self.sign), col(self.luff), col(self.l3_cos), col(self.l3_sin),
-                                         strict=True))
+        # the fold lines with their sign folded in: sign * g >= -EPS_M holds exactly when the old test does
+        # (negating a sum of products is exact), so one comparison serves both signs
+        folds = [[(f, z) if sign > 0 else (-f, -z) for f, z in zip(col(f_r), col(f_z), strict=True)]
+                 for f_r, f_z, sign in self.fold_terms]
+        self.scalar_columns: tuple[tuple[Any, ...], ...] = tuple(zip(
+            col(self.knuckle_r), col(self.knuckle_drop),
+            [tuple(f[j] for f in folds) for j in range(self.width)], self.window_ok.tolist(),
+            col(self.inner_mid_r), col(self.inner_half_r), col(self.inner_mid_z), col(self.normal_r),
+            col(self.normal_z), col(self.abs_normal_r), col(self.abs_nz_half[0, 0]), col(self.abs_nz_half[1, 0]),
+            col(self.inner_reach_z[0, 0]), col(self.inner_reach_z[1, 0]),
+            zip(col(self.sign), col(self.luff), col(self.l3_cos), col(self.l3_sin), range(self.width), strict=True),
+            strict=True))
+        g = self.n_grid
+        #: per cell: the same-side and the over-the-top columns' constants, each part in the cell's order
+        self.scalar_walk = tuple((tuple(self.scalar_columns[c] for c in order[:g]),
+                                  tuple(self.scalar_columns[c] for c in order[g:])) for order in self.col_order)
+        lim = self.lim
+        (top0, mid0, _), (top1, mid1, _) = self.drops
+        self.scalar_tests = (lim.w2_lo, lim.w2_hi, bool(lim.fold_all), self.check_window, bool(lim.outer_lines),
+                             self.outer, self.inner, top0, mid0, top1, mid1)
         self.scalar_trig = tuple(zip(col(self.cos2), col(self.sin2), strict=True))
+        k_ik = self.k_ik
+        if len(k_ik.tele_lo) != 4:  # pragma: no cover (the crane model has four telescopes)
+            raise ValueError("the scalar search assumes four telescopes")
+        self.scalar_luff = (lim.l1, lim.t2_lo, lim.t2_hi)
+        self.scalar_config = (lim.d_min, lim.d_max, lim.t3_mid, lim.t3_lo, lim.t3_hi,
+                              *(v for pair in zip(k_ik.tele_lo, k_ik.tele_span, strict=True) for v in pair))
 
     # -- many rows ------------------------------------------------------------------------------
     def classify(self, k: np.ndarray, t1: FloatArray, p_r: FloatArray, p_z: FloatArray,
@@ -232,27 +246,26 @@ class BoomPlane:
         """:meth:`classify` of one row and column (``hs`` from :meth:`half_widths_scalar`), the same operations.
 
         The over-the-top slew's window is the caller's. Returns ``(feasible, meets the grown box, meets the
-        shrunk box)``, the last two False when not feasible.
+        shrunk box)``, the last two False when not feasible. (:func:`robocrane.env.load_ik.move`'s search
+        runs these tests inline, on the same constants.)
         """
-        lim = self.lim
-        kr, drop, folds, window_ok = self.scalar_cols[col]
+        w2_lo, w2_hi, fold_all, check_window, outer_lines, outer, inner, top0, mid0, top1, mid1 = self.scalar_tests
+        kr, drop, folds, window_ok, mid_r, half_r, mid_z, n_r, n_z, abs_nr, nzh0, nzh1, rz0, rz1, _ = \
+            self.scalar_columns[col]
         dr = kr - p_r
         dz = drop + p_z
         w2 = dr * dr + dz * dz
-        if not (w2 <= lim.w2_hi and w2 >= lim.w2_lo) or (self.check_window and not window_ok):
+        if not (w2 <= w2_hi and w2 >= w2_lo) or (check_window and not window_ok):
             return False, False, False
-        if folds:
-            oks = [(dr * f_r + dz * f_z >= -EPS_M) if sign > 0 else (dr * f_r + dz * f_z <= EPS_M)
-                   for f_r, f_z, sign in folds]
-            if not (all(oks) if lim.fold_all else any(oks)):
-                return False, False, False
-        if lim.outer_lines and not self._outer_ok_scalar(col, p_r, p_z):
+        oks = [dr * f_r + dz * f_z >= -EPS_M for f_r, f_z in folds]
+        if folds and not (all(oks) if fold_all else any(oks)):
             return False, False, False
-        mid_r, half_r, mid_z, n_r, n_z, abs_nr, nz_halves, reaches_z = self.scalar_inner[col]
+        if outer_lines and not self._outer_ok_scalar(col, p_r, p_z):
+            return False, False, False
         hits = []
-        for (top_d, mid_d, _), h, nz_half, reach_z in zip(self.drops, hs, nz_halves, reaches_z, strict=True):
-            hit = self.outer and dz >= top_d and abs(dr) * top_d <= h * dz
-            if self.inner and not hit:
+        for top_d, mid_d, h, nz_half, reach_z in ((top0, mid0, hs[0], nzh0, rz0), (top1, mid1, hs[1], nzh1, rz1)):
+            hit = outer and dz >= top_d and abs(dr) * top_d <= h * dz
+            if inner and not hit:
                 centre_z = p_z - mid_d
                 hit = (abs(p_r - mid_r) <= h + half_r and abs(centre_z - mid_z) <= reach_z
                        and abs(n_r * p_r + n_z * centre_z) <= abs_nr * h + nz_half)
@@ -262,7 +275,7 @@ class BoomPlane:
     def _outer_ok_scalar(self, col: int, p_r: float, p_z: float) -> bool:
         """The outer-boom window of :func:`robocrane.kinematics.planar.outer_ok` for one column."""
         lim = self.lim
-        radius = p_r * self.scalar_complete[col][0]
+        radius = p_r * self.scalar_columns[col][14][0]
         c, s = self.scalar_trig[col]
         outs = [sign * ((radius * cos_p - p_z * sin_p) - (l3c * c + l3s * s)) >= -EPS_M
                 for _, cos_p, sin_p, sign, l3c, l3s in lim.outer_lines]

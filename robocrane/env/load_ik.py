@@ -45,7 +45,7 @@ import numpy as np
 from robocrane.env.boom_plane import BoomPlane, boom_plane
 from robocrane.env.geometry import BoolArray, FloatArray
 from robocrane.kinematics import scalar
-from robocrane.kinematics.planar import EPS_RAD, TAU, IKConstants
+from robocrane.kinematics.planar import EPS_M, EPS_RAD, TAU, IKConstants
 
 if TYPE_CHECKING:  # pragma: no cover
     from robocrane.env.world import LiftWorld
@@ -93,6 +93,10 @@ def _search(world: LiftWorld, k: int, t1: float, p_r: float, z: float, q0_slew: 
             hook: Sequence[float]) -> tuple[tuple[float, ...], float] | None:
     """Stage 2 of one row: the first clear candidate and its boom distance, or None.
 
+    The tests of :meth:`BoomPlane.classify_scalar` inline, on the same constants and with the same
+    operations, in the order of the commonest rejection: a candidate meeting both boxes is skipped
+    before its feasibility is looked at (either skips it).
+
     Args:
         world: The world.
         k: Setup row.
@@ -104,41 +108,75 @@ def _search(world: LiftWorld, k: int, t1: float, p_r: float, z: float, q0_slew: 
         hook: The hook [m, site].
     """
     plane = boom_plane(world)
-    k_ik = world.kin.constants
-    lim = k_ik.lim
-    p_z = z - lim.l1
-    t2_0 = min(max(q0_luff, lim.t2_lo), lim.t2_hi)
-    t1_0 = min(max(q0_slew, k_ik.t1_lo), k_ik.t1_hi)
-    other = scalar.slew(k_ik, t1 + math.pi, t1_0)
-    hs = plane.half_widths_scalar(k, t1)
-    hx, hy, hz = hook
-    for col in plane.col_order[bisect.bisect_left(plane.breaks, t2_0)]:
-        if plane.scalar_complete[col][0] > 0.0:
-            slew = t1
-        elif other is None:
-            break  # the over-the-top columns come last
-        else:
-            slew = other
-        feasible, maybe, sure = plane.classify_scalar(col, hs, p_r, p_z)
-        if not feasible or (maybe and sure):
-            continue
-        cand = _config(plane, k_ik, slew, p_r, p_z, col)
-        dist = world.boom_distance(k, cand, hx, hy, hz)
-        if not maybe or dist > 0.0:  # the exact distance decides the band between the two boxes
-            return cand, dist
+    l1, t2_lo, t2_hi = plane.scalar_luff
+    w2_lo, w2_hi, fold_all, check_window, outer_lines, outer, inner, top0, mid0, top1, mid1 = plane.scalar_tests
+    p_z = z - l1
+    h0, h1 = plane.half_widths_scalar(k, t1)
+    slew = t1
+    for over, cols in enumerate(plane.scalar_walk[bisect.bisect_left(plane.breaks, min(max(q0_luff, t2_lo), t2_hi))]):
+        if over:  # the over-the-top columns come last
+            k_ik = world.kin.constants
+            found = scalar.slew(k_ik, t1 + math.pi, min(max(q0_slew, k_ik.t1_lo), k_ik.t1_hi))
+            if found is None:
+                break
+            slew = found
+        for kr, drop, folds, window_ok, mid_r, half_r, mid_z, n_r, n_z, abs_nr, nzh0, nzh1, rz0, rz1, column in cols:
+            dr = kr - p_r
+            dz = drop + p_z
+            maybe = outer and dz >= top0 and abs(dr) * top0 <= h0 * dz  # meets the grown box
+            if inner and not maybe:
+                centre_z = p_z - mid0
+                maybe = (abs(p_r - mid_r) <= h0 + half_r and abs(centre_z - mid_z) <= rz0
+                         and abs(n_r * p_r + n_z * centre_z) <= abs_nr * h0 + nzh0)
+            if maybe:
+                sure = outer and dz >= top1 and abs(dr) * top1 <= h1 * dz  # meets the shrunk box
+                if inner and not sure:
+                    centre_z = p_z - mid1
+                    sure = (abs(p_r - mid_r) <= h1 + half_r and abs(centre_z - mid_z) <= rz1
+                            and abs(n_r * p_r + n_z * centre_z) <= abs_nr * h1 + nzh1)
+                if sure:
+                    continue
+            w2 = dr * dr + dz * dz
+            if not (w2 <= w2_hi and w2 >= w2_lo) or (check_window and not window_ok):
+                continue
+            if folds:
+                ok = fold_all  # all lines (fold_all) or any line
+                for f_r, f_z in folds:
+                    if (dr * f_r + dz * f_z >= -EPS_M) != fold_all:
+                        ok = not fold_all
+                        break
+                if not ok:
+                    continue
+            if outer_lines and not plane._outer_ok_scalar(column[4], p_r, p_z):
+                continue
+            cand = _config(plane, slew, p_r, p_z, column)
+            dist = world.boom_distance(k, cand, hook[0], hook[1], hook[2])
+            if not maybe or dist > 0.0:  # the exact distance decides the band between the two boxes
+                return cand, dist
     return None
 
 
-def _config(plane: BoomPlane, k_ik: IKConstants, slew: float, p_r: float, p_z: float,
-            col: int) -> tuple[float, ...]:
-    """:func:`robocrane.kinematics.scalar.complete` and ``telescope`` of one column (its luff's cos, sin kept)."""
-    lim = k_ik.lim
-    sign, t2, l3_cos, l3_sin = plane.scalar_complete[col]
+def _config(plane: BoomPlane, slew: float, p_r: float, p_z: float, column: Sequence[float]) -> tuple[float, ...]:
+    """:func:`robocrane.kinematics.scalar.complete` and ``telescope`` of one column, the same operations.
+
+    ``column`` holds the column's side, luff [rad], ``l3`` times the luff's cos and sin [m] and its index.
+    """
+    d_min, d_max, t3_mid, t3_lo, t3_hi, lo0, span0, lo1, span1, lo2, span2, lo3, span3 = plane.scalar_config
+    sign, t2, l3_cos, l3_sin, _ = column
     w_r = p_r * sign - l3_cos
     w_z = p_z + l3_sin
-    ext = min(max(math.hypot(w_r, w_z), lim.d_min), lim.d_max)
-    t3 = scalar.wrap(math.atan2(w_r, w_z) - t2 - lim.t3_mid) + lim.t3_mid
-    return (slew, t2, min(max(t3, lim.t3_lo), lim.t3_hi)) + scalar.telescope(k_ik, ext)
+    ext = min(max(math.hypot(w_r, w_z), d_min), d_max)
+    t3 = math.atan2(w_r, w_z) - t2 - t3_mid
+    t3 = t3 - TAU * round(t3 / TAU) + t3_mid  # scalar.wrap
+    rest = ext - d_min  # scalar.telescope, sequential
+    take0 = min(max(rest, 0.0), span0)
+    rest -= take0
+    take1 = min(max(rest, 0.0), span1)
+    rest -= take1
+    take2 = min(max(rest, 0.0), span2)
+    rest -= take2
+    take3 = min(max(rest, 0.0), span3)
+    return slew, t2, min(max(t3, t3_lo), t3_hi), lo0 + take0, lo1 + take1, lo2 + take2, lo3 + take3
 
 
 def move_batch(world: LiftWorld, k: np.ndarray, hook: FloatArray, tips: FloatArray, q0: FloatArray,

@@ -137,9 +137,9 @@ def segment_box_distance_scalar(start: tuple[float, float, float], end: tuple[fl
     """
     a = b = 0.0
     events: list[tuple[float, float, float]] = []  # (t, change of A, change of B) at each breakpoint
-    for s, e, lo_a, hi_a in ((start[0], end[0], lo[0], hi[0]), (start[1], end[1], lo[1], hi[1]),
-                             (start[2], end[2], lo[2], hi[2])):
-        d = e - s
+    sx, sy, sz = start
+    dx, dy, dz = end[0] - sx, end[1] - sy, end[2] - sz
+    for s, d, lo_a, hi_a in ((sx, dx, lo[0], hi[0]), (sy, dy, lo[1], hi[1]), (sz, dz, lo[2], hi[2])):
         if d == 0.0:
             continue  # the axis never changes side: phi gets nothing from it
         if d < 0.0:  # mirror the axis: the same events and terms, the segment now moving up
@@ -157,31 +157,32 @@ def segment_box_distance_scalar(start: tuple[float, float, float], end: tuple[fl
         else:
             a += d * d
             b += (s - hi_a) * d
-    events.sort()
-    best = 1.0
+    best = _walk(events, a, b) if events else (0.0 if b >= 0.0 else (-b / a if a > 0.0 and a + b >= 0.0 else 1.0))
+    px, py, pz = sx + best * dx, sy + best * dy, sz + best * dz
+    lx, ly, lz = lo
+    hx, hy, hz = hi
+    gx = lx - px if px < lx else (px - hx if px > hx else 0.0)
+    gy = ly - py if py < ly else (py - hy if py > hy else 0.0)
+    gz = lz - pz if pz < lz else (pz - hz if pz > hz else 0.0)
+    return math.sqrt(gx * gx + gy * gy + gz * gz)
+
+
+def _walk(events: list[tuple[float, float, float]], a: float, b: float) -> float:
+    """The minimiser [0, 1] of :func:`segment_box_distance_scalar` from ``phi``'s start ``A, B`` and its events."""
+    if len(events) > 1:
+        events.sort()
     t_prev = 0.0
     for t_event, da, db in events:
         if a * t_prev + b >= 0.0:
-            best = t_prev
-            break
+            return t_prev
         if a > 0.0 and a * t_event + b >= 0.0:
-            best = -b / a
-            break
+            return -b / a
         a += da
         b += db
         t_prev = t_event
-    else:
-        if a * t_prev + b >= 0.0:
-            best = t_prev
-        elif a > 0.0 and a + b >= 0.0:
-            best = -b / a
-    sq = 0.0
-    for s, e, lo_a, hi_a in ((start[0], end[0], lo[0], hi[0]), (start[1], end[1], lo[1], hi[1]),
-                             (start[2], end[2], lo[2], hi[2])):
-        p = s + best * (e - s)
-        g = lo_a - p if p < lo_a else (p - hi_a if p > hi_a else 0.0)
-        sq += g * g
-    return math.sqrt(sq)
+    if a * t_prev + b >= 0.0:
+        return t_prev
+    return -b / a if a > 0.0 and a + b >= 0.0 else 1.0
 
 
 def overhead_segment_box_distance(offset: FloatArray, half_x: float, half_y: float, height: float) -> FloatArray:

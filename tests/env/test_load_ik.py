@@ -75,6 +75,19 @@ def test_scalar_and_batch_agree(world: LiftWorld, rng: np.random.Generator) -> N
         np.testing.assert_allclose(qs, q[i], atol=1e-9)
 
 
+def test_numpy_scalars_give_the_answers_of_floats(world: LiftWorld, rng: np.random.Generator) -> None:
+    """Hooks and starts as numpy float64 (their comparisons give numpy bools): the same search and answers."""
+    k, hooks, q0 = _draws(world, rng, 300)
+    searched = 0
+    for i in range(len(k)):
+        want = move(world, int(k[i]), tuple(hooks[i].tolist()), tuple(q0[i].tolist()))
+        got = move(world, int(k[i]), tuple(hooks[i]), tuple(q0[i]))
+        assert got == want
+        nearest = world.kin.solve(*world.tip_in_crane(int(k[i]), *hooks[i].tolist()), tuple(q0[i].tolist()))
+        searched += want[0] is not None and want[0] != nearest
+    assert searched > 10  # the second stage chose these
+
+
 def test_lifting_straight_up_beside_the_crane_keeps_the_booms_clear(world: LiftWorld) -> None:
     # Setup 1 (row 0) stands at (6, -4) facing north; a container 7 m south of it is lifted straight up.
     # Keeping the luff ("nearest") steepens the outer boom over the load; the load-aware IK changes the
@@ -144,21 +157,28 @@ def _reference(world: LiftWorld, k: np.ndarray, hooks: np.ndarray, tips: np.ndar
     return q, ok, dist
 
 
-def _narrow_slew_world() -> LiftWorld:
+def _changed_world(joint: int, lower: float, upper: float) -> LiftWorld:
+    """The default world with one joint's limits changed [rad]."""
     import dataclasses
 
     from robocrane.kinematics.crane import Crane
 
     spec = robocrane.copma510().spec
     lo, hi = spec.lower.copy(), spec.upper.copy()
-    lo[0], hi[0] = -2.0, 2.0  # +-115 deg: some over-the-top slews are out of the window
+    lo[joint], hi[joint] = lower, upper
     return LiftWorld(builtin_site(1), Crane(dataclasses.replace(spec, lower=lo, upper=hi)))
 
 
-@pytest.mark.parametrize("case", ["default", "wide-band", "inner", "narrow-slew"])
+@pytest.mark.parametrize("case", ["default", "wide-band", "inner", "narrow-slew", "wide-fold", "outer-window"])
 def test_batch_and_row_by_row_paths_match_the_exhaustive_reference(case: str, rng: np.random.Generator) -> None:
-    if case == "narrow-slew":
-        world = _narrow_slew_world()
+    if case == "narrow-slew":  # +-115 deg: some over-the-top slews are out of the window
+        world = _changed_world(0, -2.0, 2.0)
+    elif case == "wide-fold":  # a fold window over 180 deg: either fold line suffices
+        world = _changed_world(2, -1.3962634, 2.2)
+        assert not world.kin.constants.lim.fold_all
+    elif case == "outer-window":  # the outer boom's window: feasibility has its lines too
+        world = LiftWorld(builtin_site(1), robocrane.copma510().with_outer_boom_window(0.1, 2.6))
+        assert world.kin.constants.lim.outer_lines
     else:
         world = LiftWorld(builtin_site(1), robocrane.copma510(), booms="inner" if case == "inner" else "all")
     if case == "wide-band":  # many candidates between the grown and the shrunk box: the exact distance decides
