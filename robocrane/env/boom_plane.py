@@ -242,36 +242,6 @@ class BoomPlane:
         (rx0, ry0), (rx1, ry1) = self.reach_xy
         return min(rx0 / ux, ry0 / uy), min(rx1 / ux, ry1 / uy)
 
-    def classify_scalar(self, col: int, hs: tuple[float, float], p_r: float, p_z: float) -> tuple[bool, bool, bool]:
-        """:meth:`classify` of one row and column (``hs`` from :meth:`half_widths_scalar`), the same operations.
-
-        The over-the-top slew's window is the caller's. Returns ``(feasible, meets the grown box, meets the
-        shrunk box)``, the last two False when not feasible. (:func:`robocrane.env.load_ik.move`'s search
-        runs these tests inline, on the same constants.)
-        """
-        w2_lo, w2_hi, fold_all, check_window, outer_lines, outer, inner, top0, mid0, top1, mid1 = self.scalar_tests
-        kr, drop, folds, window_ok, mid_r, half_r, mid_z, n_r, n_z, abs_nr, nzh0, nzh1, rz0, rz1, _ = \
-            self.scalar_columns[col]
-        dr = kr - p_r
-        dz = drop + p_z
-        w2 = dr * dr + dz * dz
-        if not (w2 <= w2_hi and w2 >= w2_lo) or (check_window and not window_ok):
-            return False, False, False
-        oks = [dr * f_r + dz * f_z >= -EPS_M for f_r, f_z in folds]
-        if folds and not (all(oks) if fold_all else any(oks)):
-            return False, False, False
-        if outer_lines and not self._outer_ok_scalar(col, p_r, p_z):
-            return False, False, False
-        hits = []
-        for top_d, mid_d, h, nz_half, reach_z in ((top0, mid0, hs[0], nzh0, rz0), (top1, mid1, hs[1], nzh1, rz1)):
-            hit = outer and dz >= top_d and abs(dr) * top_d <= h * dz
-            if inner and not hit:
-                centre_z = p_z - mid_d
-                hit = (abs(p_r - mid_r) <= h + half_r and abs(centre_z - mid_z) <= reach_z
-                       and abs(n_r * p_r + n_z * centre_z) <= abs_nr * h + nz_half)
-            hits.append(hit)
-        return True, hits[0], hits[1]
-
     def _outer_ok_scalar(self, col: int, p_r: float, p_z: float) -> bool:
         """The outer-boom window of :func:`robocrane.kinematics.planar.outer_ok` for one column."""
         lim = self.lim

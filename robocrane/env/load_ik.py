@@ -94,9 +94,10 @@ def _search(world: LiftWorld, k: int, t1: float, p_r: float, z: float, q0_slew: 
             hook: Sequence[float]) -> tuple[tuple[float, ...], float] | None:
     """Stage 2 of one row: the first clear candidate and its boom distance, or None.
 
-    The tests of :meth:`BoomPlane.classify_scalar` inline, on the same constants and with the same
-    operations, in the order of the commonest rejection: a candidate meeting both boxes is skipped
-    before its feasibility is looked at (either skips it).
+    The tests of :meth:`BoomPlane.classify` for one row, inline in plain floats on the plane's per-cell
+    column constants (the same operations), in the order of the commonest rejection: a candidate meeting
+    both boxes is skipped before its feasibility is looked at (either skips it). Tests compare it with an
+    exhaustive reference (every candidate's exact boom distance) and with :func:`move_batch`.
 
     Args:
         world: The world.

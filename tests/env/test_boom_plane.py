@@ -80,10 +80,6 @@ def test_feasibility_is_planar_feasible(crane: Crane, slew_full: bool, rng: np.r
     radius = p_r[:, None] * plane.sign
     want = planar.feasible(k_ik.lim, radius, p_z[:, None], np.broadcast_to(luffs, radius.shape))
     assert 0.1 < want.mean() < 0.9
-    hs = [plane.half_widths_scalar(int(kk), float(t)) for kk, t in zip(k, t1, strict=True)]
-    for i in range(0, len(t1), 7):  # the scalar twin (the over-the-top slew's window is its caller's)
-        got = [plane.classify_scalar(col, hs[i], float(p_r[i]), float(p_z[i]))[0] for col in range(plane.width)]
-        assert got == want[i].tolist()
     want[:, plane.n_grid:] &= other_ok[:, None]
     np.testing.assert_array_equal(feas, want)
     if not plane.slew_full:
@@ -124,10 +120,6 @@ def test_contact_classes_bound_the_exact_distance(booms: str, margin: float, rng
     else:
         assert not band.any()
     assert CONTACT_MARGIN_M > 100 * CONTACT_TOL
-    hs = [plane.half_widths_scalar(int(kk), float(t)) for kk, t in zip(k, t1, strict=True)]
-    for j in range(0, len(r), 11):  # the scalar twin gives the same classes
-        got = plane.classify_scalar(int(c[j]), hs[r[j]], float(p_r[r[j]]), float(p_z[r[j]]))
-        assert got == (True, bool(maybe[j]), bool(sure[j]))
 
 
 def test_the_margin_is_capped(world: LiftWorld) -> None:
