@@ -149,6 +149,8 @@ class NearestBatch:
         q = np.ascontiguousarray(q_t.T)
         k = self.k
         for i, (x, y, z), start in zip(rows.tolist(), points[rows].tolist(), q0[rows].tolist(), strict=True):
+            if not math.isfinite(x + y + z):
+                continue  # a target that is not finite fails, as in solve()
             answer = solve_nearest(k, x, y, z, start)
             if answer is not None:
                 q[i] = answer

@@ -162,6 +162,21 @@ def test_solve_mixed_rows_off_the_shortcut_are_the_scalar_solvers(rng: np.random
         np.testing.assert_array_equal(q[i], q0[i])
 
 
+@pytest.mark.parametrize("scalar_max", [0, SCALAR_MAX])
+def test_solve_mixed_fails_targets_that_are_not_finite(scalar_max: int) -> None:
+    crane = robocrane.copma510()
+    solver = nearest_solver(planar.constants(crane))
+    q0 = np.tile(crane.home, (5, 1))
+    tips = crane.position(q0)
+    tips[1] = np.nan
+    tips[2, 0] = np.inf
+    tips[3, 2] = -np.inf
+    q, ok = solver.solve_mixed(tips, q0, scalar_max=scalar_max)
+    np.testing.assert_array_equal(ok, [True, False, False, False, True])
+    np.testing.assert_array_equal(q[~ok], q0[~ok])
+    np.testing.assert_array_equal(ok, solver.solve(tips, q0)[1])
+
+
 def test_solve_mixed_empty() -> None:
     solver = nearest_solver(planar.constants(robocrane.copma510()))
     q, ok = solver.solve_mixed(np.zeros((0, 3)), np.zeros((0, 7)))
