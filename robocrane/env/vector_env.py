@@ -140,12 +140,14 @@ class CraneLiftVectorEnv(VectorEnv):
         return self.batch.observations(), result.reward, result.terminated, result.truncated, infos
 
     def _load(self, rows: np.ndarray) -> None:
-        pos = self._draw_pos
-        for i in rows[pos[rows] >= _DRAW_BLOCK].tolist():
-            self._draws[i] = self._rngs[i].random(_DRAW_BLOCK)
-            pos[i] = 0
-        u = self._draws[rows, pos[rows]]
-        pos[rows] += 1
+        at = self._draw_pos[rows]
+        empty = at >= _DRAW_BLOCK
+        if empty.any():
+            for i in rows[empty].tolist():
+                self._draws[i] = self._rngs[i].random(_DRAW_BLOCK)
+            at[empty] = 0
+        u = self._draws[rows, at]
+        self._draw_pos[rows] = at + 1
         self.batch.load(rows, self._packed[pool_index(u, len(self.pool))])
 
     def _infos(self, success: np.ndarray, collision: np.ndarray, exit_: np.ndarray) -> dict[str, Any]:
