@@ -45,6 +45,35 @@ def test_vector_env_equals_single_envs(case: int) -> None:
     assert resets >= 3
 
 
+
+def test_many_envs_equal_single_envs() -> None:
+    # 384 environments: the batched paths of the step's IK run (more than 16 rows off the closed form's
+    # shortcut take one batched search; more than 12 stage-2 rows are solved as arrays), the few-row paths
+    # of the small test above do not
+    n, seed, case = 384, 11, 3
+    envs = make_vec(case, n, seed=seed)
+    singles = [CraneLiftEnv(case=case) for _ in range(n)]
+    envs.reset()
+    for i, single in enumerate(singles):
+        single.reset(seed=seed + i)
+    rng = np.random.default_rng(5)
+    ended = np.zeros(n, dtype=bool)
+    for _ in range(40):
+        actions = rng.uniform(-1, 1, (n, 3)).astype(np.float32)
+        obs, reward, terminated, truncated, info = envs.step(actions)
+        for i, single in enumerate(singles):
+            if ended[i]:
+                s_obs, _ = single.reset()
+                s_reward, s_term, s_trunc = 0.0, False, False
+            else:
+                s_obs, s_reward, s_term, s_trunc, s_info = single.step(actions[i])
+                np.testing.assert_allclose(info["q"][i], s_info["q"], rtol=0, atol=1e-9)
+            np.testing.assert_allclose(obs[i], s_obs, rtol=0, atol=1e-6)
+            assert reward[i] == pytest.approx(s_reward, abs=1e-9)
+            assert (terminated[i], truncated[i]) == (s_term, s_trunc)
+        ended = terminated | truncated
+
+
 def test_autoreset_is_next_step() -> None:
     envs = make_vec(1, 2, seed=0)
     assert envs.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
