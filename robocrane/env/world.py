@@ -305,13 +305,3 @@ class LiftWorld:
         np.multiply(trig[:, 0], radial, out=step[:2])
         np.multiply(trig[1, 1], -self.kin.l3, out=step[2])
         return pivot, step
-
-    def _boom_geometry(self, k: np.ndarray, q: FloatArray, hook: FloatArray,
-                       base: FloatArray | None = None) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-        """Pivots, knuckles ``(N, 3)`` [m, site] and the containers grown by the boom's half width (lo, hi)."""
-        pivot, step = self._inner_boom(k, q, hook, base)
-        knuckle = pivot + step
-        knuckle += hook.T
-        pivot += hook.T
-        return (np.ascontiguousarray(pivot.T), np.ascontiguousarray(knuckle.T), hook + self._boom_bounds[0, :, 0],
-                hook + self._boom_bounds[1, :, 0])

@@ -107,19 +107,22 @@ def test_world_rejects_bad_settings() -> None:
 
 def test_boom_distances_of_every_setup_match_coal(world3: LiftWorld, rng: np.random.Generator,
                                                   coal_segment_box_distance) -> None:
-    """Every base heading (0, +-90, 180 deg), hooks near the booms, with and without ``base``; the geometry helper."""
+    """Every base heading (0, +-90, 180 deg), hooks near the booms, with and without ``base``; the booms' geometry."""
     site, crane = world3.site, world3.crane
     n = 240
     k = np.arange(n) % len(site.setups)
     q = crane.random_configurations(n, rng)
     base = world3.base_xy[k]
-    _, knuckle0, _, _ = world3._boom_geometry(k, q, np.zeros((n, 3)))
+    pivot0, step0 = world3._inner_boom(k, q, np.zeros((n, 3)), None)
+    knuckle0 = (pivot0 + step0).T
     # hooks around the knuckles and the pivots: many near misses and contacts of both booms
     near = np.where((np.arange(n) % 2 == 0)[:, None], knuckle0, np.column_stack([base, np.full(n, crane.l1)]))
     hooks = near + rng.uniform(-3.0, 3.0, (n, 3))
     got = world3.boom_distance_batch(k, q, hooks)
     np.testing.assert_array_equal(world3.boom_distance_batch(k, q, hooks, base), got)
-    pivot, knuckle, lo, hi = world3._boom_geometry(k, q, hooks, base)
+    pivot_rel, step = world3._inner_boom(k, q, hooks, base)  # relative to the hooks, axis-major
+    pivot, knuckle = pivot_rel.T + hooks, (pivot_rel + step).T + hooks
+    lo, hi = hooks + world3._boom_bounds[0, :, 0], hooks + world3._boom_bounds[1, :, 0]
     r = world3.boom_half_width
     for i in range(n):
         setup = site.setups[int(k[i])]
