@@ -139,7 +139,7 @@ class LiftBatch:
         inside &= new <= self._ws_hi
         moved = inside[0] & inside[1]
         moved &= inside[2]
-        q_new, ok, boom_dist = move_batch(w, self.setup_row, new.T, self._tips(new).T, self.q, self.base)
+        q_new, ok, boom_dist = self.move(new)
         moved &= ok
         exit_ = ~moved
         np.copyto(self._hook_t, new, where=moved)
@@ -172,6 +172,11 @@ class LiftBatch:
             cosine = d_prev  # unused by the progress reading
         reward = step_reward_batch(dyn.rewards, d_prev, d, cosine, success, collision, exit_, truncated)
         return StepResult(reward, terminated, truncated, success, collision, exit_)
+
+    def move(self, hook_t: FloatArray) -> tuple[FloatArray, BoolArray, FloatArray]:
+        """The crane's move to the hooks ``(3, N)``: :func:`robocrane.env.load_ik.move_batch` from the current
+        configurations; ``(N, 7)`` joints, ``(N,)`` success and the booms' distance to the load ``(N,)`` [m]."""
+        return move_batch(self.world, self.setup_row, hook_t.T, self._tips(hook_t).T, self.q, self.base)
 
     def _tips(self, hook_t: FloatArray) -> FloatArray:
         """:meth:`LiftWorld.tips_in_crane` of hooks ``(3, N)`` with each environment's pose read from the state."""
