@@ -172,7 +172,8 @@ class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
         terminated = exit_ or collision or success
         truncated = not terminated and self.steps >= dyn.max_steps
         self._done = terminated or truncated
-        reward = step_reward(dyn.rewards, d_prev, self.d, self._cosine(), success, collision, exit_, truncated)
+        cosine = self._cosine() if dyn.rewards.cr2 == "cosine" else 0.0  # (the progress reading does not use it)
+        reward = step_reward(dyn.rewards, d_prev, self.d, cosine, success, collision, exit_, truncated)
         return self._get_obs(), reward, terminated, truncated, self._get_info(success, collision, exit_)
 
     def render(self) -> np.ndarray | None:
@@ -205,7 +206,9 @@ class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
         self.path = [self.hook]
 
     def _distance(self) -> float:
-        dx, dy, dz = (t - h for h, t in zip(self.hook, self.target, strict=True))
+        hx, hy, hz = self.hook
+        tx, ty, tz = self.target
+        dx, dy, dz = tx - hx, ty - hy, tz - hz
         return math.sqrt(dx * dx + dy * dy + dz * dz)
 
     def _cosine(self) -> float:
