@@ -56,9 +56,14 @@ def single_runner(case: int, steps: int) -> Callable[[], tuple[float, float]]:
     return run
 
 
-def vector_runner(case: int, num_envs: int, calls: int) -> Callable[[], tuple[float, float]]:
-    """A function running ``calls`` vector steps of ``num_envs`` envs, returning (CPU, wall) seconds."""
+def vector_runner(case: int, num_envs: int, calls: int, ablation: bool = False) -> Callable[[], tuple[float, float]]:
+    """A function running ``calls`` vector steps of ``num_envs`` envs, returning (CPU, wall) seconds.
+
+    With ``ablation``, the vector env steps with :class:`RegionBatch`.
+    """
     envs = make_vec(case, num_envs, seed=SEED)
+    if ablation:
+        envs.batch = RegionBatch(envs.world, envs.dynamics, num_envs)
     actions = np.random.default_rng(SEED).uniform(-1, 1, (calls, num_envs, 3)).astype(np.float32)
     envs.reset()
 
@@ -106,22 +111,6 @@ class RegionBatch(LiftBatch):
         return self.q, self._table[cells], self._none
 
 
-def ablation_runner(case: int, num_envs: int, calls: int) -> Callable[[], tuple[float, float]]:
-    """:func:`vector_runner` with the step of :class:`RegionBatch`."""
-    envs = make_vec(case, num_envs, seed=SEED)
-    envs.batch = RegionBatch(envs.world, envs.dynamics, num_envs)
-    actions = np.random.default_rng(SEED).uniform(-1, 1, (calls, num_envs, 3)).astype(np.float32)
-    envs.reset()
-
-    def run() -> tuple[float, float]:
-        cpu, wall = time.process_time(), time.perf_counter()
-        for action in actions:
-            envs.step(action)
-        return time.process_time() - cpu, time.perf_counter() - wall
-
-    return run
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--case", type=int, default=3, choices=(1, 2, 3, 4))
@@ -133,7 +122,7 @@ def main() -> None:
         "vector, 64 envs": (vector_runner(args.case, 64, args.steps // 64), (args.steps // 64) * 64),
         "vector, 256 envs": (vector_runner(args.case, 256, args.steps // 256), (args.steps // 256) * 256),
     }
-    ablations = {name: (ablation_runner(args.case, n, args.steps // n), (args.steps // n) * n)
+    ablations = {name: (vector_runner(args.case, n, args.steps // n, ablation=True), (args.steps // n) * n)
                  for name, n in (("vector, 64 envs", 64), ("vector, 256 envs", 256))}
     runners.update({f"{name}{ABLATION}": runner for name, runner in ablations.items()})
     cpu_rates: dict[str, list[float]] = {name: [] for name in runners}
