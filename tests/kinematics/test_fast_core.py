@@ -1,4 +1,4 @@
-"""The walk of the fast solver (``robocrane.kinematics.fast._walk``) against the breakpoint enumeration it replaces.
+"""The walk of the fast solver (``luff_search.walk_luff``) against the breakpoint enumeration it replaces.
 
 When the start luff does not reach the target, ``fast.solve_nearest`` finds the nearest feasible breakpoint by
 walking from the start luff (only the breakpoints it jumps to are computed), and leaves every case it cannot decide
@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 import robocrane
-from robocrane.kinematics import batch, fast, planar
+from robocrane.kinematics import batch, fast, luff_search, planar
 
 N = 700  # targets per case family and crane
 
@@ -111,14 +111,14 @@ def _solve_all(crane: robocrane.Crane, tips: np.ndarray, q0: np.ndarray) -> list
 def walk_outcomes(monkeypatch: pytest.MonkeyPatch) -> Iterator[dict[str, int]]:
     """Counts what the walk returns while the test runs: decided (a luff or None) or undecided (NaN)."""
     counts = {"decided": 0, "undecided": 0}
-    walk = fast._walk
+    walk = luff_search.walk_luff
 
     def counted(*args: float) -> float | None:
         found = walk(*args)  # type: ignore[arg-type]
         counts["undecided" if found is not None and found != found else "decided"] += 1
         return found
 
-    monkeypatch.setattr(fast, "_walk", counted)
+    monkeypatch.setattr(luff_search, "walk_luff", counted)
     yield counts
 
 
@@ -129,7 +129,7 @@ def test_walk_returns_the_answers_of_the_enumeration(cases, walk_outcomes, monke
     walked = _solve_all(crane, tips, q0)
     decided, undecided = walk_outcomes["decided"], walk_outcomes["undecided"]
     assert decided > 0.3 * len(tips) and undecided > 10  # both paths are exercised on these cases
-    monkeypatch.setattr(fast, "_walk", lambda *args: math.nan)  # always undecided: every search enumerates
+    monkeypatch.setattr(luff_search, "walk_luff", lambda *args: math.nan)  # always undecided: every search enumerates
     enumerated = _solve_all(crane, tips, q0)
     assert sum(q is None for q in walked) > 0.02 * len(tips)  # failures are compared too
     assert walked == enumerated  # bit for bit, successes and failures
@@ -139,9 +139,9 @@ def test_the_cases_need_the_margins(cases, monkeypatch: pytest.MonkeyPatch) -> N
     """Without its margins the walk would answer differently on these cases: they do reach the boundaries."""
     _, tips, q0 = cases["copma510"]
     reference = _solve_all(robocrane.copma510(), tips, q0)
-    for delta, tangent in ((0.0, fast.WALK_TANGENT), (fast.WALK_DELTA, 0.0)):
-        monkeypatch.setattr(fast, "WALK_DELTA", delta)
-        monkeypatch.setattr(fast, "WALK_TANGENT", tangent)
+    for delta, tangent in ((0.0, luff_search.WALK_TANGENT), (luff_search.WALK_DELTA, 0.0)):
+        monkeypatch.setattr(luff_search, "WALK_DELTA", delta)
+        monkeypatch.setattr(luff_search, "WALK_TANGENT", tangent)
         fresh = robocrane.copma510()  # constants derived with the patched margins
         assert _solve_all(fresh, tips, q0) != reference
 
