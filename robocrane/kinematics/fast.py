@@ -185,11 +185,7 @@ def solve_nearest(k: IKConstants, x: float, y: float, z: float, q0: Sequence[flo
             if pair:
                 ok = a * f1c - b * f1s - f1l >= FAST_MARGIN_M and a * f2c - b * f2s - f2l >= FAST_MARGIN_M
             else:
-                ok = fold_all or not folds
-                for sc, ss, sl in folds:
-                    if (a * sc - b * ss - sl >= FAST_MARGIN_M) != fold_all:
-                        ok = not fold_all
-                        break
+                ok = luff_search.fold_lines_ok(a, b, folds, fold_all, FAST_MARGIN_M)
             if ok and outer:
                 ok = luff_search.outer_window_ok(p_r, p_z, outer, outer_all, c0, s0, FAST_MARGIN_M)
         if ok:
@@ -298,11 +294,7 @@ def luff_nearest(k: IKConstants, p_r: float, p_z: float, t2_0: float, c0: float,
     b = p_r * s0 + p_z * c0
     w2_0 = base - two_l3 * a
     if lim.fast_w2_lo <= w2_0 <= lim.fast_w2_hi:  # the shortcut of solve_nearest
-        ok = fold_all or not folds
-        for sc, ss, sl in folds:
-            if (a * sc - b * ss - sl >= FAST_MARGIN_M) != fold_all:
-                ok = not fold_all
-                break
+        ok = luff_search.fold_lines_ok(a, b, folds, fold_all, FAST_MARGIN_M)
         if ok and outer:
             ok = luff_search.outer_window_ok(p_r, p_z, outer, outer_all, c0, s0, FAST_MARGIN_M)
         if ok:

@@ -19,7 +19,7 @@ from typing import Any
 from robocrane.kinematics.planar import ACOS_TOL, EPS_M, EPS_RAD, TAU, PlanarLimits
 
 __all__ = ["KEY_SLACK", "WALK_DELTA", "WALK_RHO", "WALK_TANGENT", "enumerate_luffs", "find_luff", "find_luff_pair",
-           "outer_window_ok", "walk_constants", "walk_luff"]
+           "fold_lines_ok", "outer_window_ok", "walk_constants", "walk_luff"]
 
 _INF = math.inf
 _PI = math.pi
@@ -71,12 +71,8 @@ def find_luff(search: tuple[Any, ...], p_r: float, p_z: float, rho2: float, base
         return find_luff_pair(search, walk, p_r, p_z, rho2, base, w2_0, a * f1c - b * f1s - f1l,
                             a * f2c - b * f2s - f2l, t2_0, floor, w2, ceiling)
     here = w2_lo <= w2_0 <= w2_hi and (not windowed or t2_lo - EPS_RAD <= t2_0 <= t2_hi + EPS_RAD)
-    if here and folds:
-        here = fold_all
-        for sc, ss, sl in folds:
-            if (a * sc - b * ss - sl >= -EPS_M) != fold_all:
-                here = not fold_all
-                break
+    if here:
+        here = fold_lines_ok(a, b, folds, fold_all, -EPS_M)
     if here and outer:
         here = outer_window_ok(p_r, p_z, outer, outer_all, c0, s0, -EPS_M)
     return enumerate_luffs(search, p_r, p_z, rho2, base, t2_0, here, floor, w2, ceiling)
@@ -135,11 +131,7 @@ def enumerate_luffs(search: tuple[Any, ...], p_r: float, p_z: float, rho2: float
         if pair:
             ok = a * f1c - b * f1s - f1l >= -EPS_M and a * f2c - b * f2s - f2l >= -EPS_M
         else:
-            ok = fold_all or not folds
-            for sc, ss, sl in folds:
-                if (a * sc - b * ss - sl >= -EPS_M) != fold_all:
-                    ok = not fold_all
-                    break
+            ok = fold_lines_ok(a, b, folds, fold_all, -EPS_M)
         if ok and outer:
             ok = outer_window_ok(p_r, p_z, outer, outer_all, c, s, -EPS_M)
         if ok:
@@ -277,6 +269,19 @@ def walk_luff(walk: tuple[Any, ...], p_r: float, p_z: float, rho2: float, base: 
         if key > 0.0 and floor + w2 * key * key > ceiling:
             return None
     return x
+
+
+def fold_lines_ok(a: float, b: float, folds: tuple[tuple[float, float, float], ...], fold_all: bool,
+                  margin: float) -> bool:
+    """The fold-line test of :func:`robocrane.kinematics.planar.feasible` (slack ``margin`` [m]); True without lines.
+
+    ``folds`` holds each line's signed coefficients (:func:`robocrane.kinematics.fast.pack`): the line holds
+    when ``A sc - B ss - sl >= margin``; every line must hold (``fold_all``) or one suffices.
+    """
+    for sc, ss, sl in folds:
+        if (a * sc - b * ss - sl >= margin) != fold_all:
+            return not fold_all
+    return fold_all or not folds
 
 
 def outer_window_ok(p_r: float, p_z: float, outer: tuple[tuple[float, float, float, float, float], ...],
