@@ -21,25 +21,15 @@ import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-import numpy as np
-
-from robocrane.env import make_vec
-
 WARM_UP = 50
 
 
 def rollout(case: int, envs: int, steps: int, ablation: bool) -> None:
-    """Build, reset, warm up and step the vector env (the process callgrind measures)."""
+    """Build, reset, warm up and step the vector env as ``bench_env.py`` does (the process callgrind measures)."""
     sys.path.insert(0, str(Path(__file__).parent))
-    from bench_env import SEED, RegionBatch
+    from bench_env import vector_runner
 
-    vec = make_vec(case, envs, seed=SEED)
-    if ablation:
-        vec.batch = RegionBatch(vec.world, vec.dynamics, envs)
-    actions = np.random.default_rng(SEED).uniform(-1, 1, (WARM_UP + steps, envs, 3)).astype(np.float32)
-    vec.reset()
-    for action in actions:
-        vec.step(action)
+    vector_runner(case, envs, WARM_UP + steps, ablation)()
 
 
 def count(case: int, envs: int, steps: int, ablation: bool) -> int:
