@@ -74,6 +74,38 @@ def test_many_envs_equal_single_envs() -> None:
         ended = terminated | truncated
 
 
+def test_every_step_is_a_command_the_crane_can_execute() -> None:
+    # 256 environments under random actions (every path of the step's IK and of its second stage runs): the
+    # joint values of info are within the limits, and the closed-form FK of them, taken to the site by the
+    # setup's frame, puts the boom tip rope_length above the hook; a refused move leaves hook and joints.
+    n, case = 256, 3
+    envs = make_vec(case, n, seed=3)
+    world = envs.world
+    crane = world.crane
+    lower, upper = crane.limits.lower, crane.limits.upper
+    _, info = envs.reset()
+    rng = np.random.default_rng(8)
+    ended = np.zeros(n, dtype=bool)
+    hook, q = envs.batch.hook.copy(), info["q"]
+    moved_rows = 0
+    for _ in range(60):
+        obs, _, terminated, truncated, info = envs.step(rng.uniform(-1, 1, (n, 3)).astype(np.float32))
+        assert np.all(info["q"] >= lower) and np.all(info["q"] <= upper)
+        stepped = ~ended
+        refused = stepped & info["out_of_workspace"]
+        np.testing.assert_array_equal(info["q"][refused], q[refused])
+        np.testing.assert_array_equal(envs.batch.hook[refused], hook[refused])
+        moved = stepped & ~info["out_of_workspace"]
+        moved_rows += int(moved.sum())
+        for i in np.flatnonzero(stepped):
+            setup = world.site.setups[world.setup_ids.index(info["setup"][i])]
+            tip = setup.base.site_from_crane(crane.position(info["q"][i]))
+            np.testing.assert_allclose(tip, envs.batch.hook[i] + [0.0, 0.0, world.rope_length], rtol=0, atol=1e-9)
+        ended = terminated | truncated
+        hook, q = envs.batch.hook.copy(), info["q"]
+    assert moved_rows > 0.8 * 60 * n
+
+
 def test_autoreset_is_next_step() -> None:
     envs = make_vec(1, 2, seed=0)
     assert envs.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
