@@ -24,7 +24,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from robocrane._checks import FloatArray
-from robocrane.errors import BackendUnavailableError, InvalidInputError, ModelFileError
+from robocrane._files import save_figure
+from robocrane.errors import BackendUnavailableError, InvalidInputError
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes
@@ -210,7 +211,7 @@ def plot_crane(crane: Crane, configurations: Any, path: str | Path, *, labels: S
     if keep:
         ax_top.legend(*zip(*keep, strict=True), loc="lower left", fontsize=8, framealpha=0.9)
     fig.suptitle(title if title is not None else f"{crane.name}: boom tip and links [m]")
-    return _save(fig, path, dpi)
+    return save_figure(fig, path, dpi=dpi)
 
 
 def plot_workspace(crane: Crane, path: str | Path, *, step_m: float = 0.05, dpi: int = 150) -> Path:
@@ -246,7 +247,7 @@ def plot_workspace(crane: Crane, path: str | Path, *, step_m: float = 0.05, dpi:
     low, high = workspace.reach_limits(crane)
     fig.suptitle(f"{crane.name}: reach envelope of the boom tip [m] "
                  f"(distance from the inner-boom pivot {low:.2f} m to {high:.2f} m)")
-    return _save(fig, path, dpi)
+    return save_figure(fig, path, dpi=dpi)
 
 
 def _horizontal_reach(crane: Crane, step_m: float) -> tuple[float, float]:
@@ -260,13 +261,3 @@ def _horizontal_reach(crane: Crane, step_m: float) -> tuple[float, float]:
     columns = np.asarray(workspace.reachable_rz(crane, grid_r, grid_z)).any(axis=0)
     radii = np.abs(r[columns])
     return (float(radii.min()), float(radii.max())) if radii.size else (0.0, 0.0)
-
-
-def _save(fig: Any, path: str | Path, dpi: int) -> Path:
-    """Write ``fig`` to ``path`` (format from the suffix), or raise :class:`ModelFileError`."""
-    path = Path(path)
-    try:
-        fig.savefig(path, dpi=dpi)
-    except (OSError, ValueError) as exc:
-        raise ModelFileError(f"cannot write the figure to {path}: {exc}") from exc
-    return path

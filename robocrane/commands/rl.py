@@ -103,22 +103,26 @@ def train_command(case: int, steps: int, preset: str, overrides: tuple[str, ...]
     settings = RunSettings(case=case, steps=steps, seed=seed, preset=preset, eval_every=eval_every,
                            eval_episodes=eval_episodes, checkpoint_every=checkpoint_every, stop_success=stop_at)
     last_eval = {"success": math.nan}
-    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-                  TextColumn("{task.fields[sps]:>6.0f} steps/s  train success {task.fields[success]:.2f}  "
-                             "return {task.fields[ret]:7.2f}  held-out {task.fields[held]:.2f}"),
-                  console=stderr_console(), transient=False) as bar:
-        task = bar.add_task(f"case {case} {preset}", total=steps, sps=0.0, success=math.nan, ret=math.nan,
-                            held=math.nan)
+    bar = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                   TextColumn("{task.fields[sps]:>6.0f} steps/s  train success {task.fields[success]:.2f}  "
+                              "return {task.fields[ret]:7.2f}  held-out {task.fields[held]:.2f}"),
+                   console=stderr_console(), transient=False)
+    task = bar.add_task(f"case {case} {preset}", total=steps, sps=0.0, success=math.nan, ret=math.nan, held=math.nan)
 
-        def progress(trainer: Any, entry: dict[str, Any] | None) -> None:
-            record = trainer.history[-1]
-            if entry is not None:
-                last_eval["success"] = entry["success"]
-            bar.update(task, completed=min(trainer.global_step, steps), success=record.success,
-                       ret=record.episode_return, held=last_eval["success"],
-                       sps=trainer.global_step / max(record.train_time_s, 1e-9))
+    def progress(trainer: Any, entry: dict[str, Any] | None) -> None:
+        bar.start()  # at the first update: an error before training (a folder, a resume) prints only itself
+        record = trainer.history[-1]
+        if entry is not None:
+            last_eval["success"] = entry["success"]
+        bar.update(task, completed=min(trainer.global_step, steps), success=record.success,
+                   ret=record.episode_return, held=last_eval["success"],
+                   sps=trainer.global_step / max(record.train_time_s, 1e-9))
 
+    try:
         summary = run_training(settings, config, out_dir, resume=resume, progress=progress)
+    finally:
+        if bar.live.is_started:
+            bar.stop()
     table = simple_table("Steps", "Train time [s]", "Success", "xi_ac [m]", "Collision", "Working space", "Timeout")
     if summary.final is not None:
         f = summary.final
@@ -183,7 +187,7 @@ def evaluate_command(case: int | None, all_cases: bool, checkpoint: Path | None,
 @click.option("--checkpoint", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="Policy file. Default: the shipped policy of the case.")
 @click.option("-o", "--out", "image", type=click.Path(dir_okay=False, path_type=Path), default=None,
-              help="Draw the lift (top and side view) to this image.")
+              help="Draw the lift (top and side view) to this image (.png, .svg or .pdf).")
 @json_option
 def lift_command(case: int, seed: int, checkpoint: Path | None, image: Path | None, as_json: bool) -> None:
     """Run the policy on one scenario and print the joint commands step by step.

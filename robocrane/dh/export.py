@@ -14,9 +14,10 @@ from typing import Any
 
 import numpy as np
 
+from robocrane._files import output_file
 from robocrane.dh.chain import DHChain
 from robocrane.dh.transforms import craig_transform
-from robocrane.errors import BackendUnavailableError, ModelFileError
+from robocrane.errors import BackendUnavailableError
 
 #: Placeholder effort [N or N m] and velocity [rad/s or m/s] limits: URDF requires them, kinematics ignores them.
 URDF_EFFORT = 1.0e6
@@ -68,12 +69,10 @@ def to_urdf_string(chain: DHChain) -> str:
 
 def to_urdf(chain: DHChain, path: str | Path) -> Path:
     """Write the URDF of ``chain`` to ``path`` and return the path."""
-    path = Path(path)
-    try:
-        path.write_text(to_urdf_string(chain))
-    except OSError as exc:
-        raise ModelFileError(f"cannot write URDF to {path}: {exc.strerror}") from exc
-    return path
+    text = to_urdf_string(chain)
+    with output_file(path, "URDF") as target:
+        target.write_text(text)
+    return target
 
 
 def to_pinocchio(chain: DHChain) -> Any:

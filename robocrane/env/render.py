@@ -1,15 +1,19 @@
 """Drawing an episode: a top view and a side view of the site, the containers, the hook's path and the crane.
 
-Needs matplotlib (a core dependency); imported only by ``CraneLiftEnv.render`` and ``robocrane env render``.
+Needs matplotlib (a core dependency); imported only when drawing (``CraneLiftEnv.render``, ``robocrane env render``,
+``robocrane lift -o``).
 """
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+from robocrane._files import save_figure
 
 if TYPE_CHECKING:  # pragma: no cover
     from robocrane.env.crane_env import CraneLiftEnv
@@ -100,12 +104,9 @@ def render_rgb(env: CraneLiftEnv) -> np.ndarray:
     return np.asarray(canvas.buffer_rgba())[..., :3].copy()
 
 
-def save_episode(env: CraneLiftEnv, path: str | Path) -> Path:
+def save_episode(env: CraneLiftEnv, path: str | os.PathLike[str]) -> Path:
     """Write the figure of the current episode to ``path`` (PNG, SVG or PDF by the suffix)."""
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    render_figure(env).savefig(target)
-    return target
+    return save_figure(render_figure(env), path, what="the episode figure", make_parents=True)
 
 
 def _booms(env: CraneLiftEnv) -> np.ndarray:

@@ -16,6 +16,7 @@ from typing import Any
 
 import torch
 
+from robocrane._files import output_file
 from robocrane.errors import InvalidInputError, ModelFileError
 from robocrane.rl.config import PPOConfig
 from robocrane.rl.networks import ActorCritic, Policy
@@ -65,8 +66,6 @@ def save_checkpoint(
     Returns:
         The written path.
     """
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
     normalizer = policy.obs_normalizer
     payload = {
         "format": FORMAT,
@@ -80,9 +79,10 @@ def save_checkpoint(
         "meta": dict(meta or {}),
         "trainer": trainer,
     }
-    tmp = target.with_name(target.name + ".tmp")
-    torch.save(payload, tmp)
-    os.replace(tmp, target)
+    with output_file(path, "the checkpoint", make_parents=True) as target:
+        tmp = target.with_name(target.name + ".tmp")
+        torch.save(payload, tmp)
+        os.replace(tmp, target)
     return target
 
 

@@ -28,6 +28,9 @@ from typing import Any
 
 import numpy as np
 
+from robocrane._files import make_folder
+from robocrane.rl.history import write_json
+
 
 class SB3Policy:
     """Adapter: an SB3 model behind the ``act(obs, deterministic)`` of :class:`robocrane.rl.networks.Policy`."""
@@ -95,9 +98,8 @@ def _run(job: tuple[int, str, int, int, int, str]) -> str:
     model.learn(total_timesteps=steps, callback=Every())
     if not evals or evals[-1]["global_step"] != model.num_timesteps:
         record(model.num_timesteps)
-    folder = Path(out) / f"case{case}" / name / f"seed{seed}"
-    folder.mkdir(parents=True, exist_ok=True)
-    (folder / "evals.json").write_text(json.dumps(evals, indent=1))
+    folder = make_folder(Path(out) / f"case{case}" / name / f"seed{seed}", "the comparison folder")
+    write_json(folder / "evals.json", evals)
     return f"{folder}: {len(evals)} evaluations, final success {evals[-1]['success']:.2f}"
 
 

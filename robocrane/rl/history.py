@@ -11,6 +11,7 @@ import os
 from pathlib import Path
 from typing import Any
 
+from robocrane._files import output_file
 from robocrane.errors import ModelFileError
 
 __all__ = ["read_run", "steps_to_success", "write_json"]
@@ -18,9 +19,10 @@ __all__ = ["read_run", "steps_to_success", "write_json"]
 
 def write_json(path: Path, data: Any) -> None:
     """Write ``data`` as JSON atomically (a temporary file renamed over ``path``)."""
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(data, indent=1, allow_nan=True))
-    os.replace(tmp, path)
+    with output_file(path, "the run record") as target:
+        tmp = target.with_name(target.name + ".tmp")
+        tmp.write_text(json.dumps(data, indent=1, allow_nan=True))
+        os.replace(tmp, target)
 
 
 def steps_to_success(evals: list[dict[str, Any]], threshold: float = 0.97) -> int | None:

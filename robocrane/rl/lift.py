@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -67,7 +66,7 @@ def run_lift(policy: Policy, case: int, seed: int, image: str | os.PathLike[str]
     """
     from robocrane.env import CraneLiftEnv
 
-    env = CraneLiftEnv(case=case, render_mode="rgb_array" if image is not None else None)
+    env = CraneLiftEnv(case=case)
     obs, info = env.reset(seed=seed)
     step_m = float(env.dynamics.step_size)
     lift = LiftTrajectory(case, seed, int(info["setup"]), list(map(float, env.hook)), list(map(float, env.target)),
@@ -87,7 +86,9 @@ def run_lift(policy: Policy, case: int, seed: int, image: str | os.PathLike[str]
     lift.success = bool(info["is_success"])
     lift.outcome = _outcome(info, terminated)
     if image is not None:
-        _save_image(env.render(), image)
+        from robocrane.env.render import save_episode
+
+        save_episode(env, image)
     env.close()
     return lift
 
@@ -98,14 +99,3 @@ def _outcome(info: dict[str, Any], terminated: bool) -> str:
     if not terminated:
         return "timeout"
     return "collision" if info["collision"] else "working_space"
-
-
-def _save_image(rgb: Any, path: str | os.PathLike[str]) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    plt.imsave(target, np.asarray(rgb))

@@ -13,6 +13,8 @@ from typing import Any
 
 import numpy as np
 
+from robocrane._files import save_figure
+
 __all__ = ["plot_training"]
 
 
@@ -86,11 +88,10 @@ def plot_training(
     axes[0].set_ylim(-0.05, 1.05)
     axes[0].legend(fontsize=8, ncol=1 if len(colors) < 8 else 2)
     fig.tight_layout()
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(target, dpi=120)
-    plt.close(fig)
-    return target
+    try:
+        return save_figure(fig, path, what="the training figure", dpi=120, make_parents=True)
+    finally:
+        plt.close(fig)
 
 
 def _label(run: dict[str, Any]) -> str:

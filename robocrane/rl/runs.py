@@ -17,6 +17,7 @@ from typing import Any
 
 from gymnasium.vector import VectorEnv
 
+from robocrane._files import make_folder
 from robocrane.errors import InvalidInputError, ModelFileError
 from robocrane.rl.checkpoint import load_checkpoint, save_checkpoint
 from robocrane.rl.config import PPOConfig
@@ -173,7 +174,7 @@ def _prepare(folder: Path | None, request: dict[str, Any], resume: bool) -> tupl
         if resume:
             raise InvalidInputError("resume needs a run folder (-o DIR)")
         return None, []
-    folder.mkdir(parents=True, exist_ok=True)
+    make_folder(folder, "the run folder")
     if not resume:
         write_json(folder / "run.json", request)
         return None, []

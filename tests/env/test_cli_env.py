@@ -32,6 +32,18 @@ def test_env_bad_input_exits_2() -> None:
     assert result.exit_code == 2 and "Traceback" not in result.output
 
 
+def test_env_render_to_a_place_it_cannot_write_is_one_line(tmp_path: Path) -> None:
+    blocker = tmp_path / "a-file"
+    blocker.write_text("x")
+    for out, reason in ((blocker / "episode.png", f"{blocker} exists and is not a folder"),
+                        (tmp_path / "episode.xyz", "'.xyz' is not an image format matplotlib writes")):
+        result = CliRunner().invoke(cli, ["env", "render", "--case", "1", "-o", str(out)])
+        assert result.exit_code == 2 and "Traceback" not in result.output
+        assert result.stderr.splitlines() == [f"Error: cannot write the episode figure to {out}: {reason}"
+                                              + (" (use .png, .svg or .pdf)" if out.suffix == ".xyz" else "")]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file"]  # nothing written
+
+
 def test_without_gymnasium_the_cli_names_the_extra() -> None:
     # sys.modules["gymnasium"] = None makes every import of it fail, as without the env extra
     code = "import sys; sys.modules['gymnasium'] = None\nfrom robocrane.cli import main\nmain(['env', 'check'])"

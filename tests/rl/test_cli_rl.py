@@ -66,6 +66,19 @@ def test_lift_prints_commands_and_draws(tmp_path):
     assert table.output.startswith(f"Case 2, scenario seed 3: {len(data['steps'])} steps, ")
 
 
+def test_lift_and_train_to_a_place_they_cannot_write_are_one_line(tmp_path):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("x")
+    lift = invoke("lift", "--case", "1", "-o", str(blocker / "lift.png"))
+    assert lift.exit_code == 2 and "Traceback" not in lift.output
+    assert lift.stderr.splitlines() == [f"Error: cannot write the episode figure to {blocker / 'lift.png'}: "
+                                        f"{blocker} exists and is not a folder"]
+    train = invoke("train", "--case", "1", "--steps", "256", "-o", str(blocker / "run"))
+    assert train.exit_code == 2 and "Traceback" not in train.output
+    assert train.stderr.splitlines() == [f"Error: cannot create the run folder {blocker / 'run'}: "
+                                         f"{blocker} exists and is not a folder"]
+
+
 def test_train_writes_a_run_and_resumes(tmp_path):
     out = tmp_path / "run"
     args = ["train", "--case", "1", "--steps", "2048", "--eval-every", "0", "--eval-episodes", "4", "-o", str(out)]
