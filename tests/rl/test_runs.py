@@ -91,4 +91,10 @@ def test_plot_training_cli_writes_figure8(run_dir, tmp_path):
     assert bad.exit_code == 2 and "got 2 --label values for 1 runs" in bad.output
     missing = CliRunner().invoke(cli, ["plot-training", str(tmp_path), "-o", str(out)])
     assert missing.exit_code == 2 and "is not a training run folder (no run.json)" in missing.output
+    for target in (out / "fig8.png", tmp_path / "fig8.xyz"):  # out is a file, not a folder; an unknown format
+        refused = CliRunner().invoke(cli, ["plot-training", str(folder), "-o", str(target)])
+        assert refused.exit_code == 2 and "Traceback" not in refused.output
+        assert refused.stderr.startswith(f"Error: cannot write the training figure to {target}: ")
+        assert len(refused.stderr.splitlines()) == 1
+    assert not (tmp_path / "fig8.xyz").exists()
     json.loads((folder / "history.json").read_text())
