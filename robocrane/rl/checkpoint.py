@@ -10,6 +10,8 @@ corrupted, another format, other observation/action sizes, another environment v
 from __future__ import annotations
 
 import os
+import pickle
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -89,13 +91,17 @@ def save_checkpoint(
 def _read(path: Path) -> dict[str, Any]:
     if not path.is_file():
         raise ModelFileError(f"checkpoint {str(path)!r} does not exist; train one with `robocrane train -o DIR`")
+    unreadable = f"checkpoint {str(path)!r} cannot be read (truncated, corrupted or not a torch file)"
+    if not zipfile.is_zipfile(path):
+        raise ModelFileError(f"{unreadable}: it is not a complete zip archive, which torch.save writes")
     try:
         payload = torch.load(path, map_location="cpu", weights_only=True)
-    except Exception as exc:  # torch raises RuntimeError, EOFError, UnpicklingError, zip errors ...
+    except pickle.UnpicklingError as exc:  # weights_only refused an object (torch's message suggests not to)
+        raise ModelFileError(f"{unreadable}: it holds objects other than tensors and plain data, which robocrane "
+                             "does not unpickle") from exc
+    except Exception as exc:  # torch raises RuntimeError, EOFError, zip errors ...
         reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise ModelFileError(
-            f"checkpoint {str(path)!r} cannot be read (truncated, corrupted or not a torch file): {reason}"
-        ) from exc
+        raise ModelFileError(f"{unreadable}: {reason}") from exc
     if not isinstance(payload, dict) or payload.get("format") != FORMAT:
         raise ModelFileError(f"{str(path)!r} is a torch file but not a robocrane PPO checkpoint (no {FORMAT!r} tag)")
     if payload.get("format_version") != FORMAT_VERSION:

@@ -53,7 +53,7 @@ def test_truncated_file(saved):
 def test_random_bytes(tmp_path, rng):
     path = tmp_path / "junk.pt"
     path.write_bytes(rng.integers(0, 256, 4096, dtype=np.uint8).tobytes())
-    with pytest.raises(ModelFileError, match="cannot be read"):
+    with pytest.raises(ModelFileError, match="cannot be read .*: it is not a complete zip archive"):
         load_checkpoint(path)
 
 
@@ -65,8 +65,9 @@ class Boom:
 def test_a_pickle_with_code_is_refused_not_run(tmp_path, capsys):
     path = tmp_path / "evil.pt"
     torch.save({"format": "robocrane-ppo-checkpoint", "payload": Boom()}, path)
-    with pytest.raises(ModelFileError, match="cannot be read"):
+    with pytest.raises(ModelFileError, match="cannot be read .*: it holds objects other than tensors") as caught:
         load_checkpoint(path)
+    assert "weights_only" not in str(caught.value)  # not torch's advice to load it unsafely
     assert "arbitrary code ran" not in capsys.readouterr().out
 
 
