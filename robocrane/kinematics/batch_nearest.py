@@ -118,7 +118,7 @@ class NearestBatch:
         Returns:
             ``(N, 7)`` q (rows that fail keep ``q0``) and ``(N,)`` success.
         """
-        with np.errstate(divide="ignore", invalid="ignore"):  # targets at the pivot (see search)
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # at the pivot (see search); beyond 1e154 m
             near, ok, far, t1_far, bound, back = self._prelude(points, q0)
             out, cost = self._finish(near, near[4])
             good = self._fast(out, ok)
@@ -178,7 +178,7 @@ class NearestBatch:
 
         Columns of failed rows are undefined.
         """
-        with np.errstate(divide="ignore", invalid="ignore"):  # targets at the pivot (see search)
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # at the pivot (see search); beyond 1e154 m
             return self._solve4(points, q0)
 
     def _solve4(self, points: FloatArray, q0: FloatArray) -> tuple[FloatArray, BoolArray]:

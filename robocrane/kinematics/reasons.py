@@ -30,7 +30,8 @@ def unreachable_reasons(crane: Crane, pts: FloatArray) -> list[str]:
     k = constants(crane)
     lim = k.lim
     near, dist = nearest_many(crane, pts)
-    rho = np.hypot(np.hypot(pts[:, 0], pts[:, 1]), pts[:, 2] - lim.l1)
+    with np.errstate(over="ignore"):  # a distance beyond the largest float is inf
+        rho = np.hypot(np.hypot(pts[:, 0], pts[:, 1]), pts[:, 2] - lim.l1)
     low, high = _reach_limits(lim)
     blocked = np.flatnonzero((dist > 0.0) & (rho >= low) & (rho <= high))
     active = _active_limits(crane, near[blocked]) if blocked.size else []

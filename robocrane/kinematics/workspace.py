@@ -23,6 +23,10 @@ if TYPE_CHECKING:  # pragma: no cover
     from robocrane.kinematics.crane import Crane
 
 _BLOCK = 8192
+#: Points farther than this from the inner-boom pivot [m] are searched for their nearest reachable point at this
+#: distance on their ray from the pivot: the answer moves by less than reach^2 / FAR_M (4e-10 m for the COPMA 510),
+#: while a search at the full distance loses it past about 1e14 m (|p - q|^2 swamps the differences of candidates).
+FAR_M = 1e12
 
 
 def reachable(crane: Crane, points: Any) -> np.ndarray:
@@ -45,8 +49,9 @@ def reachable_flat(k: IKConstants, pts: FloatArray, lim: PlanarLimits | None = N
     """:func:`reachable` of ``(N, 3)`` points, optionally with other planar limits or slew window."""
     lim = k.lim if lim is None else lim
     front, back = _slew_ok(k, pts, slew_window)
-    r = np.hypot(pts[:, 0], pts[:, 1])
-    both = reachable_planar(lim, np.concatenate((r, -r)), np.tile(pts[:, 2], 2))
+    with np.errstate(over="ignore", invalid="ignore"):  # past ~1e154 m, |p|^2 is inf: out of reach, as it is
+        r = np.hypot(pts[:, 0], pts[:, 1])
+        both = reachable_planar(lim, np.concatenate((r, -r)), np.tile(pts[:, 2], 2))
     n = pts.shape[0]
     return np.asarray((front & both[:n]) | (back & both[n:]))
 
@@ -122,8 +127,30 @@ def nearest_many(crane: Crane, pts: FloatArray) -> tuple[FloatArray, FloatArray]
     dist = np.zeros(pts.shape[0])
     far = np.flatnonzero(~reachable_flat(k, pts))
     if far.size:
-        out[far], dist[far] = _nearest_outside(k, pts[far])
+        query = pts[far]
+        rel = query - (0.0, 0.0, k.lim.l1)
+        scale = np.abs(rel).max(axis=1)  # (norms of rel / scale stay finite for any finite point)
+        big = np.flatnonzero(scale > FAR_M)
+        if big.size:
+            unit = rel[big] / scale[big, None]
+            unit /= _norm(unit)[:, None]
+            query = query.copy()
+            query[big] = unit * FAR_M
+            query[big, 2] += k.lim.l1
+        out[far], dist[far] = _nearest_outside(k, query)
+        if big.size:
+            rows = far[big]
+            diff = pts[rows] - out[rows]
+            size = np.abs(diff).max(axis=1)
+            with np.errstate(over="ignore"):  # a distance beyond the largest float is inf
+                dist[rows] = size * _norm(diff / size[:, None])
     return out, dist
+
+
+def _norm(v: FloatArray) -> FloatArray:
+    """Euclidean norms of the rows of ``(N, 3)`` without overflow of the squares."""
+    out: FloatArray = np.hypot(np.hypot(v[:, 0], v[:, 1]), v[:, 2])
+    return out
 
 
 def _nearest_outside(k: IKConstants, pts: FloatArray) -> tuple[FloatArray, FloatArray]:

@@ -7,6 +7,7 @@ from a target to the workspace, and the reach limits worked by hand (l3 + Dmax, 
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -147,6 +148,27 @@ def test_nearest_reachable_of_a_reachable_point_is_itself(crane: robocrane.Crane
     point = np.array([8.0, 2.0, 6.0])
     np.testing.assert_array_equal(crane.nearest_reachable(point), point)
     np.testing.assert_allclose(crane.nearest_reachable([25.0, 0.0, 3.0]), [19.2, 0.0, 3.0], atol=1e-12)
+
+
+@pytest.mark.parametrize("t", [50.0, 1e3, 1e6, 1e12, 1e14, 1e16, 1e20, 1e100, 1e200, 1e308])
+def test_nearest_reachable_of_far_points_is_on_the_reach_sphere(crane: robocrane.Crane, t: float) -> None:
+    # Far along (1, 1, 1) the nearest reachable point lies on the sphere of greatest reach around the pivot
+    # (0, 0, l1), l3 + Dmax = 19.2 m (by hand; that part of the sphere is reached with the fold at 90 deg):
+    # the pivot plus 19.2 m along the target's direction from it. Past 1e14 m the search alone lost it.
+    pivot = np.array([0.0, 0.0, crane.l1])
+    target = np.array([t, t, t])
+    rel = target - pivot
+    unit = rel / math.hypot(*(rel / t)) / t  # (no overflow of the squares)
+    expected = pivot + 19.2 * unit
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no overflow warnings, whatever the size
+        near = crane.nearest_reachable(target)
+        _, dist = workspace.nearest_many(crane, target[None, :])
+        result = crane.ik(target)
+    np.testing.assert_allclose(near, expected, rtol=0, atol=1e-9)
+    assert dist[0] == pytest.approx(math.hypot(*(rel / t)) * t - 19.2, rel=1e-12)
+    assert not result.success and result.reason.startswith("the target is beyond the maximum reach")
+    assert math.isfinite(result.position_error)
 
 
 def test_reachable_shapes_and_bad_input(crane: robocrane.Crane) -> None:

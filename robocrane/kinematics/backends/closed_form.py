@@ -119,7 +119,7 @@ class ClosedFormBackend:
             policy, value, knuckle, _ = parse_options(crane, options)
             reason = policy_reason(crane, target, start, policy, value, knuckle)
             q = q0.copy()
-            error = float(np.linalg.norm(crane.position(q) - target))
+            error = math.dist(crane.position(q).tolist(), (x, y, z))  # (no overflow of the squares)
         else:
             q = np.array(found)
             error = math.dist(_tip(k, found), (x, y, z))
