@@ -9,6 +9,7 @@ corrupted, another format, other observation/action sizes, another environment v
 
 from __future__ import annotations
 
+import numbers
 import os
 import pickle
 import zipfile
@@ -89,6 +90,8 @@ def save_checkpoint(
 
 
 def _read(path: Path) -> dict[str, Any]:
+    if path.is_dir():
+        raise ModelFileError(f"checkpoint {str(path)!r} is a folder; give the policy.pt or checkpoint.pt in it")
     if not path.is_file():
         raise ModelFileError(f"checkpoint {str(path)!r} does not exist; train one with `robocrane train -o DIR`")
     unreadable = f"checkpoint {str(path)!r} cannot be read (truncated, corrupted or not a torch file)"
@@ -132,11 +135,18 @@ def load_checkpoint(
     Raises:
         ModelFileError: Missing, unreadable, foreign, inconsistent or mismatched file.
     """
+    for name, wanted in (("obs_dim", obs_dim), ("act_dim", act_dim)):
+        if wanted is not None and (not isinstance(wanted, numbers.Integral) or isinstance(wanted, bool)):
+            raise InvalidInputError(f"{name} must be an integer or None, got {wanted!r}")
+    if expected_env is not None and not isinstance(expected_env, dict):
+        raise InvalidInputError(f"expected_env must be a dict with 'id' and 'version', got {expected_env!r}")
     source = Path(path)
     payload = _read(source)
     try:
         config = PPOConfig.from_dict(payload["config"])
-        file_obs, file_act = int(payload["obs_dim"]), int(payload["act_dim"])
+        file_obs, file_act = payload["obs_dim"], payload["act_dim"]
+        if not all(isinstance(v, int) and not isinstance(v, bool) and v > 0 for v in (file_obs, file_act)):
+            raise ValueError(f"obs_dim and act_dim must be positive integers, got {file_obs!r} and {file_act!r}")
         model = ActorCritic(file_obs, file_act, config.hidden, config.activation, config.init_log_std)
         model.load_state_dict(payload["model"])
         normalizer = None
@@ -145,6 +155,9 @@ def load_checkpoint(
             normalizer.rms.load_state_dict(payload["obs_rms"])
         env = dict(payload["env"])
         meta = dict(payload["meta"])
+        bad = [name for name, tensor in model.state_dict().items() if not bool(torch.isfinite(tensor).all())]
+        if bad:
+            raise ValueError(f"non-finite weights in {', '.join(bad)}")
     except (KeyError, TypeError, ValueError, RuntimeError, InvalidInputError) as exc:
         reason = " ".join(str(exc).split())  # torch's load_state_dict message spans lines
         raise ModelFileError(f"checkpoint {str(source)!r} is inconsistent: {reason}") from exc

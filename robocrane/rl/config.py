@@ -19,12 +19,21 @@ import math
 from dataclasses import asdict, dataclass, fields, replace
 from typing import Any
 
+import numpy as np
+
 from robocrane.errors import InvalidInputError
 
 __all__ = ["ACTIVATIONS", "PRESETS", "PPOConfig"]
 
 #: Activation names the networks understand.
 ACTIVATIONS = ("tanh", "relu")
+
+
+#: Boolean switches of :class:`PPOConfig` (the PPO-I improvements and observation normalization).
+_FLAGS = ("anneal_lr", "norm_adv", "reward_scaling", "entropy_bonus", "grad_clip", "obs_norm")
+_POSITIVE_INTS = ("num_envs", "num_steps", "num_minibatches", "update_epochs", "hidden", "torch_threads")
+#: Bound of |init_log_std|: e^10 is a std of 22,026 action units, far past any use (actions are clipped to [-1, 1]).
+MAX_ABS_LOG_STD = 10.0
 
 
 @dataclass(frozen=True)
@@ -77,8 +86,11 @@ class PPOConfig:
     """Torch intra-op threads; 1 lets two seeds run side by side on two cores."""
 
     def __post_init__(self) -> None:
-        positive_ints = ("num_envs", "num_steps", "num_minibatches", "update_epochs", "hidden", "torch_threads")
-        for name in positive_ints:
+        self._normalize_numbers()
+        for name in _FLAGS:
+            if not isinstance(getattr(self, name), bool):
+                raise InvalidInputError(f"PPOConfig.{name} must be True or False, got {getattr(self, name)!r}")
+        for name in _POSITIVE_INTS:
             value = getattr(self, name)
             if not isinstance(value, int) or isinstance(value, bool) or value < 1:
                 raise InvalidInputError(f"PPOConfig.{name} must be a positive integer, got {value!r}")
@@ -101,8 +113,22 @@ class PPOConfig:
             value = getattr(self, name)
             if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
                 raise InvalidInputError(f"PPOConfig.{name} must be a finite number >= 0, got {value!r}")
-        if not (isinstance(self.init_log_std, int | float) and math.isfinite(self.init_log_std)):
-            raise InvalidInputError(f"PPOConfig.init_log_std must be finite, got {self.init_log_std!r}")
+        if not (isinstance(self.init_log_std, int | float) and abs(self.init_log_std) <= MAX_ABS_LOG_STD):
+            raise InvalidInputError(f"PPOConfig.init_log_std must lie in [-{MAX_ABS_LOG_STD}, {MAX_ABS_LOG_STD}] "
+                                    f"(a std of e^{MAX_ABS_LOG_STD} action units at most), got {self.init_log_std!r}")
+
+    def _normalize_numbers(self) -> None:
+        """numpy integers and floats (from arrays, JSON readers) as the Python ints and floats of the fields."""
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, np.bool_):
+                object.__setattr__(self, f.name, bool(value))
+            elif isinstance(value, bool):
+                continue
+            elif isinstance(value, np.integer):
+                object.__setattr__(self, f.name, int(value))
+            elif isinstance(value, np.floating):
+                object.__setattr__(self, f.name, float(value))
 
     @property
     def batch_size(self) -> int:
@@ -164,7 +190,7 @@ class PPOConfig:
         Raises:
             InvalidInputError: For an unknown name; the message lists the known ones.
         """
-        factory = PRESETS.get(name)
+        factory = PRESETS.get(name) if isinstance(name, str) else None
         if factory is None:
             raise InvalidInputError(f"unknown preset {name!r}; choose one of {', '.join(PRESETS)}")
         return factory()
@@ -192,6 +218,8 @@ class PPOConfig:
         Raises:
             InvalidInputError: For unknown fields or invalid values.
         """
+        if not isinstance(data, dict) or not all(isinstance(key, str) for key in data):
+            raise InvalidInputError(f"a PPOConfig is rebuilt from a dict of field names, got {data!r}")
         return cls().replace(**data)
 
 

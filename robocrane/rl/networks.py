@@ -17,6 +17,7 @@ import torch
 from torch import nn
 from torch.distributions import Normal
 
+from robocrane.errors import InvalidInputError
 from robocrane.rl.config import PPOConfig
 from robocrane.rl.normalization import ObsNormalizer
 
@@ -135,11 +136,27 @@ class Policy:
 
         Returns:
             Clipped actions, shape ``(act_dim,)`` or ``(n, act_dim)``, float32.
+
+        Raises:
+            InvalidInputError: For observations that are not finite real numbers of that shape.
         """
-        x = torch.as_tensor(self.normalize(obs))
+        x = torch.as_tensor(self.normalize(self._check_obs(obs)))
         dist = self.model.distribution(x)
         action = dist.mean if deterministic else dist.sample()
         return action.clamp(-1.0, 1.0).numpy()
+
+    def _check_obs(self, obs: npt.ArrayLike) -> npt.NDArray[Any]:
+        n = self.model.obs_dim
+        try:
+            arr = np.asarray(obs)
+        except (TypeError, ValueError) as exc:  # ragged or unconvertible
+            raise InvalidInputError(f"observations must be an array of shape ({n},) or (n, {n}), got {obs!r}") from exc
+        if arr.dtype.kind not in "fiu" or arr.ndim not in (1, 2) or arr.shape[-1] != n:
+            raise InvalidInputError(f"observations must be real numbers of shape ({n},) or (n, {n}), got "
+                                    f"{arr.dtype} of shape {arr.shape}")
+        if not np.isfinite(arr).all():
+            raise InvalidInputError("observations must be finite (no NaN or infinity)")
+        return arr
 
     @property
     def std(self) -> npt.NDArray[np.float64]:
