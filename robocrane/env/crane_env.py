@@ -51,6 +51,7 @@ the crane can execute), ``collision``, ``out_of_workspace``, ``clearance`` [m], 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from typing import Any
 
 import gymnasium as gym
@@ -59,7 +60,7 @@ import numpy as np
 from robocrane.env._build import MIN_START_DISTANCE, build_world, observation_space
 from robocrane.env.kernel import LiftDynamics
 from robocrane.env.load_ik import move
-from robocrane.env.pool import pool_index, scenario_pool
+from robocrane.env.pool import check_seed, non_real_type, pool_index, scenario_pool
 from robocrane.env.rewards import RewardParams, step_reward
 from robocrane.env.scenarios import ScenarioSet, from_scenario
 from robocrane.env.sites import LiftSite
@@ -120,17 +121,12 @@ class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
 
     # -- gymnasium API -------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
+        seed = check_seed(seed, "seed")
+        choice = _scenario_option(options)
+        scen = None if choice is None else self._chosen(choice)  # every check before any change of state
         super().reset(seed=seed)
-        choice = (options or {}).get("scenario")
-        if choice is None:
+        if scen is None:
             scen = self.pool.take(pool_index(np.array([self.np_random.random()]), len(self.pool)))
-        elif isinstance(choice, (int, np.integer)) and not isinstance(choice, bool):
-            if not 0 <= int(choice) < len(self.pool):
-                raise InvalidInputError(f"options['scenario'] must be a pool index in [0, {len(self.pool)}), "
-                                        f"got {choice}")
-            scen = self.pool.take(np.array([int(choice)]))
-        else:
-            scen = from_scenario(self.world, choice)
         self.scenario_set = scen
         self._unpack(scen)
         self.episode_id += 1
@@ -140,13 +136,10 @@ class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
         if self._done:
             raise InvalidInputError("step() called on an ended episode: call reset() first")
-        if type(action) is np.ndarray and action.shape == (3,):
+        if type(action) is np.ndarray and action.shape == (3,) and action.dtype.kind in "fiub":
             ax, ay, az = action.tolist()
         else:
-            try:
-                ax, ay, az = np.asarray(action, dtype=np.float64).reshape(3).tolist()
-            except (TypeError, ValueError) as exc:
-                raise InvalidInputError(f"action must be 3 numbers, got {action!r}") from exc
+            ax, ay, az = _action_xyz(action)
         if not math.isfinite(ax + ay + az):
             raise InvalidInputError(f"action must be 3 finite numbers, got {action!r}")
         w, dyn = self.world, self.dynamics
@@ -186,6 +179,22 @@ class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
         return render_rgb(self)
 
     # -- helpers -------------------------------------------------------------------------------
+    def _chosen(self, choice: Any) -> ScenarioSet:
+        """The one-row set of ``options["scenario"]`` (a pool index or a Scenario), checked; changes nothing."""
+        if isinstance(choice, (int, np.integer)) and not isinstance(choice, bool):
+            if not 0 <= int(choice) < len(self.pool):
+                raise InvalidInputError(f"options['scenario'] must be a pool index in [0, {len(self.pool)}), "
+                                        f"got {choice}")
+            return self.pool.take(np.array([int(choice)]))
+        scen = from_scenario(self.world, choice)
+        (sx, sy, sz), (tx, ty, tz) = scen.start[0].tolist(), scen.target[0].tolist()
+        dx, dy, dz = tx - sx, ty - sy, tz - sz
+        gap = math.sqrt(dx * dx + dy * dy + dz * dz)  # as _distance() will find it
+        if gap < MIN_START_DISTANCE:
+            raise InvalidInputError(f"the scenario's start is {gap:.3g} m from its target; at least "
+                                    f"{MIN_START_DISTANCE} m are needed")
+        return scen
+
     def _unpack(self, scen: ScenarioSet) -> None:
         w = self.world
         self._k = int(scen.setup_row[0])
@@ -196,9 +205,6 @@ class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
         self._others = tuple(w.grown_container(c) for c in scen.others[0])
         self.steps = 0
         self.d0 = self._distance()
-        if self.d0 < MIN_START_DISTANCE:
-            raise InvalidInputError(f"the scenario's start is {self.d0:.3g} m from its target; at least "
-                                    f"{MIN_START_DISTANCE} m are needed")
         self.v_tdm = tuple((t - s) / self.d0 for s, t in zip(self.start, self.target, strict=True))
         self.d = self.d0
         self.clear = min(w.clearance(self._k, self._others, *self.hook),
@@ -234,3 +240,31 @@ class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
         return {"is_success": success, "q": np.array(self.q), "collision": collision, "out_of_workspace": exit_,
                 "clearance": self.clear, "distance": self.d, "setup": self.world.setup_ids[self._k]}
 
+
+
+_OPTION_KEYS = ("scenario",)
+
+
+def _scenario_option(options: Any) -> Any:
+    """``options["scenario"]`` (None when absent) after checking that ``options`` is None or a dict of known keys."""
+    if options is None:
+        return None
+    if not isinstance(options, Mapping):
+        raise InvalidInputError(f"options must be None or a dict with the key 'scenario', got {options!r}")
+    unknown = [key for key in options if key not in _OPTION_KEYS]
+    if unknown:
+        raise InvalidInputError(f"options has unknown key(s) {', '.join(map(repr, unknown))}; the accepted key is "
+                                f"{', '.join(map(repr, _OPTION_KEYS))}")
+    return options.get("scenario")
+
+
+def _action_xyz(action: Any) -> tuple[float, float, float]:
+    """The action as three floats (the step's slow path: lists, other shapes and dtypes), or raise."""
+    dtype = non_real_type(action)
+    if dtype is not None:
+        raise InvalidInputError(f"action must be 3 real numbers, got values of type {dtype}: {action!r}")
+    try:
+        ax, ay, az = np.asarray(action, dtype=np.float64).reshape(3).tolist()
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"action must be 3 numbers, got {action!r}") from exc
+    return ax, ay, az

@@ -18,7 +18,7 @@ from robocrane.env.scenarios import ScenarioSet, sample_scenarios
 from robocrane.env.world import LiftWorld
 from robocrane.errors import InvalidInputError, RobocraneError
 
-__all__ = ["PoolStats", "pool_index", "scenario_pool"]
+__all__ = ["PoolStats", "check_seed", "non_real_type", "pool_index", "scenario_pool"]
 
 _CACHE: dict[str, tuple[ScenarioSet, PoolStats]] = {}
 
@@ -45,15 +45,44 @@ def scenario_pool(world: LiftWorld, dynamics: LiftDynamics, size: int = 2048,
     """The pool of ``size`` solvable scenarios for this world and step (cached in the process).
 
     Raises:
-        InvalidInputError: If ``size`` is not a positive integer.
+        InvalidInputError: If ``size`` is not a positive integer or ``seed`` not a non-negative one.
         RobocraneError: If the site yields almost no solvable scenario (a broken site file).
     """
     if isinstance(size, bool) or not isinstance(size, (int, np.integer)) or size < 1:
         raise InvalidInputError(f"pool_size must be a positive integer, got {size!r}")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise InvalidInputError(f"pool_seed must be a non-negative integer, got {seed!r}")
     key = _fingerprint(world, dynamics, int(size), int(seed))
     if key not in _CACHE:
         _CACHE[key] = _build(world, dynamics, int(size), int(seed))
     return _CACHE[key]
+
+
+def check_seed(seed: object, what: str) -> int | None:
+    """``seed`` as a Python int, or None: a seed of a generator must be None or a non-negative integer.
+
+    Raises:
+        InvalidInputError: For anything else (bools, floats, text, negative numbers).
+    """
+    if seed is None:
+        return None
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise InvalidInputError(f"{what} must be None or a non-negative integer, got {seed!r}")
+    return int(seed)
+
+
+def non_real_type(values: object) -> str | None:
+    """The type of ``values`` when they are not real numbers (text, complex, dates), else None (numbers, bools)."""
+    try:
+        arr = np.asarray(values)
+    except (TypeError, ValueError):
+        return None  # ragged or not array-like: the conversion says so
+    if arr.dtype.kind in "fiub":
+        return None
+    if arr.dtype.kind == "O":
+        odd = [v for v in arr.ravel().tolist() if isinstance(v, (str, bytes, complex))]
+        return type(odd[0]).__name__ if odd else None
+    return str(arr.dtype)
 
 
 def pool_index(u: np.ndarray | float, size: int) -> np.ndarray:

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from robocrane._checks import _holds_text
 from robocrane.env.geometry import FloatArray, box_box_distance
 from robocrane.env.load_ik import move_batch
 from robocrane.env.world import MIN_START_DISTANCE, LiftWorld
@@ -89,9 +90,18 @@ def from_scenario(world: LiftWorld, scenario: Scenario) -> ScenarioSet:
     """
     if not isinstance(scenario, Scenario):
         raise InvalidInputError(f"options['scenario'] must be an int (pool index) or a Scenario, got {scenario!r}")
-    k = world.setup_index(scenario.setup)
+    if isinstance(scenario.setup, bool) or not isinstance(scenario.setup, (int, np.integer)):
+        raise InvalidInputError(f"scenario.setup must be a setup id (an int), got {scenario.setup!r}")
+    if (isinstance(scenario.variant, bool) or not isinstance(scenario.variant, (int, np.integer))
+            or scenario.variant < -1):
+        raise InvalidInputError(f"scenario.variant must be -1 (not checked) or a planner path index >= 0, "
+                                f"got {scenario.variant!r}")
+    k = world.setup_index(int(scenario.setup))
     start = _point(scenario.start, "scenario.start")
     target = _point(scenario.target, "scenario.target")
+    if not isinstance(scenario.others, (list, tuple, np.ndarray)):
+        raise InvalidInputError(f"scenario.others must hold the 2 other containers' centres ((x, y, z), (x, y, z)) "
+                                f"[m], got {scenario.others!r}")
     others = np.array([_point(c, "scenario.others") for c in scenario.others]).reshape(-1, 3)
     if others.shape != (2, 3):
         raise InvalidInputError(f"scenario.others must hold the 2 other containers, got {len(others)}")
@@ -193,6 +203,8 @@ def _place_targets(world: LiftWorld, rng: np.random.Generator, k: np.ndarray, ot
 
 
 def _point(value: object, what: str) -> FloatArray:
+    if _holds_text(value):
+        raise InvalidInputError(f"{what} must be 3 numbers (x, y, z) [m], not text, got {value!r}")
     try:
         arr = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError) as exc:

@@ -18,6 +18,7 @@ the next scenario is one integer per *resetting* environment; the step itself ha
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 import gymnasium as gym
@@ -28,7 +29,7 @@ from gymnasium.vector.utils import batch_space
 
 from robocrane.env._build import build_world, observation_space
 from robocrane.env.kernel import LiftBatch, LiftDynamics, pack
-from robocrane.env.pool import pool_index, scenario_pool
+from robocrane.env.pool import check_seed, non_real_type, pool_index, scenario_pool
 from robocrane.env.rewards import RewardParams
 from robocrane.env.scenarios import ScenarioSet
 from robocrane.env.sites import LiftSite
@@ -99,18 +100,22 @@ class CraneLiftVectorEnv(VectorEnv):
     def reset(self, *, seed: int | list[int | None] | None = None,
               options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         """Reset every environment (seeds ``seed + i``, or one seed per environment in a list)."""
-        if options:
-            raise InvalidInputError(f"the vector environment takes no reset options, got {sorted(options)}")
+        if options is not None and not (isinstance(options, Mapping) and not options):
+            raise InvalidInputError(f"the vector environment takes no reset options (None or {{}}), got {options!r}")
         if seed is None and not self._rngs:
             seed = self.first_seed
         if seed is None:
             seeds: list[int | None] = [None] * self.num_envs
         elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+            if seed < 0:
+                raise InvalidInputError(f"seed must be None, a non-negative integer or a list of {self.num_envs} "
+                                        f"seeds, got {seed!r}")
             seeds = [int(seed) + i for i in range(self.num_envs)]
         elif isinstance(seed, list) and len(seed) == self.num_envs:
-            seeds = seed
+            seeds = [check_seed(s, f"seed[{i}]") for i, s in enumerate(seed)]
         else:
-            raise InvalidInputError(f"seed must be None, an int or a list of {self.num_envs} seeds, got {seed!r}")
+            raise InvalidInputError(f"seed must be None, a non-negative integer or a list of {self.num_envs} "
+                                    f"seeds, got {seed!r}")
         if seed is not None or not self._rngs:
             self._rngs = [seeding.np_random(s)[0] for s in seeds]
             self._draw_pos[:] = _DRAW_BLOCK
@@ -124,10 +129,7 @@ class CraneLiftVectorEnv(VectorEnv):
         """Step every environment; those that ended on the previous step are reset instead."""
         if not self._rngs:
             raise InvalidInputError("step() called before reset()")
-        acts = np.asarray(actions, dtype=np.float64)
-        if acts.shape != (self.num_envs, 3) or not np.isfinite(acts).all():
-            raise InvalidInputError(f"actions must be a finite array of shape ({self.num_envs}, 3), got "
-                                    f"shape {acts.shape}")
+        acts = _actions(actions, self.num_envs)
         result = self.batch.step(acts)
         reset_rows = np.flatnonzero(self._done)
         if len(reset_rows):
@@ -178,10 +180,34 @@ def make_vec(case: int = 1, num_envs: int = 8, seed: int | None = None, *, pool_
     Returns:
         The vector environment.
     """
+    first = check_seed(seed, "seed")
     env = CraneLiftVectorEnv(num_envs, case=case, pool_seed=pool_seed, **kwargs)
-    if seed is not None:
-        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
-            raise InvalidInputError(f"seed must be an int or None, got {seed!r}")
-        env.first_seed = int(seed)
-        env.action_space.seed(int(seed))
+    if first is not None:
+        env.first_seed = first
+        env.action_space.seed(first)
     return env
+
+
+def _actions(actions: Any, num_envs: int) -> np.ndarray:
+    """The actions as a finite float64 array ``(num_envs, 3)``, or one InvalidInputError saying what is wrong."""
+    if isinstance(actions, np.ndarray) and actions.dtype.kind in "fiub":
+        acts = np.asarray(actions, dtype=np.float64)
+    else:
+        dtype = non_real_type(actions)
+        if dtype is not None:
+            raise InvalidInputError(f"actions must be real numbers (an array of shape ({num_envs}, 3)), got values "
+                                    f"of type {dtype}")
+        try:
+            acts = np.asarray(actions, dtype=np.float64)
+        except (TypeError, ValueError) as exc:
+            raise InvalidInputError(f"actions must be a numeric array of shape ({num_envs}, 3), got "
+                                    f"{type(actions).__name__} that is not one ({exc})") from exc
+    if acts.shape != (num_envs, 3):
+        raise InvalidInputError(f"actions must have shape ({num_envs}, 3) (one hook displacement per environment), "
+                                f"got shape {acts.shape}")
+    finite = np.isfinite(acts)
+    if not finite.all():
+        row, col = (int(i) for i in np.argwhere(~finite)[0])
+        raise InvalidInputError(f"actions must be finite, got {acts[row, col]} at [{row}, {col}]")
+    return acts
+
