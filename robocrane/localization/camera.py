@@ -15,13 +15,16 @@ from typing import Any
 
 import numpy as np
 
-from robocrane._checks import FloatArray, check_rotation, check_vector
+from robocrane._checks import FloatArray, check_vector
 from robocrane.errors import InvalidInputError
+from robocrane.localization._validate import holds_bool, holds_text, real_matrix, rotation_matrix
 
 __all__ = ["Camera", "bbox_center", "intrinsic_matrix", "look_at_rotation"]
 
 #: A pixel ray whose world direction has |d_z| / |d| below this is treated as parallel to the plane.
 PARALLEL_TOL = 1e-12
+#: A plane whose height is within this times max(|t|, 1 m) of the camera centre passes through the centre.
+CENTRE_TOL = 1e-14
 
 
 def intrinsic_matrix(fx: float, fy: float, cx: float, cy: float, skew: float = 0.0) -> FloatArray:
@@ -30,6 +33,9 @@ def intrinsic_matrix(fx: float, fy: float, cx: float, cy: float, skew: float = 0
     Raises:
         InvalidInputError: If a value is not finite or a focal length is not positive.
     """
+    if any(isinstance(v, (bool, np.bool_)) for v in (fx, fy, cx, cy, skew)):
+        raise InvalidInputError(f"intrinsics (fx, fy, cx, cy, skew) must be numbers of pixels, not booleans, got "
+                                f"{(fx, fy, cx, cy, skew)!r}")
     values = check_vector([fx, fy, cx, cy, skew], 5, "intrinsics (fx, fy, cx, cy, skew)")
     if values[0] <= 0 or values[1] <= 0:
         raise InvalidInputError(f"focal lengths fx and fy must be positive pixels, got fx={fx}, fy={fy}")
@@ -37,10 +43,7 @@ def intrinsic_matrix(fx: float, fy: float, cx: float, cy: float, skew: float = 0
 
 
 def _check_intrinsics(value: Any) -> FloatArray:
-    try:
-        arr = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise InvalidInputError(f"K must be a numeric 3x3 matrix, got {value!r}") from exc
+    arr = real_matrix(value, "K", "a 3x3 intrinsic matrix")
     if arr.shape != (3, 3) or not np.all(np.isfinite(arr)):
         raise InvalidInputError(f"K must be a finite 3x3 intrinsic matrix, got shape {arr.shape}")
     if arr[1, 0] != 0 or arr[2, 0] != 0 or arr[2, 1] != 0 or arr[2, 2] != 1:
@@ -59,18 +62,27 @@ def look_at_rotation(position: Any, target: Any, up: Any = (0.0, 0.0, 1.0)) -> F
             (a camera looking straight down needs another ``up``, for example the site's y axis).
     """
     origin = check_vector(position, 3, "camera position", hint="x, y, z in metres")
-    forward = check_vector(target, 3, "look_at", hint="x, y, z in metres") - origin
+    with np.errstate(over="ignore"):  # an overflow is reported below
+        forward = check_vector(target, 3, "look_at", hint="x, y, z in metres") - origin
     up_vec = check_vector(up, 3, "up", hint="a direction (x, y, z)")
     if origin.ndim != 1 or forward.ndim != 1 or up_vec.ndim != 1:
         raise InvalidInputError("position, look_at and up must each be one 3-vector")
-    norm = float(np.linalg.norm(forward))
-    if norm == 0.0:
+    if not np.all(np.isfinite(forward)):
+        raise InvalidInputError(
+            f"the view direction look_at - position overflows (look_at {np.asarray(target, dtype=float).tolist()}, "
+            f"position {origin.tolist()}): it is not finite in float64; bring both points closer to the origin")
+    z_cam = _unit(forward)
+    if z_cam is None:
         raise InvalidInputError(f"look_at equals the camera position {origin.tolist()}; the view direction is "
                                 "undefined")
-    z_cam = forward / norm
+    with np.errstate(over="ignore", under="ignore"):  # out of range: rescaled below
+        up_norm = float(np.linalg.norm(up_vec))
+    if not 1e-150 < up_norm < 1e150:  # rescaled so that the cross product neither overflows nor underflows
+        up_unit = _unit(up_vec)
+        up_vec, up_norm = (up_vec, 0.0) if up_unit is None else (up_unit, 1.0)
     x_cam = np.cross(z_cam, up_vec)
     x_norm = float(np.linalg.norm(x_cam))
-    if x_norm <= 1e-9 * max(float(np.linalg.norm(up_vec)), 1e-300):
+    if x_norm <= 1e-9 * max(up_norm, 1e-300):
         raise InvalidInputError(
             f"the view direction {np.round(z_cam, 6).tolist()} is parallel to up = {up_vec.tolist()}; "
             "pass another up vector, e.g. up = [0, 1, 0] for a camera looking straight down")
@@ -87,6 +99,9 @@ def bbox_center(x1: Any, y1: Any, x2: Any, y2: Any) -> FloatArray:
     Raises:
         InvalidInputError: On a non-finite value or a box with ``x2 < x1`` or ``y2 < y1``.
     """
+    corners = (x1, y1, x2, y2)
+    if holds_text(corners) or holds_bool(corners):
+        raise InvalidInputError(f"bounding box corners must be numbers of pixels, got {corners!r}")
     try:
         box = np.stack(np.broadcast_arrays(*(np.asarray(c, dtype=np.float64) for c in (x1, y1, x2, y2))), axis=-1)
     except (TypeError, ValueError) as exc:
@@ -117,7 +132,7 @@ class Camera:
     image_size: tuple[int, int] | None = None
 
     def __post_init__(self) -> None:
-        fields = {"K": _check_intrinsics(self.K), "R": check_rotation(self.R, "camera R").copy()}
+        fields = {"K": _check_intrinsics(self.K), "R": rotation_matrix(self.R, "camera R").copy()}
         t = check_vector(self.t, 3, "camera t", hint="the world-to-camera translation in metres")
         if t.ndim != 1:
             raise InvalidInputError(f"camera t must be one 3-vector, got shape {t.shape}")
@@ -126,10 +141,11 @@ class Camera:
             value.setflags(write=False)
             object.__setattr__(self, name, value)
         if self.image_size is not None:
-            size = tuple(self.image_size)
-            if len(size) != 2 or not all(isinstance(n, (int, np.integer)) and not isinstance(n, bool) and n > 0
-                                         for n in size):
-                raise InvalidInputError(f"image_size must be (width, height) in positive whole pixels, got {size!r}")
+            size = _pixel_pair(self.image_size)
+            if size is None or len(size) != 2 or not all(
+                    isinstance(n, (int, np.integer)) and not isinstance(n, bool) and n > 0 for n in size):
+                raise InvalidInputError("image_size must be (width, height) in positive whole pixels, got "
+                                        f"{self.image_size!r}")
             object.__setattr__(self, "image_size", (int(size[0]), int(size[1])))
 
     # -- construction ------------------------------------------------------------------------
@@ -155,7 +171,7 @@ class Camera:
         if centre.ndim != 1:
             raise InvalidInputError(f"camera position must be one 3-vector, got shape {centre.shape}")
         if rotation is not None:
-            camera2world = check_rotation(rotation, "camera rotation (camera-to-world)")
+            camera2world = rotation_matrix(rotation, "camera rotation (camera-to-world)")
         else:
             camera2world = look_at_rotation(centre, look_at, up)
         R = camera2world.T
@@ -167,6 +183,7 @@ class Camera:
 
         Raises:
             ModelFileError: If the file is missing, not TOML, or its camera is malformed.
+            InvalidInputError: If ``path`` is not a str or os.PathLike.
         """
         from robocrane.localization.files import read_camera
 
@@ -263,12 +280,21 @@ class Camera:
         height = _broadcast_distance(z_world, rays.shape[:-1], "z_world")
         centre = self.position
         dz = rays[..., 2]
+        # The camera centre's height is known to the rounding of -R^T t: a plane closer than that passes through it.
+        through_centre = np.abs(height - centre[2]) <= CENTRE_TOL * max(float(np.abs(self.t).max()), 1.0)
         parallel = np.abs(dz) <= PARALLEL_TOL * np.linalg.norm(rays, axis=-1)
         if np.any(parallel):
             i = _first(parallel)
+            fate = ("lies in it (the plane passes through the camera centre): no single point" if through_centre[i]
+                    else "never meets it")
             raise InvalidInputError(
-                f"the ray of pixel {pix[i].tolist()} is parallel to the plane z = {float(height[i]):.6g} m; "
-                "it never meets it")
+                f"the ray of pixel {pix[i].tolist()} is parallel to the plane z = {float(height[i]):.6g} m; {fate}")
+        if np.any(through_centre):
+            i = _first(through_centre)
+            raise InvalidInputError(
+                f"the plane z = {float(height[i]):.6g} m passes through the camera centre (camera at z = "
+                f"{centre[2]:.6g} m): every pixel's ray meets it at the camera itself (depth 0), which has no image; "
+                "check the height and the camera pose")
         depth = (height - centre[2]) / dz
         if np.any(depth <= 0.0):
             i = _first(depth <= 0.0)
@@ -311,6 +337,30 @@ class Camera:
 
 
 
+def _unit(vector: FloatArray) -> FloatArray | None:
+    """``vector / |vector|`` without overflow or underflow of the norm; None for the zero vector."""
+    with np.errstate(over="ignore", under="ignore"):  # out of range: rescaled below
+        norm = float(np.linalg.norm(vector))
+    if 1e-150 < norm < 1e150:
+        out: FloatArray = vector / norm
+        return out
+    scale = float(np.max(np.abs(vector)))
+    if scale == 0.0:
+        return None
+    scaled = vector / scale
+    out = scaled / float(np.linalg.norm(scaled))
+    return out
+
+
+def _pixel_pair(value: Any) -> tuple[Any, ...] | None:
+    """``tuple(value)`` for a list, tuple or 1-d array (not a string); None otherwise."""
+    if isinstance(value, (str, bytes)) or not isinstance(value, (list, tuple, np.ndarray)):
+        return None
+    if isinstance(value, np.ndarray) and value.ndim != 1:
+        return None
+    return tuple(value)
+
+
 def _first(mask: np.ndarray) -> tuple[int, ...]:
     """Index of the first True entry of a boolean array (``()`` for a 0-d array)."""
     if mask.ndim == 0:
@@ -320,6 +370,8 @@ def _first(mask: np.ndarray) -> tuple[int, ...]:
 
 def _broadcast_distance(value: Any, shape: tuple[int, ...], what: str) -> FloatArray:
     """``value`` as finite float64 of ``shape`` [m], or :class:`InvalidInputError`."""
+    if holds_text(value) or holds_bool(value):
+        raise InvalidInputError(f"{what} must be a number of metres, got {value!r}")
     try:
         arr = np.asarray(value, dtype=np.float64)
         out = np.broadcast_to(arr, shape)

@@ -31,6 +31,7 @@ from pathlib import Path
 from typing import Any
 
 from robocrane.errors import InvalidInputError, ModelFileError
+from robocrane.localization._validate import file_path
 from robocrane.localization.camera import Camera, intrinsic_matrix
 from robocrane.localization.frames import BasePose
 from robocrane.localization.site import PickupZone, SetupPosition, Site
@@ -81,7 +82,10 @@ def camera_from_dict(data: dict[str, Any], where: str = "<camera>") -> Camera:
 
     Raises:
         ModelFileError: Naming ``where`` and the offending key (a non-rotation matrix included).
+        InvalidInputError: If ``data`` is not a dict.
     """
+    if not isinstance(data, dict):
+        raise InvalidInputError(f"data must be a dict (a parsed [camera] table), got {data!r}")
     try:
         if "K" in data:
             K = data["K"]
@@ -106,8 +110,9 @@ def read_camera(path: str | Path) -> Camera:
 
     Raises:
         ModelFileError: When the file is missing, not TOML, or its camera is malformed.
+        InvalidInputError: If ``path`` is not a str or os.PathLike.
     """
-    path = Path(path)
+    path = file_path(path, "camera file path")
     data = _load_toml(path, "camera")
     return camera_from_dict(_table(data, "camera", str(path)), f"{path} [camera]")
 
@@ -153,7 +158,10 @@ def site_from_dict(data: dict[str, Any], source: str = "<site>", base_dir: Path 
 
     Raises:
         ModelFileError: Naming ``source``, the setup and the offending key.
+        InvalidInputError: If ``data`` is not a dict.
     """
+    if not isinstance(data, dict):
+        raise InvalidInputError(f"data must be a dict (a parsed site file), got {data!r}")
     setups = data.get("setups")
     if not isinstance(setups, list) or not setups:
         raise ModelFileError(f"{source}: missing [[setups]] entries (one per crane setup position)")
@@ -175,6 +183,7 @@ def read_site(path: str | Path) -> Site:
 
     Raises:
         ModelFileError: When the file is missing, not TOML, or an entry is malformed.
+        InvalidInputError: If ``path`` is not a str or os.PathLike.
     """
-    path = Path(path)
+    path = file_path(path, "site file path")
     return site_from_dict(_load_toml(path, "site"), str(path), path.parent)

@@ -9,6 +9,7 @@ target in the crane's frame, and IK gives the joint command.
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -17,6 +18,7 @@ import numpy as np
 from robocrane._checks import FloatArray, check_vector
 from robocrane.errors import InvalidInputError
 from robocrane.kinematics.result import IKResult
+from robocrane.localization._validate import crane_or_none
 from robocrane.localization.camera import bbox_center
 from robocrane.localization.site import Site
 
@@ -110,12 +112,16 @@ def plan_pick(site: Site, setup_id: int, bbox: Any, z: float, clearance: float =
             the camera cannot localize (outside the image, ray parallel to or meeting the plane
             behind the camera).
     """
-    crane = crane or site.crane
+    if not isinstance(site, Site):
+        hint = "; to read a site file pass Site.from_file(path)" if isinstance(site, (str, os.PathLike)) else ""
+        raise InvalidInputError(f"site must be a robocrane Site, got {site!r}{hint}")
+    crane = crane_or_none(crane) or site.crane
     setup = site.setup(setup_id)
     box = check_vector(bbox, 4, "bbox", hint="x1, y1, x2, y2 in pixels")
     if box.ndim != 1:
         raise InvalidInputError(f"bbox must be one box (x1, y1, x2, y2), got shape {box.shape}")
-    if isinstance(clearance, bool) or not isinstance(clearance, (int, float)) or not math.isfinite(clearance) \
+    if isinstance(clearance, bool) or not isinstance(clearance, (int, float, np.integer, np.floating)) \
+            or not math.isfinite(clearance) \
             or clearance < 0:
         raise InvalidInputError(f"clearance must be a non-negative number of metres, got {clearance!r}")
     pixel = bbox_center(*box)

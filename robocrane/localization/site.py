@@ -9,6 +9,7 @@ each setup's :class:`~robocrane.localization.frames.BasePose` converts to the cr
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -17,6 +18,7 @@ import numpy as np
 
 from robocrane._checks import FloatArray, check_vector
 from robocrane.errors import InvalidInputError
+from robocrane.localization._validate import crane_or_none
 from robocrane.localization.camera import Camera
 from robocrane.localization.frames import BasePose
 
@@ -92,6 +94,18 @@ class SetupPosition:
     camera: Camera
     name: str = ""
 
+    def __post_init__(self) -> None:
+        if isinstance(self.id, bool) or not isinstance(self.id, (int, np.integer)):
+            raise InvalidInputError(f"SetupPosition.id must be a whole number, got {self.id!r}")
+        for attr, kind, hint in (("base", BasePose, "BasePose(x, y, heading)"),
+                                 ("zone", PickupZone, "PickupZone(x_min, x_max, y_min, y_max, z)"),
+                                 ("camera", Camera, "a Camera")):
+            value = getattr(self, attr)
+            if not isinstance(value, kind):
+                raise InvalidInputError(f"SetupPosition.{attr} must be {hint}, got {value!r}")
+        if not isinstance(self.name, str):
+            raise InvalidInputError(f"SetupPosition.name must be a string, got {self.name!r}")
+
     def crane_from_site(self, points_site: Any) -> FloatArray:
         """Site points to this setup's crane-base coordinates, ``(..., 3) -> (..., 3)`` [m]."""
         return self.base.crane_from_site(points_site)
@@ -113,9 +127,17 @@ class Site:
     """
 
     def __init__(self, setups: Any, crane: Crane | None = None, name: str = "site") -> None:
+        if isinstance(setups, (str, bytes)) or not isinstance(setups, Iterable):
+            raise InvalidInputError(f"setups must be a list of SetupPosition, got {setups!r}")
         setups = tuple(setups)
         if not setups:
             raise InvalidInputError("a site needs at least one setup position")
+        for i, s in enumerate(setups):
+            if not isinstance(s, SetupPosition):
+                raise InvalidInputError(f"setups must be a list of SetupPosition, got {s!r} at index {i}")
+        if not isinstance(name, str):
+            raise InvalidInputError(f"site name must be a string, got {name!r}")
+        crane = crane_or_none(crane)
         ids = [s.id for s in setups]
         if len(set(ids)) != len(ids):
             raise InvalidInputError(f"setup ids must be unique, got {ids}")
@@ -133,6 +155,7 @@ class Site:
 
         Raises:
             ModelFileError: If the file is missing, not TOML, or an entry is malformed.
+            InvalidInputError: If ``path`` is not a str or os.PathLike.
         """
         from robocrane.localization.files import read_site
 
@@ -152,6 +175,8 @@ class Site:
         Raises:
             InvalidInputError: Naming the known ids.
         """
+        if isinstance(setup_id, (bool, np.bool_)):
+            raise InvalidInputError(f"setup_id must be a setup number, got {setup_id!r}")
         for s in self.setups:
             if s.id == setup_id:
                 return s
@@ -160,7 +185,7 @@ class Site:
 
     def reachable_setups(self, point_site: Any, crane: Crane | None = None) -> tuple[int, ...]:
         """Ids of the setup positions from which the crane's boom tip can reach ``point_site`` [m]."""
-        crane = crane or self.crane
+        crane = crane_or_none(crane) or self.crane
         point = check_vector(point_site, 3, "point_site", hint="x, y, z in metres in site coordinates")
         if point.ndim != 1:
             raise InvalidInputError(f"point_site must be one point, got shape {point.shape}")

@@ -1,0 +1,81 @@
+"""Argument checks of the localization layer: every bad argument is one :class:`InvalidInputError`."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from robocrane._checks import FloatArray, check_rotation
+from robocrane.errors import InvalidInputError
+
+if TYPE_CHECKING:  # pragma: no cover
+    from robocrane.kinematics.crane import Crane
+
+
+def holds_text(value: Any) -> bool:
+    """True for strings, bytes and nested lists, tuples or arrays holding them (numpy parses "1.5" silently)."""
+    if isinstance(value, (str, bytes)):
+        return True
+    if isinstance(value, np.ndarray):
+        return value.dtype.kind in "USO" and any(isinstance(v, (str, bytes)) for v in value.ravel().tolist())
+    if isinstance(value, (list, tuple)):
+        return any(holds_text(v) for v in value)
+    return False
+
+
+def holds_bool(value: Any) -> bool:
+    """True for booleans and nested lists, tuples or arrays holding them (numpy reads True as 1.0)."""
+    if isinstance(value, (bool, np.bool_)):
+        return True
+    if isinstance(value, np.ndarray):
+        return value.dtype.kind == "b" or (value.dtype.kind == "O" and holds_bool(value.ravel().tolist()))
+    if isinstance(value, (list, tuple)):
+        return any(holds_bool(v) for v in value)
+    return False
+
+
+def real_matrix(value: Any, what: str, expected: str) -> FloatArray:
+    """``value`` as a float64 array, or :class:`InvalidInputError` for text, ragged or complex input.
+
+    Args:
+        value: Array-like input.
+        what: Its name in the message ("camera R").
+        expected: What it should be ("a 3x3 rotation matrix").
+    """
+    if holds_text(value):
+        raise InvalidInputError(f"{what} must be {expected} of numbers, got text {value!r}")
+    try:
+        raw = np.asarray(value)
+        if raw.dtype.kind != "c":
+            return raw.astype(np.float64)
+    except (TypeError, ValueError) as exc:  # ragged rows, None and other objects
+        raise InvalidInputError(f"{what} must be {expected} of numbers, got {value!r}") from exc
+    raise InvalidInputError(f"{what} must be {expected} of real numbers, got complex {value!r}")
+
+
+def rotation_matrix(value: Any, what: str) -> FloatArray:
+    """``value`` as a 3x3 rotation matrix; text, ragged rows and non-rotations are InvalidInputError."""
+    return check_rotation(real_matrix(value, what, "a 3x3 rotation matrix"), what)
+
+
+def file_path(path: Any, what: str) -> Path:
+    """``path`` (a str or os.PathLike) as a :class:`~pathlib.Path`, or InvalidInputError naming ``what``."""
+    if isinstance(path, (str, os.PathLike)):
+        try:
+            return Path(path)
+        except TypeError:  # an os.PathLike whose __fspath__ returns bytes
+            pass
+    raise InvalidInputError(f"{what} must be a file path (str or pathlib.Path), got {path!r}")
+
+
+def crane_or_none(crane: Any, what: str = "crane") -> Crane | None:
+    """``crane`` when it is a :class:`~robocrane.kinematics.crane.Crane` or None, else InvalidInputError."""
+    from robocrane.kinematics.crane import Crane
+
+    if crane is None or isinstance(crane, Crane):
+        return crane
+    hint = " (a crane name: use robocrane.copma510() or Crane.from_file(path))" if isinstance(crane, str) else ""
+    raise InvalidInputError(f"{what} must be a robocrane.Crane or None, got {crane!r}{hint}")
