@@ -17,7 +17,15 @@ import numpy as np
 
 from robocrane._checks import FloatArray, check_vector
 from robocrane.errors import InvalidInputError
-from robocrane.localization._validate import holds_bool, holds_text, real_matrix, rotation_matrix
+from robocrane.localization._validate import (
+    distances,
+    holds_bool,
+    holds_text,
+    pixel_pair,
+    real_matrix,
+    rotation_matrix,
+    unit_vector,
+)
 
 __all__ = ["Camera", "bbox_center", "intrinsic_matrix", "look_at_rotation"]
 
@@ -71,14 +79,14 @@ def look_at_rotation(position: Any, target: Any, up: Any = (0.0, 0.0, 1.0)) -> F
         raise InvalidInputError(
             f"the view direction look_at - position overflows (look_at {np.asarray(target, dtype=float).tolist()}, "
             f"position {origin.tolist()}): it is not finite in float64; bring both points closer to the origin")
-    z_cam = _unit(forward)
+    z_cam = unit_vector(forward)
     if z_cam is None:
         raise InvalidInputError(f"look_at equals the camera position {origin.tolist()}; the view direction is "
                                 "undefined")
     with np.errstate(over="ignore", under="ignore"):  # out of range: rescaled below
         up_norm = float(np.linalg.norm(up_vec))
     if not 1e-150 < up_norm < 1e150:  # rescaled so that the cross product neither overflows nor underflows
-        up_unit = _unit(up_vec)
+        up_unit = unit_vector(up_vec)
         up_vec, up_norm = (up_vec, 0.0) if up_unit is None else (up_unit, 1.0)
     x_cam = np.cross(z_cam, up_vec)
     x_norm = float(np.linalg.norm(x_cam))
@@ -141,7 +149,7 @@ class Camera:
             value.setflags(write=False)
             object.__setattr__(self, name, value)
         if self.image_size is not None:
-            size = _pixel_pair(self.image_size)
+            size = pixel_pair(self.image_size)
             if size is None or len(size) != 2 or not all(
                     isinstance(n, (int, np.integer)) and not isinstance(n, bool) and n > 0 for n in size):
                 raise InvalidInputError("image_size must be (width, height) in positive whole pixels, got "
@@ -277,7 +285,7 @@ class Camera:
         """
         pix = check_vector(uv, 2, "uv", hint="u, v in pixels")
         rays = self.ray_directions(pix)
-        height = _broadcast_distance(z_world, rays.shape[:-1], "z_world")
+        height = distances(z_world, rays.shape[:-1], "z_world")
         centre = self.position
         dz = rays[..., 2]
         # The camera centre's height is known to the rounding of -R^T t: a plane closer than that passes through it.
@@ -320,7 +328,7 @@ class Camera:
         if kind not in ("z", "range"):
             raise InvalidInputError(f"kind must be 'z' (optical-axis depth) or 'range' (along the ray), got {kind!r}")
         rays = self.ray_directions(uv)
-        dist = _broadcast_distance(depth, rays.shape[:-1], "depth")
+        dist = distances(depth, rays.shape[:-1], "depth")
         if np.any(dist <= 0.0):
             raise InvalidInputError(f"depth must be positive (in front of the camera) [m], got {depth!r}")
         if kind == "range":
@@ -337,47 +345,8 @@ class Camera:
 
 
 
-def _unit(vector: FloatArray) -> FloatArray | None:
-    """``vector / |vector|`` without overflow or underflow of the norm; None for the zero vector."""
-    with np.errstate(over="ignore", under="ignore"):  # out of range: rescaled below
-        norm = float(np.linalg.norm(vector))
-    if 1e-150 < norm < 1e150:
-        out: FloatArray = vector / norm
-        return out
-    scale = float(np.max(np.abs(vector)))
-    if scale == 0.0:
-        return None
-    scaled = vector / scale
-    out = scaled / float(np.linalg.norm(scaled))
-    return out
-
-
-def _pixel_pair(value: Any) -> tuple[Any, ...] | None:
-    """``tuple(value)`` for a list, tuple or 1-d array (not a string); None otherwise."""
-    if isinstance(value, (str, bytes)) or not isinstance(value, (list, tuple, np.ndarray)):
-        return None
-    if isinstance(value, np.ndarray) and value.ndim != 1:
-        return None
-    return tuple(value)
-
-
 def _first(mask: np.ndarray) -> tuple[int, ...]:
     """Index of the first True entry of a boolean array (``()`` for a 0-d array)."""
     if mask.ndim == 0:
         return ()
     return tuple(int(i) for i in np.argwhere(mask)[0])
-
-
-def _broadcast_distance(value: Any, shape: tuple[int, ...], what: str) -> FloatArray:
-    """``value`` as finite float64 of ``shape`` [m], or :class:`InvalidInputError`."""
-    if holds_text(value) or holds_bool(value):
-        raise InvalidInputError(f"{what} must be a number of metres, got {value!r}")
-    try:
-        arr = np.asarray(value, dtype=np.float64)
-        out = np.broadcast_to(arr, shape)
-    except (TypeError, ValueError) as exc:
-        raise InvalidInputError(f"{what} must be a number of metres or an array matching {shape} pixels, "
-                                f"got {value!r}") from exc
-    if not np.all(np.isfinite(out)):
-        raise InvalidInputError(f"{what} must be finite [m], got {value!r}")
-    return out
