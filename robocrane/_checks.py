@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import math
+import os
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -22,10 +25,28 @@ def check_vector(value: Any, size: int, what: str, *, hint: str = "") -> FloatAr
         hint: Extra sentence appended to shape errors (for example the joint names).
 
     Raises:
-        InvalidInputError: On a non-numeric input, a wrong last axis or a NaN/inf entry.
+        InvalidInputError: On a non-numeric input (text, complex numbers, dates), a wrong last axis or a
+            NaN/inf entry.
+    """
+    arr = as_real_array(value, size, what, hint=hint)
+    if not np.all(np.isfinite(arr)):
+        bad = np.argwhere(~np.isfinite(arr))[0]
+        raise InvalidInputError(
+            f"{what} contains a non-finite value ({arr[tuple(bad)]}) at index {tuple(int(i) for i in bad)}"
+        )
+    return arr
+
+
+def as_real_array(value: Any, size: int, what: str, *, hint: str = "") -> FloatArray:
+    """:func:`check_vector` without the finiteness test: float64 ``(..., size)``, NaN and inf passed through.
+
+    Raises:
+        InvalidInputError: On a non-numeric input (text, complex numbers, dates) or a wrong last axis.
     """
     if _holds_text(value):
         raise InvalidInputError(f"{what} must be numeric, got text {value!r}")
+    if isinstance(value, np.ndarray) and value.dtype.kind in "cmMV":
+        raise InvalidInputError(f"{what} must hold real numbers, got an array of dtype {value.dtype}")
     try:
         arr = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError) as exc:
@@ -34,11 +55,6 @@ def check_vector(value: Any, size: int, what: str, *, hint: str = "") -> FloatAr
         got = "a scalar" if arr.ndim == 0 else f"{arr.shape[-1]} values"
         extra = f": {hint}" if hint else ""
         raise InvalidInputError(f"{what} has {got} but {size} are expected{extra}")
-    if not np.all(np.isfinite(arr)):
-        bad = np.argwhere(~np.isfinite(arr))[0]
-        raise InvalidInputError(
-            f"{what} contains a non-finite value ({arr[tuple(bad)]}) at index {tuple(int(i) for i in bad)}"
-        )
     return arr
 
 
@@ -84,3 +100,35 @@ def check_rotation(value: Any, what: str, *, tol: float = 1e-9) -> FloatArray:
             f"{what} is not a rotation matrix (|R R^T - I| = {err:.3g}, det = {np.linalg.det(arr):.6g})"
         )
     return arr
+
+
+def check_path(path: Any, what: str) -> Path:
+    """``path`` as a Path, or :class:`InvalidInputError` when it is not a str or ``os.PathLike`` of text."""
+    if isinstance(path, str) or (isinstance(path, os.PathLike) and isinstance(os.fspath(path), str)):
+        return Path(path)
+    raise InvalidInputError(f"{what} must be a str or path-like object, got {path!r}")
+
+
+def check_tol(tol: Any, what: str = "tol", *, positive: bool = False, unit: str = "") -> float:
+    """``tol`` as a finite float that is ``>= 0`` (``> 0`` when ``positive``), or :class:`InvalidInputError`."""
+    if isinstance(tol, bool) or not isinstance(tol, (int, float, np.integer, np.floating)) \
+            or not math.isfinite(tol) or tol < 0 or (positive and tol == 0):
+        need = "a positive" if positive else "a non-negative"
+        raise InvalidInputError(f"{what} must be {need} finite number{unit}, got {tol!r}")
+    return float(tol)
+
+
+def check_count(n: Any, what: str = "n") -> int:
+    """``n`` as a non-negative Python int (numpy integers accepted; bools, floats and text refused)."""
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
+        raise InvalidInputError(f"{what} must be a non-negative integer, got {n!r}")
+    return int(n)
+
+
+def check_rng(rng: Any) -> np.random.Generator:
+    """``rng`` itself when a numpy Generator; None or an int seed: a new ``np.random.default_rng(rng)``."""
+    if isinstance(rng, np.random.Generator):
+        return rng
+    if rng is None or (isinstance(rng, (int, np.integer)) and not isinstance(rng, bool) and rng >= 0):
+        return np.random.default_rng(rng)
+    raise InvalidInputError(f"rng must be a numpy Generator, a non-negative int seed or None, got {rng!r}")

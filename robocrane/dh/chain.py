@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from robocrane._checks import FloatArray, check_transform, check_vector
+from robocrane._checks import FloatArray, check_count, check_rng, check_transform, check_vector
 from robocrane.dh.kernel import ChainKernel
 from robocrane.dh.limits import JointLimits
 from robocrane.dh.link import DHLink
@@ -28,10 +28,22 @@ class DHChain:
         tool: Fixed 4x4 transform from the last DH frame to the tool (end) frame (identity by default).
         name: Name of the chain (the robot), used in the URDF export.
         end_frame: Name of the tool frame in exports.
+
+    Raises:
+        InvalidInputError: On no links or a non-DHLink entry, a bad base or tool, or names that are not
+            non-empty strings or that collide in the export: joint names must be unique and differ from
+            ``base_fixed``, ``<end_frame>_fixed`` and ``end_frame``; ``end_frame`` must differ from the
+            generated frame names ``world``, ``link0`` ... ``link<n>``.
     """
 
     def __init__(self, links: Sequence[DHLink], base: Any = None, tool: Any = None, *,
                  name: str = "robot", end_frame: str = "tool") -> None:
+        if isinstance(links, (str, bytes)):
+            raise InvalidInputError(f"links must be a sequence of DHLink, got {links!r}")
+        try:
+            links = tuple(links)
+        except TypeError:
+            raise InvalidInputError(f"links must be a sequence of DHLink, got {links!r}") from None
         if len(links) == 0:
             raise InvalidInputError("a DH chain needs at least one link")
         if not all(isinstance(link, DHLink) for link in links):
@@ -43,6 +55,7 @@ class DHChain:
         names = [link.name for link in self.links]
         if len(set(names)) != len(names):
             raise InvalidInputError(f"link names must be unique, got {names}")
+        _check_names(names, name, end_frame)
         self.base: FloatArray = np.eye(4) if base is None else check_transform(base, "base").copy()
         self.tool: FloatArray = np.eye(4) if tool is None else check_transform(tool, "tool").copy()
         self.base.setflags(write=False)
@@ -179,8 +192,34 @@ class DHChain:
         """``q`` as float64 if within limits, else :class:`~robocrane.errors.JointLimitError` naming the joint."""
         return self.limits.check(q, tol=tol)
 
-    def random_configurations(self, n: int, rng: np.random.Generator) -> FloatArray:
-        """``n`` configurations drawn uniformly within the (finite) limits, shape ``(n, dof)``."""
+    def random_configurations(self, n: int, rng: np.random.Generator | int | None) -> FloatArray:
+        """``n`` configurations drawn uniformly within the (finite) limits, shape ``(n, dof)``.
+
+        Args:
+            n: Number of configurations (a non-negative integer).
+            rng: A numpy Generator, or an int seed or None for a new ``np.random.default_rng(rng)``.
+
+        Raises:
+            InvalidInputError: On a bad ``n`` or ``rng``, or a joint without finite limits.
+        """
+        n = check_count(n, "n")
+        rng = check_rng(rng)
         if not (np.all(np.isfinite(self.limits.lower)) and np.all(np.isfinite(self.limits.upper))):
             raise InvalidInputError("random configurations need finite limits on every joint")
         return rng.uniform(self.limits.lower, self.limits.upper, size=(n, self.dof))
+
+
+def _check_names(joint_names: list[str], name: Any, end_frame: Any) -> None:
+    """Refuse a chain or end-frame name that is not text, or names that the URDF export would duplicate."""
+    for what, value in (("name", name), ("end_frame", end_frame)):
+        if not isinstance(value, str) or not value.strip():
+            raise InvalidInputError(f"the chain's {what} must be a non-empty string, got {value!r}")
+    frames = {"world"} | {f"link{i}" for i in range(len(joint_names) + 1)}
+    if end_frame in frames:
+        raise InvalidInputError(f"end_frame {end_frame!r} collides with a frame the export generates "
+                                f"(world, link0 ... link{len(joint_names)}); choose another name")
+    reserved = {"base_fixed", f"{end_frame}_fixed", end_frame}
+    clash = sorted(set(joint_names) & reserved)
+    if clash:
+        raise InvalidInputError(f"joint name(s) {', '.join(map(repr, clash))} collide with the export's names "
+                                f"base_fixed, {end_frame}_fixed and the end frame {end_frame!r}; rename them")

@@ -3,15 +3,16 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
-from robocrane._checks import FloatArray
+from robocrane._checks import FloatArray, check_transform
 from robocrane.dh.chain import DHChain
 from robocrane.dh.link import DHLink, JointKind
 from robocrane.dh.transforms import craig_transform
+from robocrane.errors import InvalidInputError
 
 
 @dataclass(frozen=True)
@@ -19,6 +20,10 @@ class StandardDHRow:
     """One row of a standard (distal) DH table: ``RotZ(theta) TransZ(d) TransX(a) RotX(alpha)``.
 
     Attributes mirror :class:`~robocrane.dh.link.DHLink`; ``theta`` and ``d`` are offsets of the joint variable.
+
+    Raises:
+        InvalidInputError: When ``theta``, ``d``, ``a`` or ``alpha`` is not a finite real number (Python or
+            numpy); the joint kind, limits and name are checked by the :class:`DHLink` built from the row.
     """
 
     theta: float
@@ -29,6 +34,14 @@ class StandardDHRow:
     lower: float = -math.inf
     upper: float = math.inf
     name: str = ""
+
+    def __post_init__(self) -> None:
+        for field in ("theta", "d", "a", "alpha"):
+            value = getattr(self, field)
+            if not isinstance(value, (int, float, np.integer, np.floating)) or not math.isfinite(value):
+                raise InvalidInputError(f"standard DH parameter {field} of row {self.name or '?'} must be finite, "
+                                        f"a real number (Python or numpy), got {value!r}")
+            object.__setattr__(self, field, float(value))
 
 
 def craig_from_standard(rows: Sequence[StandardDHRow], *, base: FloatArray | None = None,
@@ -52,12 +65,20 @@ def craig_from_standard(rows: Sequence[StandardDHRow], *, base: FloatArray | Non
 
     Returns:
         A :class:`DHChain` whose ``fk`` equals the standard table's product.
+
+    Raises:
+        InvalidInputError: When ``rows`` is not a sequence of :class:`StandardDHRow`, ``tool`` or ``base`` is
+            not a rigid 4x4 transform, or a row or name is invalid (see :class:`DHChain`).
     """
+    if isinstance(rows, (str, bytes)) or not isinstance(rows, Iterable):
+        raise InvalidInputError(f"rows must be a sequence of StandardDHRow, got {rows!r}")
     links = []
     prev_alpha, prev_a = 0.0, 0.0
-    for row in rows:
+    for i, row in enumerate(rows):
+        if not isinstance(row, StandardDHRow):
+            raise InvalidInputError(f"row {i} must be a StandardDHRow, got {row!r}")
         links.append(DHLink(prev_alpha, prev_a, row.theta, row.d, row.joint, row.lower, row.upper, name=row.name))
         prev_alpha, prev_a = row.alpha, row.a
     last = np.asarray(craig_transform(prev_alpha, prev_a, 0.0, 0.0))
-    tool_total = last if tool is None else last @ np.asarray(tool, dtype=np.float64)
+    tool_total = last if tool is None else last @ check_transform(tool, "tool")
     return DHChain(links, base=base, tool=tool_total, name=name, end_frame=end_frame)

@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from robocrane._checks import check_path
 from robocrane._files import output_file
 from robocrane.dh.chain import DHChain
 from robocrane.dh.transforms import craig_transform
@@ -68,7 +69,13 @@ def to_urdf_string(chain: DHChain) -> str:
 
 
 def to_urdf(chain: DHChain, path: str | Path) -> Path:
-    """Write the URDF of ``chain`` to ``path`` and return the path."""
+    """Write the URDF of ``chain`` to ``path`` and return the path.
+
+    Raises:
+        InvalidInputError: When ``path`` is not a str or path-like object.
+        ModelFileError: When the file cannot be written.
+    """
+    path = check_path(path, "URDF path")
     text = to_urdf_string(chain)
     with output_file(path, "URDF") as target:
         target.write_text(text)

@@ -8,8 +8,11 @@ from typing import Any
 
 import numpy as np
 
-from robocrane._checks import FloatArray, check_vector
-from robocrane.errors import JointLimitError
+from robocrane._checks import FloatArray, as_real_array, check_tol, check_vector
+from robocrane.errors import InvalidInputError, JointLimitError
+
+#: The joint kinds that have limits (fixed links have no variable).
+LIMITED_KINDS = ("revolute", "prismatic")
 
 
 def format_joint_value(value: float, kind: str) -> str:
@@ -23,11 +26,18 @@ def format_joint_value(value: float, kind: str) -> str:
 class JointLimits:
     """Lower and upper limits of the movable joints, in SI units ([rad] or [m]).
 
+    The constructor copies ``lower`` and ``upper`` into read-only float64 arrays (the caller's arrays are
+    left as they are) and checks that everything has one entry per joint, that no limit is NaN and
+    that ``lower <= upper`` (infinite limits are allowed: an unbounded joint).
+
     Attributes:
         lower: Array of shape ``(n,)``.
         upper: Array of shape ``(n,)``.
         names: Joint names, in order.
         kinds: "revolute" or "prismatic" per joint.
+
+    Raises:
+        InvalidInputError: On non-numeric or NaN limits, mismatched lengths, non-text names or an unknown kind.
     """
 
     lower: FloatArray
@@ -36,8 +46,31 @@ class JointLimits:
     kinds: tuple[str, ...]
 
     def __post_init__(self) -> None:
-        self.lower.setflags(write=False)
-        self.upper.setflags(write=False)
+        names, kinds = self.names, self.kinds
+        if isinstance(names, str) or not isinstance(names, (tuple, list)) \
+                or not all(isinstance(n, str) and n for n in names):
+            raise InvalidInputError(f"JointLimits names must be a tuple of non-empty strings, got {names!r}")
+        if isinstance(kinds, str) or not isinstance(kinds, (tuple, list)) or not all(k in LIMITED_KINDS for k in kinds):
+            raise InvalidInputError(f"JointLimits kinds must be a tuple of {' or '.join(LIMITED_KINDS)}, got {kinds!r}")
+        n = len(names)
+        if len(kinds) != n:
+            raise InvalidInputError(f"JointLimits has {n} names but {len(kinds)} kinds")
+        bounds = []
+        for what in ("lower", "upper"):
+            arr = as_real_array(getattr(self, what), n, f"JointLimits {what}", hint=", ".join(names)).copy() \
+                if n else np.zeros(0)
+            if arr.ndim != 1 or np.isnan(arr).any():
+                raise InvalidInputError(f"JointLimits {what} must be {n} numbers (not NaN), got {arr.tolist()}")
+            arr.setflags(write=False)
+            bounds.append(arr)
+        bad = np.flatnonzero(bounds[0] > bounds[1])
+        if bad.size:
+            i = int(bad[0])
+            raise InvalidInputError(f"joint {names[i]}: lower limit {bounds[0][i]} exceeds upper limit {bounds[1][i]}")
+        object.__setattr__(self, "lower", bounds[0])
+        object.__setattr__(self, "upper", bounds[1])
+        object.__setattr__(self, "names", tuple(names))
+        object.__setattr__(self, "kinds", tuple(kinds))
 
     @property
     def size(self) -> int:
@@ -45,13 +78,29 @@ class JointLimits:
         return len(self.names)
 
     def contains(self, q: Any, *, tol: float = 0.0) -> np.ndarray:
-        """Boolean array of shape ``q.shape[:-1]``: True where every joint is within limits (+ ``tol``)."""
-        arr = np.asarray(q, dtype=np.float64)
+        """Boolean array of shape ``q.shape[:-1]``: True where every joint is within limits (+ ``tol``).
+
+        NaN entries are outside the limits.
+
+        Raises:
+            InvalidInputError: On a non-numeric ``q``, a wrong last axis, or a ``tol`` that is not a finite number >= 0.
+        """
+        if type(tol) is not float or not 0.0 <= tol < math.inf:
+            tol = check_tol(tol)
+        if type(q) is np.ndarray and q.dtype == np.float64 and q.shape[-1:] == (self.size,):
+            arr = q
+        else:
+            arr = as_real_array(q, self.size, "q", hint=", ".join(self.names))
         ok = (arr >= self.lower - tol) & (arr <= self.upper + tol)
         return np.asarray(np.all(ok, axis=-1))
 
     def violations(self, q: Any, *, tol: float = 0.0) -> list[str]:
-        """Sentences naming each joint of one configuration that is out of limits, and by how much."""
+        """Sentences naming each joint of one configuration that is out of limits, and by how much.
+
+        Raises:
+            InvalidInputError: On a malformed ``q`` or a ``tol`` that is not a finite number >= 0.
+        """
+        tol = check_tol(tol)
         arr = check_vector(q, self.size, "q", hint=", ".join(self.names))
         out = []
         for i, value in enumerate(arr.reshape(-1, self.size)[0] if arr.ndim > 1 else arr):
@@ -68,9 +117,10 @@ class JointLimits:
         """Return ``q`` as float64 if every configuration is within limits, else raise.
 
         Raises:
-            InvalidInputError: On wrong shapes or non-finite values.
+            InvalidInputError: On wrong shapes or non-finite values, or a ``tol`` that is not a finite number >= 0.
             JointLimitError: Naming the first joint out of limits, its value and the limit.
         """
+        tol = check_tol(tol)
         arr = check_vector(q, self.size, "q", hint=", ".join(self.names))
         flat = arr.reshape(-1, self.size)
         bad = ~((flat >= self.lower - tol) & (flat <= self.upper + tol))

@@ -6,6 +6,8 @@ import math
 from dataclasses import dataclass
 from typing import Literal
 
+import numpy as np
+
 from robocrane.errors import InvalidInputError
 
 JointKind = Literal["revolute", "prismatic", "fixed"]
@@ -27,7 +29,13 @@ class DHLink:
         joint: "revolute", "prismatic" or "fixed".
         lower: Lower joint limit [rad] or [m] (-inf when unbounded).
         upper: Upper joint limit [rad] or [m] (+inf when unbounded).
-        name: Joint name used in messages, tables and the exported URDF.
+        name: Joint name used in messages, tables and the exported URDF (a string; empty: named by the chain).
+
+    Numbers may be Python or numpy reals (``np.float32``, ``np.int64``); they are stored as Python floats.
+
+    Raises:
+        InvalidInputError: On an unknown joint kind, a non-string name, a DH parameter that is not a finite
+            real number, or limits that are not numbers, NaN, or with lower above upper.
     """
 
     alpha: float
@@ -42,13 +50,23 @@ class DHLink:
     def __post_init__(self) -> None:
         if self.joint not in JOINT_KINDS:
             raise InvalidInputError(f"joint must be one of {', '.join(JOINT_KINDS)}, got {self.joint!r}")
+        if not isinstance(self.name, str):
+            raise InvalidInputError(f"the name of a DH link must be a string, got {self.name!r}")
         for field in ("alpha", "a", "theta", "d"):
             value = getattr(self, field)
-            if not isinstance(value, (int, float)) or not math.isfinite(value):
-                raise InvalidInputError(
-                    f"DH parameter {field} of link {self.name or '?'} must be finite, got {value!r}")
+            if not isinstance(value, (int, float, np.integer, np.floating)) or not math.isfinite(value):
+                raise InvalidInputError(f"DH parameter {field} of link {self.name or '?'} must be finite, a real "
+                                        f"number (Python or numpy), got {value!r}")
             object.__setattr__(self, field, float(value))
-        lower, upper = float(self.lower), float(self.upper)
+        limits = []
+        for field in ("lower", "upper"):
+            value = getattr(self, field)
+            try:
+                limits.append(float(value))
+            except (TypeError, ValueError):
+                raise InvalidInputError(f"joint {self.name or '?'}: the {field} limit must be a number [rad or m], "
+                                        f"got {value!r}") from None
+        lower, upper = limits
         if math.isnan(lower) or math.isnan(upper) or lower > upper:
             raise InvalidInputError(
                 f"joint {self.name or '?'} has limits [{self.lower}, {self.upper}]: lower must not exceed upper"

@@ -71,13 +71,14 @@ def all_branches(crane: Crane, target: Any, q0: Any = None, *, extension: float 
         telescoping: "sequential" or "synchronous" split of D over d4..d7.
 
     Raises:
-        InvalidInputError: On a malformed target or ``q0``, or an extension outside the telescopes' range.
+        InvalidInputError: On a malformed target or ``q0``, an extension that is not a number or outside the
+            telescopes' range, or an unknown telescoping.
     """
     from robocrane.kinematics import ik, workspace
 
     point = ik.check_target(target)
     start = ik.start_configuration(crane, q0)
-    if telescoping not in scalar.TELESCOPING:
+    if not isinstance(telescoping, str) or telescoping not in scalar.TELESCOPING:
         raise InvalidInputError(f"telescoping must be one of {', '.join(scalar.TELESCOPING)}, got {telescoping!r}")
     k = constants(crane)
     if extension is None:
@@ -86,6 +87,8 @@ def all_branches(crane: Crane, target: Any, q0: Any = None, *, extension: float 
         found = scalar.solve(k, nx, ny, nz, tuple(start.tolist()))
         ext = k.lim.d_min if found is None else sum(found[3:])
     else:
+        if isinstance(extension, bool) or not isinstance(extension, (int, float, np.integer, np.floating)):
+            raise InvalidInputError(f"extension must be a number of metres or None, got {extension!r}")
         ext = float(extension)
         if not (math.isfinite(ext) and k.lim.d_min - 1e-12 <= ext <= k.lim.d_max + 1e-12):
             raise InvalidInputError(f"extension = {ext} m is outside the telescopes' range "

@@ -14,11 +14,12 @@ from robocrane.dh.limits import JointLimits
 from robocrane.dh.link import DHLink
 from robocrane.errors import InvalidInputError
 from robocrane.kinematics import ik as _ik
-from robocrane.kinematics.crane_file import CraneSpec, builtin_path, read_spec
+from robocrane.kinematics.crane_file import CraneSpec, builtin_path, length_bound_violation, read_spec
 from robocrane.kinematics.result import IKBatchResult, IKResult
 
 _HALF_PI = math.pi / 2.0
 _CHUNK = 1 << 14  # rows per block in batched FK: keeps the temporaries in cache
+_IK_ALL_OPTIONS = ("q0", "extension", "telescoping")
 
 
 class Crane:
@@ -34,6 +35,11 @@ class Crane:
     dof = 7
 
     def __init__(self, spec: CraneSpec) -> None:
+        if not isinstance(spec, CraneSpec):
+            raise InvalidInputError(f"Crane takes a CraneSpec (use Crane.from_file for a file), got {spec!r}")
+        too_big = length_bound_violation(spec)
+        if too_big:
+            raise InvalidInputError(f"crane {spec.name!r}: {too_big}")
         self.spec = spec
         self.name = spec.name
         self.l1 = spec.l1
@@ -273,9 +279,20 @@ class Crane:
         return _ik.solve_batch(self, targets, method, q0, **options)
 
     def ik_all(self, target: Any, **options: Any) -> list[Any]:
-        """Every closed-form branch for ``target``, each flagged reachable and within limits."""
+        """Every closed-form branch for ``target``, each flagged reachable and within limits.
+
+        Options: ``q0``, ``extension`` [m] and ``telescoping`` (see
+        :func:`robocrane.kinematics.branches.all_branches`).
+
+        Raises:
+            InvalidInputError: On a malformed target, an unknown option or a bad option value.
+        """
         from robocrane.kinematics.backends import closed_form
 
+        unknown = sorted(set(options) - set(_IK_ALL_OPTIONS))
+        if unknown:
+            raise InvalidInputError(f"unknown ik_all option(s) {', '.join(unknown)}; "
+                                    f"the options are: {', '.join(_IK_ALL_OPTIONS)}")
         return closed_form.all_branches(self, target, **options)
 
     def reachable(self, points: Any) -> np.ndarray:
@@ -298,7 +315,11 @@ class Crane:
         return to_urdf_string(self.chain)
 
     def to_urdf(self, path: str | Path) -> Path:
-        """Write the crane's URDF to ``path``."""
+        """Write the crane's URDF to ``path``.
+
+        Raises:
+            InvalidInputError: When ``path`` is not a str or path-like object.
+        """
         from robocrane.dh.export import to_urdf
 
         return to_urdf(self.chain, path)
@@ -309,10 +330,16 @@ class Crane:
 
         return to_pinocchio(self.chain)
 
-    def random_configurations(self, n: int, rng: np.random.Generator) -> FloatArray:
-        """``n`` configurations uniform within the joint limits, shape ``(n, 7)``."""
-        if n < 0:
-            raise InvalidInputError(f"n must be non-negative, got {n}")
+    def random_configurations(self, n: int, rng: np.random.Generator | int | None) -> FloatArray:
+        """``n`` configurations uniform within the joint limits, shape ``(n, 7)``.
+
+        Args:
+            n: Number of configurations (a non-negative integer).
+            rng: A numpy Generator, or an int seed or None for a new ``np.random.default_rng(rng)``.
+
+        Raises:
+            InvalidInputError: On an ``n`` that is not a non-negative integer or an ``rng`` of another type.
+        """
         return self.chain.random_configurations(n, rng)
 
 

@@ -11,11 +11,17 @@ from typing import Any
 
 import numpy as np
 
-from robocrane._checks import FloatArray
+from robocrane._checks import FloatArray, check_path
 from robocrane.errors import ModelFileError
 
 #: The joint structure of Table 2 that the closed-form kinematics relies on.
 TABLE2_KINDS = ("revolute", "revolute", "revolute", "prismatic", "prismatic", "prismatic", "prismatic")
+#: Largest magnitude [m] accepted for the lengths l1, l3 and the telescopes' limits. The closed form
+#: squares lengths and sums of lengths (law of cosines, reach spheres); 1e6 m (1000 km, far beyond any
+#: crane) keeps those squares near 1e12 m^2, far from float64 overflow, and keeps the rounding of the
+#: positions (about 1e-10 m at 1e6 m) well below the IK tolerance of 1e-6 m. Larger values made the
+#: solvers overflow.
+MAX_LENGTH_M = 1.0e6
 
 
 @dataclass(frozen=True)
@@ -94,6 +100,21 @@ def _number(table: dict[str, Any], key: str, where: str) -> float:
     return float(value)
 
 
+def length_bound_violation(spec: CraneSpec) -> str:
+    """The sentence for the first length or telescope limit of ``spec`` beyond :data:`MAX_LENGTH_M`; empty if none."""
+    values = [("lengths l1", spec.l1, "m"), ("lengths l3", spec.l3, "m")]
+    for i in range(3, len(TABLE2_KINDS)):
+        name = spec.joint_names[i] if i < len(spec.joint_names) else f"joint {i + 1}"
+        values += [(f"joint {i + 1} ({name}) lower", float(spec.lower[i]), "m"),
+                   (f"joint {i + 1} ({name}) upper", float(spec.upper[i]), "m")]
+    for what, value, unit in values:
+        if not abs(value) <= MAX_LENGTH_M:
+            return (f"{what} = {value:g} {unit} exceeds the bound of {MAX_LENGTH_M:g} m in magnitude that robocrane "
+                    "accepts for lengths and telescope limits (beyond it the closed form's squares lose their "
+                    "precision and overflow)")
+    return ""
+
+
 def spec_from_dict(data: dict[str, Any], source: str = "<dict>") -> CraneSpec:
     """Validate a parsed crane description and convert degrees to radians.
 
@@ -139,7 +160,7 @@ def spec_from_dict(data: dict[str, Any], source: str = "<dict>") -> CraneSpec:
     if lower[3] < 0 or min(lower[4:]) < 0:
         raise ModelFileError(f"{source}: telescope extensions d4..d7 must have non-negative lower limits")
     lower_arr, upper_arr = np.array(lower), np.array(upper)
-    return CraneSpec(
+    spec = CraneSpec(
         name=str(data.get("name", Path(source).stem)),
         description=str(data.get("description", "")),
         representative=bool(data.get("representative", False)),
@@ -147,6 +168,10 @@ def spec_from_dict(data: dict[str, Any], source: str = "<dict>") -> CraneSpec:
         lower=lower_arr, upper=upper_arr, home=np.array(home),
         outer_boom_window=_outer_window(data, lower_arr, upper_arr, source),
     )
+    too_big = length_bound_violation(spec)
+    if too_big:
+        raise ModelFileError(f"{source}: {too_big}")
+    return spec
 
 
 def read_spec(path: str | Path) -> CraneSpec:
@@ -154,8 +179,9 @@ def read_spec(path: str | Path) -> CraneSpec:
 
     Raises:
         ModelFileError: When the file is missing, not TOML, or inconsistent.
+        InvalidInputError: When ``path`` is not a path (a str or os.PathLike).
     """
-    path = Path(path)
+    path = check_path(path, "crane file path")
     try:
         data = tomllib.loads(path.read_text())
     except FileNotFoundError as exc:

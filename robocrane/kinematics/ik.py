@@ -58,9 +58,12 @@ def get_backend(method: str) -> IKBackend:
     """The backend registered under ``method``.
 
     Raises:
+        InvalidInputError: If ``method`` is not a string (listing the registered names).
         UnknownBackendError: Listing the registered names.
         BackendUnavailableError: If the backend's optional dependency is missing.
     """
+    if not isinstance(method, str):
+        raise InvalidInputError(f"the IK method must be a name (str), one of: {', '.join(BACKENDS)}; got {method!r}")
     if method not in BACKENDS:
         raise UnknownBackendError(f"unknown IK method {method!r}; choose one of: {', '.join(BACKENDS)}")
     if method not in _instances:
@@ -150,6 +153,12 @@ def outer_window_violation(phi: float, window: tuple[float, float], method: str)
             f"{math.degrees(hi):.6g}] deg; the numeric backends do not know the window, use method 'closed-form'")
 
 
+def check_ik_tol(tol: Any) -> None:
+    """Refuse an IK tolerance that is not a positive finite number of metres (:class:`InvalidInputError`)."""
+    if not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol > 0):
+        raise InvalidInputError(f"tol must be a positive number of metres, got {tol!r}")
+
+
 def solve(crane: Crane, target: Any, method: str = "closed-form", q0: Any = None, *, strict: bool = False,
           tol: float = DEFAULT_TOL, max_iter: int = DEFAULT_MAX_ITER, **options: Any) -> IKResult:
     """Validate, dispatch to ``method``, re-check: the general path of :meth:`Crane.ik`.
@@ -157,8 +166,7 @@ def solve(crane: Crane, target: Any, method: str = "closed-form", q0: Any = None
     ``Crane.ik`` tries :func:`solve_lean` first for the default closed form and comes here for
     everything else (other methods or options, unreachable targets, inputs the lean path does not take).
     """
-    if not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol > 0):
-        raise InvalidInputError(f"tol must be a positive number of metres, got {tol!r}")
+    check_ik_tol(tol)
     if not (isinstance(max_iter, int) and max_iter > 0):
         raise InvalidInputError(f"max_iter must be a positive integer, got {max_iter!r}")
     backend = get_backend(method)
@@ -293,6 +301,7 @@ def solve_batch(crane: Crane, targets: Any, method: str = "closed-form", q0: Any
 
     ``q0`` is one start for every target (shape (7,)) or one per target (shape (N, 7)).
     """
+    check_ik_tol(tol)
     points = check_vector(targets, 3, "targets", hint="an (N, 3) array of x, y, z in metres")
     if points.ndim != 2:
         raise InvalidInputError(f"targets must have shape (N, 3), got {points.shape}")

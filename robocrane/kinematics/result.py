@@ -9,6 +9,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from robocrane._checks import FloatArray
+from robocrane.errors import InvalidInputError
 
 _PACK_Q = struct.Struct("7d").pack
 _PACK_TARGET = struct.Struct("3d").pack
@@ -29,6 +30,11 @@ class IKResult:
         iterations: Solver iterations (0 for the closed form).
         reason: Empty on success; otherwise a sentence saying why the target was not reached.
         target: The requested boom-tip position [m], shape ``(3,)``.
+
+    The constructor stores read-only float64 copies of ``q`` and ``target`` (array-likes accepted).
+
+    Raises:
+        InvalidInputError: When ``q`` or ``target`` is not numeric.
     """
 
     q: FloatArray
@@ -40,8 +46,15 @@ class IKResult:
     target: FloatArray = field(default_factory=lambda: np.zeros(3))
 
     def __post_init__(self) -> None:
-        self.q.setflags(write=False)
-        self.target.setflags(write=False)
+        # Read-only float64 copies: the caller's arrays stay writable and unchanged.
+        for name in ("q", "target"):
+            value = getattr(self, name)
+            try:
+                arr = np.array(value, dtype=np.float64)
+            except (TypeError, ValueError) as exc:
+                raise InvalidInputError(f"IKResult {name} must be numeric, got {value!r}") from exc
+            arr.setflags(write=False)
+            _set(self, name, arr)
 
     def __bool__(self) -> bool:
         return self.success
