@@ -37,7 +37,8 @@ the target, DR5 on a collision, DR6 on a move out of the working space, DR7 at t
 
 ## Starting state
 A scenario drawn with ``self.np_random`` from the site's pool of scenarios the scripted planner solved
-(:mod:`robocrane.env.pool`), or the one given by ``reset(options={"scenario": index | Scenario})``.
+(:mod:`robocrane.env.pool`), or the one given by ``reset(options={"scenario": index | Scenario})``
+(``scenario`` is the only option; other keys are refused). A refused reset or step changes nothing.
 
 ## Info
 ``is_success``, ``q`` (the crane's joint configuration, 7 values [rad, m]: every step is a command

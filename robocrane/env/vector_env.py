@@ -18,6 +18,7 @@ the next scenario is one integer per *resetting* environment; the step itself ha
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Mapping
 from typing import Any
 
@@ -181,6 +182,12 @@ def make_vec(case: int = 1, num_envs: int = 8, seed: int | None = None, *, pool_
         The vector environment.
     """
     first = check_seed(seed, "seed")
+    accepted = [name for name in inspect.signature(CraneLiftVectorEnv.__init__).parameters
+                if name not in ("self", "num_envs", "case", "pool_seed")]
+    unknown = [name for name in kwargs if name not in accepted]
+    if unknown:
+        raise InvalidInputError(f"make_vec got unknown argument(s) {', '.join(unknown)}; besides case, num_envs, "
+                                f"seed and pool_seed it accepts {', '.join(accepted)}")
     env = CraneLiftVectorEnv(num_envs, case=case, pool_seed=pool_seed, **kwargs)
     if first is not None:
         env.first_seed = first

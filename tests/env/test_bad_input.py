@@ -218,3 +218,7 @@ def test_a_refused_vector_reset_changes_nothing(vec_pair: tuple[CraneLiftVectorE
 def test_make_vec_refuses_a_negative_seed() -> None:
     _refused(lambda: make_vec(num_envs=3, pool_size=32, seed=-1), "seed must be None or a non-negative integer")
     _refused(lambda: make_vec(num_envs=3, pool_size=32, seed="a"), "seed must be None or a non-negative integer")
+
+
+def test_make_vec_refuses_an_unknown_argument() -> None:
+    _refused(lambda: make_vec(num_envs=3, pool_size=32, bogus=1), "unknown argument.*bogus.*accepts.*max_steps")
