@@ -86,7 +86,8 @@ def from_scenario(world: LiftWorld, scenario: Scenario) -> ScenarioSet:
     """A one-row :class:`ScenarioSet` for ``scenario``, with its start configuration from the IK.
 
     Raises:
-        InvalidInputError: If a position is malformed or the crane cannot reach the start.
+        InvalidInputError: If a field is malformed, the start or the target lies outside the workspace, or the
+            crane cannot reach the start.
     """
     if not isinstance(scenario, Scenario):
         raise InvalidInputError(f"options['scenario'] must be an int (pool index) or a Scenario, got {scenario!r}")
@@ -105,6 +106,10 @@ def from_scenario(world: LiftWorld, scenario: Scenario) -> ScenarioSet:
     others = np.array([_point(c, "scenario.others") for c in scenario.others]).reshape(-1, 3)
     if others.shape != (2, 3):
         raise InvalidInputError(f"scenario.others must hold the 2 other containers, got {len(others)}")
+    for point, what in ((start, "scenario.start"), (target, "scenario.target")):
+        if not world.in_workspace(*point.tolist()):
+            raise InvalidInputError(f"{what} {point.tolist()} m lies outside the site's workspace, "
+                                    f"from {list(world.ws_lo)} to {list(world.ws_hi)} m")
     tip = np.array([world.tip_in_crane(k, *start.tolist())])
     q, ok, _ = move_batch(world, np.array([k]), start[None], tip, np.array([world.crane.home], dtype=np.float64))
     if not bool(ok[0]):

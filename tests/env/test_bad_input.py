@@ -66,6 +66,10 @@ BAD_RESETS: dict[str, tuple[dict[str, Any], str]] = {
                    "scenario.start"),
     "setup a float": ({"options": {"scenario": Scenario(1.5, START, TARGET, OTHERS)}}, "scenario.setup"),  # type: ignore[arg-type]
     "variant text": ({"options": {"scenario": Scenario(1, START, TARGET, OTHERS, "x")}}, "scenario.variant"),  # type: ignore[arg-type]
+    "target outside the workspace": ({"options": {"scenario": Scenario(1, START, (1e6, 1e6, 1e6), OTHERS)}},
+                                     r"scenario.target .* outside the site's workspace"),
+    "start outside the workspace": ({"options": {"scenario": Scenario(1, (4.0, -14.0, 1e3), TARGET, OTHERS)}},
+                                    r"scenario.start .* outside the site's workspace"),
     "seed negative": ({"seed": -1}, "seed must be None or a non-negative integer"),
     "seed text": ({"seed": "a"}, "seed must be None or a non-negative integer"),
     "seed float": ({"seed": 1.5}, "seed must be None or a non-negative integer"),
