@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from robocrane._checks import check_path
 from robocrane.env.geometry import FloatArray, merge_boxes
 from robocrane.errors import InvalidInputError, ModelFileError
 from robocrane.localization.frames import BasePose
@@ -137,8 +138,9 @@ def load_site(path: str | Path) -> LiftSite:
 
     Raises:
         ModelFileError: If the file is missing, not TOML, or an entry is malformed (naming the entry).
+        InvalidInputError: If ``path`` is not a str or path-like object.
     """
-    path = Path(path)
+    path = check_path(path, "site file path")
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError as exc:

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import os
-from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -59,16 +57,6 @@ def real_matrix(value: Any, what: str, expected: str) -> FloatArray:
 def rotation_matrix(value: Any, what: str) -> FloatArray:
     """``value`` as a 3x3 rotation matrix; text, ragged rows and non-rotations are InvalidInputError."""
     return check_rotation(real_matrix(value, what, "a 3x3 rotation matrix"), what)
-
-
-def file_path(path: Any, what: str) -> Path:
-    """``path`` (a str or os.PathLike) as a :class:`~pathlib.Path`, or InvalidInputError naming ``what``."""
-    if isinstance(path, (str, os.PathLike)):
-        try:
-            return Path(path)
-        except TypeError:  # an os.PathLike whose __fspath__ returns bytes
-            pass
-    raise InvalidInputError(f"{what} must be a file path (str or pathlib.Path), got {path!r}")
 
 
 def crane_or_none(crane: Any, what: str = "crane") -> Crane | None:

@@ -30,8 +30,8 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
+from robocrane._checks import check_path
 from robocrane.errors import InvalidInputError, ModelFileError
-from robocrane.localization._validate import file_path
 from robocrane.localization.camera import Camera, intrinsic_matrix
 from robocrane.localization.frames import BasePose
 from robocrane.localization.site import PickupZone, SetupPosition, Site
@@ -112,7 +112,7 @@ def read_camera(path: str | Path) -> Camera:
         ModelFileError: When the file is missing, not TOML, or its camera is malformed.
         InvalidInputError: If ``path`` is not a str or os.PathLike.
     """
-    path = file_path(path, "camera file path")
+    path = check_path(path, "camera file path")
     data = _load_toml(path, "camera")
     return camera_from_dict(_table(data, "camera", str(path)), f"{path} [camera]")
 
@@ -185,5 +185,5 @@ def read_site(path: str | Path) -> Site:
         ModelFileError: When the file is missing, not TOML, or an entry is malformed.
         InvalidInputError: If ``path`` is not a str or os.PathLike.
     """
-    path = file_path(path, "site file path")
+    path = check_path(path, "site file path")
     return site_from_dict(_load_toml(path, "site"), str(path), path.parent)

@@ -91,3 +91,9 @@ def test_malformed_site_files(tmp_path: Path) -> None:
     path = tmp_path / "ok.toml"
     path.write_text(good)
     assert load_site(path).case_setups == (1, 3, 4, 6)
+
+
+@pytest.mark.parametrize("path", [None, 123, b"case1.toml", ["case1.toml"]])
+def test_a_site_path_must_be_a_path(path: object) -> None:
+    with pytest.raises(InvalidInputError, match="site file path must be a str or path-like object"):
+        load_site(path)  # type: ignore[arg-type]

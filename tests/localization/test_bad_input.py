@@ -171,7 +171,7 @@ def test_numpy_scalars_are_numbers(site: Site) -> None:
 def test_path_arguments_must_be_paths(bad: Any) -> None:
     for load, what in ((Site.from_file, "site file path"), (read_site, "site file path"),
                        (Camera.from_file, "camera file path"), (read_camera, "camera file path")):
-        with pytest.raises(InvalidInputError, match=f"{what} must be a file path"):
+        with pytest.raises(InvalidInputError, match=f"{what} must be a str or path-like object"):
             load(bad)
 
 
