@@ -21,6 +21,7 @@ from robocrane.errors import InvalidInputError, RobocraneError
 __all__ = ["PoolStats", "check_seed", "non_real_type", "pool_index", "scenario_pool"]
 
 _CACHE: dict[str, tuple[ScenarioSet, PoolStats]] = {}
+_KIND_NAMES = {"U": "text", "S": "bytes", "c": "complex", "M": "datetime64", "m": "timedelta64"}
 
 
 @dataclass(frozen=True)
@@ -81,8 +82,8 @@ def non_real_type(values: object) -> str | None:
         return None
     if arr.dtype.kind == "O":
         odd = [v for v in arr.ravel().tolist() if isinstance(v, (str, bytes, complex))]
-        return type(odd[0]).__name__ if odd else None
-    return str(arr.dtype)
+        return ("text" if isinstance(odd[0], str) else type(odd[0]).__name__) if odd else None
+    return _KIND_NAMES.get(arr.dtype.kind, str(arr.dtype))
 
 
 def pool_index(u: np.ndarray | float, size: int) -> np.ndarray:
