@@ -43,7 +43,7 @@ def as_real_array(value: Any, size: int, what: str, *, hint: str = "") -> FloatA
     Raises:
         InvalidInputError: On a non-numeric input (text, complex numbers, dates) or a wrong last axis.
     """
-    if _holds_text(value):
+    if holds_text(value):
         raise InvalidInputError(f"{what} must be numeric, got text {value!r}")
     if isinstance(value, np.ndarray) and value.dtype.kind in "cmMV":
         raise InvalidInputError(f"{what} must hold real numbers, got an array of dtype {value.dtype}")
@@ -58,14 +58,14 @@ def as_real_array(value: Any, size: int, what: str, *, hint: str = "") -> FloatA
     return arr
 
 
-def _holds_text(value: Any) -> bool:
+def holds_text(value: Any) -> bool:
     """True for strings, bytes and nested lists or arrays holding them (numpy would parse "1.5" silently)."""
     if isinstance(value, (str, bytes)):
         return True
     if isinstance(value, np.ndarray):
         return value.dtype.kind in "USO" and any(isinstance(v, (str, bytes)) for v in value.ravel().tolist())
     if isinstance(value, (list, tuple)):
-        return any(_holds_text(v) for v in value)
+        return any(holds_text(v) for v in value)
     return False
 
 
@@ -107,6 +107,14 @@ def check_path(path: Any, what: str) -> Path:
     if isinstance(path, str) or (isinstance(path, os.PathLike) and isinstance(os.fspath(path), str)):
         return Path(path)
     raise InvalidInputError(f"{what} must be a str or path-like object, got {path!r}")
+
+
+def check_real(value: Any, what: str) -> float:
+    """``value`` as a float when it is a finite real number (Python or numpy, not bool), else InvalidInputError."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
+            or not math.isfinite(value):
+        raise InvalidInputError(f"{what} must be finite, a real number (Python or numpy), got {value!r}")
+    return float(value)
 
 
 def check_tol(tol: Any, what: str = "tol", *, positive: bool = False, unit: str = "") -> float:

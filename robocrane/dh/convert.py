@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robocrane._checks import FloatArray, check_transform
+from robocrane._checks import FloatArray, check_real, check_transform
 from robocrane.dh.chain import DHChain
 from robocrane.dh.link import DHLink, JointKind
 from robocrane.dh.transforms import craig_transform
@@ -37,11 +37,8 @@ class StandardDHRow:
 
     def __post_init__(self) -> None:
         for field in ("theta", "d", "a", "alpha"):
-            value = getattr(self, field)
-            if not isinstance(value, (int, float, np.integer, np.floating)) or not math.isfinite(value):
-                raise InvalidInputError(f"standard DH parameter {field} of row {self.name or '?'} must be finite, "
-                                        f"a real number (Python or numpy), got {value!r}")
-            object.__setattr__(self, field, float(value))
+            value = check_real(getattr(self, field), f"standard DH parameter {field} of row {self.name or '?'}")
+            object.__setattr__(self, field, value)
 
 
 def craig_from_standard(rows: Sequence[StandardDHRow], *, base: FloatArray | None = None,

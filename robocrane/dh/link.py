@@ -6,8 +6,7 @@ import math
 from dataclasses import dataclass
 from typing import Literal
 
-import numpy as np
-
+from robocrane._checks import check_real
 from robocrane.errors import InvalidInputError
 
 JointKind = Literal["revolute", "prismatic", "fixed"]
@@ -53,11 +52,8 @@ class DHLink:
         if not isinstance(self.name, str):
             raise InvalidInputError(f"the name of a DH link must be a string, got {self.name!r}")
         for field in ("alpha", "a", "theta", "d"):
-            value = getattr(self, field)
-            if not isinstance(value, (int, float, np.integer, np.floating)) or not math.isfinite(value):
-                raise InvalidInputError(f"DH parameter {field} of link {self.name or '?'} must be finite, a real "
-                                        f"number (Python or numpy), got {value!r}")
-            object.__setattr__(self, field, float(value))
+            value = check_real(getattr(self, field), f"DH parameter {field} of link {self.name or '?'}")
+            object.__setattr__(self, field, value)
         limits = []
         for field in ("lower", "upper"):
             value = getattr(self, field)

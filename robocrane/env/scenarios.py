@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robocrane._checks import _holds_text
+from robocrane._checks import holds_text
 from robocrane.env.geometry import FloatArray, box_box_distance
 from robocrane.env.load_ik import move_batch
 from robocrane.env.world import MIN_START_DISTANCE, LiftWorld
@@ -208,7 +208,7 @@ def _place_targets(world: LiftWorld, rng: np.random.Generator, k: np.ndarray, ot
 
 
 def _point(value: object, what: str) -> FloatArray:
-    if _holds_text(value):
+    if holds_text(value):
         raise InvalidInputError(f"{what} must be 3 numbers (x, y, z) [m], not text, got {value!r}")
     try:
         arr = np.asarray(value, dtype=np.float64)

@@ -6,22 +6,11 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from robocrane._checks import FloatArray, check_rotation
+from robocrane._checks import FloatArray, check_rotation, holds_text
 from robocrane.errors import InvalidInputError
 
 if TYPE_CHECKING:  # pragma: no cover
     from robocrane.kinematics.crane import Crane
-
-
-def holds_text(value: Any) -> bool:
-    """True for strings, bytes and nested lists, tuples or arrays holding them (numpy parses "1.5" silently)."""
-    if isinstance(value, (str, bytes)):
-        return True
-    if isinstance(value, np.ndarray):
-        return value.dtype.kind in "USO" and any(isinstance(v, (str, bytes)) for v in value.ravel().tolist())
-    if isinstance(value, (list, tuple)):
-        return any(holds_text(v) for v in value)
-    return False
 
 
 def holds_bool(value: Any) -> bool:

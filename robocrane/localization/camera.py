@@ -15,12 +15,11 @@ from typing import Any
 
 import numpy as np
 
-from robocrane._checks import FloatArray, check_vector
+from robocrane._checks import FloatArray, check_vector, holds_text
 from robocrane.errors import InvalidInputError
 from robocrane.localization._validate import (
     distances,
     holds_bool,
-    holds_text,
     pixel_pair,
     real_matrix,
     rotation_matrix,
