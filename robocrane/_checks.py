@@ -137,6 +137,38 @@ def check_rng(rng: Any) -> np.random.Generator:
     """``rng`` itself when a numpy Generator; None or an int seed: a new ``np.random.default_rng(rng)``."""
     if isinstance(rng, np.random.Generator):
         return rng
-    if rng is None or (isinstance(rng, (int, np.integer)) and not isinstance(rng, bool) and rng >= 0):
-        return np.random.default_rng(rng)
-    raise InvalidInputError(f"rng must be a numpy Generator, a non-negative int seed or None, got {rng!r}")
+    try:
+        return np.random.default_rng(check_seed(rng, "rng"))
+    except InvalidInputError:
+        raise InvalidInputError(f"rng must be a numpy Generator, a non-negative int seed or None, got {rng!r}") \
+            from None
+
+
+_KIND_NAMES = {"U": "text", "S": "bytes", "c": "complex", "M": "datetime64", "m": "timedelta64"}
+
+
+def check_seed(seed: object, what: str) -> int | None:
+    """``seed`` as a Python int, or None: a seed of a generator must be None or a non-negative integer.
+
+    Raises:
+        InvalidInputError: For anything else (bools, floats, text, negative numbers).
+    """
+    if seed is None:
+        return None
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise InvalidInputError(f"{what} must be None or a non-negative integer, got {seed!r}")
+    return int(seed)
+
+
+def non_real_type(values: object) -> str | None:
+    """The type of ``values`` when they are not real numbers (text, complex, dates), else None (numbers, bools)."""
+    try:
+        arr = np.asarray(values)
+    except (TypeError, ValueError):
+        return None  # ragged or not array-like: the conversion says so
+    if arr.dtype.kind in "fiub":
+        return None
+    if arr.dtype.kind == "O":
+        odd = [v for v in arr.ravel().tolist() if isinstance(v, (str, bytes, complex))]
+        return ("text" if isinstance(odd[0], str) else type(odd[0]).__name__) if odd else None
+    return _KIND_NAMES.get(arr.dtype.kind, str(arr.dtype))

@@ -58,10 +58,11 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from robocrane._checks import check_seed, non_real_type
 from robocrane.env._build import MIN_START_DISTANCE, build_world, observation_space
 from robocrane.env.kernel import LiftDynamics
 from robocrane.env.load_ik import move
-from robocrane.env.pool import check_seed, non_real_type, pool_index, scenario_pool
+from robocrane.env.pool import pool_index, scenario_pool
 from robocrane.env.rewards import RewardParams, step_reward
 from robocrane.env.scenarios import ScenarioSet, from_scenario
 from robocrane.env.sites import LiftSite
@@ -240,7 +241,6 @@ class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
     def _get_info(self, success: bool, collision: bool, exit_: bool) -> dict[str, Any]:
         return {"is_success": success, "q": np.array(self.q), "collision": collision, "out_of_workspace": exit_,
                 "clearance": self.clear, "distance": self.d, "setup": self.world.setup_ids[self._k]}
-
 
 
 _OPTION_KEYS = ("scenario",)

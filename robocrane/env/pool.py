@@ -18,10 +18,9 @@ from robocrane.env.scenarios import ScenarioSet, sample_scenarios
 from robocrane.env.world import LiftWorld
 from robocrane.errors import InvalidInputError, RobocraneError
 
-__all__ = ["PoolStats", "check_seed", "non_real_type", "pool_index", "scenario_pool"]
+__all__ = ["PoolStats", "pool_index", "scenario_pool"]
 
 _CACHE: dict[str, tuple[ScenarioSet, PoolStats]] = {}
-_KIND_NAMES = {"U": "text", "S": "bytes", "c": "complex", "M": "datetime64", "m": "timedelta64"}
 
 
 @dataclass(frozen=True)
@@ -57,33 +56,6 @@ def scenario_pool(world: LiftWorld, dynamics: LiftDynamics, size: int = 2048,
     if key not in _CACHE:
         _CACHE[key] = _build(world, dynamics, int(size), int(seed))
     return _CACHE[key]
-
-
-def check_seed(seed: object, what: str) -> int | None:
-    """``seed`` as a Python int, or None: a seed of a generator must be None or a non-negative integer.
-
-    Raises:
-        InvalidInputError: For anything else (bools, floats, text, negative numbers).
-    """
-    if seed is None:
-        return None
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise InvalidInputError(f"{what} must be None or a non-negative integer, got {seed!r}")
-    return int(seed)
-
-
-def non_real_type(values: object) -> str | None:
-    """The type of ``values`` when they are not real numbers (text, complex, dates), else None (numbers, bools)."""
-    try:
-        arr = np.asarray(values)
-    except (TypeError, ValueError):
-        return None  # ragged or not array-like: the conversion says so
-    if arr.dtype.kind in "fiub":
-        return None
-    if arr.dtype.kind == "O":
-        odd = [v for v in arr.ravel().tolist() if isinstance(v, (str, bytes, complex))]
-        return ("text" if isinstance(odd[0], str) else type(odd[0]).__name__) if odd else None
-    return _KIND_NAMES.get(arr.dtype.kind, str(arr.dtype))
 
 
 def pool_index(u: np.ndarray | float, size: int) -> np.ndarray:

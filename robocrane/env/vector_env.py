@@ -28,9 +28,10 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from robocrane._checks import check_seed, non_real_type
 from robocrane.env._build import build_world, observation_space
 from robocrane.env.kernel import LiftBatch, LiftDynamics, pack
-from robocrane.env.pool import check_seed, non_real_type, pool_index, scenario_pool
+from robocrane.env.pool import pool_index, scenario_pool
 from robocrane.env.rewards import RewardParams
 from robocrane.env.scenarios import ScenarioSet
 from robocrane.env.sites import LiftSite
