@@ -153,10 +153,12 @@ def outer_window_violation(phi: float, window: tuple[float, float], method: str)
             f"{math.degrees(hi):.6g}] deg; the numeric backends do not know the window, use method 'closed-form'")
 
 
-def check_ik_tol(tol: Any) -> None:
-    """Refuse an IK tolerance that is not a positive finite number of metres (:class:`InvalidInputError`)."""
-    if not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol > 0):
+def check_ik_tol(tol: Any) -> float:
+    """An IK tolerance as a float; :class:`InvalidInputError` unless a positive finite number of metres."""
+    if isinstance(tol, bool) or not (isinstance(tol, (int, float, np.integer, np.floating)) and math.isfinite(tol)
+                                     and tol > 0):
         raise InvalidInputError(f"tol must be a positive number of metres, got {tol!r}")
+    return float(tol)
 
 
 def solve(crane: Crane, target: Any, method: str = "closed-form", q0: Any = None, *, strict: bool = False,
@@ -166,9 +168,10 @@ def solve(crane: Crane, target: Any, method: str = "closed-form", q0: Any = None
     ``Crane.ik`` tries :func:`solve_lean` first for the default closed form and comes here for
     everything else (other methods or options, unreachable targets, inputs the lean path does not take).
     """
-    check_ik_tol(tol)
-    if not (isinstance(max_iter, int) and max_iter > 0):
+    tol = check_ik_tol(tol)
+    if isinstance(max_iter, bool) or not (isinstance(max_iter, (int, np.integer)) and max_iter > 0):
         raise InvalidInputError(f"max_iter must be a positive integer, got {max_iter!r}")
+    max_iter = int(max_iter)
     backend = get_backend(method)
     point = check_target(target)
     start = start_configuration(crane, q0)
@@ -301,7 +304,7 @@ def solve_batch(crane: Crane, targets: Any, method: str = "closed-form", q0: Any
 
     ``q0`` is one start for every target (shape (7,)) or one per target (shape (N, 7)).
     """
-    check_ik_tol(tol)
+    tol = check_ik_tol(tol)
     points = check_vector(targets, 3, "targets", hint="an (N, 3) array of x, y, z in metres")
     if points.ndim != 2:
         raise InvalidInputError(f"targets must have shape (N, 3), got {points.shape}")

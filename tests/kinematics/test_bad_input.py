@@ -182,3 +182,12 @@ def test_paths_must_be_paths(crane: robocrane.Crane, path: object) -> None:
     with pytest.raises(InvalidInputError, match="must be a str or path-like object"):
         crane.to_urdf(path)  # type: ignore[arg-type]
 
+
+
+def test_ik_takes_numpy_scalars_and_refuses_booleans_for_tol_and_max_iter(crane: robocrane.Crane) -> None:
+    assert crane.ik(T, tol=np.float32(1e-6)).success
+    assert crane.ik(T, method="qp", max_iter=np.int64(50)).success
+    with pytest.raises(InvalidInputError, match="tol must be a positive number of metres, got True"):
+        crane.ik(T, tol=True)  # a 1 m tolerance by accident
+    with pytest.raises(InvalidInputError, match="max_iter must be a positive integer, got True"):
+        crane.ik(T, method="qp", max_iter=True)
