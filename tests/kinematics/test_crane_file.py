@@ -124,6 +124,13 @@ def test_home_outside_limits(tmp_path: Path, text: str) -> None:
     ('name = "slew"', "title = 'x'", "joint 1: missing name"),
     ("upper = 200.0", "upper = true", "joint 1: upper must be a finite number, got True"),
     ("lower = 0.0", "lower = -1.0", "telescope extensions d4..d7 must have non-negative lower limits"),
+    # misspelt keys are refused, not ignored (a misspelt [outer_boom] would silently drop the window)
+    ("[lengths]", "[outerboom]\nmin_angle_deg = 0.0\n\n[lengths]",
+     "unknown key(s) outerboom; the keys are name, description, representative, lengths, joints, outer_boom"),
+    ("upper = 200.0", "uper = 200.0\nupper = 200.0", "joint 1 (slew): unknown key(s) uper"),
+    ("l3 = 5.6", "l3 = 5.6\nl2 = 1.0", "[lengths]: unknown key(s) l2; the keys are l1, l3"),
+    ("representative = true", 'representative = "no"', "representative must be a boolean (true or false)"),
+    ('name = "copma510"', "name = 5", "name must be a string, got 5"),
 ])
 def test_malformed_entries(tmp_path: Path, text: str, old: str, new: str, expected: str) -> None:
     assert old in text
