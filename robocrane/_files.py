@@ -14,7 +14,7 @@ from typing import Any
 
 from robocrane.errors import ModelFileError
 
-__all__ = ["make_folder", "output_file", "save_figure"]
+__all__ = ["check_known_keys", "make_folder", "output_file", "save_figure"]
 
 
 @contextmanager
@@ -81,3 +81,14 @@ def save_figure(fig: Any, path: str | os.PathLike[str], *, what: str = "the figu
     with output_file(target, what, make_parents=make_parents) as out:
         fig.savefig(out, dpi="figure" if dpi is None else dpi)
     return target
+
+
+def check_known_keys(table: dict[str, Any], keys: tuple[str, ...], where: str) -> None:
+    """Refuse the keys of a file's ``table`` outside ``keys``: a misspelt key would otherwise be ignored silently.
+
+    Raises:
+        ModelFileError: ``<where>: unknown key(s) ...; the keys are ...``.
+    """
+    unknown = [str(key) for key in table if key not in keys]
+    if unknown:
+        raise ModelFileError(f"{where}: unknown key(s) {', '.join(unknown)}; the keys are {', '.join(keys)}")

@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from robocrane._checks import check_path
+from robocrane._files import check_known_keys
 from robocrane.env.geometry import FloatArray, merge_boxes
 from robocrane.errors import InvalidInputError, ModelFileError
 from robocrane.localization.frames import BasePose
@@ -150,6 +151,18 @@ def load_site(path: str | Path) -> LiftSite:
     return site_from_dict(data, source=path.name)
 
 
+#: The keys of a site file: the top level, and each of its tables (setups and boxes are checked where read).
+_SITE_KEYS = ("name", "case", "description", "case_setups", "container", "workspace", "observation", "scenarios",
+              "building", "obstacles", "setups")
+_TABLE_KEYS = {
+    "container": ("size",),
+    "workspace": ("lower", "upper"),
+    "observation": ("center", "scale"),
+    "scenarios": ("start_clearance", "target_clearance", "target_jitter", "min_target_clearance", "obstacle_distance"),
+    "building": ("origin", "module", "storeys"),
+}
+
+
 def site_from_dict(data: dict[str, Any], source: str = "<dict>") -> LiftSite:
     """Validate a parsed site description (the layout of the package's site files).
 
@@ -172,7 +185,7 @@ def site_from_dict(data: dict[str, Any], source: str = "<dict>") -> LiftSite:
     obstacle_distance = _pair(sc, "obstacle_distance", where)
     lo_list, hi_list, kinds, slot_map = _building(_table(data, "building", source), f"{source} [building]")
     for i, entry in enumerate(_list(data, "obstacles", source, required=False)):
-        lo, hi = _box(entry, f"{source} obstacle {i + 1}")
+        lo, hi = _box(entry, f"{source} obstacle {i + 1}", ("center", "size", "kind", "name"))
         lo_list.append(lo)
         hi_list.append(hi)
         kinds.append(str(entry.get("kind", "obstacle")))
@@ -196,6 +209,9 @@ def site_from_dict(data: dict[str, Any], source: str = "<dict>") -> LiftSite:
     case = data.get("case", 0)
     if isinstance(case, bool) or not isinstance(case, int):
         raise ModelFileError(f"{source}: case must be an integer, got {case!r}")
+    check_known_keys(data, _SITE_KEYS, source)
+    for key, keys in _TABLE_KEYS.items():
+        check_known_keys(data[key], keys, f"{source} [{key}]")
     return LiftSite(
         name=name, case=case, description=str(data.get("description", "")), setups=setups,
         case_setups=case_setups, container_size=container, box_lo=box_lo, box_hi=box_hi, box_kinds=tuple(kinds),
@@ -255,7 +271,11 @@ def _setup(entry: Any, where: str, slot_map: dict[int, list[Any]]) -> Setup:
     p_hi = np.array([_number(pickup, "x_max", where), _number(pickup, "y_max", where)])
     if np.any(p_lo >= p_hi):
         raise ModelFileError(f"{where}: the pick-up zone needs x_min < x_max and y_min < y_max")
-    carriers = [_box(c, f"{where} carrier {k + 1}") for k, c in enumerate(_list(entry, "carrier", where))]
+    carriers = [_box(c, f"{where} carrier {k + 1}", ("center", "size", "name"))
+                for k, c in enumerate(_list(entry, "carrier", where))]
+    check_known_keys(entry, ("id", "name", "base", "pickup", "carrier"), where)
+    check_known_keys(base, ("x", "y", "heading_deg"), f"{where} base")
+    check_known_keys(pickup, ("x_min", "x_max", "y_min", "y_max"), f"{where} pickup")
     c_lo = np.array([c[0] for c in carriers]).reshape(-1, 3)
     c_hi = np.array([c[1] for c in carriers]).reshape(-1, 3)
     slots = np.array(slot_map.get(sid, []), dtype=np.float64).reshape(-1, 3)
@@ -263,11 +283,12 @@ def _setup(entry: Any, where: str, slot_map: dict[int, list[Any]]) -> Setup:
                  pickup_lo=p_lo, pickup_hi=p_hi, slots=slots)
 
 
-def _box(entry: Any, where: str) -> tuple[FloatArray, FloatArray]:
+def _box(entry: Any, where: str, keys: tuple[str, ...]) -> tuple[FloatArray, FloatArray]:
     if not isinstance(entry, dict):
         raise ModelFileError(f"{where}: must be a table with center and size")
     center = _vec(entry, "center", 3, where)
     size = _vec(entry, "size", 3, where, positive=True)
+    check_known_keys(entry, keys, where)
     return center - size / 2, center + size / 2
 
 

@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from robocrane._checks import FloatArray, check_path
+from robocrane._files import check_known_keys
 from robocrane.errors import ModelFileError
 
 #: The joint structure of Table 2 that the closed-form kinematics relies on.
@@ -80,7 +81,7 @@ def _outer_window(data: dict[str, Any], lower: FloatArray, upper: FloatArray,
     where = f"{source} [outer_boom]"
     if not isinstance(table, dict):
         raise ModelFileError(f"{source}: outer_boom must be a table with min_angle_deg and/or max_angle_deg")
-    _known_keys(table, ("min_angle_deg", "max_angle_deg"), where)
+    check_known_keys(table, ("min_angle_deg", "max_angle_deg"), where)
     if not table:
         raise ModelFileError(f"{where}: give min_angle_deg and/or max_angle_deg (or drop the table)")
     scale = math.pi / 180.0
@@ -93,13 +94,6 @@ def _outer_window(data: dict[str, Any], lower: FloatArray, upper: FloatArray,
 _TOP_KEYS = ("name", "description", "representative", "lengths", "joints", "outer_boom")
 _LENGTH_KEYS = ("l1", "l3")
 _JOINT_KEYS = ("name", "kind", "lower", "upper", "home")
-
-
-def _known_keys(table: dict[str, Any], keys: tuple[str, ...], where: str) -> None:
-    """Refuse keys outside ``keys``: a misspelt key would otherwise be ignored without a word."""
-    unknown = [str(key) for key in table if key not in keys]
-    if unknown:
-        raise ModelFileError(f"{where}: unknown key(s) {', '.join(unknown)}; the keys are {', '.join(keys)}")
 
 
 def _number(table: dict[str, Any], key: str, where: str) -> float:
@@ -132,16 +126,16 @@ def spec_from_dict(data: dict[str, Any], source: str = "<dict>") -> CraneSpec:
     Raises:
         ModelFileError: Naming the file, the entry and what is wrong with it.
     """
-    for key, kind in (("name", str), ("description", str), ("representative", bool)):
-        if key in data and not isinstance(data[key], kind):
-            raise ModelFileError(f"{source}: {key} must be a {'string' if kind is str else 'boolean (true or false)'}, "
-                                 f"got {data[key]!r}")
+    for key, expected in (("name", str), ("description", str), ("representative", bool)):
+        if key in data and not isinstance(data[key], expected):
+            raise ModelFileError(f"{source}: {key} must be a "
+                                 f"{'string' if expected is str else 'boolean (true or false)'}, got {data[key]!r}")
     lengths = data.get("lengths")
     if not isinstance(lengths, dict):
         raise ModelFileError(f"{source}: missing [lengths] table with l1 and l3")
     l1 = _number(lengths, "l1", f"{source} [lengths]")
     l3 = _number(lengths, "l3", f"{source} [lengths]")
-    _known_keys(lengths, _LENGTH_KEYS, f"{source} [lengths]")
+    check_known_keys(lengths, _LENGTH_KEYS, f"{source} [lengths]")
     if l3 <= 0:
         raise ModelFileError(f"{source} [lengths]: l3 (inner boom) must be positive, got {l3}")
     joints = data.get("joints")
@@ -149,7 +143,7 @@ def spec_from_dict(data: dict[str, Any], source: str = "<dict>") -> CraneSpec:
         count = len(joints) if isinstance(joints, list) else 0
         raise ModelFileError(f"{source}: expected {len(TABLE2_KINDS)} [[joints]] entries (theta1, theta2, theta3, "
                              f"d4, d5, d6, d7 of Table 2), found {count}")
-    _known_keys(data, _TOP_KEYS, source)
+    check_known_keys(data, _TOP_KEYS, source)
     names, lower, upper, home = [], [], [], []
     for i, (joint, kind) in enumerate(zip(joints, TABLE2_KINDS, strict=True)):
         where = f"{source} joint {i + 1}"
@@ -160,7 +154,7 @@ def spec_from_dict(data: dict[str, Any], source: str = "<dict>") -> CraneSpec:
         name = joint.get("name")
         if not isinstance(name, str) or not name:
             raise ModelFileError(f"{where}: missing name")
-        _known_keys(joint, _JOINT_KEYS, f"{where} ({name})")
+        check_known_keys(joint, _JOINT_KEYS, f"{where} ({name})")
         scale = math.pi / 180.0 if kind == "revolute" else 1.0
         lo, hi = _number(joint, "lower", where) * scale, _number(joint, "upper", where) * scale
         h = _number(joint, "home", where) * scale

@@ -31,12 +31,19 @@ from pathlib import Path
 from typing import Any
 
 from robocrane._checks import check_path
+from robocrane._files import check_known_keys
 from robocrane.errors import InvalidInputError, ModelFileError
 from robocrane.localization.camera import Camera, intrinsic_matrix
 from robocrane.localization.frames import BasePose
 from robocrane.localization.site import PickupZone, SetupPosition, Site
 
 __all__ = ["camera_from_dict", "read_camera", "read_site", "site_from_dict"]
+
+
+#: The keys of a [camera] table: intrinsics (K, or fx, fy, cx, cy, skew), image size, and the pose (R and t, or
+#: position with look_at or rotation, and up).
+_CAMERA_KEYS = ("K", "fx", "fy", "cx", "cy", "skew", "width", "height", "R", "t", "position", "look_at", "rotation",
+                "up")
 
 
 def _load_toml(path: Path, what: str) -> dict[str, Any]:
@@ -86,6 +93,7 @@ def camera_from_dict(data: dict[str, Any], where: str = "<camera>") -> Camera:
     """
     if not isinstance(data, dict):
         raise InvalidInputError(f"data must be a dict (a parsed [camera] table), got {data!r}")
+    check_known_keys(data, _CAMERA_KEYS, where)
     try:
         if "K" in data:
             K = data["K"]
@@ -114,7 +122,9 @@ def read_camera(path: str | Path) -> Camera:
     """
     path = check_path(path, "camera file path")
     data = _load_toml(path, "camera")
-    return camera_from_dict(_table(data, "camera", str(path)), f"{path} [camera]")
+    table = _table(data, "camera", str(path))
+    check_known_keys(data, ("camera",), str(path))
+    return camera_from_dict(table, f"{path} [camera]")
 
 
 def _setup_from_dict(entry: Any, where: str) -> SetupPosition:
@@ -126,6 +136,10 @@ def _setup_from_dict(entry: Any, where: str) -> SetupPosition:
     where = f"{where} (id {setup_id})"
     base = _table(entry, "base", where)
     zone = _table(entry, "zone", where)
+    _table(entry, "camera", where)  # (required: missing before unknown)
+    check_known_keys(entry, ("id", "name", "base", "zone", "camera"), where)
+    check_known_keys(base, ("x", "y", "heading_deg"), f"{where} base")
+    check_known_keys(zone, ("x_min", "x_max", "y_min", "y_max", "z"), f"{where} zone")
     try:
         pose = BasePose(_number(base, "x", f"{where} base"), _number(base, "y", f"{where} base"),
                         math.radians(_number(base, "heading_deg", f"{where} base")))
@@ -165,6 +179,7 @@ def site_from_dict(data: dict[str, Any], source: str = "<site>", base_dir: Path 
     setups = data.get("setups")
     if not isinstance(setups, list) or not setups:
         raise ModelFileError(f"{source}: missing [[setups]] entries (one per crane setup position)")
+    check_known_keys(data, ("name", "crane", "setups"), source)
     positions = [_setup_from_dict(entry, f"{source} setup #{i + 1}") for i, entry in enumerate(setups)]
     ids = [p.id for p in positions]
     if len(set(ids)) != len(ids):

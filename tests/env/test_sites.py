@@ -76,11 +76,17 @@ def test_malformed_site_files(tmp_path: Path) -> None:
         "no workspace": good.replace("[workspace]", "[elsewhere]"),
         "bad size": good.replace("size = [6.0, 2.5, 3.0]", "size = [6.0, -2.5, 3.0]", 1),
         "unknown case setup": good.replace("case_setups = [1, 3, 4, 6]", "case_setups = [1, 9]"),
+        "misspelt top key": good.replace("case_setups = [1, 3, 4, 6]", "case_setups = [1, 3, 4, 6]\ncase_setup = [1]"),
+        "misspelt table key": good.replace("target_jitter = 0.5", "target_jitter = 0.5\ntarget_jiter = 0.1"),
+        "misspelt setup key": good.replace("[[setups]]", "[[setups]]\nheading = 3.0", 1),
     }
     messages = {
         "missing": "does not exist", "not toml": "not readable TOML", "storey letter": "use X",
         "no workspace": r"missing \[workspace\]", "bad size": "must be positive",
         "unknown case setup": "names setup 9",
+        "misspelt top key": r"misspelt_top_key.toml: unknown key\(s\) case_setup; the keys are name, case,",
+        "misspelt table key": r"\[scenarios\]: unknown key\(s\) target_jiter",
+        "misspelt setup key": r"setup 1: unknown key\(s\) heading; the keys are id, name, base, pickup, carrier",
     }
     for name, text in cases.items():
         path = tmp_path / f"{name.replace(' ', '_')}.toml"
