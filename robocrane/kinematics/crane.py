@@ -94,7 +94,8 @@ class Crane:
         spec = self.spec
         ends = []
         for value, fallback in ((min_angle, spec.lower[1] + spec.lower[2]), (max_angle, spec.upper[1] + spec.upper[2])):
-            if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float, np.floating))):
+            number = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
+            if value is not None and not number:
                 raise InvalidInputError(f"outer-boom window ends must be numbers of radians or None, got {value!r}")
             ends.append(float(fallback) if value is None else float(value))
         try:

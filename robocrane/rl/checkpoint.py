@@ -19,6 +19,7 @@ from typing import Any
 
 import torch
 
+from robocrane._checks import check_path
 from robocrane._files import output_file
 from robocrane.errors import InvalidInputError, ModelFileError
 from robocrane.rl.config import PPOConfig
@@ -140,7 +141,7 @@ def load_checkpoint(
             raise InvalidInputError(f"{name} must be an integer or None, got {wanted!r}")
     if expected_env is not None and not isinstance(expected_env, dict):
         raise InvalidInputError(f"expected_env must be a dict with 'id' and 'version', got {expected_env!r}")
-    source = Path(path)
+    source = check_path(path, "checkpoint path")
     payload = _read(source)
     try:
         config = PPOConfig.from_dict(payload["config"])

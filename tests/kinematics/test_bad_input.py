@@ -191,3 +191,9 @@ def test_ik_takes_numpy_scalars_and_refuses_booleans_for_tol_and_max_iter(crane:
         crane.ik(T, tol=True)  # a 1 m tolerance by accident
     with pytest.raises(InvalidInputError, match="max_iter must be a positive integer, got True"):
         crane.ik(T, method="qp", max_iter=True)
+
+
+def test_outer_boom_window_takes_numpy_numbers(crane: robocrane.Crane) -> None:
+    assert crane.with_outer_boom_window(np.int64(0), np.float32(1.5)).outer_boom_window == (0.0, pytest.approx(1.5))
+    with pytest.raises(InvalidInputError, match="outer-boom window ends must be numbers of radians or None"):
+        crane.with_outer_boom_window(True, None)

@@ -76,3 +76,9 @@ def test_checkpoint_arguments_and_contents(tmp_path, policy):
     torch.save(payload, tmp_path / "dim.pt")
     with pytest.raises(ModelFileError, match="obs_dim and act_dim must be positive integers"):
         load_checkpoint(tmp_path / "dim.pt")
+
+
+@pytest.mark.parametrize("path", [None, 123, b"policy.pt"])
+def test_a_checkpoint_path_must_be_a_path(path):
+    with pytest.raises(InvalidInputError, match="checkpoint path must be a str or path-like object"):
+        load_checkpoint(path)
