@@ -69,6 +69,17 @@ def holds_text(value: Any) -> bool:
     return False
 
 
+def holds_bool(value: Any) -> bool:
+    """True for booleans and nested lists, tuples or arrays holding them (numpy reads True as 1.0)."""
+    if isinstance(value, (bool, np.bool_)):
+        return True
+    if isinstance(value, np.ndarray):
+        return value.dtype.kind == "b" or (value.dtype.kind == "O" and holds_bool(value.ravel().tolist()))
+    if isinstance(value, (list, tuple)):
+        return any(holds_bool(v) for v in value)
+    return False
+
+
 def check_transform(value: Any, what: str, *, tol: float = 1e-9) -> FloatArray:
     """Return ``value`` as a 4x4 rigid homogeneous transform, or raise.
 
@@ -109,18 +120,21 @@ def check_path(path: Any, what: str) -> Path:
     raise InvalidInputError(f"{what} must be a str or path-like object, got {path!r}")
 
 
+def is_real(value: Any) -> bool:
+    """True for a real number, Python or numpy (ints and floats; not bools, whose arithmetic is 0 and 1)."""
+    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
+
+
 def check_real(value: Any, what: str) -> float:
     """``value`` as a float when it is a finite real number (Python or numpy, not bool), else InvalidInputError."""
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
-            or not math.isfinite(value):
+    if not is_real(value) or not math.isfinite(value):
         raise InvalidInputError(f"{what} must be finite, a real number (Python or numpy), got {value!r}")
     return float(value)
 
 
 def check_tol(tol: Any, what: str = "tol", *, positive: bool = False, unit: str = "") -> float:
     """``tol`` as a finite float that is ``>= 0`` (``> 0`` when ``positive``), or :class:`InvalidInputError`."""
-    if isinstance(tol, bool) or not isinstance(tol, (int, float, np.integer, np.floating)) \
-            or not math.isfinite(tol) or tol < 0 or (positive and tol == 0):
+    if not is_real(tol) or not math.isfinite(tol) or tol < 0 or (positive and tol == 0):
         need = "a positive" if positive else "a non-negative"
         raise InvalidInputError(f"{what} must be {need} finite number{unit}, got {tol!r}")
     return float(tol)

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from robocrane._checks import check_count
 from robocrane.env.kernel import LiftDynamics
 from robocrane.env.planner import solve_variant
 from robocrane.env.scenarios import ScenarioSet, sample_scenarios
@@ -50,9 +51,8 @@ def scenario_pool(world: LiftWorld, dynamics: LiftDynamics, size: int = 2048,
     """
     if isinstance(size, bool) or not isinstance(size, (int, np.integer)) or size < 1:
         raise InvalidInputError(f"pool_size must be a positive integer, got {size!r}")
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise InvalidInputError(f"pool_seed must be a non-negative integer, got {seed!r}")
-    key = _fingerprint(world, dynamics, int(size), int(seed))
+    seed = check_count(seed, "pool_seed")
+    key = _fingerprint(world, dynamics, int(size), seed)
     if key not in _CACHE:
         _CACHE[key] = _build(world, dynamics, int(size), int(seed))
     return _CACHE[key]

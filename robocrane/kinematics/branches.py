@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from robocrane._checks import FloatArray
+from robocrane._checks import FloatArray, is_real
 from robocrane.errors import InvalidInputError
 from robocrane.kinematics import scalar
 from robocrane.kinematics.planar import EPS_RAD, TAU, IKConstants, constants
@@ -87,7 +87,7 @@ def all_branches(crane: Crane, target: Any, q0: Any = None, *, extension: float 
         found = scalar.solve(k, nx, ny, nz, tuple(start.tolist()))
         ext = k.lim.d_min if found is None else sum(found[3:])
     else:
-        if isinstance(extension, bool) or not isinstance(extension, (int, float, np.integer, np.floating)):
+        if not is_real(extension):
             raise InvalidInputError(f"extension must be a number of metres or None, got {extension!r}")
         ext = float(extension)
         if not (math.isfinite(ext) and k.lim.d_min - 1e-12 <= ext <= k.lim.d_max + 1e-12):

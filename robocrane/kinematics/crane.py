@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from robocrane._checks import FloatArray, check_vector
+from robocrane._checks import FloatArray, check_vector, is_real
 from robocrane.dh.chain import DHChain
 from robocrane.dh.limits import JointLimits
 from robocrane.dh.link import DHLink
@@ -94,8 +94,7 @@ class Crane:
         spec = self.spec
         ends = []
         for value, fallback in ((min_angle, spec.lower[1] + spec.lower[2]), (max_angle, spec.upper[1] + spec.upper[2])):
-            number = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
-            if value is not None and not number:
+            if value is not None and not is_real(value):
                 raise InvalidInputError(f"outer-boom window ends must be numbers of radians or None, got {value!r}")
             ends.append(float(fallback) if value is None else float(value))
         try:

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
-from robocrane._checks import FloatArray, check_vector
+from robocrane._checks import FloatArray, check_vector, is_real
 from robocrane.errors import IKFailedError, InvalidInputError, UnknownBackendError
 from robocrane.kinematics import fast
 from robocrane.kinematics.planar import CACHE_ATTR, constants
@@ -155,8 +155,7 @@ def outer_window_violation(phi: float, window: tuple[float, float], method: str)
 
 def check_ik_tol(tol: Any) -> float:
     """An IK tolerance as a float; :class:`InvalidInputError` unless a positive finite number of metres."""
-    if isinstance(tol, bool) or not (isinstance(tol, (int, float, np.integer, np.floating)) and math.isfinite(tol)
-                                     and tol > 0):
+    if not (is_real(tol) and math.isfinite(tol) and tol > 0):
         raise InvalidInputError(f"tol must be a positive number of metres, got {tol!r}")
     return float(tol)
 

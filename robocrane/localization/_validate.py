@@ -6,22 +6,11 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from robocrane._checks import FloatArray, check_rotation, holds_text
+from robocrane._checks import FloatArray, check_rotation, holds_bool, holds_text
 from robocrane.errors import InvalidInputError
 
 if TYPE_CHECKING:  # pragma: no cover
     from robocrane.kinematics.crane import Crane
-
-
-def holds_bool(value: Any) -> bool:
-    """True for booleans and nested lists, tuples or arrays holding them (numpy reads True as 1.0)."""
-    if isinstance(value, (bool, np.bool_)):
-        return True
-    if isinstance(value, np.ndarray):
-        return value.dtype.kind == "b" or (value.dtype.kind == "O" and holds_bool(value.ravel().tolist()))
-    if isinstance(value, (list, tuple)):
-        return any(holds_bool(v) for v in value)
-    return False
 
 
 def real_matrix(value: Any, what: str, expected: str) -> FloatArray:

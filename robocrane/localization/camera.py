@@ -15,11 +15,10 @@ from typing import Any
 
 import numpy as np
 
-from robocrane._checks import FloatArray, check_vector, holds_text
+from robocrane._checks import FloatArray, check_vector, holds_bool, holds_text
 from robocrane.errors import InvalidInputError
 from robocrane.localization._validate import (
     distances,
-    holds_bool,
     pixel_pair,
     real_matrix,
     rotation_matrix,

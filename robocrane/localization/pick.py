@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from robocrane._checks import FloatArray, check_vector
+from robocrane._checks import FloatArray, check_vector, is_real
 from robocrane.errors import InvalidInputError
 from robocrane.kinematics.result import IKResult
 from robocrane.localization._validate import crane_or_none
@@ -120,9 +120,7 @@ def plan_pick(site: Site, setup_id: int, bbox: Any, z: float, clearance: float =
     box = check_vector(bbox, 4, "bbox", hint="x1, y1, x2, y2 in pixels")
     if box.ndim != 1:
         raise InvalidInputError(f"bbox must be one box (x1, y1, x2, y2), got shape {box.shape}")
-    if isinstance(clearance, bool) or not isinstance(clearance, (int, float, np.integer, np.floating)) \
-            or not math.isfinite(clearance) \
-            or clearance < 0:
+    if not is_real(clearance) or not math.isfinite(clearance) or clearance < 0:
         raise InvalidInputError(f"clearance must be a non-negative number of metres, got {clearance!r}")
     pixel = bbox_center(*box)
     point_site = setup.camera.back_project(pixel, z)

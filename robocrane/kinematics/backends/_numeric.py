@@ -30,7 +30,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
-from robocrane._checks import FloatArray
+from robocrane._checks import FloatArray, is_real
 from robocrane.errors import InvalidInputError
 from robocrane.kinematics.result import IKResult
 
@@ -148,8 +148,7 @@ def split_options(method: str, options: dict[str, Any], defaults: dict[str, Any]
     for name, value in merged.items():
         if name in ("restarts", "seed") or isinstance(defaults[name], (str, bool)):
             continue
-        number = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
-        if not (number and math.isfinite(value) and value >= 0):
+        if not (is_real(value) and math.isfinite(value) and value >= 0):
             raise InvalidInputError(f"option {name!r} of IK method {method!r} must be a non-negative number, "
                                     f"got {value!r}")
         if name == "max_step" and value == 0:
