@@ -27,7 +27,7 @@ except ImportError as _exc:  # pragma: no cover - exercised without the extra
         'robocrane.env needs gymnasium: pip install "robocrane[env]"') from _exc
 
 from robocrane.env.crane_env import CraneLiftEnv
-from robocrane.env.kernel import LiftDynamics
+from robocrane.env.step import LiftDynamics
 from robocrane.env.planner import ScriptedPlanner
 from robocrane.env.rewards import RewardParams
 from robocrane.env.scenarios import Scenario

@@ -37,7 +37,7 @@ def check_case(case: int, seed: int = 0, steps: int = 200) -> dict[str, Any]:
         for _ in range(steps):
             _, reward, terminated, truncated, info = env.step(env.action_space.sample())
             total += float(reward)
-            if not math.isfinite(float(reward)) or not env.observation_space.contains(env._get_obs()):
+            if not math.isfinite(float(reward)) or not env.observation_space.contains(env.observation()):
                 passed = False
                 messages.append("rollout: a reward or an observation left its space")
             if terminated or truncated:

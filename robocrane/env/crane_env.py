@@ -60,12 +60,12 @@ import numpy as np
 
 from robocrane._checks import check_seed, non_real_type
 from robocrane.env._build import MIN_START_DISTANCE, build_world, observation_space
-from robocrane.env.kernel import LiftDynamics
-from robocrane.env.load_ik import move
 from robocrane.env.pool import pool_index, scenario_pool
-from robocrane.env.rewards import RewardParams, step_reward
+from robocrane.env.rewards import RewardParams
 from robocrane.env.scenarios import ScenarioSet, from_scenario
 from robocrane.env.sites import LiftSite
+from robocrane.env.step import DRAW_BLOCK, OBS_SIZE, OUTCOME, STATE, LiftDynamics, observe, pack, step
+from robocrane.env.world import records
 from robocrane.errors import InvalidInputError
 
 __all__ = ["CraneLiftEnv"]
@@ -73,6 +73,8 @@ __all__ = ["CraneLiftEnv"]
 
 class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
     """The lifting task for one crane; see the module docstring for spaces, rewards and episode ends.
+
+    The step is :func:`robocrane.env.step.step` with one environment, the kernel of the vector env.
 
     Args:
         case: Case of section 5.1 (1-4) whose site is loaded when ``site`` is None.
@@ -102,24 +104,78 @@ class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
         self.dynamics = LiftDynamics(step_size=step_size, max_steps=max_steps, goal_tolerance=goal_tolerance,
                                      rewards=rewards if rewards is not None else RewardParams())
         self.pool, self.pool_stats = scenario_pool(self.world, self.dynamics, pool_size, pool_seed)
+        self._packed = pack(self.world, self.pool)
         self.observation_space = observation_space(self.world)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (3,), np.float32)
         self.episode_id = -1
-        site = self.world.site
-        self._obs_frame = tuple(site.obs_center.tolist() + (1.0 / site.obs_scale).tolist())
+        w = self.world
+        self._args = (w.geometry, w.params, w.setups, self.dynamics.record)
+        self._state = self._packed[:1].copy()
+        self._action = np.zeros((1, 3))
+        self._outcome = records(OUTCOME, 1)
+        self._obs = np.zeros((1, OBS_SIZE), dtype=np.float32)
+        self._no_pool = records(STATE, 0)
+        self._no_draws = np.zeros((1, DRAW_BLOCK))
         self.scenario_set: ScenarioSet = self.pool.take(np.array([0]))
-        self.path: list[tuple[float, ...]] = []
-        self.hook: tuple[float, ...] = (0.0, 0.0, 0.0)
-        self.start: tuple[float, ...] = self.hook
-        self.target: tuple[float, ...] = self.hook
-        self.q: tuple[float, ...] = (0.0,) * 7
-        self.v_tdm: tuple[float, ...] = self.hook
-        self.steps = 0
-        self.d = self.d0 = self.clear = 0.0
-        self._k = 0
-        self._others: tuple[tuple[float, ...], ...] = ()
+        self.path: list[tuple[float, ...]] = [self.hook]
         self._done = True
-        self._unpack(self.scenario_set)
+
+    # -- the episode's state, read from the kernel's record ----------------------------------------
+    @property
+    def hook(self) -> tuple[float, ...]:
+        """The hook [m, site]."""
+        return tuple(self._state["hook"][0].tolist())
+
+    @property
+    def start(self) -> tuple[float, ...]:
+        """The hook at the episode's start [m, site]."""
+        return tuple(self.scenario_set.start[0].tolist())
+
+    @property
+    def target(self) -> tuple[float, ...]:
+        """The hook's target [m, site]."""
+        return tuple(self._state["target"][0].tolist())
+
+    @property
+    def q(self) -> tuple[float, ...]:
+        """The crane's joint configuration, 7 values [rad, m]."""
+        return tuple(self._state["q"][0].tolist())
+
+    @property
+    def v_tdm(self) -> tuple[float, ...]:
+        """The unit vector from the initial hook to the target."""
+        return tuple(self._state["v_tdm"][0].tolist())
+
+    @property
+    def steps(self) -> int:
+        """Steps taken in this episode."""
+        return int(self._state["steps"][0])
+
+    @property
+    def d(self) -> float:
+        """The hook-target distance [m]."""
+        return float(self._state["d"][0])
+
+    @property
+    def d0(self) -> float:
+        """The hook-target distance at the start [m]."""
+        return float(self._state["d0"][0])
+
+    @property
+    def clear(self) -> float:
+        """The container's clearance [m] (0 at contact)."""
+        return float(self._state["clear"][0])
+
+    @property
+    def setup_row(self) -> int:
+        """The row of the episode's setup in ``world.setups``."""
+        return int(self._state["setup"][0])
+
+    @property
+    def others(self) -> np.ndarray:
+        """The centres of the other two containers ``(2, 3)`` [m]."""
+        out: np.ndarray = self.scenario_set.others[0].copy()
+        return out
 
     # -- gymnasium API -------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
@@ -128,48 +184,31 @@ class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
         scen = None if choice is None else self._chosen(choice)  # every check before any change of state
         super().reset(seed=seed)
         if scen is None:
-            scen = self.pool.take(pool_index(np.array([self.np_random.random()]), len(self.pool)))
+            index = pool_index(np.array([self.np_random.random()]), len(self.pool))
+            scen, packed = self.pool.take(index), self._packed[index]
+        else:
+            packed = pack(self.world, scen)
         self.scenario_set = scen
-        self._unpack(scen)
+        self._state[:] = packed
+        self.path = [self.hook]
         self.episode_id += 1
         self._done = False
-        return self._get_obs(), self._get_info(False, False, False)
+        return self.observation(), self._get_info(False, False, False)
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
         if self._done:
             raise InvalidInputError("step() called on an ended episode: call reset() first")
         if type(action) is np.ndarray and action.shape == (3,) and action.dtype.kind in "fiub":
-            ax, ay, az = action.tolist()
+            self._action[0] = action
         else:
-            ax, ay, az = _action_xyz(action)
-        if not math.isfinite(ax + ay + az):
+            self._action[0] = _action_xyz(action)
+        if step(*self._args, self._state, self._action, self._no_pool, self._no_draws, self._outcome, self._obs) < 0:
             raise InvalidInputError(f"action must be 3 finite numbers, got {action!r}")
-        w, dyn = self.world, self.dynamics
-        step = dyn.step_size
-        hx = self.hook[0] + min(max(ax, -1.0), 1.0) * step
-        hy = self.hook[1] + min(max(ay, -1.0), 1.0) * step
-        hz = self.hook[2] + min(max(az, -1.0), 1.0) * step
-        self.steps += 1
-        q, boom_dist = None, math.inf
-        if w.in_workspace(hx, hy, hz):
-            q, boom_dist = move(w, self._k, (hx, hy, hz), self.q)
-        exit_ = q is None
-        collision = False
-        if q is not None:
-            self.hook = (hx, hy, hz)
-            self.q = tuple(q)
-            self.clear = min(w.clearance(self._k, self._others, hx, hy, hz), boom_dist)
-            collision = self.clear <= 0.0
+        reward, terminated, truncated, success, collision, exit_ = self._outcome[0].item()
+        if not exit_:
             self.path.append(self.hook)
-        d_prev = self.d
-        self.d = self._distance()
-        success = not exit_ and not collision and self.d <= dyn.goal_tolerance
-        terminated = exit_ or collision or success
-        truncated = not terminated and self.steps >= dyn.max_steps
         self._done = terminated or truncated
-        cosine = self._cosine() if dyn.rewards.cr2 == "cosine" else 0.0  # (the progress reading does not use it)
-        reward = step_reward(dyn.rewards, d_prev, self.d, cosine, success, collision, exit_, truncated)
-        return self._get_obs(), reward, terminated, truncated, self._get_info(success, collision, exit_)
+        return self._obs[0].copy(), reward, terminated, truncated, self._get_info(success, collision, exit_)
 
     def render(self) -> np.ndarray | None:
         """A top and a side view of the site, the containers, the path and the crane (``rgb_array``)."""
@@ -179,6 +218,11 @@ class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
         from robocrane.env.render import render_rgb
 
         return render_rgb(self)
+
+    def observation(self) -> np.ndarray:
+        """The current observation (the 14 states of the module docstring), float32."""
+        observe(self.world.params, self._state, self._obs)
+        return self._obs[0].copy()
 
     # -- helpers -------------------------------------------------------------------------------
     def _chosen(self, choice: Any) -> ScenarioSet:
@@ -191,56 +235,17 @@ class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
         scen = from_scenario(self.world, choice)
         (sx, sy, sz), (tx, ty, tz) = scen.start[0].tolist(), scen.target[0].tolist()
         dx, dy, dz = tx - sx, ty - sy, tz - sz
-        gap = math.sqrt(dx * dx + dy * dy + dz * dz)  # as _distance() will find it
+        gap = math.sqrt(dx * dx + dy * dy + dz * dz)  # as the step will find it
         if gap < MIN_START_DISTANCE:
             raise InvalidInputError(f"the scenario's start is {gap:.3g} m from its target; at least "
                                     f"{MIN_START_DISTANCE} m are needed")
         return scen
 
-    def _unpack(self, scen: ScenarioSet) -> None:
-        w = self.world
-        self._k = int(scen.setup_row[0])
-        self.hook = tuple(float(v) for v in scen.start[0])
-        self.start = self.hook
-        self.target = tuple(float(v) for v in scen.target[0])
-        self.q = tuple(float(v) for v in scen.q_start[0])
-        self._others = tuple(w.grown_container(c) for c in scen.others[0])
-        self.steps = 0
-        self.d0 = self._distance()
-        self.v_tdm = tuple((t - s) / self.d0 for s, t in zip(self.start, self.target, strict=True))
-        self.d = self.d0
-        self.clear = min(w.clearance(self._k, self._others, *self.hook),
-                         w.boom_distance(self._k, self.q, *self.hook))
-        self.path = [self.hook]
-
-    def _distance(self) -> float:
-        hx, hy, hz = self.hook
-        tx, ty, tz = self.target
-        dx, dy, dz = tx - hx, ty - hy, tz - hz
-        return math.sqrt(dx * dx + dy * dy + dz * dz)
-
-    def _cosine(self) -> float:
-        if self.d <= 0.0:
-            return 0.0
-        return sum((t - h) * v for h, t, v in zip(self.hook, self.target, self.v_tdm, strict=True)) / self.d
-
-    def _get_obs(self) -> np.ndarray:
-        cx, cy, cz, sx, sy, sz = self._obs_frame
-        hx, hy, hz = self.hook
-        tx, ty, tz = self.target
-        d = self.d
-        lidar = self.world.lidar_range
-        if d > 0.0:
-            direction = ((tx - hx) / d, (ty - hy) / d, (tz - hz) / d)
-        else:
-            direction = (0.0, 0.0, 0.0)
-        obs = [(hx - cx) * sx, (hy - cy) * sy, (hz - cz) * sz, (tx - cx) * sx, (ty - cy) * sy, (tz - cz) * sz,
-               *direction, *self.v_tdm, d / self.d0, min(self.clear, lidar) / lidar]
-        return np.array(obs, dtype=np.float32)
-
     def _get_info(self, success: bool, collision: bool, exit_: bool) -> dict[str, Any]:
-        return {"is_success": success, "q": np.array(self.q), "collision": collision, "out_of_workspace": exit_,
-                "clearance": self.clear, "distance": self.d, "setup": self.world.setup_ids[self._k]}
+        st = self._state
+        return {"is_success": success, "q": st["q"][0].copy(), "collision": collision, "out_of_workspace": exit_,
+                "clearance": float(st["clear"][0]), "distance": float(st["d"][0]),
+                "setup": self.world.setup_ids[int(st["setup"][0])]}
 
 
 _OPTION_KEYS = ("scenario",)

@@ -5,7 +5,7 @@ the point above the target, straight down to the target. The traverse is either 
 arc around the crane's slew axis (angle and radius interpolated linearly, the short or the long way
 round), at the higher of the start and the target plus an extra height. :data:`VARIANTS` lists the
 combinations in the order they are tried; :func:`check_variants` runs a variant for many scenarios at
-once through the real step (:class:`~robocrane.env.kernel.LiftBatch`), so "solved" means the
+once through the real step (:class:`~robocrane.env.step.LiftBatch`), so "solved" means the
 environment itself reached the target without collision or working-space exit.
 
 The planner follows its polyline by moving straight at the next waypoint, at most ``step_size`` per
@@ -19,8 +19,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from robocrane.env.geometry import FloatArray
-from robocrane.env.kernel import LiftBatch, LiftDynamics, pack
+from robocrane.env.distances import FloatArray
+from robocrane.env.step import LiftBatch, LiftDynamics, pack
 from robocrane.env.scenarios import ScenarioSet
 from robocrane.env.world import LiftWorld
 
@@ -45,7 +45,8 @@ def waypoints(world: LiftWorld, scenarios: ScenarioSet, variant: np.ndarray, ste
     extra = np.array([VARIANTS[v][1] for v in variant])
     z_t = np.maximum(start[:, 2], target[:, 2]) + extra
     z_t = np.minimum(z_t, world.site.workspace_hi[2])
-    bx, by = world.base_xy[scenarios.setup_row, 0], world.base_xy[scenarios.setup_row, 1]
+    base = world.setups["slew_axis"][scenarios.setup_row]
+    bx, by = base[:, 0], base[:, 1]
     a0 = np.arctan2(start[:, 1] - by, start[:, 0] - bx)
     a1 = np.arctan2(target[:, 1] - by, target[:, 0] - bx)
     r0 = np.hypot(start[:, 1] - by, start[:, 0] - bx)
@@ -102,8 +103,8 @@ def check_variants(world: LiftWorld, dynamics: LiftDynamics, scenarios: Scenario
     for _ in range(dynamics.max_steps):
         actions = planner_actions(path, index, batch.hook, dynamics.step_size)
         result = batch.step(actions)
-        success |= running & result.success
-        running &= ~(result.terminated | result.truncated)
+        success |= running & result["success"]
+        running &= ~(result["terminated"] | result["truncated"])
         if not running.any():
             break
     return success

@@ -53,7 +53,7 @@ def render_figure(env: CraneLiftEnv) -> Any:
     site, world = env.world.site, env.world
     _boxes(top, site.box_lo, site.box_hi, site.box_kinds, axes=(0, 1))
     _boxes(side, site.box_lo, site.box_hi, site.box_kinds, axes=(0, 2))
-    setup = site.setups[env._k]
+    setup = site.setups[env.setup_row]
     for s in site.setups:
         used = s.id in site.case_setups
         top.plot(s.base.x, s.base.y, "^", color="black" if used else "0.7", ms=7)
@@ -65,8 +65,7 @@ def render_figure(env: CraneLiftEnv) -> Any:
         top.add_patch(_rect((c_lo[0], c_lo[1]), *(c_hi - c_lo)[:2], fc="0.3", ec="black"))
         side.add_patch(_rect((c_lo[0], c_lo[2]), c_hi[0] - c_lo[0], c_hi[2] - c_lo[2], fc="0.3", ec="black"))
     size = world.size
-    others = [np.array(b[:3]) + size for b in env._others]  # grown boxes back to centres
-    for center in others:
+    for center in env.others:
         _container(top, side, center, size, fc="tab:blue", alpha=0.6)
     start_c = np.array(env.start) - [0, 0, size[2] / 2]
     target_c = np.array(env.target) - [0, 0, size[2] / 2]
@@ -110,14 +109,14 @@ def save_episode(env: CraneLiftEnv, path: str | os.PathLike[str]) -> Path:
 
 
 def _booms(env: CraneLiftEnv) -> np.ndarray:
+    """The crane as a polyline [m, site]: the column's foot, the pivot, the knuckle and the tip."""
     w = env.world
-    k = env._k
-    bx, by = w.base_xy[k]
-    c, s = w.cos_h[k], w.sin_h[k]
-    kx, ky, kz = w.kin.knuckle(env.q)
-    knuckle = [bx + c * kx - s * ky, by + s * kx + c * ky, kz]
+    base = w.site.setups[env.setup_row].base
+    pivot = np.array([0.0, 0.0, w.crane.l1])
+    slew, luff = env.q[0], env.q[1]
+    knuckle = pivot + w.crane.l3 * np.array([np.cos(luff) * np.cos(slew), np.cos(luff) * np.sin(slew), -np.sin(luff)])
     tip = [env.hook[0], env.hook[1], env.hook[2] + w.rope_length]
-    return np.array([[bx, by, 0.0], [bx, by, w.kin.l1], knuckle, tip])
+    return np.array([[base.x, base.y, 0.0], base.site_from_crane(pivot), base.site_from_crane(knuckle), tip])
 
 
 def _rect(xy: tuple[float, float], width: float, height: float, **kw: Any) -> Any:

@@ -21,12 +21,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numpy as np
+from numba import njit
 
-from robocrane.env.geometry import BoolArray, FloatArray
 from robocrane.errors import InvalidInputError
 
-__all__ = ["RewardParams", "step_reward", "step_reward_batch"]
+__all__ = ["RewardParams", "step_reward"]
 
 _CR2_MODES = ("progress", "cosine")
 
@@ -72,12 +71,12 @@ class RewardParams:
             raise InvalidInputError(f"RewardParams.cr2 must be 'progress' or 'cosine', got {self.cr2!r}")
 
 
-def step_reward(params: RewardParams, d_prev: float, d: float, cosine: float, success: bool, collision: bool,
-                exit_: bool, truncated: bool) -> float:
-    """The reward of one step (plain Python floats).
+@njit(cache=True)
+def step_reward(dyn, d_prev, d, cosine, success, collision, exit_, truncated):  # type: ignore[no-untyped-def]
+    """The reward of one step.
 
     Args:
-        params: The magnitudes.
+        dyn: The step's settings (a :data:`robocrane.env.step.DYNAMICS` record: ``p1`` .. ``p7``, ``cosine``).
         d_prev: Hook-target distance before the step [m].
         d: Hook-target distance after the step [m].
         cosine: ``v_cdm . v_tdm`` after the step (used by the ``"cosine"`` reading of CR2).
@@ -86,36 +85,14 @@ def step_reward(params: RewardParams, d_prev: float, d: float, cosine: float, su
         exit_: DR6 fires.
         truncated: DR7 fires.
     """
-    cr2 = params.p2 * (d_prev - d) if params.cr2 == "progress" else params.p2 * cosine
-    reward = params.p1 * math.exp(-d / 10.0) + cr2 + params.p3
+    cr2 = dyn.p2 * cosine if dyn.cosine else dyn.p2 * (d_prev - d)
+    reward = dyn.p1 * math.exp(-d / 10.0) + cr2 + dyn.p3
     if success:
-        reward += params.p4
+        reward += dyn.p4
     if collision:
-        reward += params.p5
+        reward += dyn.p5
     if exit_:
-        reward += params.p6
+        reward += dyn.p6
     if truncated:
-        reward += params.p7
-    return reward
-
-
-def step_reward_batch(params: RewardParams, d_prev: FloatArray, d: FloatArray, cosine: FloatArray,
-                      success: BoolArray, collision: BoolArray, exit_: BoolArray, truncated: BoolArray) -> FloatArray:
-    """:func:`step_reward` for arrays of shape ``(N,)``.
-
-    The four end flags are mutually exclusive in the step (success needs a move without collision, a
-    collision needs a move, an exit is a refused move, truncation only an episode that did not end), so
-    each row gets at most one of p4..p7, added once as in :func:`step_reward` (adding 0.0 to the others
-    changes nothing).
-    """
-    reward: FloatArray = np.exp(d / -10.0)  # = exp(-d / 10), as the scalar reward
-    reward *= params.p1
-    if params.cr2 == "progress":
-        reward += params.p2 * (d_prev - d)
-    else:
-        reward += params.p2 * cosine
-    reward += params.p3
-    end = np.where(success, params.p4, np.where(collision, params.p5, np.where(exit_, params.p6,
-                                                                                np.where(truncated, params.p7, 0.0))))
-    reward += end
+        reward += dyn.p7
     return reward

@@ -14,9 +14,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from robocrane._checks import holds_text
-from robocrane.env.geometry import FloatArray, box_box_distance
-from robocrane.env.load_ik import move_batch
-from robocrane.env.world import MIN_START_DISTANCE, LiftWorld
+from robocrane.env.distances import FloatArray, box_distances
+from robocrane.env.load_ik import moves
+from robocrane.env.world import MIN_START_DISTANCE, LiftWorld, clearances
 from robocrane.errors import InvalidInputError
 
 __all__ = ["Scenario", "ScenarioSet", "sample_scenarios"]
@@ -107,11 +107,10 @@ def from_scenario(world: LiftWorld, scenario: Scenario) -> ScenarioSet:
     if others.shape != (2, 3):
         raise InvalidInputError(f"scenario.others must hold the 2 other containers, got {len(others)}")
     for point, what in ((start, "scenario.start"), (target, "scenario.target")):
-        if not world.in_workspace(*point.tolist()):
+        if not world.in_workspace(point):
             raise InvalidInputError(f"{what} {point.tolist()} m lies outside the site's workspace, "
-                                    f"from {list(world.ws_lo)} to {list(world.ws_hi)} m")
-    tip = np.array([world.tip_in_crane(k, *start.tolist())])
-    q, ok, _ = move_batch(world, np.array([k]), start[None], tip, np.array([world.crane.home], dtype=np.float64))
+                                    f"from {world.site.workspace_lo.tolist()} to {world.site.workspace_hi.tolist()} m")
+    q, ok, _ = move_from_home(world, np.array([k]), start[None])
     if not bool(ok[0]):
         raise InvalidInputError(f"the crane at setup {scenario.setup} cannot reach the start hook position "
                                 f"{start.tolist()} m")
@@ -138,15 +137,43 @@ def sample_scenarios(world: LiftWorld, rng: np.random.Generator, n: int, tries: 
     target, ok_target = _place_targets(world, rng, k, others, tries)
     ok &= ok_target
     target = np.where(ok[:, None], target, start)  # keep the arrays finite
-    ok &= world.in_workspace_batch(start) & world.in_workspace_batch(target)
+    ok &= world.in_workspace(start) & world.in_workspace(target)
     ok &= np.linalg.norm(target - start, axis=1) >= 2.0 * MIN_START_DISTANCE
-    home = np.broadcast_to(np.asarray(world.crane.home, dtype=np.float64), (n, 7)).copy()
-    q_start, ok_start, boom_start = move_batch(world, k, start, world.tips_in_crane(k, start), home)
-    _, ok_end = world.kin.solve_batch(world.tips_in_crane(k, target), home)
+    q_start, ok_start, boom_start = move_from_home(world, k, start)
+    _, ok_end, _ = move_from_home(world, k, target)
     ok &= ok_start & ok_end
     ok &= boom_start > 0.0
     rows = np.flatnonzero(ok)
     return ScenarioSet(k[rows], start[rows], target[rows], others[rows], q_start[rows], np.full(len(rows), -1))
+
+
+def move_from_home(world: LiftWorld, k: np.ndarray, hook: FloatArray) -> tuple[FloatArray, np.ndarray, FloatArray]:
+    """The load-aware IK (:func:`robocrane.env.load_ik.moves`) of hooks ``(n, 3)`` from the crane's home."""
+    n = len(hook)
+    home = np.broadcast_to(np.asarray(world.crane.home, dtype=np.float64), (n, 7)).copy()
+    q, ok, dist = np.empty((n, 7)), np.empty(n, dtype=np.bool_), np.empty(n)
+    moves(world.geometry, world.params, world.setups, np.ascontiguousarray(k, dtype=np.int64),
+          np.ascontiguousarray(hook, dtype=np.float64), home, q, ok, dist)
+    return q, ok, dist
+
+
+def box_distance(centers: FloatArray, half: FloatArray, lo: FloatArray, hi: FloatArray) -> FloatArray:
+    """Distances [m] between boxes ``(centers, half)`` and ``[lo, hi]``, broadcast over the leading axes (last: 3)."""
+    c, lo_b, hi_b = np.broadcast_arrays(centers, lo, hi)
+    rows = [np.ascontiguousarray(a, dtype=np.float64).reshape(-1, 3) for a in (c, lo_b, hi_b)]
+    out: FloatArray = box_distances(rows[0], np.ascontiguousarray(half, dtype=np.float64), rows[1], rows[2],
+                                    np.empty(len(rows[0])))
+    return out.reshape(c.shape[:-1])
+
+
+def _clearances(world: LiftWorld, k: np.ndarray, others: FloatArray, hook: FloatArray, ground: bool) -> FloatArray:
+    """:func:`robocrane.env.world.clearances` of containers under hooks ``(n, 3)``, others' centres ``(n, m, 3)``."""
+    n = len(hook)
+    lo = np.ascontiguousarray(others - world.size, dtype=np.float64)
+    hi = np.ascontiguousarray(others + world.size, dtype=np.float64)
+    out: FloatArray = clearances(world.params, world.setups, np.ascontiguousarray(k, dtype=np.int64), lo, hi,
+                                 np.ascontiguousarray(hook, dtype=np.float64), ground, np.empty(n))
+    return out
 
 
 def _first_true(ok: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -164,17 +191,18 @@ def _place_containers(world: LiftWorld, rng: np.random.Generator, k: np.ndarray,
     cand = np.empty((n, tries, 3, 3))
     cand[..., :2] = p_lo[:, None, None, :] + rng.random((n, tries, 3, 2)) * (p_hi - p_lo)[:, None, None, :]
     cand[..., 2] = half[2]
-    base = world.base_xy[k][:, None, None, :]
+    base = world.setups["slew_axis"][k][:, None, None, :]
     radial = np.hypot(*np.moveaxis(cand[..., :2] - base, -1, 0))
     order = np.argsort(radial, axis=2, kind="stable")
     cand = np.take_along_axis(cand, order[..., None], axis=2)
     lifted, others = cand[:, :, 0], cand[:, :, 1:]
     d_lo, d_hi = site.obstacle_distance
-    pair = box_box_distance(lifted[:, :, None], half, others - half, others + half)
+    pair = box_distance(lifted[:, :, None], half, others - half, others + half)
     ok = np.all((pair >= d_lo) & (pair <= d_hi), axis=2)
-    ok &= box_box_distance(others[:, :, 0], half, others[:, :, 1] - half, others[:, :, 1] + half) >= d_lo
+    ok &= box_distance(others[:, :, 0], half, others[:, :, 1] - half, others[:, :, 1] + half) >= d_lo
     flat = cand.reshape(n, tries * 3, 3) + np.array([0.0, 0.0, half[2]])  # hook over each container
-    static = np.stack([world.box_clearance_batch(world.static_lo[k], world.static_hi[k], flat[:, j])
+    none = np.zeros((n, 0, 3))
+    static = np.stack([_clearances(world, k, none, flat[:, j], False)
                        for j in range(tries * 3)], axis=1).reshape(n, tries, 3)
     ok &= (static[:, :, 0] <= d_hi) & np.all(static >= d_lo, axis=2)
     ok &= np.all(p_hi >= p_lo, axis=1)[:, None]
@@ -198,10 +226,7 @@ def _place_targets(world: LiftWorld, rng: np.random.Generator, k: np.ndarray, ot
     cand[..., :2] += site.target_jitter * (2.0 * rng.random((n, tries, 2)) - 1.0)
     c_lo, c_hi = site.target_clearance
     cand[..., 2] += c_lo + rng.random((n, tries)) * (c_hi - c_lo) + size[2]
-    grown_lo, grown_hi = world.grown_others(others, size)
-    box_lo = np.concatenate([world.static_lo[k], grown_lo], axis=2)
-    box_hi = np.concatenate([world.static_hi[k], grown_hi], axis=2)
-    clear = np.stack([world.clearance_batch(box_lo, box_hi, cand[:, j]) for j in range(tries)], axis=1)
+    clear = np.stack([_clearances(world, k, others, cand[:, j], True) for j in range(tries)], axis=1)
     ok = (clear >= site.min_target_clearance) & (count > 0)[:, None]
     first, found = _first_true(ok)
     return cand[np.arange(n), first], found

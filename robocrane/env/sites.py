@@ -20,7 +20,7 @@ import numpy as np
 
 from robocrane._checks import check_path
 from robocrane._files import check_known_keys
-from robocrane.env.geometry import FloatArray, merge_boxes
+from robocrane.env.distances import FloatArray, merge_boxes
 from robocrane.errors import InvalidInputError, ModelFileError
 from robocrane.localization.frames import BasePose
 

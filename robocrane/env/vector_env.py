@@ -1,15 +1,17 @@
 """``CraneLiftVectorEnv``: N lifting environments stepped together as numpy arrays, and :func:`make_vec`.
 
-A native :class:`gymnasium.vector.VectorEnv`: one call steps every environment through
-:class:`~robocrane.env.kernel.LiftBatch` (no Python loop over environments). Autoreset is gymnasium
+A native :class:`gymnasium.vector.VectorEnv`: one call of the compiled step kernel
+(:func:`robocrane.env.step.step`) steps every environment, autoreset included. Autoreset is gymnasium
 1.x's default **next-step** mode (``metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP``): the step
 after an environment terminated or truncated resets it, ignores its action and returns its first
 observation with reward 0 and ``terminated = truncated = False``.
 
 Seeding follows :class:`gymnasium.vector.SyncVectorEnv`: ``reset(seed=s)`` seeds environment ``i`` with
 ``s + i``, and each environment draws its scenarios from its own generator, so environment ``i``
-rolls out exactly like ``CraneLiftEnv`` reset with seed ``s + i`` and given the same actions. (Drawing
-the next scenario is one integer per *resetting* environment; the step itself has no loop.)
+rolls out exactly like ``CraneLiftEnv`` reset with seed ``s + i`` and given the same actions. (Each
+environment's uniform draws are taken from its generator in blocks of
+:data:`~robocrane.env.step.DRAW_BLOCK`: ``rng.random(B)`` yields the same numbers as B calls of
+``rng.random()``.)
 
 ``infos`` holds arrays for every environment (with gymnasium's ``_key`` masks, all True):
 ``is_success``, ``q`` ``(N, 7)``, ``collision``, ``out_of_workspace``, ``clearance`` [m], ``distance`` [m],
@@ -30,7 +32,8 @@ from gymnasium.vector.utils import batch_space
 
 from robocrane._checks import check_seed, non_real_type
 from robocrane.env._build import build_world, observation_space
-from robocrane.env.kernel import LiftBatch, LiftDynamics, pack
+from robocrane.env.step import DRAW_BLOCK, OBS_SIZE, OUTCOME, STATE, LiftDynamics, observe, pack, step
+from robocrane.env.world import records
 from robocrane.env.pool import pool_index, scenario_pool
 from robocrane.env.rewards import RewardParams
 from robocrane.env.scenarios import ScenarioSet
@@ -38,8 +41,6 @@ from robocrane.env.sites import LiftSite
 from robocrane.errors import InvalidInputError
 
 __all__ = ["CraneLiftVectorEnv", "make_vec"]
-
-_DRAW_BLOCK = 64
 
 
 class CraneLiftVectorEnv(VectorEnv):
@@ -77,14 +78,16 @@ class CraneLiftVectorEnv(VectorEnv):
         self.single_action_space = gym.spaces.Box(-1.0, 1.0, (3,), np.float32)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
-        self.batch = LiftBatch(self.world, self.dynamics, self.num_envs)
+        w = self.world
+        self._args = (w.geometry, w.params, w.setups, self.dynamics.record)
+        #: the state of every environment, :data:`robocrane.env.step.STATE` records ``(num_envs,)``
+        self.state = records(STATE, self.num_envs)
+        self._outcome = records(OUTCOME, self.num_envs)
+        self._obs = np.zeros((self.num_envs, OBS_SIZE), dtype=np.float32)
         self._packed = pack(self.world, self._pool)
         self._rngs: list[np.random.Generator] = []
-        # Each environment's scenario draws, taken from its generator in blocks: rng.random(B) yields the
-        # same numbers as B calls of rng.random(), so the scenarios equal those of CraneLiftEnv.
-        self._draws = np.zeros((self.num_envs, _DRAW_BLOCK))
-        self._draw_pos = np.full(self.num_envs, _DRAW_BLOCK)
-        self._done = np.zeros(self.num_envs, dtype=bool)
+        self._draws = np.zeros((self.num_envs, DRAW_BLOCK))
+        self._setup_ids = np.asarray(self.world.setup_ids)
         self._all = np.ones(self.num_envs, dtype=bool)
         self.render_mode = None
         self.first_seed: int | None = None  # used by the first reset() without a seed (set by make_vec)
@@ -120,46 +123,42 @@ class CraneLiftVectorEnv(VectorEnv):
                                     f"seeds, got {seed!r}")
         if seed is not None or not self._rngs:
             self._rngs = [seeding.np_random(s)[0] for s in seeds]
-            self._draw_pos[:] = _DRAW_BLOCK
-        rows = np.arange(self.num_envs)
-        self._load(rows)
-        self._done[:] = False
+            self._refill(np.arange(self.num_envs))
+        # every row starts its next pool scenario: the kernel's autoreset, with no action taken
+        self.state["done"] = True
+        observe_only = np.zeros((self.num_envs, 3))
+        self._run(observe_only)
+        self.state["done"] = False
         flags = np.zeros((3, self.num_envs), dtype=bool)  # success, collision, exit: three separate rows
-        return self.batch.observations(), self._infos(flags[0], flags[1], flags[2])
+        return self._obs.copy(), self._infos(flags[0], flags[1], flags[2])
 
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         """Step every environment; those that ended on the previous step are reset instead."""
         if not self._rngs:
             raise InvalidInputError("step() called before reset()")
-        acts = _actions(actions, self.num_envs)
-        result = self.batch.step(acts)
-        reset_rows = np.flatnonzero(self._done)
-        if len(reset_rows):
-            self._load(reset_rows)
-            result.reward[reset_rows] = 0.0
-            for flags in (result.terminated, result.truncated, result.success, result.collision, result.exit):
-                flags[reset_rows] = False
-        self._done = result.terminated | result.truncated
-        infos = self._infos(result.success, result.collision, result.exit)
-        return self.batch.observations(), result.reward, result.terminated, result.truncated, infos
+        out = self._outcome
+        self._run(_actions(actions, self.num_envs))
+        infos = self._infos(out["success"].copy(), out["collision"].copy(), out["exit"].copy())
+        return self._obs.copy(), out["reward"].copy(), out["terminated"].copy(), out["truncated"].copy(), infos
 
-    def _load(self, rows: np.ndarray) -> None:
-        at = self._draw_pos[rows]
-        empty = at >= _DRAW_BLOCK
-        if empty.any():
-            for i in rows[empty].tolist():
-                self._draws[i] = self._rngs[i].random(_DRAW_BLOCK)
-            at[empty] = 0
-        u = self._draws[rows, at]
-        self._draw_pos[rows] = at + 1
-        self.batch.load(rows, self._packed[pool_index(u, len(self.pool))])
+    def _run(self, acts: np.ndarray) -> None:
+        spent = step(*self._args, self.state, acts, self._packed, self._draws, self._outcome, self._obs)
+        if spent < 0:
+            row = -1 - spent
+            col = int(np.flatnonzero(~np.isfinite(acts[row]))[0])
+            raise InvalidInputError(f"actions must be finite, got {acts[row, col]} at [{row}, {col}]")
+        if spent:
+            self._refill(np.flatnonzero(self.state["draw"] >= DRAW_BLOCK))
+
+    def _refill(self, rows: np.ndarray) -> None:
+        for i in rows.tolist():
+            self._draws[i] = self._rngs[i].random(DRAW_BLOCK)
+        self.state["draw"][rows] = 0
 
     def _infos(self, success: np.ndarray, collision: np.ndarray, exit_: np.ndarray) -> dict[str, Any]:
-        b = self.batch
-        setup = np.asarray(self.world.setup_ids)[b.setup_row]
-        # success, collision and exit_ are the step's own arrays; q, clearance and distance views of the state
-        values = {"is_success": success, "q": b.q.copy(), "collision": collision, "out_of_workspace": exit_,
-                  "clearance": b.clear.copy(), "distance": b.d.copy(), "setup": setup}
+        st = self.state
+        values = {"is_success": success, "q": st["q"].copy(), "collision": collision, "out_of_workspace": exit_,
+                  "clearance": st["clear"].copy(), "distance": st["d"].copy(), "setup": self._setup_ids[st["setup"]]}
         infos: dict[str, Any] = {}
         for key, value in values.items():
             infos[key] = value
@@ -197,7 +196,8 @@ def make_vec(case: int = 1, num_envs: int = 8, seed: int | None = None, *, pool_
 
 
 def _actions(actions: Any, num_envs: int) -> np.ndarray:
-    """The actions as a finite float64 array ``(num_envs, 3)``, or one InvalidInputError saying what is wrong."""
+    """The actions as a float64 array ``(num_envs, 3)`` (the step kernel refuses non-finite ones), or one
+    InvalidInputError saying what is wrong."""
     if isinstance(actions, np.ndarray) and actions.dtype.kind in "fiub":
         acts = np.asarray(actions, dtype=np.float64)
     else:
@@ -213,9 +213,5 @@ def _actions(actions: Any, num_envs: int) -> np.ndarray:
     if acts.shape != (num_envs, 3):
         raise InvalidInputError(f"actions must have shape ({num_envs}, 3) (one hook displacement per environment), "
                                 f"got shape {acts.shape}")
-    finite = np.isfinite(acts)
-    if not finite.all():
-        row, col = (int(i) for i in np.argwhere(~finite)[0])
-        raise InvalidInputError(f"actions must be finite, got {acts[row, col]} at [{row}, {col}]")
     return acts
 

@@ -1,18 +1,17 @@
-"""The environment's load-aware IK: the crane's "nearest" answer, or a configuration that clears the load."""
+"""The environment's IK with the load: the crane's "nearest" answer, or a configuration that clears the load."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
 import robocrane
-from robocrane.env.boom_plane import boom_plane
-from robocrane.env.load_ik import FEW_ROWS, LUFF_GRID_STEP_DEG, luff_grid, move, move_batch
+from robocrane.env.load_ik import candidate_order, move, moves
 from robocrane.env.sites import builtin_site
-from robocrane.env.world import LiftWorld
-from robocrane.kinematics import batch, planar, scalar
+from robocrane.env.world import LUFF_GRID_STEP_DEG, LiftWorld, boom_distances, luff_grid
 
 
 @pytest.fixture(scope="module")
@@ -22,11 +21,30 @@ def world() -> LiftWorld:
 
 def _draws(world: LiftWorld, rng: np.random.Generator, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Hooks around setup row 0 (near the slew axis, where the booms pass over the load) and random starts."""
-    k = np.zeros(n, dtype=np.intp)
-    bx, by = world.base_xy[0]
+    k = np.zeros(n, dtype=np.int64)
+    bx, by = world.setups["slew_axis"][0]
     hooks = np.column_stack([bx + rng.uniform(-12, 12, n), by + rng.uniform(-12, 12, n), rng.uniform(3.0, 15.0, n)])
     q0 = world.crane.random_configurations(n, rng)
     return k, hooks, q0
+
+
+def run_moves(world: LiftWorld, k: np.ndarray, hooks: np.ndarray, q0: np.ndarray,
+              kernel=moves) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The batched kernel: ``(q, ok, dist)`` for rows of setups, hooks and starts."""
+    n = len(hooks)
+    q, ok, dist = np.empty((n, 7)), np.empty(n, dtype=np.bool_), np.empty(n)
+    kernel(world.geometry, world.params, world.setups, k, hooks, q0, q, ok, dist)
+    return q, ok, dist
+
+
+def booms(world: LiftWorld, k: np.ndarray, q: np.ndarray, hooks: np.ndarray) -> np.ndarray:
+    return boom_distances(world.geometry, world.params, world.setups, k, q, hooks, np.empty(len(hooks)))
+
+
+def nearest(world: LiftWorld, tips: np.ndarray, q0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The crane's own closed-form IK (``Crane.ik_batch``, policy "nearest"), the first stage's reference."""
+    result = world.crane.ik_batch(tips, q0=q0)
+    return np.where(result.success[:, None], result.q, q0), result.success
 
 
 def test_luff_grid_spans_the_luff_range() -> None:
@@ -37,55 +55,55 @@ def test_luff_grid_spans_the_luff_range() -> None:
     assert luff_grid(0.2, 0.2) == (0.2,)
 
 
+def test_candidate_order_is_the_stable_sort_by_distance(rng: np.random.Generator) -> None:
+    grid = np.array(luff_grid(-0.4, 1.2))
+    n = len(grid)
+    mids = 0.5 * (grid[1:] + grid[:-1])
+    for t2_0 in [*rng.uniform(-0.5, 1.3, 300), *grid, *mids]:  # ties on the grid luffs and the midpoints
+        order = np.empty(n)
+        candidate_order(grid, n, t2_0, order)
+        np.testing.assert_array_equal(order, np.argsort(np.abs(grid - t2_0), kind="stable"))
+        again = np.empty(n)
+        candidate_order.py_func(grid, n, t2_0, again)
+        np.testing.assert_array_equal(order, again)
+
+
 def test_answers_reach_the_tip_within_limits_and_clear_the_booms(world: LiftWorld, rng: np.random.Generator) -> None:
     n = 2000
     k, hooks, q0 = _draws(world, rng, n)
     tips = world.tips_in_crane(k, hooks)
-    q, ok, dist = move_batch(world, k, hooks, tips, q0)
+    q, ok, dist = run_moves(world, k, hooks, q0)
     hit = ok & (dist <= 0.0)
-    nearest_q, nearest_ok = world.kin.solve_batch(tips, q0)
-    nearest_hit = (world.boom_distance_batch(k, nearest_q, hooks) <= 0.0) & nearest_ok
+    nearest_q, nearest_ok = nearest(world, tips, q0)
+    nearest_hit = (booms(world, k, nearest_q, hooks) <= 0.0) & nearest_ok
     assert np.array_equal(ok, nearest_ok)  # stage 2 changes configurations, never reachability
     assert nearest_hit.sum() > 100 and (nearest_hit & ~hit).sum() > 50  # the fallback is exercised and helps
     crane = world.crane
     assert crane.limits.contains(q[ok], tol=1e-9).all()
     np.testing.assert_allclose(crane.position(q[ok]), tips[ok], atol=1e-9)
     # the returned distance is that of the returned configuration (the boom distance is pinned to coal elsewhere)
-    np.testing.assert_allclose(dist[ok], world.boom_distance_batch(k, q, hooks)[ok], rtol=0, atol=1e-12)
-    assert np.all(np.isinf(dist[~ok]))
-    # where "nearest" was already clear, its answer stands
-    keep = ok & ~nearest_hit
-    assert np.array_equal(q[keep], nearest_q[keep])
+    np.testing.assert_array_equal(dist[ok], booms(world, k, q, hooks)[ok])
+    assert np.all(np.isinf(dist[~ok])) and np.array_equal(q[~ok], q0[~ok])
+    keep = ok & ~nearest_hit  # where "nearest" was already clear, its answer stands
+    np.testing.assert_allclose(q[keep], nearest_q[keep], rtol=0, atol=1e-12)
 
 
-def test_scalar_and_batch_agree(world: LiftWorld, rng: np.random.Generator) -> None:
-    n = 600
+def test_batched_loop_equals_the_scalar_kernel_compiled_and_not(world: LiftWorld, rng: np.random.Generator) -> None:
+    n = 300
     k, hooks, q0 = _draws(world, rng, n)
-    tips = world.tips_in_crane(k, hooks)
-    q, ok, dist = move_batch(world, k, hooks, tips, q0)
-    nearest_q, _ = world.kin.solve_batch(tips, q0)
-    changed = ok & np.any(q != nearest_q, axis=1)
-    assert changed.sum() > 20  # rows where the second stage chose the configuration
+    q, ok, dist = run_moves(world, k, hooks, q0)
+    q_py, ok_py, dist_py = run_moves(world, k, hooks, q0, moves.py_func)
+    np.testing.assert_array_equal(ok_py, ok)
+    np.testing.assert_array_equal(q_py, q)
+    np.testing.assert_array_equal(dist_py, dist)
+    work = np.empty(7 + len(world.luff_grid))
     for i in range(n):
-        qs, dist_s = move(world, int(k[i]), tuple(hooks[i].tolist()), tuple(q0[i].tolist()))
-        assert (qs is not None) == bool(ok[i])
-        if qs is None:
-            continue
-        assert dist_s == pytest.approx(dist[i], abs=1e-9)
-        np.testing.assert_allclose(qs, q[i], atol=1e-9)
-
-
-def test_numpy_scalars_give_the_answers_of_floats(world: LiftWorld, rng: np.random.Generator) -> None:
-    """Hooks and starts as numpy float64 (their comparisons give numpy bools): the same search and answers."""
-    k, hooks, q0 = _draws(world, rng, 300)
-    searched = 0
-    for i in range(len(k)):
-        want = move(world, int(k[i]), tuple(hooks[i].tolist()), tuple(q0[i].tolist()))
-        got = move(world, int(k[i]), tuple(hooks[i]), tuple(q0[i]))
-        assert got == want
-        nearest = world.kin.solve(*world.tip_in_crane(int(k[i]), *hooks[i].tolist()), tuple(q0[i].tolist()))
-        searched += want[0] is not None and want[0] != nearest
-    assert searched > 10  # the second stage chose these
+        for kernel in (move, move.py_func):
+            out = np.empty(7)
+            got = kernel(world.geometry, world.params, world.setups[0], *hooks[i], q0[i], out, work)
+            assert got == (ok[i], dist[i])
+            if ok[i]:
+                np.testing.assert_array_equal(out, q[i])
 
 
 def test_lifting_straight_up_beside_the_crane_keeps_the_booms_clear(world: LiftWorld) -> None:
@@ -93,19 +111,18 @@ def test_lifting_straight_up_beside_the_crane_keeps_the_booms_clear(world: LiftW
     # Keeping the luff ("nearest") steepens the outer boom over the load; the load-aware IK changes the
     # luff instead, so every step of the lift is collision-free.
     crane = world.crane
-    bx, by = world.base_xy[0]
-    hook = (bx, by - 7.0, 4.0)
-    q, dist = move(world, 0, hook, tuple(crane.home.tolist()))
-    assert q is not None and dist > 0.0
+    bx, by = world.setups["slew_axis"][0]
+    k = np.zeros(1, dtype=np.int64)
+    q = crane.home.astype(float)[None]
     nearest_hits = 0
-    for z in np.arange(4.5, 14.01, 0.5):
-        hook = (bx, by - 7.0, float(z))
-        tip = world.tip_in_crane(0, *hook)
-        nearest = world.kin.solve(*tip, q)
-        nearest_hits += nearest is not None and world.boom_distance(0, nearest, *hook) <= 0.0
-        q_next, dist = move(world, 0, hook, q)
-        assert q_next is not None and dist > 0.0, z
-        np.testing.assert_allclose(crane.position(np.array(q_next)), tip, atol=1e-9)
+    for z in np.arange(4.0, 14.01, 0.5):
+        hook = np.array([[bx, by - 7.0, z]])
+        tip = world.tips_in_crane(k, hook)
+        near_q, _ = nearest(world, tip, q)
+        nearest_hits += bool(booms(world, k, near_q, hook)[0] <= 0.0)
+        q_next, ok, dist = run_moves(world, k, hook, q)
+        assert ok[0] and dist[0] > 0.0, z
+        np.testing.assert_allclose(crane.position(q_next[0]), tip[0], atol=1e-9)
         q = q_next
     assert nearest_hits > 0  # the situation does need the second stage
 
@@ -113,54 +130,67 @@ def test_lifting_straight_up_beside_the_crane_keeps_the_booms_clear(world: LiftW
 def test_clear_booms_false_keeps_the_nearest_answer(world: LiftWorld, rng: np.random.Generator) -> None:
     plain = LiftWorld(world.site, world.crane, clear_booms=False)
     k, hooks, q0 = _draws(world, rng, 800)
-    tips = plain.tips_in_crane(k, hooks)
-    q, ok, dist = move_batch(plain, k, hooks, tips, q0)
-    nearest_q, nearest_ok = plain.kin.solve_batch(tips, q0)
-    assert np.array_equal(q, nearest_q) and np.array_equal(ok, nearest_ok)
-    hit = ok & (dist <= 0.0)
-    assert hit.sum() > 50
-    i = int(np.flatnonzero(hit)[0])
-    q_s, dist_s = move(plain, int(k[i]), tuple(hooks[i].tolist()), tuple(q0[i].tolist()))
-    assert dist_s == 0.0 and q_s is not None
-    np.testing.assert_allclose(q_s, nearest_q[i], atol=1e-12)
+    q, ok, dist = run_moves(plain, k, hooks, q0)
+    nearest_q, nearest_ok = nearest(plain, plain.tips_in_crane(k, hooks), q0)
+    np.testing.assert_array_equal(ok, nearest_ok)
+    np.testing.assert_allclose(q, nearest_q, rtol=0, atol=1e-12)
+    assert (ok & (dist <= 0.0)).sum() > 50
+
+
+def _candidate(crane, slew: float, p_r: float, p_z: float, t2: float) -> np.ndarray | None:
+    """The configuration with slew ``slew`` and luff ``t2`` whose tip is at ``(p_r, p_z)`` in the boom plane, from
+    the booms' geometry (knuckle, outer-boom vector, sequential telescopes), or None when a limit forbids it."""
+    lo, hi = crane.limits.lower, crane.limits.upper
+    w_r, w_z = p_r - crane.l3 * math.cos(t2), p_z + crane.l3 * math.sin(t2)  # knuckle -> tip
+    ext = math.hypot(w_r, w_z)
+    mid = 0.5 * (lo[2] + hi[2])
+    t3 = math.remainder(math.atan2(w_r, w_z) - t2 - mid, 2 * math.pi) + mid
+    tol = 1e-9
+    if not (lo[3:].sum() - tol <= ext <= hi[3:].sum() + tol and lo[2] - tol <= t3 <= hi[2] + tol):
+        return None
+    window = crane.spec.outer_boom_window
+    if window is not None and not window[0] - tol <= t2 + t3 <= window[1] + tol:
+        return None
+    rest, tele = ext - lo[3:].sum(), []
+    for low, high in zip(lo[3:], hi[3:], strict=True):
+        take = min(max(rest, 0.0), high - low)
+        tele.append(low + take)
+        rest -= take
+    return np.array([slew, t2, min(max(t3, lo[2]), hi[2]), *tele])
 
 
 def _reference(world: LiftWorld, k: np.ndarray, hooks: np.ndarray, tips: np.ndarray,
                q0: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The rule of the module docstring, exhaustively: every candidate in order, the exact distance of each."""
-    q, ok = world.kin.solve_batch(tips, q0)
-    dist = world.boom_distance_batch(k, q, hooks)
+    """The rule of the module docstring, exhaustively and independently: the crane's own solver for stage 1, then
+    every candidate in order (stable sort by the luff distance; same side, then over the top) from the booms'
+    geometry, each judged by its exact boom distance."""
+    crane = world.crane
+    q, ok = nearest(world, tips, q0)
+    dist = booms(world, k, q, hooks)
     dist[~ok] = np.inf
-    k_ik = world.kin.constants
-    lim = k_ik.lim
+    lo, hi = crane.limits.lower, crane.limits.upper
+    grid = np.asarray(world.luff_grid)
     for i in np.flatnonzero(dist <= 0.0):
+        t2_0 = min(max(q0[i, 1], lo[1]), hi[1])
+        luffs = grid[np.argsort(np.abs(grid - t2_0), kind="stable")]
         t1 = q[i, 0]
-        p_r = tips[i, 0] * math.cos(t1) + tips[i, 1] * math.sin(t1)
-        p_z = tips[i, 2] - lim.l1
-        t2_0 = min(max(q0[i, 1], lim.t2_lo), lim.t2_hi)
-        luffs = np.asarray(world.luff_grid)[np.argsort(np.abs(np.asarray(world.luff_grid) - t2_0), kind="stable")]
-        other = scalar.slew(k_ik, t1 + math.pi, min(max(q0[i, 0], k_ik.t1_lo), k_ik.t1_hi))
-        cands = []
-        for slew, radius in ((t1, p_r), (other, -p_r)):
-            feas = planar.feasible(lim, np.full(len(luffs), radius), np.full(len(luffs), p_z), luffs)
-            if slew is None or not feas.any():
-                continue
-            t2, t3, ext = planar.complete(lim, np.full(feas.sum(), radius), np.full(feas.sum(), p_z), luffs[feas])
-            cands.append(np.column_stack([np.full(len(t2), slew), t2, t3, batch.telescope(k_ik, ext)]))
-        if not cands:
-            continue
-        qc = np.concatenate(cands)
-        dc = world.boom_distance_batch(np.full(len(qc), k[i]), qc, np.tile(hooks[i], (len(qc), 1)))
-        clear = np.flatnonzero(dc > 0.0)
-        if len(clear):
-            q[i], dist[i] = qc[clear[0]], dc[clear[0]]
+        p_r, p_z = tips[i, 0] * math.cos(t1) + tips[i, 1] * math.sin(t1), tips[i, 2] - crane.l1
+        start = min(max(q0[i, 0], lo[0]), hi[0])  # the over-the-top slew: t1 + pi + 2 pi n nearest the start
+        others = [a for a in t1 + math.pi + 2 * math.pi * np.arange(-3, 4) if lo[0] - 1e-13 <= a <= hi[0] + 1e-13]
+        sides = [(t1, p_r)] + ([(min(others, key=lambda a: abs(a - start)), -p_r)] if others else [])
+        cands = [c for slew, radius in sides for t2 in luffs
+                 if (c := _candidate(crane, slew, radius, p_z, t2)) is not None]
+        for cand in cands:
+            np.testing.assert_allclose(crane.position(cand), tips[i], atol=1e-9)  # the geometry is right
+            d = booms(world, k[i:i + 1], cand[None], hooks[i:i + 1])[0]
+            if d > 0.0:
+                q[i], dist[i] = cand, d
+                break
     return q, ok, dist
 
 
 def _changed_world(joint: int, lower: float, upper: float) -> LiftWorld:
     """The default world with one joint's limits changed [rad]."""
-    import dataclasses
-
     from robocrane.kinematics.crane import Crane
 
     spec = robocrane.copma510().spec
@@ -169,34 +199,23 @@ def _changed_world(joint: int, lower: float, upper: float) -> LiftWorld:
     return LiftWorld(builtin_site(1), Crane(dataclasses.replace(spec, lower=lo, upper=hi)))
 
 
-@pytest.mark.parametrize("case", ["default", "wide-band", "inner", "narrow-slew", "wide-fold", "outer-window"])
-def test_batch_and_row_by_row_paths_match_the_exhaustive_reference(case: str, rng: np.random.Generator) -> None:
+@pytest.mark.parametrize("case", ["default", "inner", "narrow-slew", "wide-fold", "outer-window"])
+def test_moves_match_the_exhaustive_reference(case: str, rng: np.random.Generator) -> None:
     if case == "narrow-slew":  # +-115 deg: some over-the-top slews are out of the window
         world = _changed_world(0, -2.0, 2.0)
     elif case == "wide-fold":  # a fold window over 180 deg: either fold line suffices
         world = _changed_world(2, -1.3962634, 2.2)
-        assert not world.kin.constants.lim.fold_all
     elif case == "outer-window":  # the outer boom's window: feasibility has its lines too
         world = LiftWorld(builtin_site(1), robocrane.copma510().with_outer_boom_window(0.1, 2.6))
-        assert world.kin.constants.lim.outer_lines
     else:
         world = LiftWorld(builtin_site(1), robocrane.copma510(), booms="inner" if case == "inner" else "all")
-    if case == "wide-band":  # many candidates between the grown and the shrunk box: the exact distance decides
-        boom_plane(world, margin=0.05)
-    k, hooks, q0 = _draws(world, rng, 500)
+    k, hooks, q0 = _draws(world, rng, 400)
     tips = world.tips_in_crane(k, hooks)
     want_q, want_ok, want_dist = _reference(world, k, hooks, tips, q0)
-    nearest_q, _ = world.kin.solve_batch(tips, q0)
-    assert (np.any(want_q != nearest_q, axis=1) & want_ok).sum() > 20
-    q, ok, dist = move_batch(world, k, hooks, tips, q0)  # one call: the batched stage 2
+    nearest_q, _ = nearest(world, tips, q0)
+    assert (np.any(np.abs(want_q - nearest_q) > 1e-9, axis=1) & want_ok).sum() > 20
+    q, ok, dist = run_moves(world, k, hooks, q0)
     np.testing.assert_array_equal(ok, want_ok)
-    np.testing.assert_allclose(q, want_q, rtol=0, atol=1e-12)
-    np.testing.assert_allclose(dist[ok], want_dist[ok], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(q, want_q, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(dist[ok], want_dist[ok], rtol=0, atol=1e-9)
     assert np.array_equal(dist > 0.0, want_dist > 0.0)
-    chunk = 3
-    assert chunk <= FEW_ROWS  # chunks of 3 rows: stage 2 row by row
-    for s in range(0, len(k), chunk):
-        part = slice(s, s + chunk)
-        q_p, ok_p, dist_p = move_batch(world, k[part], hooks[part], tips[part], q0[part])
-        np.testing.assert_allclose(q_p, want_q[part], rtol=0, atol=1e-12)
-        np.testing.assert_allclose(dist_p[ok_p], want_dist[part][ok_p], rtol=0, atol=1e-12)

@@ -9,7 +9,15 @@ import pytest
 
 import robocrane
 from robocrane.env.sites import builtin_site
-from robocrane.env.world import LiftWorld
+from robocrane.env.world import (
+    CONTACT_TOL,
+    LiftWorld,
+    boom_distance,
+    boom_distances,
+    clearance,
+    clearances,
+    tip_in_crane,
+)
 from robocrane.errors import InvalidInputError
 
 coal = pytest.importorskip("coal")
@@ -43,20 +51,26 @@ def test_clearance_matches_coal(world3: LiftWorld, rng: np.random.Generator) -> 
     site = world3.site
     n = 150
     k = rng.integers(len(site.setups), size=n)
-    base = world3.base_xy[k]
+    base = world3.setups["slew_axis"][k]
     hooks = np.column_stack([base + rng.uniform(-16, 16, (n, 2)), rng.uniform(2.0, 14.0, n)])
     others = np.stack([base + rng.uniform(-14, 14, (n, 2)) for _ in range(2)], axis=1)
     others = np.concatenate([others, np.full((n, 2, 1), world3.half[2])], axis=2)
-    grown_lo, grown_hi = world3.grown_others(others, world3.size)
-    box_lo = np.concatenate([world3.static_lo[k], grown_lo], axis=2)
-    box_hi = np.concatenate([world3.static_hi[k], grown_hi], axis=2)
-    batch = world3.clearance_batch(box_lo, box_hi, hooks)
+    lo, hi = others - world3.size, others + world3.size  # grown by the carried container's half size
+    got = clearances(world3.params, world3.setups, k, lo, hi, hooks, True, np.empty(n))
     ref = np.array([coal_clearance(world3, int(k[i]), others[i], hooks[i]) for i in range(n)])
     assert (ref == 0).sum() > 10 and (ref > 0).sum() > 50 and (ref < 6).sum() > 30  # contacts, clear, in range
-    np.testing.assert_allclose(batch, ref, atol=1e-7)
-    for i in range(n):
-        grown = tuple(world3.grown_container(c) for c in others[i])
-        assert world3.clearance(int(k[i]), grown, *hooks[i].tolist()) == pytest.approx(batch[i], abs=1e-12)
+    np.testing.assert_allclose(got, ref, atol=1e-7)
+    py = clearances.py_func(world3.params, world3.setups, k, lo, hi, hooks, True, np.empty(n))
+    np.testing.assert_array_equal(got, py)  # the batched loop run uncompiled
+    for i in range(n):  # the batched loop against the scalar kernel, compiled and not
+        args = (world3.params, world3.setups[k[i]], lo[i], hi[i], *hooks[i])
+        assert clearance(*args) == got[i] == clearance.py_func(*args)
+
+
+def booms(world: LiftWorld, k: np.ndarray, q: np.ndarray, hooks: np.ndarray) -> np.ndarray:
+    """:func:`boom_distances` of rows ``(k, q, hooks)``."""
+    return boom_distances(world.geometry, world.params, world.setups, np.asarray(k, dtype=np.int64), q, hooks,
+                          np.empty(len(hooks)))
 
 
 def test_boom_distances_match_coal(rng: np.random.Generator, coal_segment_box_distance) -> None:
@@ -65,14 +79,13 @@ def test_boom_distances_match_coal(rng: np.random.Generator, coal_segment_box_di
     inner = LiftWorld(builtin_site(1), crane, booms="inner")
     none = LiftWorld(builtin_site(1), crane, booms="none")
     n = 300
-    k = np.zeros(n, dtype=np.intp)
+    k = np.zeros(n, dtype=np.int64)
     q = crane.random_configurations(n, rng)
-    bx, by = world.base_xy[0]
+    bx, by = world.setups["slew_axis"][0]
     hooks = np.column_stack([bx + rng.uniform(-9, 9, n), by + rng.uniform(-9, 9, n), rng.uniform(1.0, 10.0, n)])
-    d_all = world.boom_distance_batch(k, q, hooks)
-    d_inner = inner.boom_distance_batch(k, q, hooks)
+    d_all, d_inner = booms(world, k, q, hooks), booms(inner, k, q, hooks)
     assert np.all(d_all <= d_inner)  # the outer boom only adds
-    assert np.all(np.isinf(none.boom_distance_batch(k, q, hooks)))
+    assert np.all(np.isinf(booms(none, k, q, hooks)))
     r = world.boom_half_width
     for i in range(n):
         pivot = np.array([bx, by, crane.l1])
@@ -82,11 +95,13 @@ def test_boom_distances_match_coal(rng: np.random.Generator, coal_segment_box_di
         hi = hooks[i] + [*world.half[:2], 0.0] + r
         ref_inner = coal_segment_box_distance(pivot, knuckle, lo, hi)
         ref_all = min(ref_inner, coal_segment_box_distance(knuckle, tip, lo, hi))
-        assert d_inner[i] == pytest.approx(ref_inner, abs=1e-6)
-        assert d_all[i] == pytest.approx(ref_all, abs=1e-6)
-        assert inner.boom_distance(0, tuple(q[i]), *hooks[i].tolist()) == pytest.approx(d_inner[i], abs=1e-12)
-        assert world.boom_distance(0, tuple(q[i]), *hooks[i].tolist()) == pytest.approx(d_all[i], abs=1e-12)
+        assert d_inner[i] == pytest.approx(ref_inner if ref_inner > CONTACT_TOL else 0.0, abs=1e-6)
+        assert d_all[i] == pytest.approx(ref_all if ref_all > CONTACT_TOL else 0.0, abs=1e-6)
+        args = (world.geometry, world.params, world.setups[0], q[i], *hooks[i])
+        assert boom_distance(*args) == d_all[i] == boom_distance.py_func(*args)
     assert (d_inner == 0).sum() > 5 and (d_inner > 0).sum() > 50 and (d_all == 0).sum() > (d_inner == 0).sum()
+    py = boom_distances.py_func(world.geometry, world.params, world.setups, k, q, hooks, np.empty(n))
+    np.testing.assert_array_equal(py, d_all)
 
 
 def inner_knuckle_site(world: LiftWorld, q: np.ndarray) -> np.ndarray:
@@ -107,34 +122,36 @@ def test_world_rejects_bad_settings() -> None:
 
 def test_boom_distances_of_every_setup_match_coal(world3: LiftWorld, rng: np.random.Generator,
                                                   coal_segment_box_distance) -> None:
-    """Every base heading (0, +-90, 180 deg), hooks near the booms, with and without ``base``; the booms' geometry."""
+    """Every base heading (0, +-90, 180 deg), hooks near the booms; the knuckle by the DH chain."""
     site, crane = world3.site, world3.crane
     n = 240
     k = np.arange(n) % len(site.setups)
     q = crane.random_configurations(n, rng)
-    base = world3.base_xy[k]
-    pivot0, step0 = world3._inner_boom(k, q, np.zeros((n, 3)), None)
-    knuckle0 = (pivot0 + step0).T
+    knuckles = np.array([site.setups[int(k[i])].base.site_from_crane(crane.chain.frames(q[i])[3][:3, 3])
+                         for i in range(n)])
+    pivots = np.column_stack([world3.setups["slew_axis"][k], np.full(n, crane.l1)])
     # hooks around the knuckles and the pivots: many near misses and contacts of both booms
-    near = np.where((np.arange(n) % 2 == 0)[:, None], knuckle0, np.column_stack([base, np.full(n, crane.l1)]))
+    near = np.where((np.arange(n) % 2 == 0)[:, None], knuckles, pivots)
     hooks = near + rng.uniform(-3.0, 3.0, (n, 3))
-    got = world3.boom_distance_batch(k, q, hooks)
-    np.testing.assert_array_equal(world3.boom_distance_batch(k, q, hooks, base), got)
-    pivot_rel, step = world3._inner_boom(k, q, hooks, base)  # relative to the hooks, axis-major
-    pivot, knuckle = pivot_rel.T + hooks, (pivot_rel + step).T + hooks
-    lo, hi = hooks + world3._boom_bounds[0, :, 0], hooks + world3._boom_bounds[1, :, 0]
+    got = booms(world3, k, q, hooks)
     r = world3.boom_half_width
     for i in range(n):
-        setup = site.setups[int(k[i])]
-        ref_knuckle = setup.base.site_from_crane(crane.chain.frames(q[i])[3][:3, 3])
-        np.testing.assert_allclose(knuckle[i], ref_knuckle, rtol=0, atol=1e-12)
-        np.testing.assert_allclose(pivot[i], [*base[i], crane.l1], rtol=0, atol=1e-12)
         box_lo = hooks[i] - [*world3.half[:2], world3.size[2]] - r
         box_hi = hooks[i] + [*world3.half[:2], 0.0] + r
-        np.testing.assert_allclose(np.concatenate([lo[i], hi[i]]), np.concatenate([box_lo, box_hi]), atol=1e-12)
         tip = hooks[i] + [0.0, 0.0, world3.rope_length]
-        ref = min(coal_segment_box_distance(pivot[i], ref_knuckle, box_lo, box_hi),
-                  coal_segment_box_distance(ref_knuckle, tip, box_lo, box_hi))
-        assert got[i] == pytest.approx(ref if ref > 1e-9 else 0.0, abs=1e-6)
-        assert world3.boom_distance(int(k[i]), tuple(q[i]), *hooks[i].tolist()) == pytest.approx(got[i], abs=1e-12)
+        ref = min(coal_segment_box_distance(pivots[i], knuckles[i], box_lo, box_hi),
+                  coal_segment_box_distance(knuckles[i], tip, box_lo, box_hi))
+        assert got[i] == pytest.approx(ref if ref > CONTACT_TOL else 0.0, abs=1e-6)
     assert (got == 0).sum() > 30 and (got > 0.5).sum() > 30 and len(set(k[got == 0].tolist())) == len(site.setups)
+
+
+def test_tips_in_crane_invert_the_base_pose(world3: LiftWorld, rng: np.random.Generator) -> None:
+    n = 100
+    k = np.arange(n) % len(world3.site.setups)
+    hooks = rng.uniform(-20, 20, (n, 3))
+    tips = world3.tips_in_crane(k, hooks)
+    for i in range(n):
+        back = world3.site.setups[int(k[i])].base.site_from_crane(tips[i])
+        np.testing.assert_allclose(back, hooks[i] + [0.0, 0.0, world3.rope_length], atol=1e-12)
+        args = (world3.setups[k[i]], world3.rope_length, *hooks[i])
+        assert tip_in_crane(*args) == tip_in_crane.py_func(*args)

@@ -1,0 +1,250 @@
+"""The lifting step: one compiled kernel over N environments, the engine of the single and the vector env.
+
+The state of N episodes is one numpy record array (dtype :data:`STATE`, one row per environment): setup row,
+step count, hook, target, the initial direction to the target, the start and current distance to it, the
+clearance, the joints, and the other two containers as boxes grown by the carried one's half size. A scenario
+pool is an array of the same records at their start (:func:`pack`), so starting an episode is one row copy.
+
+:func:`step` advances every row by one action, for every environment: clip the action to [-1, 1], move the
+hook by ``action * step_size`` [m per axis]; a hook outside the site's working box or a boom tip the crane's
+IK cannot reach from the current configuration within the joint limits is a working-space exit (DR6) and the
+hook stays where it was; otherwise the crane moves (:func:`robocrane.env.load_ik.move`), and the container's
+clearance (lidar) and the booms' distance decide a collision (DR5); a hook within ``goal_tolerance`` of the
+target without collision is a success (DR4); ``max_steps`` steps without an end truncate the episode (DR7).
+Given a pool, rows that ended on the previous step are reset instead (gymnasium's next-step autoreset): the
+row draws its scenario from its block of uniform draws, its action is ignored, its reward is 0.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+
+from robocrane.env.distances import FloatArray
+from robocrane.env.load_ik import move
+from robocrane.env.rewards import RewardParams, step_reward
+from robocrane.env.scenarios import ScenarioSet
+from robocrane.env.world import MIN_START_DISTANCE, LiftWorld, boom_distances, clearance, clearances, records
+from robocrane.errors import InvalidInputError
+
+__all__ = ["DRAW_BLOCK", "DYNAMICS", "OBS_SIZE", "OUTCOME", "STATE", "LiftBatch", "LiftDynamics", "observe",
+           "pack", "step"]
+
+#: Length of the observation: the paper's 14 states.
+OBS_SIZE = 14
+
+#: Uniform draws per environment and refill (the vector env's scenario draws, taken in blocks).
+DRAW_BLOCK = 64
+
+STATE = np.dtype([
+    ("setup", np.int64), ("steps", np.int64), ("draw", np.int64), ("done", np.bool_),
+    ("hook", np.float64, 3), ("target", np.float64, 3), ("v_tdm", np.float64, 3), ("d0", np.float64),
+    ("d", np.float64), ("clear", np.float64), ("q", np.float64, 7),
+    ("others_lo", np.float64, (2, 3)), ("others_hi", np.float64, (2, 3)),
+], align=True)
+
+OUTCOME = np.dtype([("reward", np.float64), ("terminated", np.bool_), ("truncated", np.bool_),
+                    ("success", np.bool_), ("collision", np.bool_), ("exit", np.bool_)], align=True)
+
+DYNAMICS = np.dtype([("step_size", np.float64), ("max_steps", np.int64), ("goal_tolerance", np.float64),
+                     ("p1", np.float64), ("p2", np.float64), ("p3", np.float64), ("p4", np.float64),
+                     ("p5", np.float64), ("p6", np.float64), ("p7", np.float64), ("cosine", np.bool_)], align=True)
+
+
+@dataclass(frozen=True)
+class LiftDynamics:
+    """Settings of the step shared by the single and the vectorized environment.
+
+    Attributes:
+        step_size: Hook displacement for an action of 1, per axis [m] (the paper's policy moved about
+            0.75 m per axis per step with actions below 1).
+        max_steps: Step limit of an episode (DR7 and truncation).
+        goal_tolerance: Hook-target distance that counts as reaching the target [m].
+        rewards: The reward magnitudes of Table 3.
+    """
+
+    step_size: float = 1.0
+    max_steps: int = 200
+    goal_tolerance: float = 0.5
+    rewards: RewardParams = field(default_factory=RewardParams)
+
+    def __post_init__(self) -> None:
+        for name in ("step_size", "goal_tolerance"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
+                    or value <= 0:
+                raise InvalidInputError(f"{name} must be a positive number of metres, got {value!r}")
+            object.__setattr__(self, name, float(value))
+        if isinstance(self.max_steps, bool) or not isinstance(self.max_steps, (int, np.integer)) \
+                or self.max_steps < 1:
+            raise InvalidInputError(f"max_steps must be a positive integer, got {self.max_steps!r}")
+        object.__setattr__(self, "max_steps", int(self.max_steps))
+        if not isinstance(self.rewards, RewardParams):
+            raise InvalidInputError(f"rewards must be a RewardParams, got {self.rewards!r}")
+
+    @property
+    def record(self) -> np.ndarray:
+        """These settings as a read-only :data:`DYNAMICS` record, shape (1,) (the step kernel's argument)."""
+        r = self.rewards
+        out = np.array([(self.step_size, self.max_steps, self.goal_tolerance, r.p1, r.p2, r.p3, r.p4, r.p5, r.p6,
+                         r.p7, r.cr2 == "cosine")], dtype=DYNAMICS).view(np.recarray)
+        out.flags.writeable = False
+        return out
+
+
+def pack(world: LiftWorld, scenarios: ScenarioSet) -> np.ndarray:
+    """Scenarios as :data:`STATE` rows at their start, ``(K,)``.
+
+    Raises:
+        InvalidInputError: If a scenario starts closer than 1 m to its target.
+    """
+    n = len(scenarios)
+    out = records(STATE, n)
+    diff = scenarios.target - scenarios.start
+    d0 = np.sqrt(np.einsum("nk,nk->n", diff, diff))
+    if n and d0.min() < MIN_START_DISTANCE:
+        raise InvalidInputError(f"a scenario starts {d0.min():.3g} m from its target; at least "
+                                f"{MIN_START_DISTANCE} m are needed")
+    out["setup"] = scenarios.setup_row
+    out["hook"], out["target"] = scenarios.start, scenarios.target
+    out["v_tdm"] = diff / np.maximum(d0, MIN_START_DISTANCE)[:, None]
+    out["d0"], out["d"] = d0, d0
+    out["q"] = scenarios.q_start
+    out["others_lo"], out["others_hi"] = scenarios.others - world.size, scenarios.others + world.size
+    k = np.ascontiguousarray(scenarios.setup_row, dtype=np.int64)
+    hook = np.ascontiguousarray(scenarios.start)
+    clear = clearances(world.params, world.setups, k, np.ascontiguousarray(out["others_lo"]),
+                       np.ascontiguousarray(out["others_hi"]), hook, True, np.empty(n))
+    booms = boom_distances(world.geometry, world.params, world.setups, k, np.ascontiguousarray(scenarios.q_start),
+                           hook, np.empty(n))
+    out["clear"] = np.minimum(clear, booms)
+    return out
+
+
+@njit(cache=True)
+def _step_one(g, world, setup, dyn, s, action, o, q_new, work):  # type: ignore[no-untyped-def]
+    """One environment's step: updates the state record ``s``, writes the outcome record ``o``."""
+    w, p = world[0], dyn[0]
+    nx = s.hook[0] + min(max(action[0], -1.0), 1.0) * p.step_size
+    ny = s.hook[1] + min(max(action[1], -1.0), 1.0) * p.step_size
+    nz = s.hook[2] + min(max(action[2], -1.0), 1.0) * p.step_size
+    s.steps += 1
+    moved = (w.ws_lo[0] <= nx <= w.ws_hi[0] and w.ws_lo[1] <= ny <= w.ws_hi[1]
+             and w.ws_lo[2] <= nz <= w.ws_hi[2])
+    boom_dist = math.inf
+    if moved:
+        moved, boom_dist = move(g, world, setup, nx, ny, nz, s.q, q_new, work)
+    collision = False
+    if moved:  # a refused move leaves hook, crane and clearance as they were
+        s.hook[0], s.hook[1], s.hook[2] = nx, ny, nz
+        s.q[:] = q_new
+        s.clear = min(clearance(world, setup, s.others_lo, s.others_hi, nx, ny, nz), boom_dist)
+        collision = s.clear <= 0.0
+    d_prev = s.d
+    dx, dy, dz = s.target[0] - s.hook[0], s.target[1] - s.hook[1], s.target[2] - s.hook[2]
+    d = math.sqrt(dx * dx + dy * dy + dz * dz)
+    s.d = d
+    success = moved and not collision and d <= p.goal_tolerance
+    terminated = not moved or collision or success
+    truncated = not terminated and s.steps >= p.max_steps
+    cosine = 0.0
+    if p.cosine and d > 0.0:
+        cosine = (dx * s.v_tdm[0] + dy * s.v_tdm[1] + dz * s.v_tdm[2]) / d
+    o.reward = step_reward(dyn[0], d_prev, d, cosine, success, collision, not moved, truncated)
+    o.terminated, o.truncated, o.success, o.collision, o.exit = terminated, truncated, success, collision, not moved
+    s.done = terminated or truncated
+
+
+@njit(cache=True)
+def _observe_one(world, s, obs):  # type: ignore[no-untyped-def]
+    """The 14 states of one environment into ``obs`` (order in :mod:`robocrane.env.crane_env`)."""
+    w = world[0]
+    inv_d = 1.0 / s.d if s.d > 0.0 else 0.0
+    for a in range(3):
+        obs[a] = (s.hook[a] - w.obs_center[a]) * w.obs_inv_scale[a]
+        obs[3 + a] = (s.target[a] - w.obs_center[a]) * w.obs_inv_scale[a]
+        obs[6 + a] = (s.target[a] - s.hook[a]) * inv_d
+        obs[9 + a] = s.v_tdm[a]
+    obs[12] = s.d / s.d0
+    obs[13] = min(s.clear, w.lidar_range) / w.lidar_range
+
+
+@njit(cache=True)
+def observe(world, state, obs):  # type: ignore[no-untyped-def]
+    """The observations of every row of ``state`` into ``obs`` ``(N, 14)`` float32."""
+    for i in range(state.shape[0]):
+        _observe_one(world, state[i], obs[i])
+
+
+@njit(cache=True)
+def step(g, world, setups, dyn, state, actions, pool, draws, outcome, obs):  # type: ignore[no-untyped-def]
+    """Advance every row of ``state`` ``(N,)`` by its action ``(N, 3)``; outcomes ``(N,)``, observations ``(N, 14)``.
+
+    With a non-empty ``pool`` (:func:`pack`), a row that ended on the previous step starts the pool row
+    ``min(floor(u * K), K - 1)`` instead, ``u`` its next draw of ``draws`` ``(N, DRAW_BLOCK)``.
+
+    Returns:
+        The number of rows that used their last draw (the caller refills their blocks), or ``-1 - i`` when
+        the action of row ``i`` is not finite (then nothing has changed).
+    """
+    for i in range(actions.shape[0]):
+        if not (math.isfinite(actions[i, 0]) and math.isfinite(actions[i, 1]) and math.isfinite(actions[i, 2])):
+            return -1 - i
+    q_new = np.empty(7)
+    work = np.empty(7 + world[0].n_grid)
+    spent = 0
+    size = pool.shape[0]
+    for i in range(state.shape[0]):
+        s, o = state[i], outcome[i]
+        if size > 0 and s.done:
+            at = s.draw
+            state[i] = pool[min(int(draws[i, at] * size), size - 1)]
+            s.draw = at + 1
+            spent += s.draw >= DRAW_BLOCK
+            o.reward = 0.0
+            o.terminated = o.truncated = o.success = o.collision = o.exit = False
+        else:
+            _step_one(g, world, setups[s.setup], dyn, s, actions[i], o, q_new, work)
+        _observe_one(world, s, obs[i])
+    return spent
+
+
+class LiftBatch:
+    """The state of N lifting episodes and its step, without autoreset (the pool builder's and planner's engine).
+
+    Args:
+        world: Site, crane and load.
+        dynamics: Step settings.
+        n: Number of environments.
+    """
+
+    def __init__(self, world: LiftWorld, dynamics: LiftDynamics, n: int) -> None:
+        self.world = world
+        self.dynamics = dynamics
+        self._dyn = dynamics.record
+        self.state = records(STATE, n)
+        self.outcome = records(OUTCOME, n)
+        self.obs = np.zeros((n, OBS_SIZE), dtype=np.float32)
+        self._no_pool = records(STATE, 0)
+        self._no_draws = np.zeros((n, 1))
+
+    def load(self, rows: np.ndarray, packed: np.ndarray) -> None:
+        """Start new episodes in environments ``rows`` from packed scenarios (:func:`pack`), one per row."""
+        self.state[rows] = packed
+
+    @property
+    def hook(self) -> FloatArray:
+        """The hooks ``(N, 3)`` [m] (a view of the state)."""
+        out: FloatArray = self.state["hook"]
+        return out
+
+    def step(self, actions: FloatArray) -> np.ndarray:
+        """Advance every environment by one action ``(N, 3)``; the :data:`OUTCOME` records ``(N,)``."""
+        w = self.world
+        step(w.geometry, w.params, w.setups, self._dyn, self.state, actions, self._no_pool, self._no_draws,
+             self.outcome, self.obs)
+        return self.outcome
+
