@@ -36,8 +36,8 @@ def vec_pair() -> tuple[CraneLiftVectorEnv, CraneLiftVectorEnv]:
 
 
 def _state(env: CraneLiftEnv) -> tuple[Any, ...]:
-    return (env.hook, env.start, env.target, env.q, env.v_tdm, env.steps, env.d, env.d0, env.clear, env._k,
-            env._others, env._done, env.episode_id, list(env.path), env.scenario_set.start.tolist(),
+    return (env.hook, env.start, env.target, env.q, env.v_tdm, env.steps, env.d, env.d0, env.clear, env.setup_row,
+            env.others.tolist(), env._done, env.episode_id, list(env.path), env.scenario_set.start.tolist(),
             env.np_random.bit_generator.state)
 
 

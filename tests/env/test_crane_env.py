@@ -64,7 +64,7 @@ def test_lidar_sees_the_nearest_other_container() -> None:
     env = CraneLiftEnv(case=1, booms="none")  # the booms are nearer (next test)
     env.reset(options={"scenario": Scenario(1, (4.0, -14.0, 7.5), TARGET, OTHERS)})
     assert env.clear == pytest.approx(math.hypot(2.5, 1.5))
-    assert env._get_obs()[13] == pytest.approx(math.hypot(2.5, 1.5) / 6.0, abs=1e-7)
+    assert env.observation()[13] == pytest.approx(math.hypot(2.5, 1.5) / 6.0, abs=1e-7)
 
 
 def test_lidar_sees_the_booms(env: CraneLiftEnv, coal_segment_box_distance) -> None:
@@ -82,7 +82,7 @@ def test_lidar_sees_the_booms(env: CraneLiftEnv, coal_segment_box_distance) -> N
     best = min(coal_segment_box_distance(pivot, knuckle, lo, hi), coal_segment_box_distance(knuckle, tip, lo, hi))
     assert 0.0 < best < math.hypot(2.5, 1.5)
     assert env.clear == pytest.approx(best, abs=1e-6)
-    assert env._get_obs()[13] == pytest.approx(best / 6.0, abs=1e-6)
+    assert env.observation()[13] == pytest.approx(best / 6.0, abs=1e-6)
 
 
 def test_info_carries_an_executable_configuration(env: CraneLiftEnv) -> None:

@@ -7,7 +7,7 @@ import pytest
 
 import robocrane
 from robocrane.env import CraneLiftEnv, Scenario, ScriptedPlanner
-from robocrane.env.kernel import LiftDynamics
+from robocrane.env.step import LiftDynamics
 from robocrane.env.planner import VARIANTS, solve_variant, waypoints
 from robocrane.env.render import run_episode
 from robocrane.env.scenarios import from_scenario

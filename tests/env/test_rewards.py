@@ -9,7 +9,10 @@ import numpy as np
 import pytest
 
 from robocrane.env import CraneLiftEnv, RewardParams, Scenario, make_vec
-from robocrane.env.rewards import step_reward, step_reward_batch
+from robocrane.env.rewards import step_reward
+from robocrane.env.scenarios import from_scenario
+from robocrane.env.step import LiftBatch, LiftDynamics, pack
+from robocrane.env.world import LiftWorld
 from robocrane.errors import InvalidInputError
 
 OTHERS = ((12.0, -19.0, 1.5), (0.0, -19.0, 1.5))
@@ -97,41 +100,48 @@ def test_dr6_move_the_crane_cannot_make(env: CraneLiftEnv) -> None:
     assert reward == pytest.approx(0.1 * math.exp(-d / 10.0) + 0.0 - 0.1 - 10.0, abs=1e-12)
 
 
+def one_step(world: LiftWorld, dynamics: LiftDynamics, scenario: Scenario, action: list[float]) -> np.ndarray:
+    """The outcome record of one step of the step kernel (one environment) from ``scenario``."""
+    batch = LiftBatch(world, dynamics, 1)
+    batch.load(np.arange(1), pack(world, from_scenario(world, scenario)))
+    return batch.step(np.array([action], dtype=np.float64))[0]
+
+
 def test_dr6_leaving_the_site(env: CraneLiftEnv) -> None:
-    assert env.world.site.workspace_hi[2] == 24.0
-    env.reset(options={"scenario": Scenario(1, (4.0, -14.0, 5.0), TARGET, OTHERS)})
-    env.world.ws_hi = (61.0, 40.0, 5.4)  # a lower ceiling for this test only
-    try:
-        _, _, terminated, _, info = env.step(np.array([0.0, 0.0, 0.5]))
-    finally:
-        env.world.ws_hi = (61.0, 40.0, 24.0)
-    assert terminated and info["out_of_workspace"]
+    site = dataclasses.replace(env.world.site, workspace_hi=np.array([61.0, 40.0, 5.4]))  # a lower ceiling
+    world = LiftWorld(site, env.world.crane)
+    out = one_step(world, env.dynamics, Scenario(1, (4.0, -14.0, 5.0), (3.0, 1.25, 5.0), OTHERS), [0.0, 0.0, 0.5])
+    assert out.terminated and out.exit and not out.collision
 
 
-def test_dr7_step_limit_truncates() -> None:
-    short = CraneLiftEnv(case=1)
-    short.dynamics = dataclasses.replace(short.dynamics, max_steps=1)  # (a pool needs longer episodes)
+def test_dr7_step_limit_truncates(env: CraneLiftEnv) -> None:
+    dynamics = dataclasses.replace(env.dynamics, max_steps=1)  # (a pool needs longer episodes)
     start = (4.0, -14.0, 5.0)
-    short.reset(options={"scenario": Scenario(1, start, TARGET, OTHERS)})
-    _, reward, terminated, truncated, _ = short.step(np.array([0.0, 0.0, 0.5]))
+    out = one_step(env.world, dynamics, Scenario(1, start, TARGET, OTHERS), [0.0, 0.0, 0.5])
     d0, d = dist(start, TARGET), dist((4.0, -14.0, 5.5), TARGET)
-    assert truncated and not terminated
-    assert reward == pytest.approx(0.1 * math.exp(-d / 10.0) + 0.1 * (d0 - d) - 0.1 - 5.0, abs=1e-12)
+    assert out.truncated and not out.terminated
+    assert out.reward == pytest.approx(0.1 * math.exp(-d / 10.0) + 0.1 * (d0 - d) - 0.1 - 5.0, abs=1e-12)
 
 
-def test_batch_reward_equals_the_scalar_one(rng: np.random.Generator) -> None:
+def test_reward_kernel_equals_the_uncompiled_function(rng: np.random.Generator) -> None:
     n = 64
     d_prev, d, cosine = rng.uniform(0, 30, n), rng.uniform(0, 30, n), rng.uniform(-1, 1, n)
     outcome = rng.choice(5, n)  # none, success, collision, exit, truncated: one per row, as in the step
     flags = np.array([outcome == i for i in range(1, 5)])
     for params in (P, RewardParams(cr2="cosine", p1=0.05, p4=3.0)):
-        batch = step_reward_batch(params, d_prev, d, cosine, *flags)
-        scalar = [step_reward(params, d_prev[i], d[i], cosine[i], *flags[:, i]) for i in range(n)]
-        np.testing.assert_allclose(batch, scalar, rtol=0, atol=1e-12)
+        dyn = LiftDynamics(rewards=params).record[0]
+        for i in range(n):
+            args = (dyn, d_prev[i], d[i], cosine[i], *flags[:, i].tolist())
+            assert step_reward(*args) == pytest.approx(step_reward.py_func(*args), abs=1e-15)
+        end = np.select(flags, [params.p4, params.p5, params.p6, params.p7], 0.0)
+        cr2 = params.p2 * (cosine if params.cr2 == "cosine" else d_prev - d)
+        by_hand = params.p1 * np.exp(-d / 10.0) + cr2 + params.p3 + end
+        got = [step_reward(dyn, d_prev[i], d[i], cosine[i], *flags[:, i].tolist()) for i in range(n)]
+        np.testing.assert_allclose(got, by_hand, rtol=0, atol=1e-12)
 
 
 def test_the_step_ends_an_episode_for_one_reason_at_most() -> None:
-    # step_reward_batch adds one of p4..p7 per row: the kernel's end flags must exclude each other
+    # the end flags exclude each other: each row gets one of p4..p7 at most
     envs = make_vec(3, 64, seed=3, max_steps=20)
     envs.reset()
     counts = np.zeros(4, dtype=int)
@@ -146,7 +156,8 @@ def test_the_step_ends_an_episode_for_one_reason_at_most() -> None:
 def test_progress_cannot_be_farmed_by_crossing_the_target() -> None:
     # hovering across the target: the progress reading sums to the net approach, the cosine one grows
     d = [1.0, 0.5, 0.5, 0.5, 0.5]  # 0.5 m before, then 0.5 m beyond, before, beyond...
-    progress = sum(step_reward(P, a, b, 1.0, False, False, False, False) - (0.1 * math.exp(-b / 10) - 0.1)
+    dyn = LiftDynamics().record[0]
+    progress = sum(step_reward(dyn, a, b, 1.0, False, False, False, False) - (0.1 * math.exp(-b / 10) - 0.1)
                    for a, b in zip(d, d[1:], strict=False))
     assert progress == pytest.approx(0.1 * (d[0] - d[-1]))
 

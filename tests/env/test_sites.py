@@ -55,7 +55,7 @@ def test_scenarios_follow_the_rules(case: int, rng: np.random.Generator) -> None
     lifted = scen.start - [0.0, 0.0, world.half[2] + world.site.start_clearance]
     pair = np.linalg.norm(np.maximum(np.abs(lifted[:, None] - scen.others) - world.size, 0.0), axis=2)
     assert pair.min() >= 1.2 and pair.max() <= 27.0   # section 5.1: 1.2 m to 27 m
-    base = world.base_xy[scen.setup_row]
+    base = world.setups["slew_axis"][scen.setup_row]
     r_lifted = np.hypot(*(lifted[:, :2] - base).T)
     r_others = np.hypot(*np.moveaxis(scen.others[:, :, :2] - base[:, None], 2, 0))
     assert np.all(r_lifted[:, None] <= r_others)     # the crane lifts the nearest container

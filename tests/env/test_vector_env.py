@@ -86,7 +86,7 @@ def test_every_step_is_a_command_the_crane_can_execute() -> None:
     _, info = envs.reset()
     rng = np.random.default_rng(8)
     ended = np.zeros(n, dtype=bool)
-    hook, q = envs.batch.hook.copy(), info["q"]
+    hook, q = envs.state["hook"].copy(), info["q"]
     moved_rows = 0
     for _ in range(60):
         obs, _, terminated, truncated, info = envs.step(rng.uniform(-1, 1, (n, 3)).astype(np.float32))
@@ -94,15 +94,15 @@ def test_every_step_is_a_command_the_crane_can_execute() -> None:
         stepped = ~ended
         refused = stepped & info["out_of_workspace"]
         np.testing.assert_array_equal(info["q"][refused], q[refused])
-        np.testing.assert_array_equal(envs.batch.hook[refused], hook[refused])
+        np.testing.assert_array_equal(envs.state["hook"][refused], hook[refused])
         moved = stepped & ~info["out_of_workspace"]
         moved_rows += int(moved.sum())
         for i in np.flatnonzero(stepped):
             setup = world.site.setups[world.setup_ids.index(info["setup"][i])]
             tip = setup.base.site_from_crane(crane.position(info["q"][i]))
-            np.testing.assert_allclose(tip, envs.batch.hook[i] + [0.0, 0.0, world.rope_length], rtol=0, atol=1e-9)
+            np.testing.assert_allclose(tip, envs.state["hook"][i] + [0.0, 0.0, world.rope_length], rtol=0, atol=1e-9)
         ended = terminated | truncated
-        hook, q = envs.batch.hook.copy(), info["q"]
+        hook, q = envs.state["hook"].copy(), info["q"]
     assert moved_rows > 0.8 * 60 * n
 
 
@@ -116,7 +116,7 @@ def test_autoreset_is_next_step() -> None:
     obs, reward, terminated, truncated, _ = envs.step(down)
     assert reward[0] == 0.0 and not terminated[0] and not truncated[0]  # the reset step
     assert obs[0, 12] == 1.0  # a fresh episode: distance ratio 1
-    assert envs.batch.steps[0] == 0
+    assert envs.state["steps"][0] == 0
 
 
 def test_spaces_and_info_masks() -> None:
