@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 from numba import njit
 
@@ -52,7 +53,9 @@ def geometry(crane: object) -> np.ndarray:
     for i, (phi, c, s, sign, _, _) in enumerate(lim.outer_lines):
         g["outer_phi"][i], g["outer_cos"][i], g["outer_sin"][i], g["outer_sign"][i] = phi, c, s, sign
     g["n_outer_breaks"] = len(lim.outer_breaks)
-    out = np.array([g], dtype=GEOMETRY).view(np.recarray)
+    out = np.array([g], dtype=GEOMETRY)
+    if numba.config.DISABLE_JIT:
+        out = out.view(np.recarray)
     out.flags.writeable = False
     return out
 

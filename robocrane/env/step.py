@@ -89,8 +89,9 @@ class LiftDynamics:
     def record(self) -> np.ndarray:
         """These settings as a read-only :data:`DYNAMICS` record, shape (1,) (the step kernel's argument)."""
         r = self.rewards
-        out = np.array([(self.step_size, self.max_steps, self.goal_tolerance, r.p1, r.p2, r.p3, r.p4, r.p5, r.p6,
-                         r.p7, r.cr2 == "cosine")], dtype=DYNAMICS).view(np.recarray)
+        out = records(DYNAMICS, 1)
+        out[0] = (self.step_size, self.max_steps, self.goal_tolerance, r.p1, r.p2, r.p3, r.p4, r.p5, r.p6, r.p7,
+                  r.cr2 == "cosine")
         out.flags.writeable = False
         return out
 

@@ -21,6 +21,7 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING
 
+import numba
 import numpy as np
 from numba import njit
 
@@ -65,10 +66,14 @@ WORLD = np.dtype([
 ], align=True)
 
 
-def records(dtype: np.dtype, n: int) -> np.recarray:
-    """``n`` zeroed records of ``dtype`` as a :class:`numpy.recarray`: kernels read fields as attributes, compiled
-    and uncompiled (``NUMBA_DISABLE_JIT=1``, ``kernel.py_func``) alike."""
-    return np.zeros(n, dtype).view(np.recarray)
+def records(dtype: np.dtype, n: int) -> np.ndarray:
+    """``n`` zeroed records of ``dtype``: a structured array, whose fields compiled kernels read as attributes.
+
+    With ``NUMBA_DISABLE_JIT=1`` it is a :class:`numpy.recarray` view, so that the same kernels run as plain
+    Python (a recarray's Python-level attribute access would slow the compiled calls' argument checks).
+    """
+    out = np.zeros(n, dtype)
+    return out.view(np.recarray) if numba.config.DISABLE_JIT else out
 
 
 def setup_dtype(boxes: int) -> np.dtype:

@@ -14,6 +14,11 @@ from robocrane.env.sites import builtin_site
 from robocrane.env.world import LUFF_GRID_STEP_DEG, LiftWorld, boom_distances, luff_grid
 
 
+def rec(records: np.ndarray) -> np.ndarray:
+    """A record array as a recarray: how the kernels read fields as attributes when run uncompiled."""
+    return records.view(np.recarray)
+
+
 @pytest.fixture(scope="module")
 def world() -> LiftWorld:
     return LiftWorld(builtin_site(1), robocrane.copma510())  # the defaults: booms "all", 5 m of rope
@@ -33,7 +38,10 @@ def run_moves(world: LiftWorld, k: np.ndarray, hooks: np.ndarray, q0: np.ndarray
     """The batched kernel: ``(q, ok, dist)`` for rows of setups, hooks and starts."""
     n = len(hooks)
     q, ok, dist = np.empty((n, 7)), np.empty(n, dtype=np.bool_), np.empty(n)
-    kernel(world.geometry, world.params, world.setups, k, hooks, q0, q, ok, dist)
+    if kernel is moves:
+        kernel(world.geometry, world.params, world.setups, k, hooks, q0, q, ok, dist)
+    else:  # uncompiled: the records as recarrays
+        kernel(rec(world.geometry), rec(world.params), rec(world.setups), k, hooks, q0, q, ok, dist)
     return q, ok, dist
 
 
@@ -98,9 +106,10 @@ def test_batched_loop_equals_the_scalar_kernel_compiled_and_not(world: LiftWorld
     np.testing.assert_array_equal(dist_py, dist)
     work = np.empty(7 + len(world.luff_grid))
     for i in range(n):
-        for kernel in (move, move.py_func):
+        for kernel, records in ((move, lambda a: a), (move.py_func, rec)):
             out = np.empty(7)
-            got = kernel(world.geometry, world.params, world.setups[0], *hooks[i], q0[i], out, work)
+            got = kernel(records(world.geometry), records(world.params), records(world.setups)[0], *hooks[i], q0[i],
+                         out, work)
             assert got == (ok[i], dist[i])
             if ok[i]:
                 np.testing.assert_array_equal(out, q[i])

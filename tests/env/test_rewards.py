@@ -104,7 +104,7 @@ def one_step(world: LiftWorld, dynamics: LiftDynamics, scenario: Scenario, actio
     """The outcome record of one step of the step kernel (one environment) from ``scenario``."""
     batch = LiftBatch(world, dynamics, 1)
     batch.load(np.arange(1), pack(world, from_scenario(world, scenario)))
-    return batch.step(np.array([action], dtype=np.float64))[0]
+    return batch.step(np.array([action], dtype=np.float64)).view(np.recarray)[0]
 
 
 def test_dr6_leaving_the_site(env: CraneLiftEnv) -> None:
@@ -129,10 +129,12 @@ def test_reward_kernel_equals_the_uncompiled_function(rng: np.random.Generator) 
     outcome = rng.choice(5, n)  # none, success, collision, exit, truncated: one per row, as in the step
     flags = np.array([outcome == i for i in range(1, 5)])
     for params in (P, RewardParams(cr2="cosine", p1=0.05, p4=3.0)):
-        dyn = LiftDynamics(rewards=params).record[0]
+        record = LiftDynamics(rewards=params).record
+        dyn = record[0]
         for i in range(n):
             args = (dyn, d_prev[i], d[i], cosine[i], *flags[:, i].tolist())
-            assert step_reward(*args) == pytest.approx(step_reward.py_func(*args), abs=1e-15)
+            py_args = (record.view(np.recarray)[0], *args[1:])  # uncompiled: attribute access through a recarray
+            assert step_reward(*args) == pytest.approx(step_reward.py_func(*py_args), abs=1e-15)
         end = np.select(flags, [params.p4, params.p5, params.p6, params.p7], 0.0)
         cr2 = params.p2 * (cosine if params.cr2 == "cosine" else d_prev - d)
         by_hand = params.p1 * np.exp(-d / 10.0) + cr2 + params.p3 + end

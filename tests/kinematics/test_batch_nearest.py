@@ -13,7 +13,6 @@ import numpy as np
 import pytest
 
 import robocrane
-from robocrane.env._kinematics import CraneKinematics
 from robocrane.kinematics import batch, planar, scalar
 from robocrane.kinematics.batch_nearest import LARGE, SCALAR_MAX, STACKED_MAX, nearest_solver
 from robocrane.kinematics.fast import solve_point
@@ -75,7 +74,7 @@ def test_the_environment_uses_it(n: int, rng: np.random.Generator) -> None:
     crane = robocrane.copma510()
     q0 = crane.random_configurations(n, rng)
     tips = crane.position(q0) + rng.uniform(-1, 1, (n, 3))
-    q, ok = CraneKinematics(crane).solve_batch(tips, q0)
+    q, ok = nearest_solver(planar.constants(crane)).solve_mixed(tips, q0)
     _compare_with_scalar(crane, tips, q0, q, ok, np.arange(n))
 
 

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 import robocrane
-from robocrane.env._kinematics import CraneKinematics
 from robocrane.errors import InvalidInputError, ModelFileError
 from robocrane.kinematics import batch, planar, workspace
 from robocrane.kinematics.backends.closed_form import solve_point
+from robocrane.kinematics.batch_nearest import nearest_solver
 from robocrane.kinematics.crane_file import builtin_path
 
 DEG = math.pi / 180.0
@@ -80,7 +80,7 @@ def test_every_solver_honours_the_window(windowed: robocrane.Crane, rng: np.rand
     phi_fk = _phi_from_fk(windowed, q)
     assert np.all((phi_fk >= lo - 1e-9) & (phi_fk <= hi + 1e-9))
     # the scalar path, the inlined default policy and the env's lean batch give the same answers
-    env_q, env_ok = CraneKinematics(windowed).solve_batch(tips, q0)
+    env_q, env_ok = nearest_solver(planar.constants(windowed)).solve_mixed(tips, q0)
     ref_q, ref_ok = batch.solve_arrays(planar.constants(windowed), tips, q0)
     np.testing.assert_array_equal(env_ok, ref_ok)
     np.testing.assert_array_equal(env_q, ref_q)
