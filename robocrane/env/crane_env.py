@@ -71,6 +71,13 @@ from robocrane.errors import InvalidInputError
 __all__ = ["CraneLiftEnv"]
 
 
+def _field(name: str, kind: type, doc: str) -> Any:
+    """A read-only attribute of :class:`CraneLiftEnv`: field ``name`` of its state record as ``kind``."""
+    if kind is tuple:
+        return property(lambda self: tuple(self._state[name][0].tolist()), doc=doc)
+    return property(lambda self: kind(self._state[name][0]), doc=doc)
+
+
 class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
     """The lifting task for one crane; see the module docstring for spaces, rewards and episode ends.
 
@@ -113,63 +120,30 @@ class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
         self._state = self._packed[:1].copy()
         self._action = np.zeros((1, 3))
         self._outcome = records(OUTCOME, 1)
+        self._report = self._outcome.view(np.float64)  # the outcome as one flat row of floats
         self._obs = np.zeros((1, OBS_SIZE), dtype=np.float32)
         self._no_pool = records(STATE, 0)
         self._no_draws = np.zeros((1, DRAW_BLOCK))
         self.scenario_set: ScenarioSet = self.pool.take(np.array([0]))
         self.path: list[tuple[float, ...]] = [self.hook]
+        self._setup_id = self.world.setup_ids[self.setup_row]
         self._done = True
 
     # -- the episode's state, read from the kernel's record ----------------------------------------
-    @property
-    def hook(self) -> tuple[float, ...]:
-        """The hook [m, site]."""
-        return tuple(self._state["hook"][0].tolist())
+    hook = _field("hook", tuple, "The hook [m, site].")
+    target = _field("target", tuple, "The hook's target [m, site].")
+    q = _field("q", tuple, "The crane's joint configuration, 7 values [rad, m].")
+    v_tdm = _field("v_tdm", tuple, "The unit vector from the initial hook to the target.")
+    steps = _field("steps", int, "Steps taken in this episode.")
+    d = _field("d", float, "The hook-target distance [m].")
+    d0 = _field("d0", float, "The hook-target distance at the start [m].")
+    clear = _field("clear", float, "The container's clearance [m] (0 at contact).")
+    setup_row = _field("setup", int, "The row of the episode's setup in ``world.setups``.")
 
     @property
     def start(self) -> tuple[float, ...]:
         """The hook at the episode's start [m, site]."""
         return tuple(self.scenario_set.start[0].tolist())
-
-    @property
-    def target(self) -> tuple[float, ...]:
-        """The hook's target [m, site]."""
-        return tuple(self._state["target"][0].tolist())
-
-    @property
-    def q(self) -> tuple[float, ...]:
-        """The crane's joint configuration, 7 values [rad, m]."""
-        return tuple(self._state["q"][0].tolist())
-
-    @property
-    def v_tdm(self) -> tuple[float, ...]:
-        """The unit vector from the initial hook to the target."""
-        return tuple(self._state["v_tdm"][0].tolist())
-
-    @property
-    def steps(self) -> int:
-        """Steps taken in this episode."""
-        return int(self._state["steps"][0])
-
-    @property
-    def d(self) -> float:
-        """The hook-target distance [m]."""
-        return float(self._state["d"][0])
-
-    @property
-    def d0(self) -> float:
-        """The hook-target distance at the start [m]."""
-        return float(self._state["d0"][0])
-
-    @property
-    def clear(self) -> float:
-        """The container's clearance [m] (0 at contact)."""
-        return float(self._state["clear"][0])
-
-    @property
-    def setup_row(self) -> int:
-        """The row of the episode's setup in ``world.setups``."""
-        return int(self._state["setup"][0])
 
     @property
     def others(self) -> np.ndarray:
@@ -190,6 +164,7 @@ class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
             packed = pack(self.world, scen)
         self.scenario_set = scen
         self._state[:] = packed
+        self._setup_id = self.world.setup_ids[int(packed["setup"][0])]
         self.path = [self.hook]
         self.episode_id += 1
         self._done = False
@@ -204,11 +179,14 @@ class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
             self._action[0] = _action_xyz(action)
         if step(*self._args, self._state, self._action, self._no_pool, self._no_draws, self._outcome, self._obs) < 0:
             raise InvalidInputError(f"action must be 3 finite numbers, got {action!r}")
-        reward, terminated, truncated, success, collision, exit_ = self._outcome[0].item()
+        reward, terminated, truncated, success, collision, exit_, clear, distance, hx, hy, hz = \
+            self._report[:11].tolist()
         if not exit_:
-            self.path.append(self.hook)
-        self._done = terminated or truncated
-        return self._obs[0].copy(), reward, terminated, truncated, self._get_info(success, collision, exit_)
+            self.path.append((hx, hy, hz))
+        self._done = done = terminated > 0.0 or truncated > 0.0
+        info = {"is_success": success > 0.0, "q": self._report[11:].copy(), "collision": collision > 0.0,
+                "out_of_workspace": exit_ > 0.0, "clearance": clear, "distance": distance, "setup": self._setup_id}
+        return self._obs[0].copy(), reward, terminated > 0.0, truncated > 0.0, info
 
     def render(self) -> np.ndarray | None:
         """A top and a side view of the site, the containers, the path and the crane (``rgb_array``)."""
@@ -244,8 +222,7 @@ class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
     def _get_info(self, success: bool, collision: bool, exit_: bool) -> dict[str, Any]:
         st = self._state
         return {"is_success": success, "q": st["q"][0].copy(), "collision": collision, "out_of_workspace": exit_,
-                "clearance": float(st["clear"][0]), "distance": float(st["d"][0]),
-                "setup": self.world.setup_ids[int(st["setup"][0])]}
+                "clearance": float(st["clear"][0]), "distance": float(st["d"][0]), "setup": self._setup_id}
 
 
 _OPTION_KEYS = ("scenario",)

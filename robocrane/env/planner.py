@@ -103,8 +103,8 @@ def check_variants(world: LiftWorld, dynamics: LiftDynamics, scenarios: Scenario
     for _ in range(dynamics.max_steps):
         actions = planner_actions(path, index, batch.hook, dynamics.step_size)
         result = batch.step(actions)
-        success |= running & result["success"]
-        running &= ~(result["terminated"] | result["truncated"])
+        success |= running & (result["success"] > 0.0)
+        running &= (result["terminated"] == 0.0) & (result["truncated"] == 0.0)
         if not running.any():
             break
     return success

@@ -46,8 +46,13 @@ STATE = np.dtype([
     ("others_lo", np.float64, (2, 3)), ("others_hi", np.float64, (2, 3)),
 ], align=True)
 
-OUTCOME = np.dtype([("reward", np.float64), ("terminated", np.bool_), ("truncated", np.bool_),
-                    ("success", np.bool_), ("collision", np.bool_), ("exit", np.bool_)], align=True)
+#: What one step reports per environment, all float64 (one flat row, cheap to read from Python): the reward,
+#: the events (1.0 when it happened, else 0.0), the clearance and hook-target distance after the step [m], the
+#: hook [m] and the joints.
+OUTCOME = np.dtype([("reward", np.float64), ("terminated", np.float64), ("truncated", np.float64),
+                    ("success", np.float64), ("collision", np.float64), ("exit", np.float64),
+                    ("clear", np.float64), ("distance", np.float64), ("hook", np.float64, 3),
+                    ("q", np.float64, 7)], align=True)
 
 DYNAMICS = np.dtype([("step_size", np.float64), ("max_steps", np.int64), ("goal_tolerance", np.float64),
                      ("p1", np.float64), ("p2", np.float64), ("p3", np.float64), ("p4", np.float64),
@@ -155,7 +160,11 @@ def _step_one(g, world, setup, dyn, s, action, o, q_new, work):  # type: ignore[
     if p.cosine and d > 0.0:
         cosine = (dx * s.v_tdm[0] + dy * s.v_tdm[1] + dz * s.v_tdm[2]) / d
     o.reward = step_reward(dyn[0], d_prev, d, cosine, success, collision, not moved, truncated)
-    o.terminated, o.truncated, o.success, o.collision, o.exit = terminated, truncated, success, collision, not moved
+    o.terminated = 1.0 if terminated else 0.0
+    o.truncated = 1.0 if truncated else 0.0
+    o.success = 1.0 if success else 0.0
+    o.collision = 1.0 if collision else 0.0
+    o.exit = 0.0 if moved else 1.0
     s.done = terminated or truncated
 
 
@@ -205,10 +214,12 @@ def step(g, world, setups, dyn, state, actions, pool, draws, outcome, obs):  # t
             state[i] = pool[min(int(draws[i, at] * size), size - 1)]
             s.draw = at + 1
             spent += s.draw >= DRAW_BLOCK
-            o.reward = 0.0
-            o.terminated = o.truncated = o.success = o.collision = o.exit = False
+            o.reward = o.terminated = o.truncated = o.success = o.collision = o.exit = 0.0
         else:
             _step_one(g, world, setups[s.setup], dyn, s, actions[i], o, q_new, work)
+        o.clear, o.distance = s.clear, s.d
+        o.hook[:] = s.hook
+        o.q[:] = s.q
         _observe_one(world, s, obs[i])
     return spent
 

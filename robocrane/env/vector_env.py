@@ -138,8 +138,8 @@ class CraneLiftVectorEnv(VectorEnv):
             raise InvalidInputError("step() called before reset()")
         out = self._outcome
         self._run(_actions(actions, self.num_envs))
-        infos = self._infos(out["success"].copy(), out["collision"].copy(), out["exit"].copy())
-        return self._obs.copy(), out["reward"].copy(), out["terminated"].copy(), out["truncated"].copy(), infos
+        infos = self._infos(out["success"] > 0.0, out["collision"] > 0.0, out["exit"] > 0.0)
+        return self._obs.copy(), out["reward"].copy(), out["terminated"] > 0.0, out["truncated"] > 0.0, infos
 
     def _run(self, acts: np.ndarray) -> None:
         spent = step(*self._args, self.state, acts, self._packed, self._draws, self._outcome, self._obs)
@@ -156,9 +156,10 @@ class CraneLiftVectorEnv(VectorEnv):
         self.state["draw"][rows] = 0
 
     def _infos(self, success: np.ndarray, collision: np.ndarray, exit_: np.ndarray) -> dict[str, Any]:
-        st = self.state
-        values = {"is_success": success, "q": st["q"].copy(), "collision": collision, "out_of_workspace": exit_,
-                  "clearance": st["clear"].copy(), "distance": st["d"].copy(), "setup": self._setup_ids[st["setup"]]}
+        st, out = self.state, self._outcome
+        values = {"is_success": success, "q": out["q"].copy(), "collision": collision, "out_of_workspace": exit_,
+                  "clearance": out["clear"].copy(), "distance": out["distance"].copy(),
+                  "setup": self._setup_ids[st["setup"]]}
         infos: dict[str, Any] = {}
         for key, value in values.items():
             infos[key] = value
