@@ -15,6 +15,7 @@ from robocrane.dh.link import DHLink
 from robocrane.errors import InvalidInputError
 from robocrane.kinematics import ik as _ik
 from robocrane.kinematics.crane_file import CraneSpec, builtin_path, length_bound_violation, read_spec
+from robocrane.kinematics.geometry import crane_geometry
 from robocrane.kinematics.result import IKBatchResult, IKResult
 
 _HALF_PI = math.pi / 2.0
@@ -62,6 +63,8 @@ class Crane:
         self.home: FloatArray = spec.home.copy()
         self.home.setflags(write=False)
         self.joint_kinds: tuple[str, ...] = kinds
+        #: The immutable geometry value the compiled kernels take (robocrane.kinematics.geometry).
+        self.geometry = crane_geometry(spec.l1, spec.l3, lo, hi, spec.outer_boom_window)
         self._lower = tuple(float(x) for x in lo)
         self._upper = tuple(float(x) for x in hi)
 

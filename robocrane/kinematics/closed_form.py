@@ -1,0 +1,513 @@
+"""The closed-form IK of the crane of Table 2, written once: compiled kernels over the crane's geometry.
+
+Every function here is plain Python over named values, compiled by numba (``@njit(cache=True)``); under
+``NUMBA_DISABLE_JIT=1`` the same code runs uncompiled. ``g`` is the crane's geometry value
+(:func:`robocrane.kinematics.geometry.crane_geometry`, ``crane.geometry``); the kernels read its fields
+by name. The batched forms are compiled loops over the scalar kernels. The derivation is in docs/ik.md.
+
+In the boom plane (signed radius ``p_r``, height ``p_z`` above the inner-boom pivot) each luff ``t2``
+fixes the rest: the outer boom points from the knuckle to the tip. The feasible luffs form a union of
+intervals whose ends are among at most 14 breakpoints (the luff window's ends, ``-gamma -+ acos(...)``
+for the least and greatest extension, each fold line and each outer-boom line). The policies choose a
+luff among them; both sides of the slew axis (front and over the top) are solved, and the one nearer the
+start in the joint metric wins (front on ties).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from robocrane.kinematics.geometry import CLEAR_MARGIN_M, EPS_M, EPS_RAD, TAU
+
+#: Redundancy policies (docs/ik.md).
+NEAREST, MIN_EXTENSION, EXTENSION, LUFF = 0, 1, 2, 3
+#: Telescoping modes: d4 first, then d5, d6, d7; or every section at the same fraction of its stroke.
+SEQUENTIAL, SYNCHRONOUS = 0, 1
+#: Knuckle choice of the policy EXTENSION: the one nearest the start luff, the higher, or the lower.
+ANY, UP, DOWN = 0, 1, 2
+#: acos arguments within this of +-1 are tangencies and are clipped, not dropped.
+ACOS_TOL = 1e-12
+#: Keys of "min-extension" within this of the least [m^2] are ties, broken by the distance to the start luff.
+TIE_M2 = 1e-9
+#: Joint-limit tolerance of the re-check of any answer ([rad] or [m]): overshoots up to this are rounding
+#: and clipped onto the limit, larger ones make the answer a failure.
+LIMIT_TOL = 1e-9
+#: Re-check verdicts of :func:`recheck` (a bit set; 0 means within the limits and the window).
+OUT_OF_LIMITS, OUT_OF_WINDOW, NOT_FINITE = 1, 2, 4
+
+
+@njit(cache=True)
+def wrap(angle: float) -> float:
+    """``angle`` [rad] wrapped to [-pi, pi] (``angle - 2 pi rint(angle / 2 pi)``)."""
+    return angle - TAU * np.rint(angle / TAU)
+
+
+@njit(cache=True)
+def lines_ok(g, p_r: float, p_z: float, c: float, s: float, margin: float) -> bool:
+    """Whether the fold lines and the outer-boom lines hold for the luff with cos ``c``, sin ``s``.
+
+    Each line's signed distance [m] must be at least ``margin`` (``-EPS_M`` for feasibility).
+    """
+    r = g[0]
+    if r.n_fold > 0:
+        a = p_r * c - p_z * s
+        b = p_r * s + p_z * c
+        one = r.fold_sign[0] * (a * r.fold_cos[0] - b * r.fold_sin[0] - r.l3 * r.fold_cos[0]) >= margin
+        two = r.fold_sign[1] * (a * r.fold_cos[1] - b * r.fold_sin[1] - r.l3 * r.fold_cos[1]) >= margin
+        if not ((one and two) if r.fold_all else (one or two)):
+            return False
+    if r.n_outer > 0:
+        one = r.outer_sign[0] * ((p_r * r.outer_cos[0] - p_z * r.outer_sin[0])
+                                 - r.l3 * (r.outer_cos[0] * c + r.outer_sin[0] * s)) >= margin
+        two = r.outer_sign[1] * ((p_r * r.outer_cos[1] - p_z * r.outer_sin[1])
+                                 - r.l3 * (r.outer_cos[1] * c + r.outer_sin[1] * s)) >= margin
+        if not ((one and two) if r.outer_all else (one or two)):
+            return False
+    return True
+
+
+@njit(cache=True)
+def feasible_cs(g, p_r: float, p_z: float, t2: float, c: float, s: float) -> bool:
+    """Whether luff ``t2`` [rad] (cos ``c``, sin ``s``) reaches ``(p_r, p_z)`` within every limit (slack EPS_M)."""
+    r = g[0]
+    w2 = p_r * p_r + p_z * p_z + r.l3sq - 2.0 * r.l3 * (p_r * c - p_z * s)
+    if not (r.w2_lo <= w2 <= r.w2_hi):  # also False for NaN
+        return False
+    if not r.t2_full and not (r.lower[1] - EPS_RAD <= t2 <= r.upper[1] + EPS_RAD):
+        return False
+    return lines_ok(g, p_r, p_z, c, s, -EPS_M)
+
+
+@njit(cache=True)
+def feasible(g, p_r: float, p_z: float, t2: float) -> bool:
+    """:func:`feasible_cs` computing the cosine and sine of ``t2`` itself."""
+    return feasible_cs(g, p_r, p_z, t2, math.cos(t2), math.sin(t2))
+
+
+@njit(cache=True)
+def clear(g, p_r: float, p_z: float, c: float, s: float) -> bool:
+    """Whether the luff with cos ``c``, sin ``s`` reaches with every length slack at least CLEAR_MARGIN_M.
+
+    The luff window is not tested (the caller's luff lies in it).
+    """
+    r = g[0]
+    w2 = p_r * p_r + p_z * p_z + r.l3sq - 2.0 * r.l3 * (p_r * c - p_z * s)
+    if not (r.clear_w2_lo <= w2 <= r.clear_w2_hi):
+        return False
+    return lines_ok(g, p_r, p_z, c, s, CLEAR_MARGIN_M)
+
+
+@njit(cache=True)
+def n_breakpoint_pairs(g) -> int:
+    """How many pairs :func:`breakpoint_pair` has: window ends, the two extension circles, fold and outer lines."""
+    r = g[0]
+    return 3 + r.n_fold_breaks + r.n_outer_breaks
+
+
+@njit(cache=True)
+def breakpoint_pair(g, p_r: float, p_z: float, rho: float, j: int):
+    """Pair ``j`` of breakpoints: ``(exists, t2_a, cos_a, sin_a, t2_b, cos_b, sin_b)``.
+
+    Pair 0 is the luff window's ends; the others are ``base -+ acos(arg)`` (``a`` the minus one), mapped
+    into the luff window by whole turns: the least and the greatest extension (``base = -gamma``, ``gamma``
+    the angle of ``p``), each fold line ``a`` (``base = -gamma - a``) and each outer-boom line ``phi0``
+    (``base = phi0``). The cosines and sines come from the angle-sum formulas, with ``cos(acos(arg)) = arg``.
+    A pair that does not exist (no such angle, or a target at the pivot) has ``exists`` False.
+    """
+    r = g[0]
+    if j == 0:
+        return True, r.lower[1], r.cos_t2_lo, r.sin_t2_lo, r.upper[1], r.cos_t2_hi, r.sin_t2_hi
+    nothing = (False, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0)
+    k = j - 3
+    if k < r.n_fold_breaks or j < 3:  # extension circles and fold lines: base -gamma - a, needs rho > 0
+        if not rho > 0.0:
+            return nothing
+        cos_g, sin_g = p_r / rho, p_z / rho
+        gamma = math.atan2(p_z, p_r)
+        if j < 3:
+            d = r.d_min if j == 1 else r.d_max
+            arg = (rho * rho + (r.l3sq - d * d)) * (0.5 / r.l3) / rho
+            base, cb, sb = -gamma, cos_g, -sin_g
+        else:
+            a = r.fold_break[k]
+            ca, sa = math.cos(a), math.sin(a)
+            arg = r.l3 * ca / rho
+            base, cb, sb = -gamma - a, cos_g * ca - sin_g * sa, -(sin_g * ca + cos_g * sa)
+    else:
+        k -= r.n_fold_breaks
+        phi0 = r.outer_phi[k]
+        arg = (p_r * r.outer_cos[k] - p_z * r.outer_sin[k]) / r.l3
+        base, cb, sb = phi0, r.outer_cos[k], r.outer_sin[k]
+    if not abs(arg) <= 1.0 + ACOS_TOL:
+        return nothing
+    arg = min(max(arg, -1.0), 1.0)
+    half = math.acos(arg)
+    sh = math.sqrt(1.0 - arg * arg)
+    mid = r.t2_mid
+    t_a = base - half
+    t_b = base + half
+    t_a = mid + wrap(t_a - mid)
+    t_b = mid + wrap(t_b - mid)
+    return True, t_a, cb * arg + sb * sh, sb * arg - cb * sh, t_b, cb * arg - sb * sh, sb * arg + cb * sh
+
+
+@njit(cache=True)
+def reachable_planar(g, p_r: float, p_z: float) -> bool:
+    """The exact planar workspace test: some breakpoint is feasible."""
+    rho = math.hypot(p_r, p_z)
+    for j in range(n_breakpoint_pairs(g)):
+        exists, t_a, c_a, s_a, t_b, c_b, s_b = breakpoint_pair(g, p_r, p_z, rho, j)
+        if exists and (feasible_cs(g, p_r, p_z, t_a, c_a, s_a) or feasible_cs(g, p_r, p_z, t_b, c_b, s_b)):
+            return True
+    return False
+
+
+@njit(cache=True)
+def nearest_luff(g, p_r: float, p_z: float, t2_0: float, c0: float, s0: float):
+    """Policy "nearest": ``(found, t2, cos, sin)``, the start luff if it reaches, else the nearest feasible breakpoint.
+
+    The start luff is taken at once when it reaches with every slack above CLEAR_MARGIN_M; otherwise it
+    is taken when it is feasible and some breakpoint is (so the verdict is the workspace test's), else the
+    feasible breakpoint nearest to it (the first in breakpoint order on ties).
+    """
+    if clear(g, p_r, p_z, c0, s0):
+        return True, t2_0, c0, s0
+    rho = math.hypot(p_r, p_z)
+    best, best_t, best_c, best_s = math.inf, 0.0, 1.0, 0.0
+    for j in range(n_breakpoint_pairs(g)):
+        exists, t_a, c_a, s_a, t_b, c_b, s_b = breakpoint_pair(g, p_r, p_z, rho, j)
+        if not exists:
+            continue
+        if abs(t_a - t2_0) < best and feasible_cs(g, p_r, p_z, t_a, c_a, s_a):
+            best, best_t, best_c, best_s = abs(t_a - t2_0), t_a, c_a, s_a
+        if abs(t_b - t2_0) < best and feasible_cs(g, p_r, p_z, t_b, c_b, s_b):
+            best, best_t, best_c, best_s = abs(t_b - t2_0), t_b, c_b, s_b
+    if best == math.inf:
+        return False, 0.0, 1.0, 0.0
+    if feasible_cs(g, p_r, p_z, t2_0, c0, s0):
+        return True, t2_0, c0, s0
+    return True, best_t, best_c, best_s
+
+
+@njit(cache=True)
+def min_extension_luff(g, p_r: float, p_z: float, t2_0: float):
+    """Policy "min-extension": ``(found, t2, cos, sin)``, the feasible luff of the least total extension.
+
+    Candidates: the luff aiming the knuckle at the target (``-gamma``, the unconstrained minimum of
+    ``|w|^2``) when feasible, and every feasible breakpoint; keys within TIE_M2 of the least are ties,
+    broken by the distance to ``t2_0`` (then by candidate order).
+    """
+    r = g[0]
+    rho = math.hypot(p_r, p_z)
+    base = p_r * p_r + p_z * p_z + r.l3sq
+    least = math.inf
+    star = r.t2_mid + wrap(-math.atan2(p_z, p_r) - r.t2_mid)
+    c_star, s_star = math.cos(star), math.sin(star)
+    star_ok = feasible_cs(g, p_r, p_z, star, c_star, s_star)
+    if star_ok:
+        least = base - 2.0 * r.l3 * (p_r * c_star - p_z * s_star)
+    for j in range(n_breakpoint_pairs(g)):  # pass 1: the least key
+        exists, t_a, c_a, s_a, t_b, c_b, s_b = breakpoint_pair(g, p_r, p_z, rho, j)
+        if exists:
+            if feasible_cs(g, p_r, p_z, t_a, c_a, s_a):
+                least = min(least, base - 2.0 * r.l3 * (p_r * c_a - p_z * s_a))
+            if feasible_cs(g, p_r, p_z, t_b, c_b, s_b):
+                least = min(least, base - 2.0 * r.l3 * (p_r * c_b - p_z * s_b))
+    if least == math.inf:
+        return False, 0.0, 1.0, 0.0
+    limit = least + TIE_M2
+    best, best_t, best_c, best_s = math.inf, 0.0, 1.0, 0.0
+    if star_ok and base - 2.0 * r.l3 * (p_r * c_star - p_z * s_star) <= limit:
+        best, best_t, best_c, best_s = abs(star - t2_0), star, c_star, s_star
+    for j in range(n_breakpoint_pairs(g)):  # pass 2: the tied candidate nearest t2_0
+        exists, t_a, c_a, s_a, t_b, c_b, s_b = breakpoint_pair(g, p_r, p_z, rho, j)
+        if not exists:
+            continue
+        if (abs(t_a - t2_0) < best and feasible_cs(g, p_r, p_z, t_a, c_a, s_a)
+                and base - 2.0 * r.l3 * (p_r * c_a - p_z * s_a) <= limit):
+            best, best_t, best_c, best_s = abs(t_a - t2_0), t_a, c_a, s_a
+        if (abs(t_b - t2_0) < best and feasible_cs(g, p_r, p_z, t_b, c_b, s_b)
+                and base - 2.0 * r.l3 * (p_r * c_b - p_z * s_b) <= limit):
+            best, best_t, best_c, best_s = abs(t_b - t2_0), t_b, c_b, s_b
+    return True, best_t, best_c, best_s
+
+
+@njit(cache=True)
+def extension_luffs(g, p_r: float, p_z: float, ext: float):
+    """The two luffs with total extension ``ext`` [m] (law of cosines): ``(exists, up, down)`` [rad].
+
+    ``up`` is the higher knuckle (the larger ``-sin t2``); both mapped into the luff window by whole turns.
+    """
+    r = g[0]
+    rho = math.hypot(p_r, p_z)
+    if not rho > 0.0:
+        return False, 0.0, 0.0
+    arg = (rho * rho + (r.l3sq - ext * ext)) * (0.5 / r.l3) / rho
+    if not abs(arg) <= 1.0 + ACOS_TOL:
+        return False, 0.0, 0.0
+    half = math.acos(min(max(arg, -1.0), 1.0))
+    gamma = math.atan2(p_z, p_r)
+    t_a = r.t2_mid + wrap(-gamma - half - r.t2_mid)
+    t_b = r.t2_mid + wrap(-gamma + half - r.t2_mid)
+    if math.sin(t_a) <= math.sin(t_b):  # the knuckle's height is l1 - l3 sin t2
+        return True, t_a, t_b
+    return True, t_b, t_a
+
+
+@njit(cache=True)
+def extension_luff(g, p_r: float, p_z: float, t2_0: float, ext: float, knuckle: int):
+    """Policy "extension": ``(found, t2)``, the chosen knuckle's luff if feasible.
+
+    With ``knuckle`` ANY: the feasible one of the two nearest ``t2_0`` (the up knuckle on ties).
+    """
+    exists, up, down = extension_luffs(g, p_r, p_z, ext)
+    if not exists:
+        return False, 0.0
+    up_ok = knuckle != DOWN and feasible(g, p_r, p_z, up)
+    down_ok = knuckle != UP and feasible(g, p_r, p_z, down)
+    if up_ok and down_ok:
+        return True, (down if abs(down - t2_0) < abs(up - t2_0) else up)
+    if up_ok:
+        return True, up
+    if down_ok:
+        return True, down
+    return False, 0.0
+
+
+@njit(cache=True)
+def choose_luff(g, p_r: float, p_z: float, t2_0: float, c0: float, s0: float, policy: int, value: float,
+                knuckle: int):
+    """The luff ``policy`` picks for the planar target: ``(found, t2, cos, sin)``."""
+    if policy == NEAREST:
+        return nearest_luff(g, p_r, p_z, t2_0, c0, s0)
+    if policy == MIN_EXTENSION:
+        return min_extension_luff(g, p_r, p_z, t2_0)
+    if policy == EXTENSION:
+        found, t2 = extension_luff(g, p_r, p_z, t2_0, value, knuckle)
+    else:
+        found, t2 = feasible(g, p_r, p_z, value), value
+    return found, t2, math.cos(t2), math.sin(t2)
+
+
+@njit(cache=True)
+def complete_cs(g, p_r: float, p_z: float, t2: float, c: float, s: float):
+    """Fold angle and total extension for luff ``t2`` (cos ``c``, sin ``s``): ``(t2, t3 [rad], D [m])``, clipped.
+
+    The outer boom points from the knuckle to the tip: ``w = p - l3 (cos t2, -sin t2)``, ``D = |w|``,
+    ``t2 + t3 = atan2(w_r, w_z)``. Clipping only removes rounding for a feasible luff.
+    """
+    r = g[0]
+    if t2 < r.lower[1] or t2 > r.upper[1]:
+        t2 = min(max(t2, r.lower[1]), r.upper[1])
+        c, s = math.cos(t2), math.sin(t2)
+    w_r = p_r - r.l3 * c
+    w_z = p_z + r.l3 * s
+    ext = min(max(math.hypot(w_r, w_z), r.d_min), r.d_max)
+    t3 = wrap(math.atan2(w_r, w_z) - t2 - r.t3_mid) + r.t3_mid
+    return t2, min(max(t3, r.lower[2]), r.upper[2]), ext
+
+
+@njit(cache=True)
+def complete(g, p_r: float, p_z: float, t2: float):
+    """:func:`complete_cs` computing the cosine and sine of ``t2`` itself."""
+    return complete_cs(g, p_r, p_z, t2, math.cos(t2), math.sin(t2))
+
+
+@njit(cache=True)
+def slew(g, alpha: float, t1_0: float) -> float:
+    """The slew ``alpha + 2 pi n`` inside the slew window nearest ``t1_0`` [rad]; NaN when none is inside."""
+    r = g[0]
+    lo, hi = r.lower[0], r.upper[0]
+    t = alpha + TAU * np.rint((t1_0 - alpha) / TAU)
+    if t > hi + EPS_RAD:
+        t -= TAU
+    elif t < lo - EPS_RAD:
+        t += TAU
+    if t < lo - EPS_RAD or t > hi + EPS_RAD:
+        return math.nan
+    return min(max(t, lo), hi)
+
+
+@njit(cache=True)
+def telescope(g, ext: float, telescoping: int, out) -> None:
+    """Split the total extension ``ext`` [m] over ``out[3:7]`` (d4..d7), sequentially or synchronously."""
+    r = g[0]
+    if telescoping == SYNCHRONOUS:
+        f = (ext - r.d_min) / r.tele_total if r.tele_total > 0.0 else 0.0
+        f = min(max(f, 0.0), 1.0)
+        for i in range(4):
+            out[3 + i] = r.tele_lo[i] + f * r.tele_span[i]
+        return
+    rest = ext - r.d_min
+    for i in range(4):
+        take = min(max(rest, 0.0), r.tele_span[i])
+        out[3 + i] = r.tele_lo[i] + take
+        rest -= take
+
+
+@njit(cache=True)
+def solve(g, x: float, y: float, z: float, q0, policy: int, value: float, knuckle: int,
+          telescoping: int, out) -> bool:
+    """Closed-form IK of one boom-tip target (x, y, z) [m] from ``q0`` (7,): the answer into ``out`` (7,).
+
+    Returns False when no configuration within the limits reaches the target (``out`` is then left as it
+    was). The slew candidates are ``atan2(y, x)`` (front, signed radius ``+r``) and ``atan2(y, x) + pi``
+    (over the top, ``-r``), each the representative nearest the start slew inside the window (on the slew
+    axis: the start slew); each side's luff comes from ``policy``; the side with the least joint-metric
+    distance to ``q0`` wins, the front on ties. ``q0``'s slew and luff are clipped into their windows.
+    """
+    r = g[0]
+    if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
+        return False
+    t1_0 = min(max(q0[0], r.lower[0]), r.upper[0])
+    t2_0 = min(max(q0[1], r.lower[1]), r.upper[1])
+    t3_0 = q0[2]
+    ext_0 = q0[3] + q0[4] + q0[5] + q0[6]
+    c0, s0 = math.cos(t2_0), math.sin(t2_0)
+    radius = math.hypot(x, y)
+    p_z = z - r.l1
+    if radius != 0.0:
+        alpha = math.atan2(y, x)
+        t1_front, t1_back = slew(g, alpha, t1_0), slew(g, alpha + math.pi, t1_0)
+    else:
+        t1_front = t1_back = t1_0
+    best_cost = math.inf
+    b1 = b2 = b3 = b_ext = 0.0
+    for side in range(2):
+        t1, p_r = (t1_front, radius) if side == 0 else (t1_back, -radius)
+        if t1 != t1:  # no slew of this side inside the window
+            continue
+        d1 = t1 - t1_0
+        if r.weights[0] * d1 * d1 > best_cost:  # its slew alone costs more than the best side
+            continue
+        found, t2, c, s = choose_luff(g, p_r, p_z, t2_0, c0, s0, policy, value, knuckle)
+        if not found:
+            continue
+        t2, t3, ext = complete_cs(g, p_r, p_z, t2, c, s)
+        d2, d3, dd = t2 - t2_0, t3 - t3_0, ext - ext_0
+        cost = r.weights[0] * d1 * d1 + r.weights[1] * d2 * d2 + r.weights[2] * d3 * d3 + r.weights[3] * dd * dd
+        if cost < best_cost:  # strict: the front, solved first, wins ties
+            best_cost, b1, b2, b3, b_ext = cost, t1, t2, t3, ext
+    if best_cost == math.inf:
+        return False
+    out[0], out[1], out[2] = b1, b2, b3
+    telescope(g, b_ext, telescoping, out)
+    return True
+
+
+@njit(cache=True)
+def reachable(g, x: float, y: float, z: float) -> bool:
+    """The exact workspace test of a boom-tip point [m]: a side of the slew axis inside the slew window and
+    a feasible breakpoint of its planar problem (what :func:`solve` succeeds on, for any start)."""
+    r = g[0]
+    if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
+        return False
+    radius = math.hypot(x, y)
+    p_z = z - r.l1
+    mid = 0.5 * (r.lower[0] + r.upper[0])
+    alpha = math.atan2(y, x)
+    front = radius == 0.0 or not math.isnan(slew(g, alpha, mid))
+    back = radius == 0.0 or not math.isnan(slew(g, alpha + math.pi, mid))
+    return (front and reachable_planar(g, radius, p_z)) or (back and reachable_planar(g, -radius, p_z))
+
+
+@njit(cache=True)
+def tip(g, q):
+    """The boom-tip position (x, y, z) [m] of configuration ``q`` (7,), by equations 4-6."""
+    r = g[0]
+    t23 = q[1] + q[2]
+    ext = q[3] + q[4] + q[5] + q[6]
+    radial = ext * math.sin(t23) + r.l3 * math.cos(q[1])
+    return math.cos(q[0]) * radial, math.sin(q[0]) * radial, ext * math.cos(t23) + r.l1 - r.l3 * math.sin(q[1])
+
+
+@njit(cache=True)
+def recheck(g, x: float, y: float, z: float, q, out):
+    """Re-check an answer ``q`` (7,) for the target (x, y, z) [m], whatever produced it: ``(verdict, error)``.
+
+    ``out`` receives ``q`` with overshoots of at most LIMIT_TOL (rounding) clipped onto the limits; the
+    verdict is 0 or a sum of OUT_OF_LIMITS (a joint beyond a limit by more, clipped all the same),
+    OUT_OF_WINDOW (the outer boom outside the crane's window by more) and NOT_FINITE (a NaN or infinity:
+    ``out`` is then ``q`` unchanged); ``error`` is the distance [m] from the closed-form FK of ``out`` to
+    the target.
+    """
+    r = g[0]
+    verdict = 0
+    for i in range(7):
+        v = q[i]
+        if not math.isfinite(v):
+            verdict |= NOT_FINITE
+        elif v < r.lower[i]:
+            if v < r.lower[i] - LIMIT_TOL:
+                verdict |= OUT_OF_LIMITS
+            v = r.lower[i]
+        elif v > r.upper[i]:
+            if v > r.upper[i] + LIMIT_TOL:
+                verdict |= OUT_OF_LIMITS
+            v = r.upper[i]
+        out[i] = v
+    if verdict & NOT_FINITE:
+        return verdict, math.inf
+    if r.has_window:
+        phi = out[1] + out[2]
+        if not (r.outer_lo - LIMIT_TOL <= phi <= r.outer_hi + LIMIT_TOL):
+            verdict |= OUT_OF_WINDOW
+    px, py, pz = tip(g, out)
+    dx, dy, dz = px - x, py - y, pz - z
+    scale = max(abs(dx), abs(dy), abs(dz))
+    if scale == 0.0 or scale == math.inf:
+        return verdict, scale
+    dx, dy, dz = dx / scale, dy / scale, dz / scale  # the norm without overflow of the squares
+    return verdict, scale * math.sqrt(dx * dx + dy * dy + dz * dz)
+
+
+@njit(cache=True)
+def solve_checked(g, x: float, y: float, z: float, q0, policy: int, value: float, knuckle: int,
+                  telescoping: int, tol: float, out):
+    """:func:`solve` and :func:`recheck` in one call: ``(solved, verdict, error)``.
+
+    ``solved`` is False when the target is unreachable by the policy (``out`` then holds ``q0``); otherwise
+    ``out`` holds the re-checked answer, a success when ``verdict == 0 and error <= tol``.
+    """
+    if not solve(g, x, y, z, q0, policy, value, knuckle, telescoping, out):
+        for i in range(7):
+            out[i] = q0[i]
+        return False, 0, math.inf
+    verdict, error = recheck(g, x, y, z, out, out)
+    return True, verdict, error
+
+
+@njit(cache=True)
+def solve_many(g, points, q0, policy: int, value: float, knuckle: int, telescoping: int, tol: float,
+               q_out, solved, verdict, error) -> None:
+    """:func:`solve_checked` of each row of ``points`` (N, 3) from ``q0`` (N, 7) into the (N, ...) outputs."""
+    for i in range(points.shape[0]):
+        ok, v, e = solve_checked(g, points[i, 0], points[i, 1], points[i, 2], q0[i], policy, value, knuckle,
+                                 telescoping, tol, q_out[i])
+        solved[i], verdict[i], error[i] = ok, v, e
+
+
+@njit(cache=True)
+def recheck_many(g, points, q, q_out, verdict, error) -> None:
+    """:func:`recheck` of each row: answers ``q`` (N, 7) for ``points`` (N, 3)."""
+    for i in range(points.shape[0]):
+        v, e = recheck(g, points[i, 0], points[i, 1], points[i, 2], q[i], q_out[i])
+        verdict[i], error[i] = v, e
+
+
+@njit(cache=True)
+def reachable_many(g, points, out) -> None:
+    """:func:`reachable` of each row of ``points`` (N, 3) into ``out`` (N,)."""
+    for i in range(points.shape[0]):
+        out[i] = reachable(g, points[i, 0], points[i, 1], points[i, 2])
+
+
+@njit(cache=True)
+def reachable_planar_many(g, p_r, z, out) -> None:
+    """:func:`reachable_planar` of signed radii ``p_r`` and heights ``z`` [m] (N,) into ``out`` (N,)."""
+    r = g[0]
+    for i in range(p_r.shape[0]):
+        out[i] = reachable_planar(g, p_r[i], z[i] - r.l1)
