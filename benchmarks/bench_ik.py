@@ -118,12 +118,16 @@ def robocrane_rows(crane: robocrane.Crane, targets: np.ndarray, repeat: int) -> 
         except (ImportError, AttributeError, robocrane.RobocraneError) as exc:
             rows.append(Row(f"robocrane {method}", note=f"unavailable: {exc}"))
     try:  # where the closed form's time goes: the solver alone, without Crane.ik's validation, re-check and result
-        from robocrane.kinematics.fast import solve_point
+        from robocrane.kinematics import closed_form as cf
 
-        home = crane.home.tolist()
-        rows.append(measure("robocrane closed-form, solver core only", crane,
-                            lambda p: solve_point(crane, *p.tolist(), home), targets, repeat,
-                            "fast.solve_point: no input validation, no FK/limit re-check, no IKResult"))
+        out = np.empty(7)
+
+        def kernel(p: np.ndarray) -> np.ndarray:
+            cf.solve(crane.geometry, p[0], p[1], p[2], crane.home, cf.NEAREST, 0.0, cf.ANY, cf.SEQUENTIAL, out)
+            return out
+
+        rows.append(measure("robocrane closed-form, solver core only", crane, kernel, targets, repeat,
+                            "closed_form.solve: no input validation, no FK/limit re-check, no IKResult"))
     except (ImportError, AttributeError, robocrane.RobocraneError) as exc:
         rows.append(Row("robocrane closed-form, solver core only", note=f"unavailable: {exc}"))
     for method in ("qp", "pinocchio", "placo"):

@@ -31,8 +31,7 @@ from robocrane.errors import (
     UnknownBackendError,
 )
 from robocrane.kinematics import Crane, copma510
-from robocrane.kinematics.branches import IKBranch
-from robocrane.kinematics.result import IKBatchResult, IKResult
+from robocrane.kinematics.result import IKBatchResult, IKBranch, IKResult
 from robocrane.localization import BasePose, Camera, PickPlan, Site, bbox_center, plan_pick
 
 __version__ = "0.1.0"

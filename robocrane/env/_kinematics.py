@@ -12,10 +12,11 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 from robocrane.env.geometry import BoolArray, FloatArray
+from robocrane.kinematics import closed_form as cf
 from robocrane.kinematics import planar
-from robocrane.kinematics.backends.closed_form import solve_point
-from robocrane.kinematics.batch_nearest import nearest_solver
 
 if TYPE_CHECKING:  # pragma: no cover
     from robocrane.kinematics.crane import Crane
@@ -36,13 +37,14 @@ class CraneKinematics:
         self.l3 = float(crane.l3)
         #: the crane's closed-form IK constants (cached on the crane; the load-aware stage uses them too)
         self.constants = planar.constants(crane)
-        self._nearest = nearest_solver(self.constants)
 
     # -- one configuration ----------------------------------------------------------------------
     def solve(self, x: float, y: float, z: float, q0: tuple[float, ...]) -> tuple[float, ...] | None:
         """Joint values putting the boom tip at (x, y, z) [m] (crane frame) from ``q0``, or None."""
-        result: tuple[float, ...] | None = solve_point(self.crane, x, y, z, q0)
-        return result
+        out = np.empty(7)
+        if not cf.solve(self.crane.geometry, x, y, z, np.array(q0), cf.NEAREST, 0.0, cf.ANY, cf.SEQUENTIAL, out):
+            return None
+        return tuple(out.tolist())
 
     def knuckle(self, q: tuple[float, ...]) -> tuple[float, float, float]:
         """The knuckle (inner-boom end) of configuration ``q`` in the crane frame [m]."""
@@ -53,7 +55,13 @@ class CraneKinematics:
     def solve_batch(self, points: FloatArray, q0: FloatArray) -> tuple[FloatArray, BoolArray]:
         """Batched :meth:`solve`: ``(N, 3)`` tips and ``(N, 7)`` starts -> ``(N, 7)`` q and ``(N,)`` success.
 
-        Rows that fail keep their ``q0``. ``NearestBatch.solve_mixed``: the rows off the closed form's
-        shortcut (17-19 % here) go to the scalar solver when few; the same answers to rounding.
+        Rows that fail keep their ``q0``.
         """
-        return self._nearest.solve_mixed(points, q0)
+        n = points.shape[0]
+        q = np.empty((n, 7))
+        solved = np.empty(n, dtype=np.bool_)
+        verdict = np.empty(n, dtype=np.int64)
+        error = np.empty(n)
+        cf.solve_many(self.crane.geometry, np.ascontiguousarray(points), np.ascontiguousarray(q0), cf.NEAREST, 0.0,
+                      cf.ANY, cf.SEQUENTIAL, 1e-6, q, solved, verdict, error)
+        return q, solved

@@ -44,7 +44,7 @@ import numpy as np
 
 from robocrane.env.boom_plane import BoomPlane, boom_plane
 from robocrane.env.geometry import BoolArray, FloatArray
-from robocrane.kinematics import scalar
+from robocrane.kinematics import closed_form
 from robocrane.kinematics.planar import EPS_M, EPS_RAD, TAU, IKConstants
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -118,8 +118,8 @@ def _search(world: LiftWorld, k: int, t1: float, p_r: float, z: float, q0_slew: 
     for over, cols in enumerate(plane.scalar_walk[bisect.bisect_left(plane.breaks, min(max(q0_luff, t2_lo), t2_hi))]):
         if over:  # the over-the-top columns come last
             k_ik = world.kin.constants
-            found = scalar.slew(k_ik, t1 + math.pi, min(max(q0_slew, k_ik.t1_lo), k_ik.t1_hi))
-            if found is None:
+            found = closed_form.slew(world.kin.crane.geometry, t1 + math.pi, min(max(q0_slew, k_ik.t1_lo), k_ik.t1_hi))
+            if math.isnan(found):
                 break
             slew = found
         for kr, drop, folds, window_ok, mid_r, half_r, mid_z, n_r, n_z, abs_nr, nzh0, nzh1, rz0, rz1, column in cols:

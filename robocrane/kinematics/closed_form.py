@@ -52,19 +52,19 @@ def lines_ok(g, p_r: float, p_z: float, c: float, s: float, margin: float) -> bo
     Each line's signed distance [m] must be at least ``margin`` (``-EPS_M`` for feasibility).
     """
     r = g[0]
-    if r.n_fold > 0:
+    if r["n_fold"] > 0:
         a = p_r * c - p_z * s
         b = p_r * s + p_z * c
-        one = r.fold_sign[0] * (a * r.fold_cos[0] - b * r.fold_sin[0] - r.l3 * r.fold_cos[0]) >= margin
-        two = r.fold_sign[1] * (a * r.fold_cos[1] - b * r.fold_sin[1] - r.l3 * r.fold_cos[1]) >= margin
-        if not ((one and two) if r.fold_all else (one or two)):
+        one = r["fold_sign"][0] * (a * r["fold_cos"][0] - b * r["fold_sin"][0] - r["l3"] * r["fold_cos"][0]) >= margin
+        two = r["fold_sign"][1] * (a * r["fold_cos"][1] - b * r["fold_sin"][1] - r["l3"] * r["fold_cos"][1]) >= margin
+        if not ((one and two) if r["fold_all"] else (one or two)):
             return False
-    if r.n_outer > 0:
-        one = r.outer_sign[0] * ((p_r * r.outer_cos[0] - p_z * r.outer_sin[0])
-                                 - r.l3 * (r.outer_cos[0] * c + r.outer_sin[0] * s)) >= margin
-        two = r.outer_sign[1] * ((p_r * r.outer_cos[1] - p_z * r.outer_sin[1])
-                                 - r.l3 * (r.outer_cos[1] * c + r.outer_sin[1] * s)) >= margin
-        if not ((one and two) if r.outer_all else (one or two)):
+    if r["n_outer"] > 0:
+        one = r["outer_sign"][0] * ((p_r * r["outer_cos"][0] - p_z * r["outer_sin"][0])
+                                 - r["l3"] * (r["outer_cos"][0] * c + r["outer_sin"][0] * s)) >= margin
+        two = r["outer_sign"][1] * ((p_r * r["outer_cos"][1] - p_z * r["outer_sin"][1])
+                                 - r["l3"] * (r["outer_cos"][1] * c + r["outer_sin"][1] * s)) >= margin
+        if not ((one and two) if r["outer_all"] else (one or two)):
             return False
     return True
 
@@ -73,10 +73,10 @@ def lines_ok(g, p_r: float, p_z: float, c: float, s: float, margin: float) -> bo
 def feasible_cs(g, p_r: float, p_z: float, t2: float, c: float, s: float) -> bool:
     """Whether luff ``t2`` [rad] (cos ``c``, sin ``s``) reaches ``(p_r, p_z)`` within every limit (slack EPS_M)."""
     r = g[0]
-    w2 = p_r * p_r + p_z * p_z + r.l3sq - 2.0 * r.l3 * (p_r * c - p_z * s)
-    if not (r.w2_lo <= w2 <= r.w2_hi):  # also False for NaN
+    w2 = p_r * p_r + p_z * p_z + r["l3sq"] - 2.0 * r["l3"] * (p_r * c - p_z * s)
+    if not (r["w2_lo"] <= w2 <= r["w2_hi"]):  # also False for NaN
         return False
-    if not r.t2_full and not (r.lower[1] - EPS_RAD <= t2 <= r.upper[1] + EPS_RAD):
+    if not r["t2_full"] and not (r["lower"][1] - EPS_RAD <= t2 <= r["upper"][1] + EPS_RAD):
         return False
     return lines_ok(g, p_r, p_z, c, s, -EPS_M)
 
@@ -94,8 +94,8 @@ def clear(g, p_r: float, p_z: float, c: float, s: float) -> bool:
     The luff window is not tested (the caller's luff lies in it).
     """
     r = g[0]
-    w2 = p_r * p_r + p_z * p_z + r.l3sq - 2.0 * r.l3 * (p_r * c - p_z * s)
-    if not (r.clear_w2_lo <= w2 <= r.clear_w2_hi):
+    w2 = p_r * p_r + p_z * p_z + r["l3sq"] - 2.0 * r["l3"] * (p_r * c - p_z * s)
+    if not (r["clear_w2_lo"] <= w2 <= r["clear_w2_hi"]):
         return False
     return lines_ok(g, p_r, p_z, c, s, CLEAR_MARGIN_M)
 
@@ -104,7 +104,7 @@ def clear(g, p_r: float, p_z: float, c: float, s: float) -> bool:
 def n_breakpoint_pairs(g) -> int:
     """How many pairs :func:`breakpoint_pair` has: window ends, the two extension circles, fold and outer lines."""
     r = g[0]
-    return 3 + r.n_fold_breaks + r.n_outer_breaks
+    return 3 + r["n_fold_breaks"] + r["n_outer_breaks"]
 
 
 @njit(cache=True)
@@ -119,34 +119,34 @@ def breakpoint_pair(g, p_r: float, p_z: float, rho: float, j: int):
     """
     r = g[0]
     if j == 0:
-        return True, r.lower[1], r.cos_t2_lo, r.sin_t2_lo, r.upper[1], r.cos_t2_hi, r.sin_t2_hi
+        return True, r["lower"][1], r["cos_t2_lo"], r["sin_t2_lo"], r["upper"][1], r["cos_t2_hi"], r["sin_t2_hi"]
     nothing = (False, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0)
     k = j - 3
-    if k < r.n_fold_breaks or j < 3:  # extension circles and fold lines: base -gamma - a, needs rho > 0
+    if k < r["n_fold_breaks"] or j < 3:  # extension circles and fold lines: base -gamma - a, needs rho > 0
         if not rho > 0.0:
             return nothing
         cos_g, sin_g = p_r / rho, p_z / rho
         gamma = math.atan2(p_z, p_r)
         if j < 3:
-            d = r.d_min if j == 1 else r.d_max
-            arg = (rho * rho + (r.l3sq - d * d)) * (0.5 / r.l3) / rho
+            d = r["d_min"] if j == 1 else r["d_max"]
+            arg = (rho * rho + (r["l3sq"] - d * d)) * (0.5 / r["l3"]) / rho
             base, cb, sb = -gamma, cos_g, -sin_g
         else:
-            a = r.fold_break[k]
+            a = r["fold_break"][k]
             ca, sa = math.cos(a), math.sin(a)
-            arg = r.l3 * ca / rho
+            arg = r["l3"] * ca / rho
             base, cb, sb = -gamma - a, cos_g * ca - sin_g * sa, -(sin_g * ca + cos_g * sa)
     else:
-        k -= r.n_fold_breaks
-        phi0 = r.outer_phi[k]
-        arg = (p_r * r.outer_cos[k] - p_z * r.outer_sin[k]) / r.l3
-        base, cb, sb = phi0, r.outer_cos[k], r.outer_sin[k]
+        k -= r["n_fold_breaks"]
+        phi0 = r["outer_phi"][k]
+        arg = (p_r * r["outer_cos"][k] - p_z * r["outer_sin"][k]) / r["l3"]
+        base, cb, sb = phi0, r["outer_cos"][k], r["outer_sin"][k]
     if not abs(arg) <= 1.0 + ACOS_TOL:
         return nothing
     arg = min(max(arg, -1.0), 1.0)
     half = math.acos(arg)
     sh = math.sqrt(1.0 - arg * arg)
-    mid = r.t2_mid
+    mid = r["t2_mid"]
     t_a = base - half
     t_b = base + half
     t_a = mid + wrap(t_a - mid)
@@ -202,35 +202,35 @@ def min_extension_luff(g, p_r: float, p_z: float, t2_0: float):
     """
     r = g[0]
     rho = math.hypot(p_r, p_z)
-    base = p_r * p_r + p_z * p_z + r.l3sq
+    base = p_r * p_r + p_z * p_z + r["l3sq"]
     least = math.inf
-    star = r.t2_mid + wrap(-math.atan2(p_z, p_r) - r.t2_mid)
+    star = r["t2_mid"] + wrap(-math.atan2(p_z, p_r) - r["t2_mid"])
     c_star, s_star = math.cos(star), math.sin(star)
     star_ok = feasible_cs(g, p_r, p_z, star, c_star, s_star)
     if star_ok:
-        least = base - 2.0 * r.l3 * (p_r * c_star - p_z * s_star)
+        least = base - 2.0 * r["l3"] * (p_r * c_star - p_z * s_star)
     for j in range(n_breakpoint_pairs(g)):  # pass 1: the least key
         exists, t_a, c_a, s_a, t_b, c_b, s_b = breakpoint_pair(g, p_r, p_z, rho, j)
         if exists:
             if feasible_cs(g, p_r, p_z, t_a, c_a, s_a):
-                least = min(least, base - 2.0 * r.l3 * (p_r * c_a - p_z * s_a))
+                least = min(least, base - 2.0 * r["l3"] * (p_r * c_a - p_z * s_a))
             if feasible_cs(g, p_r, p_z, t_b, c_b, s_b):
-                least = min(least, base - 2.0 * r.l3 * (p_r * c_b - p_z * s_b))
+                least = min(least, base - 2.0 * r["l3"] * (p_r * c_b - p_z * s_b))
     if least == math.inf:
         return False, 0.0, 1.0, 0.0
     limit = least + TIE_M2
     best, best_t, best_c, best_s = math.inf, 0.0, 1.0, 0.0
-    if star_ok and base - 2.0 * r.l3 * (p_r * c_star - p_z * s_star) <= limit:
+    if star_ok and base - 2.0 * r["l3"] * (p_r * c_star - p_z * s_star) <= limit:
         best, best_t, best_c, best_s = abs(star - t2_0), star, c_star, s_star
     for j in range(n_breakpoint_pairs(g)):  # pass 2: the tied candidate nearest t2_0
         exists, t_a, c_a, s_a, t_b, c_b, s_b = breakpoint_pair(g, p_r, p_z, rho, j)
         if not exists:
             continue
         if (abs(t_a - t2_0) < best and feasible_cs(g, p_r, p_z, t_a, c_a, s_a)
-                and base - 2.0 * r.l3 * (p_r * c_a - p_z * s_a) <= limit):
+                and base - 2.0 * r["l3"] * (p_r * c_a - p_z * s_a) <= limit):
             best, best_t, best_c, best_s = abs(t_a - t2_0), t_a, c_a, s_a
         if (abs(t_b - t2_0) < best and feasible_cs(g, p_r, p_z, t_b, c_b, s_b)
-                and base - 2.0 * r.l3 * (p_r * c_b - p_z * s_b) <= limit):
+                and base - 2.0 * r["l3"] * (p_r * c_b - p_z * s_b) <= limit):
             best, best_t, best_c, best_s = abs(t_b - t2_0), t_b, c_b, s_b
     return True, best_t, best_c, best_s
 
@@ -245,13 +245,13 @@ def extension_luffs(g, p_r: float, p_z: float, ext: float):
     rho = math.hypot(p_r, p_z)
     if not rho > 0.0:
         return False, 0.0, 0.0
-    arg = (rho * rho + (r.l3sq - ext * ext)) * (0.5 / r.l3) / rho
+    arg = (rho * rho + (r["l3sq"] - ext * ext)) * (0.5 / r["l3"]) / rho
     if not abs(arg) <= 1.0 + ACOS_TOL:
         return False, 0.0, 0.0
     half = math.acos(min(max(arg, -1.0), 1.0))
     gamma = math.atan2(p_z, p_r)
-    t_a = r.t2_mid + wrap(-gamma - half - r.t2_mid)
-    t_b = r.t2_mid + wrap(-gamma + half - r.t2_mid)
+    t_a = r["t2_mid"] + wrap(-gamma - half - r["t2_mid"])
+    t_b = r["t2_mid"] + wrap(-gamma + half - r["t2_mid"])
     if math.sin(t_a) <= math.sin(t_b):  # the knuckle's height is l1 - l3 sin t2
         return True, t_a, t_b
     return True, t_b, t_a
@@ -293,21 +293,31 @@ def choose_luff(g, p_r: float, p_z: float, t2_0: float, c0: float, s0: float, po
 
 
 @njit(cache=True)
-def complete_cs(g, p_r: float, p_z: float, t2: float, c: float, s: float):
-    """Fold angle and total extension for luff ``t2`` (cos ``c``, sin ``s``): ``(t2, t3 [rad], D [m])``, clipped.
+def aim(g, p_r: float, p_z: float, t2: float, c: float, s: float):
+    """The fold angle and total extension that aim the outer boom at ``(p_r, p_z)`` from luff ``t2``, unclipped.
 
     The outer boom points from the knuckle to the tip: ``w = p - l3 (cos t2, -sin t2)``, ``D = |w|``,
-    ``t2 + t3 = atan2(w_r, w_z)``. Clipping only removes rounding for a feasible luff.
+    ``t2 + t3 = atan2(w_r, w_z)``; ``t3`` is taken within half a turn of the fold window's centre.
+    Returns ``(t3 [rad], D [m])``.
     """
     r = g[0]
-    if t2 < r.lower[1] or t2 > r.upper[1]:
-        t2 = min(max(t2, r.lower[1]), r.upper[1])
+    w_r = p_r - r["l3"] * c
+    w_z = p_z + r["l3"] * s
+    return wrap(math.atan2(w_r, w_z) - t2 - r["t3_mid"]) + r["t3_mid"], math.hypot(w_r, w_z)
+
+
+@njit(cache=True)
+def complete_cs(g, p_r: float, p_z: float, t2: float, c: float, s: float):
+    """:func:`aim` for luff ``t2`` (cos ``c``, sin ``s``), clipped into the limits: ``(t2, t3 [rad], D [m])``.
+
+    Clipping only removes rounding for a feasible luff.
+    """
+    r = g[0]
+    if t2 < r["lower"][1] or t2 > r["upper"][1]:
+        t2 = min(max(t2, r["lower"][1]), r["upper"][1])
         c, s = math.cos(t2), math.sin(t2)
-    w_r = p_r - r.l3 * c
-    w_z = p_z + r.l3 * s
-    ext = min(max(math.hypot(w_r, w_z), r.d_min), r.d_max)
-    t3 = wrap(math.atan2(w_r, w_z) - t2 - r.t3_mid) + r.t3_mid
-    return t2, min(max(t3, r.lower[2]), r.upper[2]), ext
+    t3, ext = aim(g, p_r, p_z, t2, c, s)
+    return t2, min(max(t3, r["lower"][2]), r["upper"][2]), min(max(ext, r["d_min"]), r["d_max"])
 
 
 @njit(cache=True)
@@ -320,7 +330,7 @@ def complete(g, p_r: float, p_z: float, t2: float):
 def slew(g, alpha: float, t1_0: float) -> float:
     """The slew ``alpha + 2 pi n`` inside the slew window nearest ``t1_0`` [rad]; NaN when none is inside."""
     r = g[0]
-    lo, hi = r.lower[0], r.upper[0]
+    lo, hi = r["lower"][0], r["upper"][0]
     t = alpha + TAU * np.rint((t1_0 - alpha) / TAU)
     if t > hi + EPS_RAD:
         t -= TAU
@@ -336,15 +346,15 @@ def telescope(g, ext: float, telescoping: int, out) -> None:
     """Split the total extension ``ext`` [m] over ``out[3:7]`` (d4..d7), sequentially or synchronously."""
     r = g[0]
     if telescoping == SYNCHRONOUS:
-        f = (ext - r.d_min) / r.tele_total if r.tele_total > 0.0 else 0.0
+        f = (ext - r["d_min"]) / r["tele_total"] if r["tele_total"] > 0.0 else 0.0
         f = min(max(f, 0.0), 1.0)
         for i in range(4):
-            out[3 + i] = r.tele_lo[i] + f * r.tele_span[i]
+            out[3 + i] = r["tele_lo"][i] + f * r["tele_span"][i]
         return
-    rest = ext - r.d_min
+    rest = ext - r["d_min"]
     for i in range(4):
-        take = min(max(rest, 0.0), r.tele_span[i])
-        out[3 + i] = r.tele_lo[i] + take
+        take = min(max(rest, 0.0), r["tele_span"][i])
+        out[3 + i] = r["tele_lo"][i] + take
         rest -= take
 
 
@@ -362,13 +372,13 @@ def solve(g, x: float, y: float, z: float, q0, policy: int, value: float, knuckl
     r = g[0]
     if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
         return False
-    t1_0 = min(max(q0[0], r.lower[0]), r.upper[0])
-    t2_0 = min(max(q0[1], r.lower[1]), r.upper[1])
+    t1_0 = min(max(q0[0], r["lower"][0]), r["upper"][0])
+    t2_0 = min(max(q0[1], r["lower"][1]), r["upper"][1])
     t3_0 = q0[2]
     ext_0 = q0[3] + q0[4] + q0[5] + q0[6]
     c0, s0 = math.cos(t2_0), math.sin(t2_0)
     radius = math.hypot(x, y)
-    p_z = z - r.l1
+    p_z = z - r["l1"]
     if radius != 0.0:
         alpha = math.atan2(y, x)
         t1_front, t1_back = slew(g, alpha, t1_0), slew(g, alpha + math.pi, t1_0)
@@ -381,14 +391,15 @@ def solve(g, x: float, y: float, z: float, q0, policy: int, value: float, knuckl
         if t1 != t1:  # no slew of this side inside the window
             continue
         d1 = t1 - t1_0
-        if r.weights[0] * d1 * d1 > best_cost:  # its slew alone costs more than the best side
+        if r["weights"][0] * d1 * d1 > best_cost:  # its slew alone costs more than the best side
             continue
         found, t2, c, s = choose_luff(g, p_r, p_z, t2_0, c0, s0, policy, value, knuckle)
         if not found:
             continue
         t2, t3, ext = complete_cs(g, p_r, p_z, t2, c, s)
         d2, d3, dd = t2 - t2_0, t3 - t3_0, ext - ext_0
-        cost = r.weights[0] * d1 * d1 + r.weights[1] * d2 * d2 + r.weights[2] * d3 * d3 + r.weights[3] * dd * dd
+        w = r["weights"]
+        cost = w[0] * d1 * d1 + w[1] * d2 * d2 + w[2] * d3 * d3 + w[3] * dd * dd
         if cost < best_cost:  # strict: the front, solved first, wins ties
             best_cost, b1, b2, b3, b_ext = cost, t1, t2, t3, ext
     if best_cost == math.inf:
@@ -399,6 +410,17 @@ def solve(g, x: float, y: float, z: float, q0, policy: int, value: float, knuckl
 
 
 @njit(cache=True)
+def slew_sides(g, x: float, y: float):
+    """Whether the front and the over-the-top side of a point have a slew inside the window: ``(front, back)``."""
+    r = g[0]
+    if x == 0.0 and y == 0.0:  # on the slew axis every slew reaches it
+        return True, True
+    mid = 0.5 * (r["lower"][0] + r["upper"][0])
+    alpha = math.atan2(y, x)
+    return not math.isnan(slew(g, alpha, mid)), not math.isnan(slew(g, alpha + math.pi, mid))
+
+
+@njit(cache=True)
 def reachable(g, x: float, y: float, z: float) -> bool:
     """The exact workspace test of a boom-tip point [m]: a side of the slew axis inside the slew window and
     a feasible breakpoint of its planar problem (what :func:`solve` succeeds on, for any start)."""
@@ -406,11 +428,8 @@ def reachable(g, x: float, y: float, z: float) -> bool:
     if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
         return False
     radius = math.hypot(x, y)
-    p_z = z - r.l1
-    mid = 0.5 * (r.lower[0] + r.upper[0])
-    alpha = math.atan2(y, x)
-    front = radius == 0.0 or not math.isnan(slew(g, alpha, mid))
-    back = radius == 0.0 or not math.isnan(slew(g, alpha + math.pi, mid))
+    p_z = z - r["l1"]
+    front, back = slew_sides(g, x, y)
     return (front and reachable_planar(g, radius, p_z)) or (back and reachable_planar(g, -radius, p_z))
 
 
@@ -420,8 +439,8 @@ def tip(g, q):
     r = g[0]
     t23 = q[1] + q[2]
     ext = q[3] + q[4] + q[5] + q[6]
-    radial = ext * math.sin(t23) + r.l3 * math.cos(q[1])
-    return math.cos(q[0]) * radial, math.sin(q[0]) * radial, ext * math.cos(t23) + r.l1 - r.l3 * math.sin(q[1])
+    radial = ext * math.sin(t23) + r["l3"] * math.cos(q[1])
+    return math.cos(q[0]) * radial, math.sin(q[0]) * radial, ext * math.cos(t23) + r["l1"] - r["l3"] * math.sin(q[1])
 
 
 @njit(cache=True)
@@ -440,20 +459,20 @@ def recheck(g, x: float, y: float, z: float, q, out):
         v = q[i]
         if not math.isfinite(v):
             verdict |= NOT_FINITE
-        elif v < r.lower[i]:
-            if v < r.lower[i] - LIMIT_TOL:
+        elif v < r["lower"][i]:
+            if v < r["lower"][i] - LIMIT_TOL:
                 verdict |= OUT_OF_LIMITS
-            v = r.lower[i]
-        elif v > r.upper[i]:
-            if v > r.upper[i] + LIMIT_TOL:
+            v = r["lower"][i]
+        elif v > r["upper"][i]:
+            if v > r["upper"][i] + LIMIT_TOL:
                 verdict |= OUT_OF_LIMITS
-            v = r.upper[i]
+            v = r["upper"][i]
         out[i] = v
     if verdict & NOT_FINITE:
         return verdict, math.inf
-    if r.has_window:
+    if r["has_window"]:
         phi = out[1] + out[2]
-        if not (r.outer_lo - LIMIT_TOL <= phi <= r.outer_hi + LIMIT_TOL):
+        if not (r["outer_lo"] - LIMIT_TOL <= phi <= r["outer_hi"] + LIMIT_TOL):
             verdict |= OUT_OF_WINDOW
     px, py, pz = tip(g, out)
     dx, dy, dz = px - x, py - y, pz - z
@@ -510,4 +529,11 @@ def reachable_planar_many(g, p_r, z, out) -> None:
     """:func:`reachable_planar` of signed radii ``p_r`` and heights ``z`` [m] (N,) into ``out`` (N,)."""
     r = g[0]
     for i in range(p_r.shape[0]):
-        out[i] = reachable_planar(g, p_r[i], z[i] - r.l1)
+        out[i] = reachable_planar(g, p_r[i], z[i] - r["l1"])
+
+
+@njit(cache=True)
+def slew_sides_many(g, points, front, back) -> None:
+    """:func:`slew_sides` of each row of ``points`` (N, 3) into ``front``, ``back`` (N,)."""
+    for i in range(points.shape[0]):
+        front[i], back[i] = slew_sides(g, points[i, 0], points[i, 1])

@@ -13,10 +13,9 @@ from robocrane.dh.chain import DHChain
 from robocrane.dh.limits import JointLimits
 from robocrane.dh.link import DHLink
 from robocrane.errors import InvalidInputError
-from robocrane.kinematics import ik as _ik
 from robocrane.kinematics.crane_file import CraneSpec, builtin_path, length_bound_violation, read_spec
 from robocrane.kinematics.geometry import crane_geometry
-from robocrane.kinematics.result import IKBatchResult, IKResult
+from robocrane.kinematics.result import IKBatchResult, IKBranch, IKResult
 
 _HALF_PI = math.pi / 2.0
 _CHUNK = 1 << 14  # rows per block in batched FK: keeps the temporaries in cache
@@ -65,8 +64,6 @@ class Crane:
         self.joint_kinds: tuple[str, ...] = kinds
         #: The immutable geometry value the compiled kernels take (robocrane.kinematics.geometry).
         self.geometry = crane_geometry(spec.l1, spec.l3, lo, hi, spec.outer_boom_window)
-        self._lower = tuple(float(x) for x in lo)
-        self._upper = tuple(float(x) for x in hi)
 
     # -- construction ------------------------------------------------------------------------
     @classmethod
@@ -271,17 +268,17 @@ class Crane:
             InvalidInputError: On malformed targets or configurations.
             UnknownBackendError: On an unknown ``method``.
         """
-        if method == "closed-form" and not options:  # the common call: the lean path, one result object
-            lean = _ik.solve_lean(self, target, q0)
-            if lean is not None:
-                return lean
-        return _ik.solve(self, target, method, q0, strict=strict, **options)
+        from robocrane.kinematics.ik import solve  # (numba loads with the first solve, not with robocrane)
+
+        return solve(self, target, method, q0, strict=strict, **options)
 
     def ik_batch(self, targets: Any, method: str = "closed-form", q0: Any = None, **options: Any) -> IKBatchResult:
         """IK for an ``(N, 3)`` array of targets; vectorized for the closed form."""
-        return _ik.solve_batch(self, targets, method, q0, **options)
+        from robocrane.kinematics.ik import solve_batch
 
-    def ik_all(self, target: Any, **options: Any) -> list[Any]:
+        return solve_batch(self, targets, method, q0, **options)
+
+    def ik_all(self, target: Any, **options: Any) -> list[IKBranch]:
         """Every closed-form branch for ``target``, each flagged reachable and within limits.
 
         Options: ``q0``, ``extension`` [m] and ``telescoping`` (see
@@ -290,13 +287,13 @@ class Crane:
         Raises:
             InvalidInputError: On a malformed target, an unknown option or a bad option value.
         """
-        from robocrane.kinematics.backends import closed_form
+        from robocrane.kinematics.branches import all_branches
 
         unknown = sorted(set(options) - set(_IK_ALL_OPTIONS))
         if unknown:
             raise InvalidInputError(f"unknown ik_all option(s) {', '.join(unknown)}; "
                                     f"the options are: {', '.join(_IK_ALL_OPTIONS)}")
-        return closed_form.all_branches(self, target, **options)
+        return all_branches(self, target, **options)
 
     def reachable(self, points: Any) -> np.ndarray:
         """Exact workspace test: ``(..., 3) -> (...,)`` booleans."""

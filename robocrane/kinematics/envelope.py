@@ -26,7 +26,23 @@ from dataclasses import dataclass
 import numpy as np
 
 from robocrane._checks import FloatArray
-from robocrane.kinematics.planar import TAU, PlanarLimits
+from robocrane.kinematics.geometry import TAU
+
+
+class Planar:
+    """The planar limits of a crane's geometry value (``crane.geometry``) as Python floats, read by name."""
+
+    def __init__(self, geometry: np.ndarray) -> None:
+        g = geometry[0]
+        self.geometry = geometry
+        self.l1, self.l3 = float(g["l1"]), float(g["l3"])
+        self.t2_lo, self.t2_hi = float(g["lower"][1]), float(g["upper"][1])
+        self.t3_lo, self.t3_hi = float(g["lower"][2]), float(g["upper"][2])
+        self.t2_mid, self.t3_mid = float(g["t2_mid"]), float(g["t3_mid"])
+        self.d_min, self.d_max = float(g["d_min"]), float(g["d_max"])
+        self.t2_full = bool(g["t2_full"])
+        self.fold_limited = int(g["n_fold"]) > 0
+        self.outer_phis = tuple(float(v) for v in g["outer_phi"][:int(g["n_outer"])])
 
 
 @dataclass(frozen=True)
@@ -51,11 +67,11 @@ def _v(angle: float) -> tuple[float, float]:
     return math.sin(angle), math.cos(angle)
 
 
-def boundary_curves(lim: PlanarLimits) -> Curves:
+def boundary_curves(lim: Planar) -> Curves:
     """The arcs and segments that contain the boundary of the reachable (R, Z) region."""
     arcs: list[tuple[float, float, float, float, float]] = []
     segs: list[tuple[float, float, float, float]] = []
-    fold_limited = bool(lim.fold_lines)
+    fold_limited = lim.fold_limited
     width3 = lim.t3_hi - lim.t3_lo if fold_limited else TAU
     if not lim.t2_full:
         for t2 in (lim.t2_lo, lim.t2_hi):
@@ -70,7 +86,7 @@ def boundary_curves(lim: PlanarLimits) -> Curves:
     for a, d in _extremal_points(lim):
         br, bz = lim.l3 + d * math.sin(a), d * math.cos(a)  # relative to O at t2 = 0
         arcs.append((0.0, lim.l1, math.hypot(br, bz), math.atan2(br, bz) + lim.t2_lo, sweep2))
-    if lim.outer_lines:
+    if lim.outer_phis:
         _window_curves(lim, arcs, segs)
     arc = np.array(arcs, dtype=np.float64).reshape(-1, 5)
     seg = np.array(segs, dtype=np.float64).reshape(-1, 4)
@@ -78,14 +94,14 @@ def boundary_curves(lim: PlanarLimits) -> Curves:
                   seg[:, :2].copy(), seg[:, 2:].copy())
 
 
-def _window_curves(lim: PlanarLimits, arcs: list[tuple[float, float, float, float, float]],
+def _window_curves(lim: Planar, arcs: list[tuple[float, float, float, float, float]],
                    segs: list[tuple[float, float, float, float]]) -> None:
     """Append the outer-boom window's candidate curves (module docstring) to ``arcs`` and ``segs``."""
     sweep2 = min(lim.t2_hi - lim.t2_lo, TAU)
-    for phi0, *_ in lim.outer_lines:
+    for phi0 in lim.outer_phis:
         sr, sz = _v(phi0)
         luffs = [] if lim.t2_full else [lim.t2_lo, lim.t2_hi]
-        luffs += [phi0, phi0 - math.pi] + [phi0 - a for a in ((lim.t3_lo, lim.t3_hi) if lim.fold_lines else ())]
+        luffs += [phi0, phi0 - math.pi] + [phi0 - a for a in ((lim.t3_lo, lim.t3_hi) if lim.fold_limited else ())]
         for t2 in luffs:
             t2 = lim.t2_mid + float(wrap_scalar(t2 - lim.t2_mid))
             if lim.t2_full or lim.t2_lo - 1e-12 <= t2 <= lim.t2_hi + 1e-12:
@@ -100,10 +116,10 @@ def wrap_scalar(angle: float) -> float:
     return angle - TAU * round(angle / TAU)
 
 
-def _extremal_points(lim: PlanarLimits) -> list[tuple[float, float]]:
+def _extremal_points(lim: Planar) -> list[tuple[float, float]]:
     """(t3, D) of the sector-boundary points whose distance from the pivot is extremal."""
     out: list[tuple[float, float]] = []
-    if lim.fold_lines:
+    if lim.fold_limited:
         out += [(a, d) for a in (lim.t3_lo, lim.t3_hi) for d in (lim.d_min, lim.d_max)]
         for a in (lim.t3_lo, lim.t3_hi):
             foot = -lim.l3 * math.sin(a)
@@ -111,7 +127,7 @@ def _extremal_points(lim: PlanarLimits) -> list[tuple[float, float]]:
                 out.append((a, foot))
     for inline in (0.5 * math.pi, -0.5 * math.pi):
         a = lim.t3_mid + (inline - lim.t3_mid) - TAU * round((inline - lim.t3_mid) / TAU)
-        if not lim.fold_lines or lim.t3_lo <= a <= lim.t3_hi:
+        if not lim.fold_limited or lim.t3_lo <= a <= lim.t3_hi:
             out += [(a, lim.d_min), (a, lim.d_max)]
     return out
 
@@ -153,7 +169,7 @@ def _keep(best_d: FloatArray, best_r: FloatArray, best_z: FloatArray, cand_r: Fl
 
 
 # -- boundary polylines (for plots) ------------------------------------------------------------
-def boundary_polylines(lim: PlanarLimits, step_m: float = 0.05) -> list[FloatArray]:
+def boundary_polylines(lim: Planar, step_m: float = 0.05) -> list[FloatArray]:
     """The boundary of the reachable (signed R, Z) region as chained polylines ``(M, 2)`` [m].
 
     Each candidate curve is cut at its crossings with the others; a piece is boundary when exactly
@@ -167,10 +183,8 @@ def boundary_polylines(lim: PlanarLimits, step_m: float = 0.05) -> list[FloatArr
 Piece = tuple[tuple[str, tuple[float, ...]], float, float]
 
 
-def boundary_pieces(lim: PlanarLimits) -> list[Piece]:
+def boundary_pieces(lim: Planar) -> list[Piece]:
     """The candidate curves cut at their crossings, kept where exactly one side (1e-6 m off) is reachable."""
-    from robocrane.kinematics.planar import reachable_planar
-
     curves = _curve_list(boundary_curves(lim))
     pieces: list[Piece] = []
     for i, curve in enumerate(curves):
@@ -189,8 +203,8 @@ def boundary_pieces(lim: PlanarLimits) -> list[Piece]:
     normals = np.array([_normal(c, 0.5 * (a + b)) for c, a, b in pieces])
     outer = mids + 1e-6 * normals
     inner = mids - 1e-6 * normals
-    on_out = reachable_planar(lim, outer[:, 0], outer[:, 1])
-    on_in = reachable_planar(lim, inner[:, 0], inner[:, 1])
+    on_out = reachable_rz(lim.geometry, outer[:, 0], outer[:, 1])
+    on_in = reachable_rz(lim.geometry, inner[:, 0], inner[:, 1])
     return [piece for piece, o, n in zip(pieces, on_out, on_in, strict=True) if o != n]
 
 
@@ -316,4 +330,14 @@ def _chain(pieces: list[FloatArray], tol: float = 1e-7) -> list[FloatArray]:
                 if grown:
                     break
         out.append(np.concatenate(line))
+    return out
+
+
+def reachable_rz(geometry: np.ndarray, r_signed: FloatArray, z: FloatArray) -> np.ndarray:
+    """The exact planar workspace test of tips at signed radius ``r_signed`` and height ``z`` [m], ``(N,)``."""
+    from robocrane.kinematics.closed_form import reachable_planar_many
+
+    out = np.empty(r_signed.shape[0], dtype=np.bool_)
+    reachable_planar_many(geometry, np.ascontiguousarray(r_signed, dtype=np.float64),
+                          np.ascontiguousarray(z, dtype=np.float64), out)
     return out

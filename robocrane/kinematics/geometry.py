@@ -137,25 +137,20 @@ def crane_geometry(l1: float, l3: float, lower: Sequence[float] | FloatArray, up
 def reach_limits(geometry: np.ndarray) -> tuple[float, float]:
     """Least and greatest distance [m] of the boom tip from the inner-boom pivot, over every configuration.
 
-    ``|tip - pivot|^2 = l3^2 + D^2 + 2 l3 D sin(theta3)`` does not depend on the luff (docs/ik.md).
+    ``|tip - pivot|^2 = l3^2 + D^2 + 2 l3 D sin(theta3)`` does not depend on the luff (docs/ik.md): it is
+    extreme at the extreme sines of the fold window, the least at ``D = -l3 sin(theta3)`` within the range.
     """
     g = geometry[0]
     l3, d_min, d_max = float(g["l3"]), float(g["d_min"]), float(g["d_max"])
-    t3_lo, t3_hi = float(g["lower"][2]), float(g["upper"][2])
-    best_lo, best_hi = math.inf, 0.0
-    sines = [math.sin(t3_lo), math.sin(t3_hi)]
-    for k in range(-2, 3):  # sin theta3 = +-1 inside the fold window
-        for angle in (0.5 * math.pi + TAU * k, -0.5 * math.pi + TAU * k):
-            if t3_lo <= angle <= t3_hi:
-                sines.append(math.sin(angle))
-    s_lo, s_hi = min(sines), max(sines)
-    for d in (d_min, d_max):
-        best_hi = max(best_hi, math.sqrt(max(l3 * l3 + d * d + 2.0 * l3 * d * s_hi, 0.0)))
-    # the least distance: over D in [d_min, d_max] at the least sine; the foot of the perpendicular at D = -l3 s
-    candidates = [d_min, d_max]
-    foot = -l3 * s_lo
-    if d_min < foot < d_max:
-        candidates.append(foot)
-    for d in candidates:
-        best_lo = min(best_lo, math.sqrt(max(l3 * l3 + d * d + 2.0 * l3 * d * s_lo, 0.0)))
-    return best_lo, best_hi
+    t3_lo, t3_hi, t3_mid = float(g["lower"][2]), float(g["upper"][2]), float(g["t3_mid"])
+    limited = int(g["n_fold"]) > 0
+    sines = [math.sin(t3_lo), math.sin(t3_hi)] if limited else []
+    for inline in (0.5 * math.pi, -0.5 * math.pi):
+        a = inline - TAU * round((inline - t3_mid) / TAU)
+        if not limited or t3_lo <= a <= t3_hi:
+            sines.append(math.sin(a))
+    s_min, s_max = min(sines), max(sines)
+    d_star = min(max(-l3 * s_min, d_min), d_max)
+    low = math.sqrt(max(l3 ** 2 + d_star ** 2 + 2 * l3 * d_star * s_min, 0.0))
+    high = math.sqrt(l3 ** 2 + d_max ** 2 + 2 * l3 * d_max * s_max)
+    return low, high

@@ -26,7 +26,7 @@ this one test.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -265,24 +265,6 @@ class IKConstants:
         self.tele_total = sum(self.tele_span)
         self.lower, self.upper = tuple(lo), tuple(hi)
         self.names = tuple(crane.joint_names)
-        #: Lazily derived helpers (boundary curves), keyed by name.
-        self.extra: dict[str, Any] = {}
-        self.fast_planar, self.fast_solve = self._pack()
-
-    def _pack(self) -> tuple[tuple[Any, ...], tuple[Any, ...]]:
-        """The constants of :mod:`robocrane.kinematics.fast` as flat tuples (one unpacking per call)."""
-        lim = self.lim
-        folds = tuple((cos_a, sin_a, sign, lim.l3 * cos_a) for _, cos_a, sin_a, sign in lim.fold_lines)
-        breaks: tuple[tuple[tuple[float, float], float | None], ...] = tuple(
-            ((0.0, 0.0), lim.l3sq - d * d) for d in (lim.d_min, lim.d_max))
-        breaks += tuple(((a, lim.l3 * cos_a), None) for a, cos_a in lim.fold_breaks)
-        outer = tuple(line[1:] for line in lim.outer_lines)
-        planar_pack = (lim.l3, lim.l3sq, 2.0 * lim.l3, lim.t2_lo, lim.t2_hi, lim.t2_mid, lim.w2_lo, lim.w2_hi,
-                       lim.fast_w2_lo, lim.fast_w2_hi, not lim.t2_full, folds, lim.fold_all, breaks, 0.5 / lim.l3,
-                       outer, lim.outer_all, lim.outer_breaks, 1.0 / lim.l3)
-        solve_pack = (lim.l1, lim.l3, lim.t3_lo, lim.t3_hi, lim.t3_mid, lim.d_min, lim.d_max, self.t1_lo, self.t1_hi,
-                      *self.weights, tuple(zip(self.tele_lo, self.tele_span, strict=True)))
-        return planar_pack, solve_pack
 
 
 CACHE_ATTR = "_robocrane_closed_form_constants"

@@ -1,9 +1,7 @@
-"""The one result type of every IK backend."""
+"""The result types of the IK: one solve (IKResult), many (IKBatchResult), one branch (IKBranch)."""
 
 from __future__ import annotations
 
-import struct
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -11,10 +9,24 @@ import numpy as np
 from robocrane._checks import FloatArray
 from robocrane.errors import InvalidInputError
 
-_PACK_Q = struct.Struct("7d").pack
-_PACK_TARGET = struct.Struct("3d").pack
-_array = np.frombuffer  # float64 by default; read-only over bytes
-_set = object.__setattr__  # the frozen dataclass refuses its own __setattr__
+_set = object.__setattr__
+FLOAT64 = np.dtype(np.float64)  # the frozen dataclass refuses its own __setattr__
+
+
+def read_only(value: object, name: str) -> FloatArray:
+    """``value`` as a read-only float64 array: kept when it already is one that owns its data, else copied.
+
+    Raises:
+        InvalidInputError: When ``value`` is not numeric.
+    """
+    if type(value) is np.ndarray and value.base is None and value.dtype is FLOAT64 and not value.flags.writeable:
+        return value  # nobody can write to it: no copy needed
+    try:
+        arr = np.array(value, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"{name} must be numeric, got {value!r}") from exc
+    arr.setflags(write=False)
+    return arr
 
 
 @dataclass(frozen=True)
@@ -22,8 +34,9 @@ class IKResult:
     """The outcome of one inverse-kinematics solve.
 
     Attributes:
-        q: Joint configuration [rad, m], shape ``(7,)``; always finite and within the joint limits
-            (on failure: the best configuration found, or the start).
+        q: Joint configuration [rad, m], shape ``(7,)``; always finite and within the joint limits. On
+            failure: for a target outside the workspace, the configuration that reaches the nearest
+            reachable point (closed form); otherwise the best configuration found, or the start.
         success: True when the closed-form FK of ``q`` is within the tolerance of the target.
         position_error: Distance from FK(q) to the target [m], computed by robocrane's closed-form FK.
         method: Name of the backend that produced ``q``.
@@ -31,7 +44,8 @@ class IKResult:
         reason: Empty on success; otherwise a sentence saying why the target was not reached.
         target: The requested boom-tip position [m], shape ``(3,)``.
 
-    The constructor stores read-only float64 copies of ``q`` and ``target`` (array-likes accepted).
+    The constructor stores read-only float64 arrays of ``q`` and ``target`` (copies, unless given a
+    read-only float64 array that owns its data, which nobody can change).
 
     Raises:
         InvalidInputError: When ``q`` or ``target`` is not numeric.
@@ -46,43 +60,11 @@ class IKResult:
     target: FloatArray = field(default_factory=lambda: np.zeros(3))
 
     def __post_init__(self) -> None:
-        # Read-only float64 copies: the caller's arrays stay writable and unchanged.
-        for name in ("q", "target"):
-            value = getattr(self, name)
-            try:
-                arr = np.array(value, dtype=np.float64)
-            except (TypeError, ValueError) as exc:
-                raise InvalidInputError(f"IKResult {name} must be numeric, got {value!r}") from exc
-            arr.setflags(write=False)
-            _set(self, name, arr)
+        _set(self, "q", read_only(self.q, "IKResult q"))
+        _set(self, "target", read_only(self.target, "IKResult target"))
 
     def __bool__(self) -> bool:
         return self.success
-
-    @classmethod
-    def solved(cls, q: Sequence[float], target: Sequence[float], position_error: float, method: str) -> IKResult:
-        """A successful result from plain floats: 7 joint values [rad, m] and the target (x, y, z) [m].
-
-        The lean path of ``Crane.ik`` (:func:`robocrane.kinematics.ik.solve`): the same fields as the
-        constructor gives (``iterations`` 0, ``reason`` empty), with ``q`` and ``target`` read-only
-        float64 arrays viewing immutable bytes (their WRITEABLE flag cannot be set back), built
-        without the dataclass machinery (a few hundred nanoseconds instead of about two microseconds);
-        ``target`` is built on first access.
-        """
-        result = object.__new__(cls)
-        _set(result, "__dict__", {"q": _array(_PACK_Q(*q)), "success": True, "position_error": position_error,
-                                  "method": method, "iterations": 0, "reason": "", "_target": tuple(target)})
-        return result
-
-    def __getattr__(self, name: str) -> FloatArray:
-        # Only for results of ``solved``: their ``target`` array is built on first access (most callers
-        # read only ``q``), from the floats kept under ``_target``; every other missing name is an error.
-        found = self.__dict__.get("_target") if name == "target" else None
-        if found is None:
-            raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
-        array: FloatArray = _array(_PACK_TARGET(*found))
-        self.__dict__["target"] = array
-        return array
 
 
 @dataclass(frozen=True)
@@ -90,7 +72,7 @@ class IKBatchResult:
     """Results of :meth:`Crane.ik_batch`, as arrays.
 
     Attributes:
-        q: ``(N, 7)`` configurations.
+        q: ``(N, 7)`` configurations (failed rows as :class:`IKResult` ``q`` on failure).
         success: ``(N,)`` booleans.
         position_error: ``(N,)`` distances [m].
         reasons: ``N`` strings, empty where solved.
@@ -105,3 +87,36 @@ class IKBatchResult:
 
     def __len__(self) -> int:
         return int(self.success.shape[0])
+
+
+@dataclass(frozen=True)
+class IKBranch:
+    """One closed-form branch for a target (``Crane.ik_all``).
+
+    Attributes:
+        q: Configuration ``(7,)`` [rad, m]; finite, but outside the limits when ``within_limits`` is False.
+        side: "front" (positive signed radius) or "over-the-top" (negative: boom folded back past the slew axis).
+        slew_turns: ``n`` in ``slew = atan2(y, x) (+ pi) + 2 pi n``.
+        knuckle: "up" (the higher knuckle) or "down".
+        extension: Total telescope extension D [m].
+        reachable: True when FK(q) is the target (within 1e-9 m): the law of cosines has a solution.
+        within_limits: True when every joint is within its limits.
+        position_error: Distance from FK(q) to the target [m].
+    """
+
+    q: FloatArray
+    side: str
+    slew_turns: int
+    knuckle: str
+    extension: float
+    reachable: bool
+    within_limits: bool
+    position_error: float
+
+    def __post_init__(self) -> None:
+        _set(self, "q", read_only(self.q, "IKBranch q"))
+
+    @property
+    def success(self) -> bool:
+        """Reachable and within the limits."""
+        return self.reachable and self.within_limits

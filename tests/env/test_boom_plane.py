@@ -12,8 +12,22 @@ import robocrane
 from robocrane.env.boom_plane import CONTACT_MARGIN_M, BoomPlane, boom_plane, candidate_orders
 from robocrane.env.sites import builtin_site
 from robocrane.env.world import CONTACT_TOL, LiftWorld
-from robocrane.kinematics import batch, planar
+from robocrane.kinematics import closed_form, planar
 from robocrane.kinematics.crane import Crane
+
+
+def _slew(g: np.ndarray, alpha: np.ndarray, t1_0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The closed form's slew kernel on arrays: values and whether each lies in the window."""
+    out = np.array([closed_form.slew(g, a, t) for a, t in zip(alpha.tolist(), t1_0.tolist(), strict=True)])
+    return out, ~np.isnan(out)
+
+
+def _telescope(g: np.ndarray, ext: np.ndarray) -> np.ndarray:
+    """The closed form's sequential telescoping of each total extension: ``(n, 4)``."""
+    q = np.zeros((len(ext), 7))
+    for row, value in zip(q, ext.tolist(), strict=True):
+        closed_form.telescope(g, value, closed_form.SEQUENTIAL, row)
+    return q[:, 3:]
 
 
 @pytest.fixture(scope="module")
@@ -73,7 +87,7 @@ def test_feasibility_is_planar_feasible(crane: Crane, slew_full: bool, rng: np.r
     k_ik = world.kin.constants
     k, t1, p_r, p_z, _ = _rows(world, rng, 400)
     t1_0 = rng.uniform(k_ik.t1_lo, k_ik.t1_hi, len(t1))
-    _, other_ok = batch.slew(k_ik, t1 + math.pi, t1_0)
+    _, other_ok = _slew(crane.geometry, t1 + math.pi, t1_0)
     assert plane.slew_full == slew_full
     feas, _ = plane.classify(k, t1, p_r, p_z, None if plane.slew_full else other_ok)
     luffs = np.tile(np.asarray(world.luff_grid), 2)
@@ -92,10 +106,10 @@ def _candidate_distances(world: LiftWorld, plane: BoomPlane, k: np.ndarray, t1: 
     k_ik = world.kin.constants
     r, c = np.nonzero(feas)
     side = c >= plane.n_grid
-    slew, _ = batch.slew(k_ik, t1[r] + math.pi * side, t1[r])
+    slew, _ = _slew(world.crane.geometry, t1[r] + math.pi * side, t1[r])
     luff = np.tile(np.asarray(world.luff_grid), 2)[c]
     t2, t3, ext = planar.complete(k_ik.lim, np.where(side, -p_r[r], p_r[r]), p_z[r], luff)
-    q = np.column_stack([slew, t2, t3, batch.telescope(k_ik, ext)])
+    q = np.column_stack([slew, t2, t3, _telescope(world.crane.geometry, ext)])
     tips = np.column_stack([p_r[r] * np.cos(t1[r]), p_r[r] * np.sin(t1[r]), p_z[r] + world.kin.l1])
     np.testing.assert_allclose(world.crane.position(q), tips, atol=1e-9)
     return r, c, world.boom_distance_batch(k[r], q, hook[r])

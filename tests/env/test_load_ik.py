@@ -12,7 +12,15 @@ from robocrane.env.boom_plane import boom_plane
 from robocrane.env.load_ik import FEW_ROWS, LUFF_GRID_STEP_DEG, luff_grid, move, move_batch
 from robocrane.env.sites import builtin_site
 from robocrane.env.world import LiftWorld
-from robocrane.kinematics import batch, planar, scalar
+from robocrane.kinematics import closed_form, planar
+
+
+def _telescope(g: np.ndarray, ext: np.ndarray) -> np.ndarray:
+    """The closed form's sequential telescoping of each total extension: ``(n, 4)``."""
+    q = np.zeros((len(ext), 7))
+    for row, value in zip(q, ext.tolist(), strict=True):
+        closed_form.telescope(g, value, closed_form.SEQUENTIAL, row)
+    return q[:, 3:]
 
 
 @pytest.fixture(scope="module")
@@ -139,14 +147,14 @@ def _reference(world: LiftWorld, k: np.ndarray, hooks: np.ndarray, tips: np.ndar
         p_z = tips[i, 2] - lim.l1
         t2_0 = min(max(q0[i, 1], lim.t2_lo), lim.t2_hi)
         luffs = np.asarray(world.luff_grid)[np.argsort(np.abs(np.asarray(world.luff_grid) - t2_0), kind="stable")]
-        other = scalar.slew(k_ik, t1 + math.pi, min(max(q0[i, 0], k_ik.t1_lo), k_ik.t1_hi))
+        other = closed_form.slew(world.crane.geometry, t1 + math.pi, min(max(q0[i, 0], k_ik.t1_lo), k_ik.t1_hi))
         cands = []
         for slew, radius in ((t1, p_r), (other, -p_r)):
             feas = planar.feasible(lim, np.full(len(luffs), radius), np.full(len(luffs), p_z), luffs)
-            if slew is None or not feas.any():
+            if math.isnan(slew) or not feas.any():
                 continue
             t2, t3, ext = planar.complete(lim, np.full(feas.sum(), radius), np.full(feas.sum(), p_z), luffs[feas])
-            cands.append(np.column_stack([np.full(len(t2), slew), t2, t3, batch.telescope(k_ik, ext)]))
+            cands.append(np.column_stack([np.full(len(t2), slew), t2, t3, _telescope(world.crane.geometry, ext)]))
         if not cands:
             continue
         qc = np.concatenate(cands)

@@ -153,11 +153,16 @@ def test_seeded_restarts_reach_a_target_behind_the_crane(crane: robocrane.Crane,
 
 
 @pytest.mark.parametrize("method", NUMERIC)
-def test_start_outside_the_limits_is_handled(crane: robocrane.Crane, method: str) -> None:
+def test_start_outside_the_limits_is_refused(crane: robocrane.Crane, method: str) -> None:
     q0 = np.array([4.0, 0.5, -2.0, 7.0, -1.0, 3.0, 0.0])  # slew, luff, fold and telescopes out of range
-    result = crane.ik([7.0, 2.0, 8.0], method=method, q0=q0)
-    assert result.success, result.reason
-    assert bool(crane.limits.contains(result.q))
+    with pytest.raises(robocrane.JointLimitError, match="joint slew = 229.2 deg is above its upper limit 200 deg"):
+        crane.ik([7.0, 2.0, 8.0], method=method, q0=q0)
+    with pytest.raises(robocrane.JointLimitError, match="joint tele1 = 99 m is above its upper limit"):
+        crane.ik([7.0, 2.0, 8.0], method=method, q0=[0.0, 0.0, 0.0, 99.0, 0.0, 0.0, 0.0])
+    with pytest.raises(robocrane.JointLimitError, match="configuration 1: joint luff"):
+        crane.ik_batch([[7.0, 2.0, 8.0]] * 2, method=method, q0=[crane.home, [0.0, 1.0, 0, 3.2, 0, 0, 0]])
+    at_limits = crane.limits.upper.copy()  # exactly at the limits is within them
+    assert crane.ik([7.0, 2.0, 8.0], method=method, q0=at_limits).success
 
 
 @pytest.mark.parametrize("method", BACKENDS)

@@ -14,8 +14,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import robocrane
-from robocrane.kinematics import fast, planar, scalar
-from robocrane.kinematics.backends.closed_form import IKBranch, solve_point
+from robocrane.kinematics import closed_form as cf
+from robocrane.kinematics.result import IKBranch
 
 DEG = math.pi / 180.0
 
@@ -29,6 +29,21 @@ def sampled(crane: robocrane.Crane) -> tuple[np.ndarray, np.ndarray]:
 
 def _chain_tip(crane: robocrane.Crane, q: np.ndarray) -> np.ndarray:
     return crane.chain.fk(q)[..., :3, 3]
+
+
+def solve_point(crane: robocrane.Crane, x: float, y: float, z: float,
+                q0: tuple[float, ...]) -> tuple[float, ...] | None:
+    """The scalar kernel, policy "nearest" with sequential telescoping: 7 values or None."""
+    out = np.empty(7)
+    if not cf.solve(crane.geometry, x, y, z, np.array(q0), cf.NEAREST, 0.0, cf.ANY, cf.SEQUENTIAL, out):
+        return None
+    return tuple(out.tolist())
+
+
+def telescope(crane: robocrane.Crane, ext: float, mode: int = cf.SEQUENTIAL) -> tuple[float, ...]:
+    q = np.zeros(7)
+    cf.telescope(crane.geometry, ext, mode, q)
+    return tuple(q[3:].tolist())
 
 
 def test_fk_of_ik_is_the_target_for_10000_sampled_targets(crane: robocrane.Crane, sampled) -> None:
@@ -105,12 +120,11 @@ def test_extension_and_luff_policies_recover_the_sampled_configuration(crane: ro
 
 
 def test_telescoping_policies_by_hand(crane: robocrane.Crane) -> None:
-    k = planar.constants(crane)
-    assert scalar.telescope(k, 3.2) == (3.2, 0.0, 0.0, 0.0)
-    np.testing.assert_allclose(scalar.telescope(k, 7.0), (5.8, 1.2, 0.0, 0.0), atol=1e-15)
-    np.testing.assert_allclose(scalar.telescope(k, 13.6), (5.8, 2.6, 2.6, 2.6), atol=1e-15)
+    assert telescope(crane, 3.2) == (3.2, 0.0, 0.0, 0.0)
+    np.testing.assert_allclose(telescope(crane, 7.0), (5.8, 1.2, 0.0, 0.0), atol=1e-15)
+    np.testing.assert_allclose(telescope(crane, 13.6), (5.8, 2.6, 2.6, 2.6), atol=1e-15)
     share = (7.0 - 3.2) / 10.4  # synchronous: every section at the same fraction of its 2.6 m stroke
-    np.testing.assert_allclose(scalar.telescope(k, 7.0, "synchronous"), (3.2 + 2.6 * share,) + (2.6 * share,) * 3)
+    np.testing.assert_allclose(telescope(crane, 7.0, cf.SYNCHRONOUS), (3.2 + 2.6 * share,) + (2.6 * share,) * 3)
     result = crane.ik([10.0, 0.0, 10.0], extension=8.0, telescoping="synchronous")
     np.testing.assert_allclose(result.q[3:], (3.2 + 2.6 * 4.8 / 10.4,) + (2.6 * 4.8 / 10.4,) * 3, atol=1e-12)
 
@@ -126,7 +140,7 @@ def test_min_extension_is_no_longer_than_any_sampled_solution(crane: robocrane.C
     q_ref, targets = sampled
     shortest = crane.ik_batch(targets[:2000], q0=crane.home, policy="min-extension")
     assert shortest.success.all()
-    same_side = np.abs(planar.wrap(shortest.q[:, 0] - q_ref[:2000, 0])) < 1e-9  # the side is chosen first
+    same_side = np.abs(np.vectorize(cf.wrap)(shortest.q[:, 0] - q_ref[:2000, 0])) < 1e-9  # the side is chosen first
     assert same_side.sum() > 1000
     assert (shortest.q[same_side, 3:].sum(axis=1) <= q_ref[:2000][same_side, 3:].sum(axis=1) + 1e-9).all()
 
@@ -160,12 +174,23 @@ def test_straight_paths_move_every_joint_continuously(crane: robocrane.Crane, st
     assert np.max(steps, axis=0)[:3].max() < 3 * DEG and np.max(steps, axis=0)[3:].max() < 0.1
 
 
-def test_unreachable_targets_fail_with_a_reason_and_keep_the_start(crane: robocrane.Crane) -> None:
+def test_unreachable_targets_fail_with_a_reason_and_reach_the_nearest_point(crane: robocrane.Crane) -> None:
     start = crane.random_configurations(1, np.random.default_rng(4))[0]
     far = crane.ik([25.0, 0.0, 3.0], q0=start)
-    assert not far.success and np.array_equal(far.q, start)
+    assert not far.success
     assert far.reason.startswith("the target is beyond the maximum reach by 5.8 m (the boom tip reaches at most 19.2 m")
-    assert far.position_error == pytest.approx(np.linalg.norm(crane.position(start) - [25.0, 0.0, 3.0]))
+    assert far.reason.endswith("(19.2000, 0.0000, 3.0000) m (crane frame), 5.8 m away; the returned configuration "
+                               "reaches that point")
+    # by hand: the reach sphere about the pivot (0, 0, 3) has radius 19.2 m, so the nearest point is (19.2, 0, 3)
+    np.testing.assert_allclose(crane.chain.fk(far.q)[:3, 3], [19.2, 0.0, 3.0], atol=1e-9)
+    assert far.position_error == pytest.approx(5.8, abs=1e-9)
+    assert bool(crane.limits.contains(far.q))
+    batch = crane.ik_batch([[25.0, 0.0, 3.0], [8.0, 0.0, 6.0]], q0=start)
+    np.testing.assert_array_equal(batch.success, [False, True])
+    np.testing.assert_allclose(batch.q[0], far.q, atol=1e-12)
+    assert batch.position_error[0] == pytest.approx(5.8, abs=1e-9) and batch.reasons[0] == far.reason
+    inside = crane.ik([8.0, 3.0, 6.0], q0=start, extension=8.0, knuckle="up")  # inside the workspace: the start
+    assert not inside.success and np.array_equal(inside.q, crane.limits.clip(start))
     near = crane.ik([0.0, 0.0, 3.5])
     assert near.reason.startswith("the target is below the minimum reach by 0.4724 m")
     blocked = crane.ik([12.0, 0.0, -3.0])
@@ -195,23 +220,24 @@ def test_all_branches_cover_the_default_solution(crane: robocrane.Crane, sampled
        t2_0=st.floats(-80 * DEG, 10 * DEG))
 def test_planar_subproblem_properties(t2: float, t3: float, ext: float, t2_0: float) -> None:
     crane = robocrane.copma510()
-    k = planar.constants(crane)
+    g = crane.geometry
     p_r = 5.6 * math.cos(t2) + ext * math.sin(t2 + t3)   # the tip of (t2, t3, D) relative to the pivot
     p_z = -5.6 * math.sin(t2) + ext * math.cos(t2 + t3)
-    assert scalar.reachable_side(k.lim, p_r, p_z)
-    assert fast.luff_nearest(k, p_r, p_z, t2, math.cos(t2), math.sin(t2)) == t2
-    nearest = fast.luff_nearest(k, p_r, p_z, t2_0, math.cos(t2_0), math.sin(t2_0))
-    assert nearest is not None and abs(nearest - t2_0) <= abs(t2 - t2_0) + 1e-12  # t2 is one feasible answer
-    shortest = scalar.choose_luff(k.lim, p_r, p_z, t2_0, "min-extension")
-    by_d = scalar.choose_luff(k.lim, p_r, p_z, t2, "extension", ext)
-    for luff in (nearest, shortest, by_d, scalar.choose_luff(k.lim, p_r, p_z, t2_0, "luff", t2)):
-        assert luff is not None
-        a2, a3, d = scalar.complete(k.lim, p_r, p_z, luff)
+    assert cf.reachable_planar(g, p_r, p_z)
+    assert cf.nearest_luff(g, p_r, p_z, t2, math.cos(t2), math.sin(t2))[1] == t2
+    found, nearest, _, _ = cf.nearest_luff(g, p_r, p_z, t2_0, math.cos(t2_0), math.sin(t2_0))
+    assert found and abs(nearest - t2_0) <= abs(t2 - t2_0) + 1e-12  # t2 is one feasible answer
+    luffs = [cf.choose_luff(g, p_r, p_z, t2_0, math.cos(t2_0), math.sin(t2_0), policy, value, cf.ANY)
+             for policy, value in ((cf.NEAREST, 0.0), (cf.MIN_EXTENSION, 0.0), (cf.EXTENSION, ext), (cf.LUFF, t2))]
+    for found, luff, _, _ in luffs:
+        assert found
+        a2, a3, d = cf.complete(g, p_r, p_z, luff)
         assert -80 * DEG <= a2 <= 10 * DEG and -80 * DEG <= a3 <= 100 * DEG and 3.2 <= d <= 13.6
         assert math.hypot(5.6 * math.cos(a2) + d * math.sin(a2 + a3) - p_r,
                           -5.6 * math.sin(a2) + d * math.cos(a2 + a3) - p_z) < 2e-12  # slack EPS_M = 1e-12 m
-    assert scalar.complete(k.lim, p_r, p_z, shortest)[2] <= ext + 1e-12
-    assert by_d == pytest.approx(t2, abs=1e-9) or scalar.complete(k.lim, p_r, p_z, by_d)[2] == pytest.approx(ext)
+    shortest, by_d = luffs[1][1], luffs[2][1]
+    assert cf.complete(g, p_r, p_z, shortest)[2] <= ext + 1e-12
+    assert by_d == pytest.approx(t2, abs=1e-9) or cf.complete(g, p_r, p_z, by_d)[2] == pytest.approx(ext)
 
 
 @pytest.mark.parametrize(("target", "options", "message"), [

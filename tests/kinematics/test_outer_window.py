@@ -9,10 +9,8 @@ import numpy as np
 import pytest
 
 import robocrane
-from robocrane.env._kinematics import CraneKinematics
 from robocrane.errors import InvalidInputError, ModelFileError
-from robocrane.kinematics import batch, planar, workspace
-from robocrane.kinematics.backends.closed_form import solve_point
+from robocrane.kinematics import workspace
 from robocrane.kinematics.crane_file import builtin_path
 
 DEG = math.pi / 180.0
@@ -79,19 +77,12 @@ def test_every_solver_honours_the_window(windowed: robocrane.Crane, rng: np.rand
     assert np.all((phi >= lo - 1e-9) & (phi <= hi + 1e-9))
     phi_fk = _phi_from_fk(windowed, q)
     assert np.all((phi_fk >= lo - 1e-9) & (phi_fk <= hi + 1e-9))
-    # the scalar path, the inlined default policy and the env's lean batch give the same answers
-    env_q, env_ok = CraneKinematics(windowed).solve_batch(tips, q0)
-    ref_q, ref_ok = batch.solve_arrays(planar.constants(windowed), tips, q0)
-    np.testing.assert_array_equal(env_ok, ref_ok)
-    np.testing.assert_array_equal(env_q, ref_q)
+    # the single solve and the batch give the same answers
     for i in rng.choice(4000, 300, replace=False):
         one = windowed.ik(tips[i], q0=q0[i])
         assert one.success == reach[i]
-        fast = solve_point(windowed, *tips[i].tolist(), q0[i].tolist())
-        assert (fast is None) == (not reach[i])
-        if fast is not None:
-            np.testing.assert_allclose(fast, res.q[i], rtol=0, atol=1e-12)
-            np.testing.assert_allclose(one.q, res.q[i], rtol=0, atol=1e-12)
+        if one.success:
+            np.testing.assert_array_equal(one.q, res.q[i])
 
 
 @pytest.mark.parametrize("options", [{"policy": "min-extension"}, {"luff": -0.5}, {"extension": 9.0},
@@ -111,7 +102,7 @@ def test_other_policies_honour_the_window(options: dict[str, object], rng: np.ra
 def test_full_range_window_changes_no_reachability(crane: robocrane.Crane, rng: np.random.Generator) -> None:
     full = crane.with_outer_boom_window(None, None)  # the range theta2 + theta3 has anyway
     assert full.outer_boom_window == pytest.approx((-160 * DEG, 110 * DEG))
-    assert crane.outer_boom_window is None and not planar.constants(crane).lim.outer_lines
+    assert crane.outer_boom_window is None and crane.geometry[0]["n_outer"] == 0
     pts = rng.uniform([-20, -20, -8], [20, 20, 23], (20000, 3))
     np.testing.assert_array_equal(full.reachable(pts), crane.reachable(pts))
 

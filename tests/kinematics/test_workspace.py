@@ -15,8 +15,8 @@ from scipy.optimize import minimize
 from scipy.spatial import cKDTree
 
 import robocrane
+from robocrane.kinematics import closed_form as cf
 from robocrane.kinematics import workspace
-from robocrane.kinematics.backends.closed_form import solve_point
 
 
 @pytest.fixture(scope="module")
@@ -38,8 +38,9 @@ def test_reachable_and_the_solver_never_disagree(crane: robocrane.Crane, box_poi
     solved = crane.ik_batch(box_points)
     np.testing.assert_array_equal(inside, solved.success)
     assert np.abs(crane.chain.fk(solved.q[inside])[:, :3, 3] - box_points[inside]).max() < 1e-9
-    home = tuple(crane.home.tolist())
-    fast = np.array([solve_point(crane, *p, home) is not None for p in box_points[:4000].tolist()])
+    out = np.empty(7)
+    fast = np.array([cf.solve(crane.geometry, *p, crane.home, cf.NEAREST, 0.0, cf.ANY, cf.SEQUENTIAL, out)
+                     for p in box_points[:4000].tolist()])
     np.testing.assert_array_equal(fast, inside[:4000])
     start = crane.random_configurations(1, np.random.default_rng(1))[0]
     np.testing.assert_array_equal(crane.ik_batch(box_points[:4000], q0=start).success, inside[:4000])
@@ -136,7 +137,8 @@ def test_unreachable_reason_messages(crane: robocrane.Crane) -> None:
     assert workspace.unreachable_reason(crane, [8.0, 0.0, 6.0]) == ""
     assert workspace.unreachable_reason(crane, [25.0, 0.0, 3.0]) == (
         "the target is beyond the maximum reach by 5.8 m (the boom tip reaches at most 19.2 m from the "
-        "inner-boom pivot at (0, 0, 3) m); the nearest reachable point is (19.2000, 0.0000, 3.0000) m, 5.8 m away")
+        "inner-boom pivot at (0, 0, 3) m); the nearest reachable point is (19.2000, 0.0000, 3.0000) m (crane frame), "
+            "5.8 m away")
     assert workspace.unreachable_reason(crane, [0.0, 0.0, 3.5]).startswith(
         "the target is below the minimum reach by 0.4724 m (the boom tip stays at least 0.9724 m from")
     blocked = workspace.unreachable_reason(crane, [12.0, 0.0, -3.0])

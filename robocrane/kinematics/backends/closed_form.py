@@ -1,4 +1,4 @@
-"""robocrane's closed-form IK backend: exact, limit-aware, vectorized (issue 3; derivation in docs/ik.md).
+"""robocrane's closed-form IK backend: exact, limit-aware, compiled (derivation in docs/ik.md).
 
 Options (``crane.ik(target, policy=..., ...)``):
 
@@ -11,6 +11,10 @@ Options (``crane.ik(target, policy=..., ...)``):
 * ``luff``: the inner-boom angle theta2 [rad]; implies policy "luff".
 * ``telescoping``: how D is split over d4..d7: "sequential" (default: d4 first, then d5, d6, d7)
   or "synchronous" (every section at the same fraction of its stroke).
+
+Every answer is re-checked in the same compiled call (:func:`robocrane.kinematics.closed_form.solve_checked`:
+the joint limits, the outer-boom window, the closed-form FK), so the dispatcher does not re-check it again.
+A target outside the workspace comes back as a failure whose ``q`` reaches the nearest reachable point.
 """
 
 from __future__ import annotations
@@ -22,29 +26,32 @@ import numpy as np
 
 from robocrane._checks import FloatArray
 from robocrane.errors import InvalidInputError
-from robocrane.kinematics import batch, fast, scalar
-from robocrane.kinematics.branches import IKBranch, all_branches
-from robocrane.kinematics.planar import IKConstants, constants
-from robocrane.kinematics.policy_reasons import policy_reason, policy_reasons
+from robocrane.kinematics import closed_form as cf
+from robocrane.kinematics.explain import KNUCKLE_CODES, POLICY_CODES, policy_reasons, verdict_reason
 from robocrane.kinematics.result import IKBatchResult, IKResult
-from robocrane.kinematics.scalar import POLICIES, TELESCOPING
 
 if TYPE_CHECKING:  # pragma: no cover
     from robocrane.kinematics.crane import Crane
 
-__all__ = ["ClosedFormBackend", "IKBranch", "all_branches", "parse_options", "solve_point"]
-
-solve_point = fast.solve_point
+__all__ = ["ClosedFormBackend", "Options", "parse_options"]
 
 OPTIONS = ("policy", "extension", "luff", "knuckle", "telescoping")
+TELESCOPING = ("sequential", "synchronous")
+#: The options of a call without any: policy "nearest", sequential telescoping.
+Options = tuple[str, float, "str | None", str]
+DEFAULT: Options = ("nearest", 0.0, None, "sequential")
+#: Appended to the reason of a target outside the workspace: what the failed result's ``q`` is.
+REACHED = "; the returned configuration reaches that point"
 
 
-def parse_options(crane: Crane, options: dict[str, Any]) -> tuple[str, float, str | None, str]:
+def parse_options(crane: Crane, options: dict[str, Any]) -> Options:
     """Validate the closed-form options: ``(policy, value, knuckle, telescoping)``.
 
     Raises:
         InvalidInputError: On an unknown option or value, or a fixed extension or luff outside its range.
     """
+    if not options:
+        return DEFAULT
     unknown = sorted(set(options) - set(OPTIONS))
     if unknown:
         raise InvalidInputError(f"unknown closed-form option(s) {', '.join(unknown)}; "
@@ -52,32 +59,34 @@ def parse_options(crane: Crane, options: dict[str, Any]) -> tuple[str, float, st
     policy = options.get("policy", "nearest")
     extension, luff = options.get("extension"), options.get("luff")
     knuckle, telescoping = options.get("knuckle"), options.get("telescoping", "sequential")
-    if policy not in POLICIES:
-        raise InvalidInputError(f"policy must be one of {', '.join(POLICIES)}, got {policy!r}")
-    if telescoping not in TELESCOPING:
+    if not isinstance(policy, str) or policy not in POLICY_CODES:
+        raise InvalidInputError(f"policy must be one of {', '.join(POLICY_CODES)}, got {policy!r}")
+    if not isinstance(telescoping, str) or telescoping not in TELESCOPING:
         raise InvalidInputError(f"telescoping must be one of {', '.join(TELESCOPING)}, got {telescoping!r}")
     if knuckle not in (None, "up", "down"):
         raise InvalidInputError(f"knuckle must be 'up', 'down' or None, got {knuckle!r}")
     if extension is not None and luff is not None:
         raise InvalidInputError("give either extension (policy 'extension') or luff (policy 'luff'), not both")
-    lim = constants(crane).lim
     value = 0.0
     if extension is not None or policy == "extension":
         if extension is None or policy not in ("nearest", "extension"):
             raise InvalidInputError("policy 'extension' needs extension=D [m] (and no other policy)")
-        value = _number(extension, "extension", lim.d_min, lim.d_max, "m", 1.0)
+        d_min, d_max = crane.extension_range
+        value = number(extension, "extension", d_min, d_max, "m", 1.0)
         policy = "extension"
     elif luff is not None or policy == "luff":
         if luff is None or policy not in ("nearest", "luff"):
             raise InvalidInputError("policy 'luff' needs luff=theta2 [rad] (and no other policy)")
-        value = _number(luff, "luff", lim.t2_lo, lim.t2_hi, "deg", 180.0 / math.pi)
+        value = number(luff, "luff", float(crane.limits.lower[1]), float(crane.limits.upper[1]), "deg",
+                       180.0 / math.pi)
         policy = "luff"
     if knuckle is not None and policy != "extension":
         raise InvalidInputError("knuckle='up'/'down' applies to policy 'extension' only")
     return policy, value, knuckle, telescoping
 
 
-def _number(value: Any, what: str, lo: float, hi: float, unit: str, scale: float) -> float:
+def number(value: Any, what: str, lo: float, hi: float, unit: str, scale: float) -> float:
+    """``value`` as a float within ``[lo, hi]`` (clipped by at most 1e-12), or :class:`InvalidInputError`."""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
         raise InvalidInputError(f"{what} must be a number, got {value!r}")
     value = float(value)
@@ -87,65 +96,96 @@ def _number(value: Any, what: str, lo: float, hi: float, unit: str, scale: float
     return min(max(value, lo), hi)
 
 
-def _tip(k: IKConstants, q: tuple[float, ...]) -> tuple[float, float, float]:
-    """Boom-tip position [m] by equations 4-6 in plain Python (``ik.finalize`` re-checks with ``Crane.position``)."""
-    t23 = q[1] + q[2]
-    ext = q[3] + q[4] + q[5] + q[6]
-    radial = ext * math.sin(t23) + k.lim.l3 * math.cos(q[1])
-    return (math.cos(q[0]) * radial, math.sin(q[0]) * radial,
-            ext * math.cos(t23) + k.lim.l1 - k.lim.l3 * math.sin(q[1]))
+def codes(options: Options) -> tuple[int, float, int, int]:
+    """The kernel codes of parsed options: ``(policy, value, knuckle, telescoping)``."""
+    policy, value, knuckle, telescoping = options
+    return (POLICY_CODES[policy], value, KNUCKLE_CODES[knuckle],
+            cf.SEQUENTIAL if telescoping == "sequential" else cf.SYNCHRONOUS)
 
 
 class ClosedFormBackend:
     """The closed-form backend of :func:`robocrane.kinematics.ik.solve` (name "closed-form")."""
 
     name = "closed-form"
+    #: Its answers are re-checked inside its own compiled call (see the module docstring).
+    rechecked = True
 
     def solve(self, crane: Crane, target: FloatArray, q0: FloatArray, *, tol: float, max_iter: int,
               **options: Any) -> IKResult:
-        """Solve one target [m] from ``q0`` by the scalar path; never raises for unreachable targets.
-
-        ``max_iter`` is ignored (no iterations). On failure ``q`` is ``q0`` and ``reason`` says why.
-        """
-        k = constants(crane)
+        """Solve one target [m] from ``q0``; never raises for unreachable targets (``max_iter`` is ignored)."""
+        parsed = parse_options(crane, options)
+        policy, value, knuckle, telescoping = codes(parsed)
         x, y, z = target.tolist()
-        start = tuple(q0.tolist())
-        if options:
-            policy, value, knuckle, telescoping = parse_options(crane, options)
-            found = scalar.solve(k, x, y, z, start, policy, value, knuckle, telescoping)
+        out = np.empty(7)
+        solved, verdict, error = cf.solve_checked(crane.geometry, x, y, z, q0, policy, value, knuckle, telescoping,
+                                                  tol, out)
+        if solved and verdict == 0 and error <= tol:
+            out.setflags(write=False)
+            return IKResult(q=out, success=True, position_error=error, method=self.name, target=target)
+        if solved:
+            reason = verdict_reason(crane, verdict, out, error, tol, self.name)
         else:
-            found = fast.solve_nearest(k, x, y, z, start)
-        if found is None:
-            policy, value, knuckle, _ = parse_options(crane, options)
-            reason = policy_reason(crane, target, start, policy, value, knuckle)
-            q = q0.copy()
-            error = math.dist(crane.position(q).tolist(), (x, y, z))  # (no overflow of the squares)
-        else:
-            q = np.array(found)
-            error = math.dist(_tip(k, found), (x, y, z))
-            reason = "" if error <= tol else f"the closed-form answer misses the target by {error:.3g} m"
-        return IKResult(q=q, success=not reason, position_error=error, method=self.name, iterations=0,
-                        reason=reason, target=target.copy())
+            reason = policy_reasons(crane, target[None, :], q0[None, :], *parsed[:3])[0]
+            errors, outside = nearest_configuration(crane, target[None, :], q0[None, :], out[None, :], parsed)
+            error = float(errors[0])
+            reason += REACHED if outside[0] else ""
+        return IKResult(q=out, success=False, position_error=error, method=self.name, reason=reason, target=target)
 
     def solve_batch(self, crane: Crane, points: FloatArray, q0: FloatArray, *, tol: float,
                     **options: Any) -> IKBatchResult:
-        """Vectorized solve of ``(N, 3)`` targets [m] from ``q0`` ``(7,)`` or ``(N, 7)``.
-
-        Equals a loop of :meth:`solve`: rows that fail hold ``q0`` and a reason. ``position_error`` is
-        NaN here: the dispatch (:func:`robocrane.kinematics.ik.finalize_batch`) measures it by the
-        closed-form FK of every row, and a second FK here would only repeat that.
-        """
-        policy, value, knuckle, telescoping = parse_options(crane, options)
-        k = constants(crane)
-        q, ok = batch.solve_arrays(k, points, q0, policy, value, knuckle, telescoping)
-        reasons: tuple[str, ...] = ("",) * points.shape[0]
-        unsolved = np.flatnonzero(~ok)
-        if unsolved.size:
+        """Solve ``(N, 3)`` targets [m] from ``q0`` ``(N, 7)``: equals a loop of :meth:`solve`, compiled."""
+        parsed = parse_options(crane, options)
+        n = points.shape[0]
+        q = np.empty((n, 7))
+        solved = np.empty(n, dtype=np.bool_)
+        verdict = np.empty(n, dtype=np.int64)
+        error = np.empty(n)
+        cf.solve_many(crane.geometry, np.ascontiguousarray(points), q0, *codes(parsed), tol, q, solved, verdict,
+                      error)
+        success = solved & (verdict == 0) & (error <= tol)
+        reasons: tuple[str, ...] = ("",) * n
+        failed = np.flatnonzero(~success)
+        if failed.size:
             listed = list(reasons)
-            starts = np.broadcast_to(q0, (points.shape[0], 7))
-            texts = policy_reasons(crane, points[unsolved], starts[unsolved], policy, value, knuckle)
-            for i, text in zip(unsolved.tolist(), texts, strict=True):
-                listed[i] = text
+            unsolved = failed[~solved[failed]]
+            if unsolved.size:
+                texts = policy_reasons(crane, points[unsolved], np.asarray(q0)[unsolved], *parsed[:3])
+                for i, text in zip(unsolved.tolist(), texts, strict=True):
+                    listed[i] = text
+                rows = q[unsolved]
+                errors, outside = nearest_configuration(crane, points[unsolved], np.asarray(q0)[unsolved], rows,
+                                                        parsed)
+                error[unsolved] = errors
+                q[unsolved] = rows
+                for i in unsolved[outside].tolist():
+                    listed[i] += REACHED
+            for i in failed[solved[failed]].tolist():
+                listed[i] = verdict_reason(crane, int(verdict[i]), q[i], float(error[i]), tol, self.name)
             reasons = tuple(listed)
-        return IKBatchResult(q=q, success=ok, position_error=np.full(points.shape[0], np.nan), reasons=reasons,
-                             method=self.name)
+        return IKBatchResult(q=q, success=success, position_error=error, reasons=reasons, method=self.name)
+
+
+def nearest_configuration(crane: Crane, targets: FloatArray, starts: FloatArray, out: FloatArray,
+                          options: Options) -> tuple[FloatArray, np.ndarray]:
+    """For targets the policy cannot reach: ``out`` (N, 7) := the configuration reaching the nearest reachable point.
+
+    For a target outside the workspace that is the policy's answer at its nearest reachable point (policy
+    "nearest" where a fixed extension or luff cannot reach it there); for a target inside the workspace
+    that a fixed extension or luff cannot reach, the start. Returns the distances [m] from each answer's
+    boom tip to its target, and which targets lie outside the workspace.
+    """
+    from robocrane.kinematics.workspace import nearest_many
+
+    near, _ = nearest_many(crane, targets)
+    policy, value, knuckle, telescoping = codes(options)
+    errors = np.empty(targets.shape[0])
+    outside = np.any(near != targets, axis=1)
+    g = crane.geometry
+    for i in range(targets.shape[0]):
+        out[i] = starts[i]
+        inside = not outside[i]
+        if not inside and not cf.solve(g, near[i, 0], near[i, 1], near[i, 2], starts[i], policy, value, knuckle,
+                                       telescoping, out[i]):
+            cf.solve(g, near[i, 0], near[i, 1], near[i, 2], starts[i], cf.NEAREST, 0.0, cf.ANY, telescoping, out[i])
+        verdict, errors[i] = cf.recheck(g, targets[i, 0], targets[i, 1], targets[i, 2], out[i], out[i])
+    return errors, outside

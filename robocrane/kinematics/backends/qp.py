@@ -153,7 +153,7 @@ def build_problem(crane: Crane, q: Any, target: Any, q0: Any = None, **options: 
     Raises:
         InvalidInputError: On malformed ``q``, ``target``, ``q0`` or options.
     """
-    from robocrane.kinematics.ik import check_target
+    from robocrane.kinematics.arguments import check_target
 
     qs = _qpsolvers()
     q_arr = _one_configuration(crane, q, "q")
