@@ -16,8 +16,10 @@ import pytest
 import robocrane
 
 PYPROJECT = Path(__file__).resolve().parents[1] / "pyproject.toml"
-MODULES = ["pinocchio", "placo", "example_robot_data", "yourdfpy", "numpy", "scipy", "click", "rich", "qpsolvers"]
-HEAVY = ["pinocchio", "placo", "yourdfpy", "matplotlib", "scipy", "click", "rich", "gymnasium", "torch", "sympy"]
+MODULES = ["pinocchio", "placo", "example_robot_data", "yourdfpy", "numpy", "scipy", "click", "rich", "qpsolvers",
+           "numba"]
+HEAVY = ["pinocchio", "placo", "yourdfpy", "matplotlib", "scipy", "click", "rich", "gymnasium", "torch", "sympy",
+         "numba"]
 
 
 def _pinned() -> dict[str, str]:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -136,23 +137,10 @@ class Crane:
     def fk(self, q: Any) -> FloatArray:
         """Boom-tip pose by the closed form of equations 3-6: ``(..., 7) -> (..., 4, 4)``.
 
-        Equation 6 of the paper is labelled p_x; it is p_z (see docs/model.md). One configuration is
-        computed on Python floats; batches in cache-sized blocks that share the sines and cosines of
-        :meth:`_position_block`.
+        Equation 6 of the paper is labelled p_x; it is p_z (see docs/model.md). Computed in cache-sized
+        blocks that share the sines and cosines of :meth:`_position_block` (one configuration is a block of one).
         """
-        values = self.chain.as_single(q)
-        if values is None:
-            arr = self.check_q(q)
-            if arr.ndim == 1:
-                values = arr.tolist()
-        if values is not None:
-            t1, t2, t3, d4, d5, d6, d7 = values
-            c1, s1, c23, s23 = math.cos(t1), math.sin(t1), math.cos(t2 + t3), math.sin(t2 + t3)
-            px, py, pz = self._position_scalar(t1, t2, t3, d4 + d5 + d6 + d7)
-            return np.array([[c1 * c23, -s1, c1 * s23, px],                 # equation 3
-                             [s1 * c23, c1, s1 * s23, py],
-                             [-s23, 0.0, c23, pz],
-                             [0.0, 0.0, 0.0, 1.0]])
+        arr = self.check_q(q)
         flat = arr.reshape(-1, 7)
         out = np.empty((flat.shape[0], 4, 4))
         size = min(_CHUNK, flat.shape[0])
@@ -164,7 +152,7 @@ class Crane:
             e = entries[:, :n]
             self._position_block(flat[start:start + n], e[3:12:4].T, trig[:, :n])  # p_x, p_y, p_z
             s1, _, s23, c1, _, c23 = trig[:, :n]
-            np.multiply(c1, c23, out=e[0])
+            np.multiply(c1, c23, out=e[0])                 # equation 3
             np.negative(s1, out=e[1])
             np.multiply(c1, s23, out=e[2])
             np.multiply(s1, c23, out=e[4])
@@ -176,26 +164,8 @@ class Crane:
         return out.reshape(arr.shape[:-1] + (4, 4))
 
     def position(self, q: Any) -> FloatArray:
-        """Boom-tip position of equations 4-6: ``(..., 7) -> (..., 3)`` [m].
-
-        A single configuration (a 7-vector, list or tuple) takes a scalar path on Python floats that
-        skips numpy's per-call overhead; batches are computed in cache-sized blocks.
-        """
-        values: Any = None
-        if type(q) is np.ndarray:
-            if q.shape == (7,) and q.dtype.char == "d":  # float64: tolist() gives Python floats
-                values = q.tolist()
-        elif type(q) is list or type(q) is tuple:
-            values = self.chain.as_single(q)  # Python floats and ints only (no float32 arithmetic)
-        if values is not None:
-            t1, t2, t3, d4, d5, d6, d7 = values
-            ext = d4 + d5 + d6 + d7
-            if math.isfinite(t1 + t2 + t3 + ext):
-                return np.array(self._position_scalar(t1, t2, t3, ext))
+        """Boom-tip position of equations 4-6: ``(..., 7) -> (..., 3)`` [m], in cache-sized blocks."""
         arr = self.check_q(q)
-        if arr.ndim == 1:  # finite values whose sum overflows: same formulas
-            a1, a2, a3 = arr[:3].tolist()
-            return np.array(self._position_scalar(a1, a2, a3, float(arr[3:].sum())))
         flat = arr.reshape(-1, 7)
         out = np.empty((flat.shape[0], 3))
         trig = np.empty((6, min(_CHUNK, flat.shape[0])))
@@ -203,14 +173,6 @@ class Crane:
             n = min(_CHUNK, flat.shape[0] - start)
             self._position_block(flat[start:start + n], out[start:start + n], trig[:, :n])
         return out.reshape(arr.shape[:-1] + (3,))
-
-    def _position_scalar(self, t1: float, t2: float, t3: float, ext: float) -> tuple[float, float, float]:
-        """Equations 4-6 on Python floats; ``ext`` is the total extension d4 + d5 + d6 + d7 [m]."""
-        sin, cos = math.sin, math.cos
-        t23 = t2 + t3
-        l3 = self.l3
-        radial = ext * sin(t23) + l3 * cos(t2)
-        return (cos(t1) * radial, sin(t1) * radial, ext * cos(t23) + self.l1 - l3 * sin(t2))
 
     def _position_block(self, q: FloatArray, out: FloatArray, trig: FloatArray) -> None:
         """Equations 4-6 for an ``(n, 7)`` block into ``out`` ``(n, 3)``, which may be a strided view.
@@ -268,15 +230,11 @@ class Crane:
             InvalidInputError: On malformed targets or configurations.
             UnknownBackendError: On an unknown ``method``.
         """
-        from robocrane.kinematics.ik import solve  # (numba loads with the first solve, not with robocrane)
-
-        return solve(self, target, method, q0, strict=strict, **options)
+        return ik_module().solve(self, target, method, q0, strict=strict, **options)
 
     def ik_batch(self, targets: Any, method: str = "closed-form", q0: Any = None, **options: Any) -> IKBatchResult:
         """IK for an ``(N, 3)`` array of targets; vectorized for the closed form."""
-        from robocrane.kinematics.ik import solve_batch
-
-        return solve_batch(self, targets, method, q0, **options)
+        return ik_module().solve_batch(self, targets, method, q0, **options)
 
     def ik_all(self, target: Any, **options: Any) -> list[IKBranch]:
         """Every closed-form branch for ``target``, each flagged reachable and within limits.
@@ -341,6 +299,14 @@ class Crane:
             InvalidInputError: On an ``n`` that is not a non-negative integer or an ``rng`` of another type.
         """
         return self.chain.random_configurations(n, rng)
+
+
+def ik_module() -> Any:
+    """:mod:`robocrane.kinematics.ik`, imported on the first solve (it loads numba; ``import robocrane`` does not)."""
+    found = sys.modules.get("robocrane.kinematics.ik")
+    if found is None:
+        import robocrane.kinematics.ik as found
+    return found
 
 
 def copma510() -> Crane:

@@ -107,8 +107,10 @@ def finalize(crane: Crane, raw: IKResult, target: FloatArray, tol: float) -> IKR
 def solve(crane: Crane, target: Any, method: str = "closed-form", q0: Any = None, *, strict: bool = False,
           tol: float = DEFAULT_TOL, max_iter: int = DEFAULT_MAX_ITER, **options: Any) -> IKResult:
     """Validate, dispatch to ``method``, re-check: :meth:`Crane.ik`."""
-    tol = check_ik_tol(tol)
-    max_iter = check_max_iter(max_iter)
+    if tol is not DEFAULT_TOL:  # (the defaults are valid: no checks for them)
+        tol = check_ik_tol(tol)
+    if max_iter is not DEFAULT_MAX_ITER:
+        max_iter = check_max_iter(max_iter)
     backend = get_backend(method)
     point = check_target(target)
     start = start_configuration(crane, q0)

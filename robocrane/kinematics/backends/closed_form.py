@@ -103,6 +103,9 @@ def codes(options: Options) -> tuple[int, float, int, int]:
             cf.SEQUENTIAL if telescoping == "sequential" else cf.SYNCHRONOUS)
 
 
+DEFAULT_CODES = codes(DEFAULT)
+
+
 class ClosedFormBackend:
     """The closed-form backend of :func:`robocrane.kinematics.ik.solve` (name "closed-form")."""
 
@@ -114,14 +117,14 @@ class ClosedFormBackend:
               **options: Any) -> IKResult:
         """Solve one target [m] from ``q0``; never raises for unreachable targets (``max_iter`` is ignored)."""
         parsed = parse_options(crane, options)
-        policy, value, knuckle, telescoping = codes(parsed)
+        policy, value, knuckle, telescoping = DEFAULT_CODES if parsed is DEFAULT else codes(parsed)
         x, y, z = target.tolist()
         out = np.empty(7)
         solved, verdict, error = cf.solve_checked(crane.geometry, x, y, z, q0, policy, value, knuckle, telescoping,
                                                   tol, out)
         if solved and verdict == 0 and error <= tol:
-            out.setflags(write=False)
-            return IKResult(q=out, success=True, position_error=error, method=self.name, target=target)
+            out.flags.writeable = False  # handed to the result without a copy
+            return IKResult(q=out, success=True, position_error=error, method="closed-form", target=target)
         if solved:
             reason = verdict_reason(crane, verdict, out, error, tol, self.name)
         else:
