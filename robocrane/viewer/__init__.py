@@ -18,8 +18,8 @@ except ImportError as _exc:  # pragma: no cover - exercised without the extra
 
     raise BackendUnavailableError('robocrane.viewer needs meshcat: pip install "robocrane[view]"') from _exc
 
-from robocrane.viewer.recorder import SceneRecorder, offline_visualizer, write_html
 from robocrane.viewer.lift import LiftRecord, draw_lift, record_lift, show_lift
+from robocrane.viewer.recorder import SceneRecorder, offline_visualizer, write_html
 from robocrane.viewer.scene import Camera
 from robocrane.viewer.show import show
 from robocrane.viewer.trajectory import JointTrajectory, read_trajectory

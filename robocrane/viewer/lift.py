@@ -43,7 +43,7 @@ class LiftRecord:
     Attributes:
         case: Case study 1-4.
         seed: The ``reset`` seed that picked the scenario.
-        source: "scripted", "shipped", the policy file, "callable", or "trajectory <file>".
+        source: "scripted", "shipped", the policy file, "callable", or "trajectory".
         crane: The crane.
         site: The :class:`~robocrane.env.LiftSite`.
         setup: The crane's :class:`~robocrane.env.Setup`.
@@ -51,6 +51,7 @@ class LiftRecord:
         rope_length: Boom tip to hook [m].
         t: Instants ``(N,)`` [s].
         q: Configurations ``(N, 7)`` [rad, m].
+        hook: The environment's hook positions ``(N, 3)`` [m, site] at those instants; None for a trajectory.
         outcome: "success", "collision", "working_space" or "timeout" for an episode; "trajectory" otherwise.
     """
 
@@ -64,6 +65,7 @@ class LiftRecord:
     rope_length: float
     t: FloatArray
     q: FloatArray
+    hook: FloatArray | None
     outcome: str
 
     @property
@@ -109,21 +111,15 @@ def record_lift(case: int, seed: int, policy: Any = "scripted", trajectory: Any 
     obs, info = env.reset(seed=int(seed))
     scenario = env.scenario_set.scenario(0, env.world)
     setup = next(s for s in site.setups if s.id == int(info["setup"]))
+    hook: FloatArray | None = None
     if trajectory is not None:
         t, q, outcome = trajectory.t - trajectory.t[0], trajectory.q, "trajectory"
     else:
-        qs = [np.asarray(info["q"], dtype=float)]
-        terminated = truncated = False
-        while not (terminated or truncated):
-            obs, _, terminated, truncated, info = env.step(act(obs))
-            qs.append(np.asarray(info["q"], dtype=float))
-        q = np.array(qs)
+        q, hook, outcome = _episode(env, act, obs, info)
         t = STEP_DURATION_S * np.arange(len(q))
-        outcome = ("success" if info["is_success"] else "timeout" if not terminated
-                   else "collision" if info["collision"] else "working_space")
     env.close()
     return LiftRecord(int(case), int(seed), source, crane, site, setup, scenario, float(rope_length),
-                      np.asarray(t, dtype=float), np.asarray(q, dtype=float), outcome)
+                      np.asarray(t, dtype=float), np.asarray(q, dtype=float), hook, outcome)
 
 
 def resample(t: Any, q: Any, fps: float = FPS) -> tuple[FloatArray, FloatArray]:
@@ -139,10 +135,8 @@ def draw_lift(record: LiftRecord, *, vis: Any = None, camera: Camera | None = No
     """Draw ``record``'s site and scenario and animate its crane; returns the meshcat visualizer."""
     vis = offline_visualizer(f"robocrane view: case {record.case}, seed {record.seed}") if vis is None else vis
     base = record.setup.base
-    crane2site = np.eye(4)
-    crane2site[:3, :3], crane2site[:3, 3] = _rot_z(base.heading), (base.x, base.y, 0.0)
     t, q = resample(record.t, record.q)
-    m = motion(record.crane, q, crane2site, record.rope_length, record.site.container_size)
+    m = motion(record.crane, q, base.crane2site(), record.rope_length, record.site.container_size)
     hook_path = m.tips - [0.0, 0.0, record.rope_length]
     draw_site(vis, record.site, record.setup, record.scenario, path=hook_path)
     draw_crane(vis, record.site.container_size)
@@ -169,6 +163,19 @@ def show_lift(case: int, seed: int, policy: Any = "scripted", trajectory: Any = 
     return draw_lift(record, vis=vis, camera=camera)
 
 
+def _episode(env: Any, act: Any, obs: Any, info: dict[str, Any]) -> tuple[FloatArray, FloatArray, str]:
+    """Step ``env`` with ``act`` to the episode's end: configurations and hooks (the start's first), the ending."""
+    qs, hooks = [np.asarray(info["q"], dtype=float)], [np.asarray(env.hook, dtype=float)]
+    terminated = truncated = False
+    while not (terminated or truncated):
+        obs, _, terminated, truncated, info = env.step(act(obs))
+        qs.append(np.asarray(info["q"], dtype=float))
+        hooks.append(np.asarray(env.hook, dtype=float))
+    outcome = ("success" if info["is_success"] else "timeout" if not terminated
+               else "collision" if info["collision"] else "working_space")
+    return np.array(qs), np.array(hooks), outcome
+
+
 def _policy(policy: Any, env: Any, case: int) -> tuple[Any, str]:
     if isinstance(policy, str) and policy == "scripted":
         from robocrane.env import ScriptedPlanner
@@ -190,7 +197,3 @@ def _policy(policy: Any, env: Any, case: int) -> tuple[Any, str]:
     raise InvalidInputError(f"policy must be 'scripted', 'shipped', a policy file, an object with act(obs) or a "
                             f"callable obs -> action, got {policy!r}")
 
-
-def _rot_z(angle: float) -> FloatArray:
-    c, s = np.cos(angle), np.sin(angle)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])

@@ -32,9 +32,11 @@ class SceneRecorder:
 
     Attributes:
         web_url: None: there is no server (``vis.url()`` returns it).
+        title: The page's title.
     """
 
     web_url: str | None = None
+    title = "robocrane view"
 
     def __init__(self) -> None:
         self._commands: dict[tuple[str, str, str], bytes] = {}
@@ -65,8 +67,6 @@ class SceneRecorder:
         script = (resources.files("meshcat") / "viewer" / "dist" / "main.min.js").read_text(encoding="utf-8")
         blobs = ",\n".join(f'"{base64.b64encode(c).decode("ascii")}"' for c in self.commands())
         return _PAGE.format(title=html.escape(self.title), script=script, blobs=blobs)
-
-    title = "robocrane view"
 
     def wait(self) -> str:
         """Nothing to wait for: no browser connects to a recorder."""

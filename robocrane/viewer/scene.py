@@ -25,7 +25,8 @@ import numpy as np
 from robocrane._checks import FloatArray
 from robocrane.viewer.body import Part, crane_parts, part_poses
 
-__all__ = ["Camera", "Motion", "animate", "box", "draw_crane", "motion", "pose", "set_camera", "unit_shape", "view_from"]
+__all__ = ["Camera", "Motion", "animate", "box", "draw_crane", "motion", "pose", "set_camera", "unit_shape",
+           "view_from"]
 
 ROPE_COLOR = 0x202020
 HOOK_COLOR = 0x303030
@@ -176,7 +177,7 @@ def view_from(target: Any, distance: float, azimuth_deg: float = -55.0, elevatio
     az, el = math.radians(azimuth_deg), math.radians(elevation_deg)
     t = np.asarray(target, dtype=float)
     eye = t + distance * np.array([math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)])
-    return Camera(tuple(eye.tolist()), tuple(t.tolist()), fov_deg)  # type: ignore[arg-type]
+    return Camera((float(eye[0]), float(eye[1]), float(eye[2])), (float(t[0]), float(t[1]), float(t[2])), fov_deg)
 
 
 def _translation(p: Any) -> FloatArray:

@@ -64,9 +64,10 @@ def serve(vis: Any, port: int = 0, host: str = "127.0.0.1") -> ViewServer:
     """
     host = "127.0.0.1" if host == "localhost" else host
     try:
-        loopback = isinstance(ipaddress.ip_address(host), ipaddress.IPv4Address) and ipaddress.ip_address(host).is_loopback
+        address = ipaddress.ip_address(host)
     except ValueError:
-        loopback = False
+        address = None
+    loopback = isinstance(address, ipaddress.IPv4Address) and address.is_loopback
     if not loopback:
         raise InvalidInputError(f"the view is served on a loopback address (127.0.0.1 to 127.255.255.254, or "
                                 f"localhost), got {host!r}")

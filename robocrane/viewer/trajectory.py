@@ -93,7 +93,8 @@ def _row(row: list[str], width: int, source: Path, line: int) -> list[float]:
         try:
             value = float(cell)
         except ValueError:
-            raise ModelFileError(f"trajectory {source}, line {line}: {name} = {cell.strip()!r} is not a number") from None
+            raise ModelFileError(
+                f"trajectory {source}, line {line}: {name} = {cell.strip()!r} is not a number") from None
         if not math.isfinite(value):
             raise ModelFileError(f"trajectory {source}, line {line}: {name} = {cell.strip()} is not finite")
         values.append(value)
