@@ -143,6 +143,7 @@ def test_unwritable_html(tmp_path) -> None:
 
 
 def test_unknown_policy_file(tmp_path) -> None:
+    pytest.importorskip("torch")  # policy files are read by robocrane.rl (the rl extra)
     result = run("view", "--case", "1", "--policy", str(tmp_path / "nothing.pt"), "--html", str(tmp_path / "x.html"))
     assert result.exit_code == 2 and len(result.stderr.splitlines()) == 1
     assert "nothing.pt" in result.stderr and "Traceback" not in result.output
