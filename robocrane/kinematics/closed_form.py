@@ -108,49 +108,45 @@ def n_breakpoint_pairs(g) -> int:
 
 
 @njit(cache=True)
-def breakpoint_pair(g, p_r: float, p_z: float, rho: float, j: int):
+def breakpoint_pair(g, p_r: float, p_z: float, rho: float, gamma: float, j: int):
     """Pair ``j`` of breakpoints: ``(exists, t2_a, cos_a, sin_a, t2_b, cos_b, sin_b)``.
 
-    Pair 0 is the luff window's ends; the others are ``base -+ acos(arg)`` (``a`` the minus one), mapped
-    into the luff window by whole turns: the least and the greatest extension (``base = -gamma``, ``gamma``
-    the angle of ``p``), each fold line ``a`` (``base = -gamma - a``) and each outer-boom line ``phi0``
-    (``base = phi0``). The cosines and sines come from the angle-sum formulas, with ``cos(acos(arg)) = arg``.
-    A pair that does not exist (no such angle, or a target at the pivot) has ``exists`` False.
+    ``rho``, ``gamma`` are the length and angle of ``p = (p_r, p_z)``. Pair 0 is the luff window's ends; the
+    others are ``base -+ acos(arg)`` (``a`` the minus one), mapped into the luff window by whole turns: the least
+    and the greatest extension (``base = -gamma``), each fold line ``a`` (``base = -gamma - a``) and each
+    outer-boom line ``phi0`` (``base = phi0``). The cosines and sines come from the angle-sum formulas, with
+    ``cos(acos(arg)) = arg``: no further transcendental call. A pair that does not exist (no such angle, or a
+    target at the pivot) has ``exists`` False.
     """
     r = g[0]
     if j == 0:
         return True, r["lower"][1], r["cos_t2_lo"], r["sin_t2_lo"], r["upper"][1], r["cos_t2_hi"], r["sin_t2_hi"]
     nothing = (False, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0)
     k = j - 3
-    if k < r["n_fold_breaks"] or j < 3:  # extension circles and fold lines: base -gamma - a, needs rho > 0
+    if k < r["n_fold_breaks"]:  # extension circles (j = 1, 2) and fold lines: base -gamma - a, needs rho > 0
         if not rho > 0.0:
             return nothing
         cos_g, sin_g = p_r / rho, p_z / rho
-        gamma = math.atan2(p_z, p_r)
         if j < 3:
             d = r["d_min"] if j == 1 else r["d_max"]
             arg = (rho * rho + (r["l3sq"] - d * d)) * (0.5 / r["l3"]) / rho
             base, cb, sb = -gamma, cos_g, -sin_g
         else:
-            a = r["fold_break"][k]
-            ca, sa = math.cos(a), math.sin(a)
+            ca, sa = r["fold_cos"][k], r["fold_sin"][k]  # the fold line a = lower, upper fold limit
             arg = r["l3"] * ca / rho
-            base, cb, sb = -gamma - a, cos_g * ca - sin_g * sa, -(sin_g * ca + cos_g * sa)
+            base, cb, sb = -gamma - r["fold_break"][k], cos_g * ca - sin_g * sa, -(sin_g * ca + cos_g * sa)
     else:
         k -= r["n_fold_breaks"]
-        phi0 = r["outer_phi"][k]
         arg = (p_r * r["outer_cos"][k] - p_z * r["outer_sin"][k]) / r["l3"]
-        base, cb, sb = phi0, r["outer_cos"][k], r["outer_sin"][k]
+        base, cb, sb = r["outer_phi"][k], r["outer_cos"][k], r["outer_sin"][k]
     if not abs(arg) <= 1.0 + ACOS_TOL:
         return nothing
     arg = min(max(arg, -1.0), 1.0)
     half = math.acos(arg)
     sh = math.sqrt(1.0 - arg * arg)
     mid = r["t2_mid"]
-    t_a = base - half
-    t_b = base + half
-    t_a = mid + wrap(t_a - mid)
-    t_b = mid + wrap(t_b - mid)
+    t_a = mid + wrap(base - half - mid)
+    t_b = mid + wrap(base + half - mid)
     return True, t_a, cb * arg + sb * sh, sb * arg - cb * sh, t_b, cb * arg - sb * sh, sb * arg + cb * sh
 
 
@@ -158,8 +154,9 @@ def breakpoint_pair(g, p_r: float, p_z: float, rho: float, j: int):
 def reachable_planar(g, p_r: float, p_z: float) -> bool:
     """The exact planar workspace test: some breakpoint is feasible."""
     rho = math.hypot(p_r, p_z)
+    gamma = math.atan2(p_z, p_r)
     for j in range(n_breakpoint_pairs(g)):
-        exists, t_a, c_a, s_a, t_b, c_b, s_b = breakpoint_pair(g, p_r, p_z, rho, j)
+        exists, t_a, c_a, s_a, t_b, c_b, s_b = breakpoint_pair(g, p_r, p_z, rho, gamma, j)
         if exists and (feasible_cs(g, p_r, p_z, t_a, c_a, s_a) or feasible_cs(g, p_r, p_z, t_b, c_b, s_b)):
             return True
     return False
@@ -176,9 +173,10 @@ def nearest_luff(g, p_r: float, p_z: float, t2_0: float, c0: float, s0: float):
     if clear(g, p_r, p_z, c0, s0):
         return True, t2_0, c0, s0
     rho = math.hypot(p_r, p_z)
+    gamma = math.atan2(p_z, p_r)
     best, best_t, best_c, best_s = math.inf, 0.0, 1.0, 0.0
     for j in range(n_breakpoint_pairs(g)):
-        exists, t_a, c_a, s_a, t_b, c_b, s_b = breakpoint_pair(g, p_r, p_z, rho, j)
+        exists, t_a, c_a, s_a, t_b, c_b, s_b = breakpoint_pair(g, p_r, p_z, rho, gamma, j)
         if not exists:
             continue
         if abs(t_a - t2_0) < best and feasible_cs(g, p_r, p_z, t_a, c_a, s_a):
@@ -204,13 +202,14 @@ def min_extension_luff(g, p_r: float, p_z: float, t2_0: float):
     rho = math.hypot(p_r, p_z)
     base = p_r * p_r + p_z * p_z + r["l3sq"]
     least = math.inf
-    star = r["t2_mid"] + wrap(-math.atan2(p_z, p_r) - r["t2_mid"])
+    gamma = math.atan2(p_z, p_r)
+    star = r["t2_mid"] + wrap(-gamma - r["t2_mid"])
     c_star, s_star = math.cos(star), math.sin(star)
     star_ok = feasible_cs(g, p_r, p_z, star, c_star, s_star)
     if star_ok:
         least = base - 2.0 * r["l3"] * (p_r * c_star - p_z * s_star)
     for j in range(n_breakpoint_pairs(g)):  # pass 1: the least key
-        exists, t_a, c_a, s_a, t_b, c_b, s_b = breakpoint_pair(g, p_r, p_z, rho, j)
+        exists, t_a, c_a, s_a, t_b, c_b, s_b = breakpoint_pair(g, p_r, p_z, rho, gamma, j)
         if exists:
             if feasible_cs(g, p_r, p_z, t_a, c_a, s_a):
                 least = min(least, base - 2.0 * r["l3"] * (p_r * c_a - p_z * s_a))
@@ -223,7 +222,7 @@ def min_extension_luff(g, p_r: float, p_z: float, t2_0: float):
     if star_ok and base - 2.0 * r["l3"] * (p_r * c_star - p_z * s_star) <= limit:
         best, best_t, best_c, best_s = abs(star - t2_0), star, c_star, s_star
     for j in range(n_breakpoint_pairs(g)):  # pass 2: the tied candidate nearest t2_0
-        exists, t_a, c_a, s_a, t_b, c_b, s_b = breakpoint_pair(g, p_r, p_z, rho, j)
+        exists, t_a, c_a, s_a, t_b, c_b, s_b = breakpoint_pair(g, p_r, p_z, rho, gamma, j)
         if not exists:
             continue
         if (abs(t_a - t2_0) < best and feasible_cs(g, p_r, p_z, t_a, c_a, s_a)
@@ -386,21 +385,25 @@ def solve(g, x: float, y: float, z: float, q0, policy: int, value: float, knuckl
         t1_front = t1_back = t1_0
     best_cost = math.inf
     b1 = b2 = b3 = b_ext = 0.0
-    for side in range(2):
-        t1, p_r = (t1_front, radius) if side == 0 else (t1_back, -radius)
-        if t1 != t1:  # no slew of this side inside the window
+    w = r["weights"]
+    # The side whose slew is nearer goes first, so that the other is often skipped: a side whose slew term
+    # alone costs more than the best side cannot win. The order does not change the winner (front on ties).
+    back_first = not math.isnan(t1_back) and (math.isnan(t1_front) or abs(t1_back - t1_0) < abs(t1_front - t1_0))
+    for k in range(2):
+        front = (k == 0) != back_first
+        t1, p_r = (t1_front, radius) if front else (t1_back, -radius)
+        if math.isnan(t1):  # no slew of this side inside the window
             continue
         d1 = t1 - t1_0
-        if r["weights"][0] * d1 * d1 > best_cost:  # its slew alone costs more than the best side
+        if w[0] * d1 * d1 > best_cost:
             continue
         found, t2, c, s = choose_luff(g, p_r, p_z, t2_0, c0, s0, policy, value, knuckle)
         if not found:
             continue
         t2, t3, ext = complete_cs(g, p_r, p_z, t2, c, s)
         d2, d3, dd = t2 - t2_0, t3 - t3_0, ext - ext_0
-        w = r["weights"]
         cost = w[0] * d1 * d1 + w[1] * d2 * d2 + w[2] * d3 * d3 + w[3] * dd * dd
-        if cost < best_cost:  # strict: the front, solved first, wins ties
+        if cost < best_cost or (cost == best_cost and front):
             best_cost, b1, b2, b3, b_ext = cost, t1, t2, t3, ext
     if best_cost == math.inf:
         return False

@@ -43,7 +43,9 @@ def test_success_rate_from_home(crane: robocrane.Crane, reachable_targets: np.nd
         in_limits = bool(crane.limits.contains(result.q))
         assert in_limits, f"{method} returned a configuration outside the limits for {target}"
         if result.success:
-            assert error < TOL_M and result.position_error == pytest.approx(error, abs=1e-15)
+            # position_error comes from the re-check's FK kernel (equations 4-6 with sin and cos), Crane.position
+            # from the same equations through half-angle tangents: they agree to rounding
+            assert error < TOL_M and result.position_error == pytest.approx(error, abs=1e-13)
             solved += 1
         else:
             assert result.reason, f"{method} failed on {target} without a reason"
