@@ -206,6 +206,27 @@ def head_to_head(crane: robocrane.Crane, targets: np.ndarray, ours: SolveFn, the
     return mine, peer
 
 
+def interleaved(crane: robocrane.Crane, targets: np.ndarray, ours: SolveFn, theirs: SolveFn,
+                rounds: int) -> tuple[list[float], list[float]]:
+    """Per-call times [us] of ``ours`` and ``theirs`` interleaved call by call on the same targets (a planner's loop).
+
+    Each target is solved by one, then the other, so both run between other work, as in a planner that calls
+    the IK between its own steps (caches and branch predictors are not warmed by a pass of the same calls).
+    """
+    mine, peer = [], []
+    clock = time.perf_counter
+    for _ in range(rounds):
+        for target in targets:
+            start = clock()
+            ours(target)
+            middle = clock()
+            theirs(target)
+            end = clock()
+            mine.append((middle - start) * 1e6)
+            peer.append((end - middle) * 1e6)
+    return mine, peer
+
+
 def rtb_rows(crane: robocrane.Crane, urdf: Path, targets: np.ndarray, repeat: int) -> list[Row]:
     """roboticstoolbox-python's ``ik_LM`` on the crane URDF, without and with its restarts."""
     names = ("roboticstoolbox ik_LM (1 search)", "roboticstoolbox ik_LM (100 searches)")
@@ -229,6 +250,34 @@ def rtb_rows(crane: robocrane.Crane, urdf: Path, targets: np.ndarray, repeat: in
 
     return [measure(names[0], crane, solver(1), targets, repeat),
             measure(names[1], crane, solver(100), targets, repeat, "random restarts (rtb's own generator)")]
+
+
+def batch_rows(crane: robocrane.Crane, n: int, seed: int, repeat: int) -> list[Row]:
+    """``Crane.ik_batch`` on ``n`` reachable targets, batched ``Crane.position`` on as many, and unreachable targets.
+
+    The three are timed in alternation, ``repeat`` rounds, medians: the rates of the first two and the cost of an
+    unreachable target (a failure carries its nearest configuration and its reason) per reachable one.
+    """
+    rng = np.random.default_rng(seed + 2)
+    far = rng.normal(size=(max(n // 100, 100), 3))
+    far *= (25.0 + 10.0 * rng.random(len(far)))[:, None] / np.linalg.norm(far, axis=1)[:, None]  # 25-35 m out
+    rows = [batch_row(crane, n, seed, repeat)]
+    configs = crane.random_configurations(n, rng)
+    crane.position(configs[:10])
+    fk_times, far_times = [], []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        crane.position(configs)
+        fk_times.append(time.perf_counter() - start)
+        start = time.perf_counter()
+        result = crane.ik_batch(far)
+        far_times.append(time.perf_counter() - start)
+    assert not result.success.any()
+    fk = statistics.median(fk_times) / n * 1e6
+    rows.append(Row("robocrane Crane.position, batched", None, fk, None, f"{1.0 / fk:.2f} M configurations/s on {n:,}"))
+    rows.append(Row("robocrane closed-form, batched, unreachable", 0.0, statistics.median(far_times) / len(far) * 1e6,
+                    None, f"{len(far):,} targets 25-35 m from the origin (nearest configuration and reason each)"))
+    return rows
 
 
 def batch_row(crane: robocrane.Crane, n: int, seed: int, repeat: int) -> Row:
@@ -307,8 +356,9 @@ def table(rows: Sequence[Row]) -> str:
     return "\n".join(lines)
 
 
-def verdicts(rows: Sequence[Row], duel: tuple[list[float], list[float]] | None = None) -> list[str]:
-    """The issue's targets, each with the measured figure and met / NOT met (the 4x one head to head if run)."""
+def verdicts(rows: Sequence[Row], duel: tuple[list[float], list[float]] | None = None,
+             calls: tuple[list[float], list[float]] | None = None) -> list[str]:
+    """The issues' targets, each with the measured figure and met / NOT met (head to head where run)."""
     by_name = {row.name: row for row in rows}
 
     def ok(flag: bool) -> str:
@@ -320,8 +370,12 @@ def verdicts(rows: Sequence[Row], duel: tuple[list[float], list[float]] | None =
         out.append(f"- closed-form 100 % success: {100 * cf.success:.1f} %, {ok(cf.success == 1.0)}")
         if duel is not None:
             mine, peer = statistics.median(duel[0]), statistics.median(duel[1])
-            out.append(f"- closed-form single-solve median >= 4x faster than Klampt with restarts (head to head): "
-                       f"{peer:.1f} us / {mine:.1f} us = {peer / mine:.2f}x, {ok(peer / mine >= 4.0)}")
+            out.append(f"- Crane.ik median >= 8x faster than Klampt with restarts (passes alternated): "
+                       f"{peer:.1f} us / {mine:.1f} us = {peer / mine:.2f}x, {ok(peer / mine >= 8.0)}")
+        if calls is not None:
+            mine, peer = statistics.median(calls[0]), statistics.median(calls[1])
+            out.append(f"- Crane.ik median >= 5x faster than Klampt with restarts (interleaved call by call): "
+                       f"{peer:.1f} us / {mine:.1f} us = {peer / mine:.2f}x, {ok(peer / mine >= 5.0)}")
         elif klampt and klampt.median_us and cf.median_us:
             ratio = klampt.median_us / cf.median_us
             out.append(f"- closed-form single-solve median >= 4x faster than Klampt with restarts: "
@@ -329,7 +383,15 @@ def verdicts(rows: Sequence[Row], duel: tuple[list[float], list[float]] | None =
     batch = by_name.get("robocrane closed-form, batched")
     if batch and batch.median_us:
         rate = 1e6 / batch.median_us
-        out.append(f"- batched closed-form >= 1M targets/s: {rate / 1e6:.2f} M/s, {ok(rate >= 1e6)}")
+        out.append(f"- Crane.ik_batch >= 3M reachable targets/s: {rate / 1e6:.2f} M/s, {ok(rate >= 3e6)}")
+        fk = by_name.get("robocrane Crane.position, batched")
+        if fk and fk.median_us:
+            out.append(f"- (its ratio to batched Crane.position in the same run: {fk.median_us / batch.median_us:.3f})")
+        far = by_name.get("robocrane closed-form, batched, unreachable")
+        if far and far.median_us:
+            ratio = far.median_us / batch.median_us
+            out.append(f"- an unreachable target costs <= 3x a reachable one: {far.median_us:.2f} us / "
+                       f"{batch.median_us:.2f} us = {ratio:.1f}x, {ok(ratio <= 3.0)}")
     for method in ("qp", "pinocchio", "placo"):
         row = by_name.get(f"robocrane {method}")
         if row and row.success is not None:
@@ -344,7 +406,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--repeat", type=int, default=3, help="passes per solver; medians reported (default 3)")
     parser.add_argument("--batch", type=int, default=1_000_000, help="targets for the batched closed form")
     parser.add_argument("--rounds", type=int, default=5,
-                        help="alternated passes of Crane.ik and Klampt's solve_global for the 4x verdict (0: off)")
+                        help="alternated passes of Crane.ik and Klampt's solve_global for the 8x verdict (0: off)")
     args = parser.parse_args(argv)
     if args.targets < 1 or args.repeat < 1 or args.batch < 100:
         parser.error("--targets and --repeat must be positive, --batch at least 100")
@@ -353,15 +415,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         urdf = crane.to_urdf(Path(tmp) / "copma510.urdf")
         rows = robocrane_rows(crane, targets, args.repeat)
-        rows.append(batch_row(crane, args.batch, args.seed, args.repeat))
+        rows += batch_rows(crane, args.batch, args.seed, args.repeat)
         klampt, klampt_global = klampt_rows(crane, urdf, targets, args.repeat)
         rows += klampt
         rows += rtb_rows(crane, urdf, targets, args.repeat)
         rows += qp_solver_rows(crane, targets)
-        duel = None
+        duel = calls = None
         if klampt_global is not None and args.rounds > 0:
             duel = head_to_head(crane, targets, lambda p: crane.ik(p, method="closed-form").q, klampt_global,
                                 args.rounds)
+            calls = interleaved(crane, targets, lambda p: crane.ik(p).q, klampt_global, 1)
     print(f"# IK benchmark: {args.targets} targets (seed {args.seed}), each from home, {args.repeat} passes\n")
     print(f"Machine: {environment()}\n")
     print(f"Command: {' '.join(['python benchmarks/bench_ik.py', *(argv if argv is not None else sys.argv[1:])])}\n")
@@ -373,8 +436,11 @@ def main(argv: Sequence[str] | None = None) -> int:
               f"{statistics.median(peer):.1f} us, Crane.ik closed-form {statistics.median(mine):.1f} us (medians of "
               f"the pass medians), ratio {statistics.median(peer) / statistics.median(mine):.2f}x (per round "
               f"{min(ratios):.2f}-{max(ratios):.2f}x)")
-    print("\nTargets of issue 3:")
-    print("\n".join(verdicts(rows, duel)))
+    if calls is not None:
+        print(f"\nInterleaved call by call ({len(calls[0])} calls each): Klampt ik.solve_global "
+              f"{statistics.median(calls[1]):.1f} us, Crane.ik {statistics.median(calls[0]):.1f} us (medians)")
+    print("\nTargets of issues 3 and 7:")
+    print("\n".join(verdicts(rows, duel, calls)))
     return 0
 
 

@@ -29,7 +29,7 @@ def read_only(value: object, name: str) -> FloatArray:
     return arr
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class IKResult:
     """The outcome of one inverse-kinematics solve.
 
@@ -59,9 +59,12 @@ class IKResult:
     reason: str = ""
     target: FloatArray = field(default_factory=lambda: np.zeros(3))
 
-    def __post_init__(self) -> None:
-        _set(self, "q", read_only(self.q, "IKResult q"))
-        _set(self, "target", read_only(self.target, "IKResult target"))
+    def __init__(self, q: object, success: bool, position_error: float, method: str, iterations: int = 0,
+                 reason: str = "", target: object = None) -> None:
+        # One update of the instance's dict: the frozen dataclass refuses attribute assignment.
+        self.__dict__.update(q=read_only(q, "IKResult q"), success=success, position_error=position_error,
+                             method=method, iterations=iterations, reason=reason,
+                             target=read_only(np.zeros(3) if target is None else target, "IKResult target"))
 
     def __bool__(self) -> bool:
         return self.success
