@@ -30,7 +30,7 @@ import math
 import numpy as np
 from numba import njit
 
-from robocrane.env._closed_form_standin import ANY, NEAREST, SEQUENTIAL, complete, feasible, slew, solve, telescope
+from robocrane.kinematics.closed_form import ANY, NEAREST, SEQUENTIAL, complete, feasible, slew, solve, telescope
 from robocrane.env.world import boom_distance, tip_in_crane
 
 __all__ = ["candidate_order", "move", "moves"]
@@ -60,7 +60,7 @@ def candidate_order(grid, n, t2_0, order):  # type: ignore[no-untyped-def]
 def move(g, world, setup, hx, hy, hz, q0, out, work):  # type: ignore[no-untyped-def]
     """Configuration for the hook at (hx, hy, hz) [m, site] from ``q0`` (7,), written into ``out`` (7,).
 
-    ``work`` is scratch space of at least ``world.n_grid + 7`` floats.
+    ``g`` is the crane's geometry value (``crane.geometry``), ``work`` scratch space of at least ``world.n_grid + 7`` floats.
 
     Returns:
         ``(ok, boom_distance)``: ``ok`` False when the crane cannot reach the tip within its limits (the
@@ -74,11 +74,10 @@ def move(g, world, setup, hx, hy, hz, q0, out, work):  # type: ignore[no-untyped
     dist = boom_distance(g, world, setup, out, hx, hy, hz)
     if dist > 0.0 or not w.clear_booms:
         return True, dist
-    c = g[0]
     t1 = out[0]
     p_r = x * math.cos(t1) + y * math.sin(t1)  # the tip's signed radius along the stage-1 slew
-    p_z = z - c.l1
-    t2_0 = min(max(q0[1], c.lower[1]), c.upper[1])
+    p_z = z - g[0]["l1"]
+    t2_0 = min(max(q0[1], g[0]["lower"][1]), g[0]["upper"][1])
     n = w.n_grid
     order = work[7:7 + n]
     candidate_order(w.luff_grid, n, t2_0, order)
@@ -86,7 +85,7 @@ def move(g, world, setup, hx, hy, hz, q0, out, work):  # type: ignore[no-untyped
     for side in range(2):
         slew_c, radius = t1, p_r
         if side == 1:  # over the top: the other slew, nearest the current one
-            slew_c = slew(g, t1 + math.pi, min(max(q0[0], c.lower[0]), c.upper[0]))
+            slew_c = slew(g, t1 + math.pi, min(max(q0[0], g[0]["lower"][0]), g[0]["upper"][0]))
             if slew_c != slew_c:
                 break
             radius = -p_r
@@ -105,11 +104,12 @@ def move(g, world, setup, hx, hy, hz, q0, out, work):  # type: ignore[no-untyped
 
 
 @njit(cache=True)
-def moves(g, world, setups, k, hook, q0, q_out, ok_out, dist_out):  # type: ignore[no-untyped-def]
-    """:func:`move` of rows ``i``: setups ``k (N,)``, hooks ``(N, 3)``, starts ``(N, 7)``; rows that fail keep q0."""
+def moves(g, world, setups, rows, hook, q0, q_out, ok_out, dist_out):  # type: ignore[no-untyped-def]
+    """:func:`move` of rows ``i``: the crane's geometry ``g`` (``crane.geometry``), setup rows ``rows (N,)``, hooks
+    ``(N, 3)``, starts ``(N, 7)``; rows that fail keep q0."""
     work = np.empty(7 + world[0].n_grid)
     for i in range(hook.shape[0]):
-        ok, dist = move(g, world, setups[k[i]], hook[i, 0], hook[i, 1], hook[i, 2], q0[i], q_out[i], work)
+        ok, dist = move(g, world, setups[rows[i]], hook[i, 0], hook[i, 1], hook[i, 2], q0[i], q_out[i], work)
         if not ok:
             q_out[i] = q0[i]
         ok_out[i], dist_out[i] = ok, dist

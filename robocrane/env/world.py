@@ -25,7 +25,6 @@ import numba
 import numpy as np
 from numba import njit
 
-from robocrane.env._closed_form_standin import geometry
 from robocrane.env.distances import (
     FloatArray,
     overhead_segment_box_distance,
@@ -124,8 +123,8 @@ class LiftWorld:
                                     f"({rope_length} m): the outer boom ends at the tip, above the container")
         self.site = site
         self.crane = crane
-        #: the crane's geometry record, the kinematics kernels' first argument
-        self.geometry = geometry(crane)
+        #: the crane's geometry value (``crane.geometry``), the kernels' first argument
+        self.geometry = crane.geometry
         self.rope_length = float(rope_length)
         self.boom_half_width = float(boom_half_width)
         self.lidar_range = float(lidar_range)
@@ -234,6 +233,8 @@ def clearance(world, setup, others_lo, others_hi, hx, hy, hz):  # type: ignore[n
 def boom_distance(g, world, setup, q, hx, hy, hz):  # type: ignore[no-untyped-def]
     """Distance [m] from the counted booms of configuration ``q`` to the container under the hook (inf: none).
 
+    ``g`` is the crane's geometry value (``crane.geometry``).
+
     Relative to the hook: the inner boom from the pivot to the knuckle by :func:`segment_box_distance`
     against the container grown by the booms' half width, the outer boom (from the tip, right above that
     box's top face, to the knuckle) by :func:`overhead_segment_box_distance`; 0 up to :data:`CONTACT_TOL`.
@@ -241,7 +242,7 @@ def boom_distance(g, world, setup, q, hx, hy, hz):  # type: ignore[no-untyped-de
     w = world[0]
     if w.booms == 0:
         return math.inf
-    l1, l3 = g[0].l1, g[0].l3
+    l1, l3 = g[0]["l1"], g[0]["l3"]
     slew = q[0] + setup.heading  # the booms' direction in the site frame [rad]
     radial = math.cos(q[1]) * l3
     sx, sy, sz = setup.slew_axis[0] - hx, setup.slew_axis[1] - hy, l1 - hz  # the pivot
@@ -269,8 +270,9 @@ def clearances(world, setups, k, others_lo, others_hi, hook, ground, out):  # ty
 
 
 @njit(cache=True)
-def boom_distances(g, world, setups, k, q, hook, out):  # type: ignore[no-untyped-def]
-    """:func:`boom_distance` of rows ``i``: setups ``k (N,)``, configurations ``(N, 7)``, hooks ``(N, 3)``."""
+def boom_distances(g, world, setups, rows, q, hook, out):  # type: ignore[no-untyped-def]
+    """:func:`boom_distance` of rows ``i``: the crane's geometry ``g`` (``crane.geometry``), setup rows
+    ``rows (N,)``, configurations ``(N, 7)``, hooks ``(N, 3)``."""
     for i in range(hook.shape[0]):
-        out[i] = boom_distance(g, world, setups[k[i]], q[i], hook[i, 0], hook[i, 1], hook[i, 2])
+        out[i] = boom_distance(g, world, setups[rows[i]], q[i], hook[i, 0], hook[i, 1], hook[i, 2])
     return out
