@@ -17,10 +17,10 @@ from collections.abc import Sequence
 import numpy as np
 
 import robocrane
-from robocrane.env.step import LiftDynamics
 from robocrane.env.planner import solve_variant
 from robocrane.env.scenarios import sample_scenarios
 from robocrane.env.sites import builtin_site
+from robocrane.env.step import LiftDynamics
 from robocrane.env.world import LiftWorld
 
 

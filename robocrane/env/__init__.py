@@ -27,11 +27,11 @@ except ImportError as _exc:  # pragma: no cover - exercised without the extra
         'robocrane.env needs gymnasium: pip install "robocrane[env]"') from _exc
 
 from robocrane.env.crane_env import CraneLiftEnv
-from robocrane.env.step import LiftDynamics
 from robocrane.env.planner import ScriptedPlanner
 from robocrane.env.rewards import RewardParams
 from robocrane.env.scenarios import Scenario
 from robocrane.env.sites import CASES, LiftSite, Setup, builtin_site, load_site
+from robocrane.env.step import LiftDynamics
 from robocrane.env.vector_env import CraneLiftVectorEnv, make_vec
 
 __all__ = [

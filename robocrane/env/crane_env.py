@@ -183,7 +183,7 @@ class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
             self._report[:11].tolist()
         if not exit_:
             self.path.append((hx, hy, hz))
-        self._done = done = terminated > 0.0 or truncated > 0.0
+        self._done = terminated > 0.0 or truncated > 0.0
         info = {"is_success": success > 0.0, "q": self._report[11:].copy(), "collision": collision > 0.0,
                 "out_of_workspace": exit_ > 0.0, "clearance": clear, "distance": distance, "setup": self._setup_id}
         return self._obs[0].copy(), reward, terminated > 0.0, truncated > 0.0, info

@@ -39,7 +39,7 @@ _TINY = 1e-300  # added to a weight: a ratio 0 / 0 comes out as 0, not nan
 
 
 @njit(cache=True)
-def point_box_distance(x, y, z, lo, hi):  # type: ignore[no-untyped-def]
+def point_box_distance(x, y, z, lo, hi):
     """Euclidean distance [m] from the point (x, y, z) to the box ``[lo, hi]`` (3-vectors), 0 inside."""
     gx = max(lo[0] - x, x - hi[0], 0.0)
     gy = max(lo[1] - y, y - hi[1], 0.0)
@@ -48,7 +48,7 @@ def point_box_distance(x, y, z, lo, hi):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def box_distances(centers, half, lo, hi, out):  # type: ignore[no-untyped-def]
+def box_distances(centers, half, lo, hi, out):
     """Exact distances [m] between boxes ``(centers[i], half)`` and ``[lo[i], hi[i]]``, all ``(n, 3)``, into ``out``.
 
     Box ``A`` against box ``B`` is the centre of ``A`` against ``B`` grown by the half sizes of ``A``.
@@ -63,7 +63,7 @@ def box_distances(centers, half, lo, hi, out):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _phi(s, d, lo, hi, t):  # type: ignore[no-untyped-def]
+def _phi(s, d, lo, hi, t):
     """The half-derivative ``phi(t) = sum_a g_a(t) D_a`` of the squared distance (module docstring)."""
     out = 0.0
     for a in range(3):
@@ -73,7 +73,7 @@ def _phi(s, d, lo, hi, t):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def segment_box_distance(sx, sy, sz, dx, dy, dz, lo, hi):  # type: ignore[no-untyped-def]
+def segment_box_distance(sx, sy, sz, dx, dy, dz, lo, hi):
     """Exact distance [m] from the segment ``S -> S + D`` to the box ``[lo, hi]``, 0 on contact.
 
     ``phi`` is linear between breakpoints (``u`` where an axis enters or leaves its slab), so its first zero
@@ -110,7 +110,7 @@ def segment_box_distance(sx, sy, sz, dx, dy, dz, lo, hi):  # type: ignore[no-unt
 
 
 @njit(cache=True)
-def overhead_segment_box_distance(ox, oy, oz, half_x, half_y, height):  # type: ignore[no-untyped-def]
+def overhead_segment_box_distance(ox, oy, oz, half_x, half_y, height):
     """Exact distance [m] to the box ``[-a_x, a_x] x [-a_y, a_y] x [-depth, 0]`` of a segment from ``(0, 0, c)``.
 
     The segment starts at height ``c = height > 0`` right above the centre of the top face and ends ``(ox,

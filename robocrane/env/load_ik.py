@@ -30,14 +30,14 @@ import math
 import numpy as np
 from numba import njit
 
-from robocrane.kinematics.closed_form import ANY, NEAREST, SEQUENTIAL, complete, feasible, slew, solve, telescope
 from robocrane.env.world import boom_distance, tip_in_crane
+from robocrane.kinematics.closed_form import ANY, NEAREST, SEQUENTIAL, complete, feasible, slew, solve, telescope
 
 __all__ = ["candidate_order", "move", "moves"]
 
 
 @njit(cache=True)
-def candidate_order(grid, n, t2_0, order):  # type: ignore[no-untyped-def]
+def candidate_order(grid, n, t2_0, order):
     """The indices of ``grid[:n]`` (increasing) by distance to ``t2_0``, ties lower first, into ``order[:n]``.
 
     The grid luffs at or below ``t2_0`` get nearer going down, those above going up: merging the two runs
@@ -57,10 +57,11 @@ def candidate_order(grid, n, t2_0, order):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def move(g, world, setup, hx, hy, hz, q0, out, work):  # type: ignore[no-untyped-def]
+def move(g, world, setup, hx, hy, hz, q0, out, work):
     """Configuration for the hook at (hx, hy, hz) [m, site] from ``q0`` (7,), written into ``out`` (7,).
 
-    ``g`` is the crane's geometry value (``crane.geometry``), ``work`` scratch space of at least ``world.n_grid + 7`` floats.
+    ``g`` is the crane's geometry value (``crane.geometry``), ``work`` scratch space of at least
+    ``world.n_grid + 7`` floats.
 
     Returns:
         ``(ok, boom_distance)``: ``ok`` False when the crane cannot reach the tip within its limits (the
@@ -104,7 +105,7 @@ def move(g, world, setup, hx, hy, hz, q0, out, work):  # type: ignore[no-untyped
 
 
 @njit(cache=True)
-def moves(g, world, setups, rows, hook, q0, q_out, ok_out, dist_out):  # type: ignore[no-untyped-def]
+def moves(g, world, setups, rows, hook, q0, q_out, ok_out, dist_out):
     """:func:`move` of rows ``i``: the crane's geometry ``g`` (``crane.geometry``), setup rows ``rows (N,)``, hooks
     ``(N, 3)``, starts ``(N, 7)``; rows that fail keep q0."""
     work = np.empty(7 + world[0].n_grid)

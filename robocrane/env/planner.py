@@ -20,8 +20,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from robocrane.env.distances import FloatArray
-from robocrane.env.step import LiftBatch, LiftDynamics, pack
 from robocrane.env.scenarios import ScenarioSet
+from robocrane.env.step import LiftBatch, LiftDynamics, pack
 from robocrane.env.world import LiftWorld
 
 if TYPE_CHECKING:  # pragma: no cover

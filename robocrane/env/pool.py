@@ -13,9 +13,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from robocrane._checks import check_count
-from robocrane.env.step import LiftDynamics
 from robocrane.env.planner import solve_variant
 from robocrane.env.scenarios import ScenarioSet, sample_scenarios
+from robocrane.env.step import LiftDynamics
 from robocrane.env.world import LiftWorld
 from robocrane.errors import InvalidInputError, RobocraneError
 

@@ -72,7 +72,7 @@ class RewardParams:
 
 
 @njit(cache=True)
-def step_reward(dyn, d_prev, d, cosine, success, collision, exit_, truncated):  # type: ignore[no-untyped-def]
+def step_reward(dyn, d_prev, d, cosine, success, collision, exit_, truncated):
     """The reward of one step.
 
     Args:

@@ -131,7 +131,7 @@ def pack(world: LiftWorld, scenarios: ScenarioSet) -> np.ndarray:
 
 
 @njit(cache=True)
-def _step_one(g, world, setup, dyn, s, action, o, q_new, work):  # type: ignore[no-untyped-def]
+def _step_one(g, world, setup, dyn, s, action, o, q_new, work):
     """One environment's step: updates the state record ``s``, writes the outcome record ``o``."""
     w, p = world[0], dyn[0]
     nx = s.hook[0] + min(max(action[0], -1.0), 1.0) * p.step_size
@@ -169,7 +169,7 @@ def _step_one(g, world, setup, dyn, s, action, o, q_new, work):  # type: ignore[
 
 
 @njit(cache=True)
-def _observe_one(world, s, obs):  # type: ignore[no-untyped-def]
+def _observe_one(world, s, obs):
     """The 14 states of one environment into ``obs`` (order in :mod:`robocrane.env.crane_env`)."""
     w = world[0]
     inv_d = 1.0 / s.d if s.d > 0.0 else 0.0
@@ -183,14 +183,14 @@ def _observe_one(world, s, obs):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def observe(world, state, obs):  # type: ignore[no-untyped-def]
+def observe(world, state, obs):
     """The observations of every row of ``state`` into ``obs`` ``(N, 14)`` float32."""
     for i in range(state.shape[0]):
         _observe_one(world, state[i], obs[i])
 
 
 @njit(cache=True)
-def step(g, world, setups, dyn, state, actions, pool, draws, outcome, obs):  # type: ignore[no-untyped-def]
+def step(g, world, setups, dyn, state, actions, pool, draws, outcome, obs):
     """Advance every row of ``state`` ``(N,)`` by its action ``(N, 3)``; outcomes ``(N,)``, observations ``(N, 14)``.
 
     With a non-empty ``pool`` (:func:`pack`), a row that ended on the previous step starts the pool row

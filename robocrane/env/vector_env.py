@@ -32,12 +32,12 @@ from gymnasium.vector.utils import batch_space
 
 from robocrane._checks import check_seed, non_real_type
 from robocrane.env._build import build_world, observation_space
-from robocrane.env.step import DRAW_BLOCK, OBS_SIZE, OUTCOME, STATE, LiftDynamics, observe, pack, step
-from robocrane.env.world import records
-from robocrane.env.pool import pool_index, scenario_pool
+from robocrane.env.pool import scenario_pool
 from robocrane.env.rewards import RewardParams
 from robocrane.env.scenarios import ScenarioSet
 from robocrane.env.sites import LiftSite
+from robocrane.env.step import DRAW_BLOCK, OBS_SIZE, OUTCOME, STATE, LiftDynamics, pack, step
+from robocrane.env.world import records
 from robocrane.errors import InvalidInputError
 
 __all__ = ["CraneLiftVectorEnv", "make_vec"]

@@ -38,7 +38,8 @@ if TYPE_CHECKING:  # pragma: no cover
     from robocrane.kinematics.crane import Crane
 
 __all__ = ["BOOM_MODES", "CONTACT_TOL", "LUFF_GRID_STEP_DEG", "MIN_START_DISTANCE", "WORLD", "LiftWorld",
-           "boom_distance", "boom_distances", "box_clearance", "clearance", "clearances", "luff_grid", "records", "setup_dtype", "tip_in_crane"]
+           "boom_distance", "boom_distances", "box_clearance", "clearance", "clearances", "luff_grid", "records",
+           "setup_dtype", "tip_in_crane"]
 
 #: Smallest start-to-target distance of a scenario [m]; it bounds the distance ratio (state 5).
 MIN_START_DISTANCE = 1.0
@@ -72,7 +73,7 @@ def records(dtype: np.dtype, n: int) -> np.ndarray:
     Python (a recarray's Python-level attribute access would slow the compiled calls' argument checks).
     """
     out = np.zeros(n, dtype)
-    return out.view(np.recarray) if numba.config.DISABLE_JIT else out
+    return out.view(np.recarray) if numba.config.DISABLE_JIT else out  # type: ignore[attr-defined]
 
 
 def setup_dtype(boxes: int) -> np.dtype:
@@ -198,14 +199,14 @@ class LiftWorld:
 
 
 @njit(cache=True)
-def tip_in_crane(setup, rope_length, hx, hy, hz):  # type: ignore[no-untyped-def]
+def tip_in_crane(setup, rope_length, hx, hy, hz):
     """The boom tip for the hook (hx, hy, hz) [m, site] in the crane frame of ``setup`` [m]."""
     dx, dy = hx - setup.slew_axis[0], hy - setup.slew_axis[1]
     return setup.cos_h * dx + setup.sin_h * dy, setup.cos_h * dy - setup.sin_h * dx, hz + rope_length
 
 
 @njit(cache=True)
-def box_clearance(setup, others_lo, others_hi, x, y, z):  # type: ignore[no-untyped-def]
+def box_clearance(setup, others_lo, others_hi, x, y, z):
     """Distance [m] from the point (x, y, z) to the setup's static boxes and the boxes ``others_lo/hi (m, 3)``."""
     best = math.inf
     for j in range(setup.n_boxes):
@@ -216,7 +217,7 @@ def box_clearance(setup, others_lo, others_hi, x, y, z):  # type: ignore[no-unty
 
 
 @njit(cache=True)
-def clearance(world, setup, others_lo, others_hi, hx, hy, hz):  # type: ignore[no-untyped-def]
+def clearance(world, setup, others_lo, others_hi, hx, hy, hz):
     """Distance [m] from the container under the hook (hx, hy, hz) [m] to the nearest object, 0 on contact.
 
     The objects: the ground, the setup's static boxes and the other containers (rows of ``others_lo``,
@@ -230,7 +231,7 @@ def clearance(world, setup, others_lo, others_hi, hx, hy, hz):  # type: ignore[n
 
 
 @njit(cache=True)
-def boom_distance(g, world, setup, q, hx, hy, hz):  # type: ignore[no-untyped-def]
+def boom_distance(g, world, setup, q, hx, hy, hz):
     """Distance [m] from the counted booms of configuration ``q`` to the container under the hook (inf: none).
 
     ``g`` is the crane's geometry value (``crane.geometry``).
@@ -255,7 +256,7 @@ def boom_distance(g, world, setup, q, hx, hy, hz):  # type: ignore[no-untyped-de
 
 
 @njit(cache=True)
-def clearances(world, setups, k, others_lo, others_hi, hook, ground, out):  # type: ignore[no-untyped-def]
+def clearances(world, setups, k, others_lo, others_hi, hook, ground, out):
     """:func:`clearance` of rows ``i`` (setups ``k (N,)``, others ``(N, m, 3)``, hooks ``(N, 3)``) into ``out``.
 
     With ``ground`` False, the distance to the boxes only (:func:`box_clearance` of the container's centre).
@@ -270,7 +271,7 @@ def clearances(world, setups, k, others_lo, others_hi, hook, ground, out):  # ty
 
 
 @njit(cache=True)
-def boom_distances(g, world, setups, rows, q, hook, out):  # type: ignore[no-untyped-def]
+def boom_distances(g, world, setups, rows, q, hook, out):
     """:func:`boom_distance` of rows ``i``: the crane's geometry ``g`` (``crane.geometry``), setup rows
     ``rows (N,)``, configurations ``(N, 7)``, hooks ``(N, 3)``."""
     for i in range(hook.shape[0]):

@@ -108,8 +108,8 @@ def test_batched_loop_equals_the_scalar_kernel_compiled_and_not(world: LiftWorld
     for i in range(n):
         for kernel, records in ((move, lambda a: a), (move.py_func, rec)):
             out = np.empty(7)
-            got = kernel(records(world.geometry), records(world.params), records(world.setups)[0], *hooks[i], q0[i], out,
-                         work)
+            got = kernel(records(world.geometry), records(world.params), records(world.setups)[0], *hooks[i], q0[i],
+                         out, work)
             assert got == (ok[i], dist[i])
             if ok[i]:
                 np.testing.assert_array_equal(out, q[i])

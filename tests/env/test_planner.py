@@ -7,11 +7,11 @@ import pytest
 
 import robocrane
 from robocrane.env import CraneLiftEnv, Scenario, ScriptedPlanner
-from robocrane.env.step import LiftDynamics
 from robocrane.env.planner import VARIANTS, solve_variant, waypoints
 from robocrane.env.render import run_episode
 from robocrane.env.scenarios import from_scenario
 from robocrane.env.sites import builtin_site
+from robocrane.env.step import LiftDynamics
 from robocrane.env.world import LiftWorld
 
 START = (4.0, -14.0, 5.0)
