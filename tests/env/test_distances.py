@@ -1,5 +1,5 @@
 """The exact box, segment-to-box and overhead distances of the lidar and the boom check: hand values, a dense
-search, coal, and each kernel against the same function run uncompiled (``kernel.py_func``)."""
+search, coal, and each kernel against the same function run uncompiled (``uncompiled(kernel)``)."""
 
 from __future__ import annotations
 
@@ -17,6 +17,11 @@ from robocrane.env.distances import (
 )
 
 UNIT = (np.array([-1.0, -1.0, -1.0]), np.array([1.0, 1.0, 1.0]))
+
+def uncompiled(kernel):
+    """The kernel's Python function (``kernel.py_func``; the function itself under ``NUMBA_DISABLE_JIT=1``)."""
+    return getattr(kernel, "py_func", kernel)
+
 
 
 def coal_box_distance(center_a, size_a, center_b, size_b) -> float:
@@ -48,7 +53,7 @@ def test_box_distances_match_coal_and_the_uncompiled_kernel(rng: np.random.Gener
     many = box_distances(ca, half, cb - 1.0, cb + 1.0, np.empty(n))  # the batched loop = the scalar calls
     single = [point_box_distance(*ca[i], cb[i] - 1.0 - half, cb[i] + 1.0 + half) for i in range(n)]
     np.testing.assert_array_equal(many, single)
-    np.testing.assert_array_equal(many, box_distances.py_func(ca, half, cb - 1.0, cb + 1.0, np.empty(n)))
+    np.testing.assert_array_equal(many, uncompiled(box_distances)(ca, half, cb - 1.0, cb + 1.0, np.empty(n)))
 
 
 def test_point_box_distance_matches_coal(rng: np.random.Generator) -> None:
@@ -62,7 +67,7 @@ def test_point_box_distance_matches_coal(rng: np.random.Generator) -> None:
     assert outside.sum() > 100 and (~outside).sum() > 10
     np.testing.assert_allclose(got[outside], ref[outside], atol=1e-7)
     assert np.all(got[~outside] < 1e-6)
-    py = [point_box_distance.py_func(*p, a, b) for p, a, b in zip(pts, lo, hi, strict=True)]
+    py = [uncompiled(point_box_distance)(*p, a, b) for p, a, b in zip(pts, lo, hi, strict=True)]
     np.testing.assert_array_equal(got, py)
 
 
@@ -100,7 +105,7 @@ def test_segment_hand_values(start, end, expected) -> None:
     for a, b in ((start, end), (end, start)):
         d = np.subtract(b, a)
         assert segment_box_distance(*a, *d, lo, hi) == pytest.approx(expected, abs=1e-12)
-        assert segment_box_distance.py_func(*a, *d, lo, hi) == pytest.approx(expected, abs=1e-12)
+        assert uncompiled(segment_box_distance)(*a, *d, lo, hi) == pytest.approx(expected, abs=1e-12)
 
 
 def _random_cases(rng: np.random.Generator, n: int) -> tuple[np.ndarray, ...]:
@@ -137,7 +142,7 @@ def test_segment_matches_a_dense_search_and_the_uncompiled_kernel(rng: np.random
     dense = _dense_search(start + a * step, start + b * step, lo, hi, 1001)
     assert np.all(got <= dense + 1e-12) and np.all(dense - got < 2e-5)
     assert (got == 0.0).sum() > 50 and (got > 0.5).sum() > 300
-    np.testing.assert_array_equal(got, segments(start, end, lo, hi, segment_box_distance.py_func))
+    np.testing.assert_array_equal(got, segments(start, end, lo, hi, uncompiled(segment_box_distance)))
 
 
 def test_segment_grid_cases_match_a_dense_search(rng: np.random.Generator) -> None:
@@ -151,7 +156,7 @@ def test_segment_grid_cases_match_a_dense_search(rng: np.random.Generator) -> No
     dense = _dense_search(start, end, lo, hi, 4001)  # within 11 * 6 / 4000 m of the minimum
     assert np.all(got <= dense + 1e-12) and np.all(dense - got < 0.02)
     assert (got == 0.0).sum() > 200 and (got > 1.0).sum() > 200
-    np.testing.assert_array_equal(got, segments(start, end, lo, hi, segment_box_distance.py_func))
+    np.testing.assert_array_equal(got, segments(start, end, lo, hi, uncompiled(segment_box_distance)))
 
 
 def test_segment_matches_coal(rng: np.random.Generator, coal_segment_box_distance) -> None:
@@ -204,7 +209,7 @@ def test_overhead_matches_the_generic_distance_coal_and_the_uncompiled_kernel(
         lo, hi = np.array([-A_X, -A_Y, -depth]), np.array([A_X, A_Y, 0.0])
         generic = np.array([segment_box_distance(*start, *row, lo, hi) for row in offset])
         np.testing.assert_allclose(got, generic, rtol=0, atol=1e-12)
-    py = [overhead_segment_box_distance.py_func(*row, A_X, A_Y, C) for row in offset]
+    py = [uncompiled(overhead_segment_box_distance)(*row, A_X, A_Y, C) for row in offset]
     np.testing.assert_array_equal(got, py)
     assert (got == 0.0).sum() > 100 and (got == C).sum() > 100 and ((got > 0) & (got < C)).sum() > 500
     lo, hi = np.array([-A_X, -A_Y, -2.6]), np.array([A_X, A_Y, 0.0])

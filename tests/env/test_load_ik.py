@@ -14,6 +14,12 @@ from robocrane.env.sites import builtin_site
 from robocrane.env.world import LUFF_GRID_STEP_DEG, LiftWorld, boom_distances, luff_grid
 
 
+def uncompiled(kernel):
+    """The kernel's Python function (``kernel.py_func``; the function itself under ``NUMBA_DISABLE_JIT=1``)."""
+    return getattr(kernel, "py_func", kernel)
+
+
+
 def rec(records: np.ndarray) -> np.ndarray:
     """A record array as a recarray: how the kernels read fields as attributes when run uncompiled."""
     return records.view(np.recarray)
@@ -72,7 +78,7 @@ def test_candidate_order_is_the_stable_sort_by_distance(rng: np.random.Generator
         candidate_order(grid, n, t2_0, order)
         np.testing.assert_array_equal(order, np.argsort(np.abs(grid - t2_0), kind="stable"))
         again = np.empty(n)
-        candidate_order.py_func(grid, n, t2_0, again)
+        uncompiled(candidate_order)(grid, n, t2_0, again)
         np.testing.assert_array_equal(order, again)
 
 
@@ -100,13 +106,13 @@ def test_batched_loop_equals_the_scalar_kernel_compiled_and_not(world: LiftWorld
     n = 300
     k, hooks, q0 = _draws(world, rng, n)
     q, ok, dist = run_moves(world, k, hooks, q0)
-    q_py, ok_py, dist_py = run_moves(world, k, hooks, q0, moves.py_func)
+    q_py, ok_py, dist_py = run_moves(world, k, hooks, q0, uncompiled(moves))
     np.testing.assert_array_equal(ok_py, ok)
     np.testing.assert_array_equal(q_py, q)
     np.testing.assert_array_equal(dist_py, dist)
     work = np.empty(7 + len(world.luff_grid))
     for i in range(n):
-        for kernel, records in ((move, lambda a: a), (move.py_func, rec)):
+        for kernel, records in ((move, lambda a: a), (uncompiled(move), rec)):
             out = np.empty(7)
             got = kernel(records(world.geometry), records(world.params), records(world.setups)[0], *hooks[i], q0[i],
                          out, work)

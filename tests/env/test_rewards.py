@@ -19,6 +19,11 @@ OTHERS = ((12.0, -19.0, 1.5), (0.0, -19.0, 1.5))
 TARGET = (3.0, 1.25, 9.5)
 P = RewardParams()
 
+def uncompiled(kernel):
+    """The kernel's Python function (``kernel.py_func``; the function itself under ``NUMBA_DISABLE_JIT=1``)."""
+    return getattr(kernel, "py_func", kernel)
+
+
 
 @pytest.fixture(scope="module")
 def env() -> CraneLiftEnv:
@@ -134,7 +139,7 @@ def test_reward_kernel_equals_the_uncompiled_function(rng: np.random.Generator) 
         for i in range(n):
             args = (dyn, d_prev[i], d[i], cosine[i], *flags[:, i].tolist())
             py_args = (record.view(np.recarray)[0], *args[1:])  # uncompiled: attribute access through a recarray
-            assert step_reward(*args) == pytest.approx(step_reward.py_func(*py_args), abs=1e-15)
+            assert step_reward(*args) == pytest.approx(uncompiled(step_reward)(*py_args), abs=1e-15)
         end = np.select(flags, [params.p4, params.p5, params.p6, params.p7], 0.0)
         cr2 = params.p2 * (cosine if params.cr2 == "cosine" else d_prev - d)
         by_hand = params.p1 * np.exp(-d / 10.0) + cr2 + params.p3 + end

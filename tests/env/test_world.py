@@ -22,6 +22,11 @@ from robocrane.errors import InvalidInputError
 
 coal = pytest.importorskip("coal")
 
+def uncompiled(kernel):
+    """The kernel's Python function (``kernel.py_func``; the function itself under ``NUMBA_DISABLE_JIT=1``)."""
+    return getattr(kernel, "py_func", kernel)
+
+
 
 def rec(records: np.ndarray) -> np.ndarray:
     """A record array as a recarray: how the kernels read fields as attributes when run uncompiled."""
@@ -65,12 +70,12 @@ def test_clearance_matches_coal(world3: LiftWorld, rng: np.random.Generator) -> 
     ref = np.array([coal_clearance(world3, int(k[i]), others[i], hooks[i]) for i in range(n)])
     assert (ref == 0).sum() > 10 and (ref > 0).sum() > 50 and (ref < 6).sum() > 30  # contacts, clear, in range
     np.testing.assert_allclose(got, ref, atol=1e-7)
-    py = clearances.py_func(rec(world3.params), rec(world3.setups), k, lo, hi, hooks, True, np.empty(n))
+    py = uncompiled(clearances)(rec(world3.params), rec(world3.setups), k, lo, hi, hooks, True, np.empty(n))
     np.testing.assert_array_equal(got, py)  # the batched loop run uncompiled
     for i in range(n):  # the batched loop against the scalar kernel, compiled and not
         args = (world3.params, world3.setups[k[i]], lo[i], hi[i], *hooks[i])
         py_args = (rec(world3.params), rec(world3.setups)[k[i]], *args[2:])
-        assert clearance(*args) == got[i] == clearance.py_func(*py_args)
+        assert clearance(*args) == got[i] == uncompiled(clearance)(*py_args)
 
 
 def booms(world: LiftWorld, k: np.ndarray, q: np.ndarray, hooks: np.ndarray) -> np.ndarray:
@@ -105,9 +110,9 @@ def test_boom_distances_match_coal(rng: np.random.Generator, coal_segment_box_di
         assert d_all[i] == pytest.approx(ref_all if ref_all > CONTACT_TOL else 0.0, abs=1e-6)
         args = (world.geometry, world.params, world.setups[0], q[i], *hooks[i])
         py_args = (rec(world.geometry), rec(world.params), rec(world.setups)[0], *args[3:])
-        assert boom_distance(*args) == d_all[i] == boom_distance.py_func(*py_args)
+        assert boom_distance(*args) == d_all[i] == uncompiled(boom_distance)(*py_args)
     assert (d_inner == 0).sum() > 5 and (d_inner > 0).sum() > 50 and (d_all == 0).sum() > (d_inner == 0).sum()
-    py = boom_distances.py_func(rec(world.geometry), rec(world.params), rec(world.setups), k, q, hooks,
+    py = uncompiled(boom_distances)(rec(world.geometry), rec(world.params), rec(world.setups), k, q, hooks,
                                 np.empty(n))
     np.testing.assert_array_equal(py, d_all)
 
@@ -162,4 +167,4 @@ def test_tips_in_crane_invert_the_base_pose(world3: LiftWorld, rng: np.random.Ge
         back = world3.site.setups[int(k[i])].base.site_from_crane(tips[i])
         np.testing.assert_allclose(back, hooks[i] + [0.0, 0.0, world3.rope_length], atol=1e-12)
         args = (world3.setups[k[i]], world3.rope_length, *hooks[i])
-        assert tip_in_crane(*args) == tip_in_crane.py_func(rec(world3.setups)[k[i]], *args[1:])
+        assert tip_in_crane(*args) == uncompiled(tip_in_crane)(rec(world3.setups)[k[i]], *args[1:])
