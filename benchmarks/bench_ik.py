@@ -123,11 +123,12 @@ def robocrane_rows(crane: robocrane.Crane, targets: np.ndarray, repeat: int) -> 
         out = np.empty(7)
 
         def kernel(p: np.ndarray) -> np.ndarray:
-            cf.solve(crane.geometry, p[0], p[1], p[2], crane.home, cf.NEAREST, 0.0, cf.ANY, cf.SEQUENTIAL, out)
+            cf.solve_checked(crane.geometry, p[0], p[1], p[2], crane.home, cf.NEAREST, 0.0, cf.ANY, cf.SEQUENTIAL,
+                             out)
             return out
 
         rows.append(measure("robocrane closed-form, solver core only", crane, kernel, targets, repeat,
-                            "closed_form.solve: no input validation, no FK/limit re-check, no IKResult"))
+                            "closed_form.solve_checked: no input validation, no IKResult"))
     except (ImportError, AttributeError, robocrane.RobocraneError) as exc:
         rows.append(Row("robocrane closed-form, solver core only", note=f"unavailable: {exc}"))
     for method in ("qp", "pinocchio", "placo"):

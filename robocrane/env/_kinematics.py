@@ -41,10 +41,8 @@ class CraneKinematics:
     # -- one configuration ----------------------------------------------------------------------
     def solve(self, x: float, y: float, z: float, q0: tuple[float, ...]) -> tuple[float, ...] | None:
         """Joint values putting the boom tip at (x, y, z) [m] (crane frame) from ``q0``, or None."""
-        out = np.empty(7)
-        if not cf.solve(self.crane.geometry, x, y, z, np.array(q0), cf.NEAREST, 0.0, cf.ANY, cf.SEQUENTIAL, out):
-            return None
-        return tuple(out.tolist())
+        q, ok = self.solve_batch(np.array([[x, y, z]]), np.array([q0], dtype=np.float64))
+        return tuple(q[0].tolist()) if ok[0] else None
 
     def knuckle(self, q: tuple[float, ...]) -> tuple[float, float, float]:
         """The knuckle (inner-boom end) of configuration ``q`` in the crane frame [m]."""
@@ -63,5 +61,5 @@ class CraneKinematics:
         verdict = np.empty(n, dtype=np.int64)
         error = np.empty(n)
         cf.solve_many(self.crane.geometry, np.ascontiguousarray(points), np.ascontiguousarray(q0), cf.NEAREST, 0.0,
-                      cf.ANY, cf.SEQUENTIAL, 1e-6, q, solved, verdict, error)
+                      cf.ANY, cf.SEQUENTIAL, q, solved, verdict, error)
         return q, solved

@@ -50,12 +50,12 @@ def all_branches(crane: Crane, target: Any, q0: Any = None, *, extension: float 
     start = start_configuration(crane, q0)
     if not isinstance(telescoping, str) or telescoping not in TELESCOPING:
         raise InvalidInputError(f"telescoping must be one of {', '.join(TELESCOPING)}, got {telescoping!r}")
-    g = crane.geometry
+    k = cf.unpack(crane.geometry)
     d_min, d_max = crane.extension_range
     if extension is None:
         near = workspace.nearest_reachable(crane, point)
         found = np.empty(7)
-        ok = cf.solve(g, near[0], near[1], near[2], start, cf.NEAREST, 0.0, cf.ANY, cf.SEQUENTIAL, found)
+        ok = cf.solve(k, near[0], near[1], near[2], start, cf.NEAREST, 0.0, cf.ANY, cf.SEQUENTIAL, found)
         ext = float(found[3:].sum()) if ok else d_min
     else:
         if not is_real(extension):
@@ -66,7 +66,7 @@ def all_branches(crane: Crane, target: Any, q0: Any = None, *, extension: float 
                                     f"[{d_min:.6g}, {d_max:.6g}] m")
         ext = min(max(ext, d_min), d_max)
     q = np.zeros(7)
-    cf.telescope(g, ext, TELESCOPING[telescoping], q)
+    cf.telescope(k, ext, TELESCOPING[telescoping], q)
     tele = tuple(q[3:].tolist())
     x, y, z = point.tolist()
     r = math.hypot(x, y)
@@ -107,17 +107,17 @@ def slews(crane: Crane, base: float, on_axis: float | None) -> list[tuple[int, f
 
 def knuckles(crane: Crane, p_r: float, p_z: float, ext: float) -> list[tuple[str, float, float]]:
     """The up and down knuckle solutions ``(name, t2, t3)``; the closest approach when there is none."""
-    g = crane.geometry
-    exists, up, down = cf.extension_luffs(g, p_r, p_z, ext)
+    k = cf.unpack(crane.geometry)
+    exists, up, down = cf.extension_luffs(k, p_r, p_z, ext)
     if not exists:  # no solution: the closest approach has the knuckle towards (or away from) the target
         rho = math.hypot(p_r, p_z)
         l3 = crane.l3
         arg = (rho * rho + l3 * l3 - ext * ext) / (2.0 * l3 * rho) if rho > 0.0 else 1.0
         t2 = -math.atan2(p_z, p_r) - math.acos(min(max(arg, -1.0), 1.0))
-        mid = float(g[0]["t2_mid"])
+        mid = k.t2_mid
         up = down = mid + cf.wrap(t2 - mid)
     out = []
     for name, t2 in (("up", up), ("down", down)):
-        t3, _ = cf.aim(g, p_r, p_z, t2, math.cos(t2), math.sin(t2))
+        t3, _ = cf.aim(k, p_r, p_z, t2, math.cos(t2), math.sin(t2))
         out.append((name, t2, t3))
     return out

@@ -65,10 +65,11 @@ def active_limits(crane: Crane, near: FloatArray) -> list[str]:
     d_min, d_max = crane.extension_range
     tele = f"{names[3]}..{names[6]}"
     out = []
-    q = np.empty(7)
-    for point in near:
-        good = cf.solve(crane.geometry, point[0], point[1], point[2], crane.home, cf.NEAREST, 0.0, cf.ANY,
-                        cf.SEQUENTIAL, q)
+    n = near.shape[0]
+    configs, solved = np.empty((n, 7)), np.empty(n, dtype=np.bool_)
+    cf.solve_many(crane.geometry, np.ascontiguousarray(near), np.broadcast_to(crane.home, (n, 7)), cf.NEAREST, 0.0,
+                  cf.ANY, cf.SEQUENTIAL, configs, solved, np.empty(n, dtype=np.int64), np.empty(n))
+    for q, good in zip(configs, solved.tolist(), strict=True):
         parts = []
         for j in range(3):
             for side, bound in (("lower", lower[j]), ("upper", upper[j])):
@@ -106,7 +107,7 @@ def policy_reasons(crane: Crane, pts: FloatArray, starts: FloatArray, policy: st
 def policy_sentence(crane: Crane, target: list[float], start: list[float], policy: str, value: float,
                     knuckle: str | None) -> str:
     """Why a fixed extension or luff cannot reach a target inside the workspace, side by side."""
-    g = crane.geometry
+    k = cf.unpack(crane.geometry)
     x, y, z = target
     r = math.hypot(x, y)
     alpha = math.atan2(y, x)
@@ -115,12 +116,12 @@ def policy_sentence(crane: Crane, target: list[float], start: list[float], polic
     p_z = z - crane.l1
     parts = []
     for label, p_r, angle in (("front", r, alpha), ("over the top", -r, alpha + math.pi)):
-        t1 = t1_0 if r == 0.0 else cf.slew(g, angle, t1_0)
+        t1 = t1_0 if r == 0.0 else cf.slew(k, angle, t1_0)
         if math.isnan(t1):
             parts.append(f"{label}: the slew would be outside [{math.degrees(t1_lo):.4g}, "
                          f"{math.degrees(t1_hi):.4g}] deg")
         elif policy == "luff":
-            t3, ext = cf.aim(g, p_r, p_z, value, math.cos(value), math.sin(value))
+            t3, ext = cf.aim(k, p_r, p_z, value, math.cos(value), math.sin(value))
             parts.append(f"{label}: {violations(crane, None, t3, ext) or 'blocked at a limit by rounding'}")
         else:
             parts.append(f"{label}: {extension_needs(crane, p_r, p_z, value, knuckle)}")
@@ -134,8 +135,8 @@ def policy_sentence(crane: Crane, target: list[float], start: list[float], polic
 
 def extension_needs(crane: Crane, p_r: float, p_z: float, ext: float, knuckle: str | None) -> str:
     """What the two knuckle solutions of a fixed extension ``ext`` [m] would violate."""
-    g = crane.geometry
-    exists, up, down = cf.extension_luffs(g, p_r, p_z, ext)
+    k = cf.unpack(crane.geometry)
+    exists, up, down = cf.extension_luffs(k, p_r, p_z, ext)
     if not exists:
         rho = math.hypot(p_r, p_z)
         return (f"the tip is {rho:.4g} m from the inner-boom pivot but with D = {ext:.4g} m it can only be "
@@ -144,7 +145,7 @@ def extension_needs(crane: Crane, p_r: float, p_z: float, ext: float, knuckle: s
     for name, t2 in (("up", up), ("down", down)):
         if knuckle is not None and name != knuckle:
             continue
-        t3, _ = cf.aim(g, p_r, p_z, t2, math.cos(t2), math.sin(t2))
+        t3, _ = cf.aim(k, p_r, p_z, t2, math.cos(t2), math.sin(t2))
         found.append(f"{name} knuckle: {violations(crane, t2, t3, None) or 'blocked at a limit by rounding'}")
     return ", ".join(found)
 

@@ -88,8 +88,10 @@ def finalize(crane: Crane, raw: IKResult, target: FloatArray, tol: float) -> IKR
     q = np.asarray(raw.q, dtype=np.float64)
     if q.shape != (7,):
         q = np.full(7, np.nan)
-    out = np.empty(7)
-    verdict, error = cf.recheck(crane.geometry, target[0], target[1], target[2], q, out)
+    out = np.empty((1, 7))
+    verdicts, errors = np.empty(1, dtype=np.int64), np.empty(1)
+    cf.recheck_many(crane.geometry, target[None, :], q[None, :], out, verdicts, errors)
+    out, verdict, error = out[0], int(verdicts[0]), float(errors[0])
     if verdict & cf.NOT_FINITE:  # an invalid answer: report the start instead
         out = crane.limits.clip(crane.home)
         error = float(np.linalg.norm(crane.position(out) - target))

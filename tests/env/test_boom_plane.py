@@ -18,15 +18,17 @@ from robocrane.kinematics.crane import Crane
 
 def _slew(g: np.ndarray, alpha: np.ndarray, t1_0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The closed form's slew kernel on arrays: values and whether each lies in the window."""
-    out = np.array([closed_form.slew(g, a, t) for a, t in zip(alpha.tolist(), t1_0.tolist(), strict=True)])
+    k = closed_form.unpack(g)
+    out = np.array([closed_form.slew(k, a, t) for a, t in zip(alpha.tolist(), t1_0.tolist(), strict=True)])
     return out, ~np.isnan(out)
 
 
 def _telescope(g: np.ndarray, ext: np.ndarray) -> np.ndarray:
     """The closed form's sequential telescoping of each total extension: ``(n, 4)``."""
     q = np.zeros((len(ext), 7))
+    k = closed_form.unpack(g)
     for row, value in zip(q, ext.tolist(), strict=True):
-        closed_form.telescope(g, value, closed_form.SEQUENTIAL, row)
+        closed_form.telescope(k, value, closed_form.SEQUENTIAL, row)
     return q[:, 3:]
 
 

@@ -18,8 +18,9 @@ from robocrane.kinematics import closed_form, planar
 def _telescope(g: np.ndarray, ext: np.ndarray) -> np.ndarray:
     """The closed form's sequential telescoping of each total extension: ``(n, 4)``."""
     q = np.zeros((len(ext), 7))
+    k = closed_form.unpack(g)
     for row, value in zip(q, ext.tolist(), strict=True):
-        closed_form.telescope(g, value, closed_form.SEQUENTIAL, row)
+        closed_form.telescope(k, value, closed_form.SEQUENTIAL, row)
     return q[:, 3:]
 
 
@@ -147,7 +148,8 @@ def _reference(world: LiftWorld, k: np.ndarray, hooks: np.ndarray, tips: np.ndar
         p_z = tips[i, 2] - lim.l1
         t2_0 = min(max(q0[i, 1], lim.t2_lo), lim.t2_hi)
         luffs = np.asarray(world.luff_grid)[np.argsort(np.abs(np.asarray(world.luff_grid) - t2_0), kind="stable")]
-        other = closed_form.slew(world.crane.geometry, t1 + math.pi, min(max(q0[i, 0], k_ik.t1_lo), k_ik.t1_hi))
+        other = closed_form.slew(closed_form.unpack(world.crane.geometry), t1 + math.pi,
+                                 min(max(q0[i, 0], k_ik.t1_lo), k_ik.t1_hi))
         cands = []
         for slew, radius in ((t1, p_r), (other, -p_r)):
             feas = planar.feasible(lim, np.full(len(luffs), radius), np.full(len(luffs), p_z), luffs)

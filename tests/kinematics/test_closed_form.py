@@ -35,14 +35,14 @@ def solve_point(crane: robocrane.Crane, x: float, y: float, z: float,
                 q0: tuple[float, ...]) -> tuple[float, ...] | None:
     """The scalar kernel, policy "nearest" with sequential telescoping: 7 values or None."""
     out = np.empty(7)
-    if not cf.solve(crane.geometry, x, y, z, np.array(q0), cf.NEAREST, 0.0, cf.ANY, cf.SEQUENTIAL, out):
+    if not cf.solve(cf.unpack(crane.geometry), x, y, z, np.array(q0), cf.NEAREST, 0.0, cf.ANY, cf.SEQUENTIAL, out):
         return None
     return tuple(out.tolist())
 
 
 def telescope(crane: robocrane.Crane, ext: float, mode: int = cf.SEQUENTIAL) -> tuple[float, ...]:
     q = np.zeros(7)
-    cf.telescope(crane.geometry, ext, mode, q)
+    cf.telescope(cf.unpack(crane.geometry), ext, mode, q)
     return tuple(q[3:].tolist())
 
 
@@ -220,7 +220,7 @@ def test_all_branches_cover_the_default_solution(crane: robocrane.Crane, sampled
        t2_0=st.floats(-80 * DEG, 10 * DEG))
 def test_planar_subproblem_properties(t2: float, t3: float, ext: float, t2_0: float) -> None:
     crane = robocrane.copma510()
-    g = crane.geometry
+    g = cf.unpack(crane.geometry)
     p_r = 5.6 * math.cos(t2) + ext * math.sin(t2 + t3)   # the tip of (t2, t3, D) relative to the pivot
     p_z = -5.6 * math.sin(t2) + ext * math.cos(t2 + t3)
     assert cf.reachable_planar(g, p_r, p_z)

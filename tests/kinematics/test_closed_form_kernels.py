@@ -41,7 +41,7 @@ def _cases(crane: robocrane.Crane, n: int, seed: int) -> tuple[np.ndarray, np.nd
 def test_compiled_solve_equals_the_uncompiled_code(crane: robocrane.Crane, policy: int, value: float,
                                                    knuckle: int) -> None:
     points, starts = _cases(crane, 300, 1)
-    g = crane.geometry
+    g = cf.unpack(crane.geometry)
     compiled, plain = np.empty(7), np.empty(7)
     for p, q0 in zip(points, starts, strict=True):
         for tele in (cf.SEQUENTIAL, cf.SYNCHRONOUS):
@@ -57,15 +57,16 @@ def test_batched_loops_equal_the_scalar_calls(crane: robocrane.Crane) -> None:
     g = crane.geometry
     n = len(points)
     q, solved, verdict, error = np.empty((n, 7)), np.empty(n, bool), np.empty(n, np.int64), np.empty(n)
-    cf.solve_many(g, points, starts, cf.NEAREST, 0.0, cf.ANY, cf.SEQUENTIAL, 1e-6, q, solved, verdict, error)
+    cf.solve_many(g, points, starts, cf.NEAREST, 0.0, cf.ANY, cf.SEQUENTIAL, q, solved, verdict, error)
     reach = np.empty(n, bool)
     cf.reachable_many(g, points, reach)
     one = np.empty(7)
-    for i in range(n):
-        ok, v, e = cf.solve_checked(g, *points[i], starts[i], cf.NEAREST, 0.0, cf.ANY, cf.SEQUENTIAL, 1e-6, one)
+    k = cf.unpack(g)
+    for i in range(0, n, 7):  # (every seventh: a call from Python unboxes the geometry)
+        ok, v, e = cf.solve_checked(g, *points[i], starts[i], cf.NEAREST, 0.0, cf.ANY, cf.SEQUENTIAL, one)
         assert (ok, v) == (solved[i], verdict[i]) and (e == error[i] or not ok)
         np.testing.assert_array_equal(one, q[i])
-        assert reach[i] == cf.reachable(g, *points[i])
+        assert reach[i] == cf.reachable(k, *points[i])
     np.testing.assert_array_equal(solved, reach)  # the solver succeeds exactly where the workspace test says
     assert 0.3 < reach.mean() < 0.9
     assert (verdict[solved] == 0).all() and error[solved].max() < 1e-9
@@ -74,7 +75,7 @@ def test_batched_loops_equal_the_scalar_calls(crane: robocrane.Crane) -> None:
 
 
 def test_recheck_flags_and_clips(crane: robocrane.Crane) -> None:
-    g = crane.geometry
+    g = cf.unpack(crane.geometry)
     start = np.array([0.0, -45 * DEG, 100 * DEG, 3.2, 0.0, 0.0, 0.0])  # within every crane's limits and window
     x, y, z = crane.position(start).tolist()
     out = np.empty(7)

@@ -39,7 +39,8 @@ def test_reachable_and_the_solver_never_disagree(crane: robocrane.Crane, box_poi
     np.testing.assert_array_equal(inside, solved.success)
     assert np.abs(crane.chain.fk(solved.q[inside])[:, :3, 3] - box_points[inside]).max() < 1e-9
     out = np.empty(7)
-    fast = np.array([cf.solve(crane.geometry, *p, crane.home, cf.NEAREST, 0.0, cf.ANY, cf.SEQUENTIAL, out)
+    k = cf.unpack(crane.geometry)
+    fast = np.array([cf.solve(k, *p, crane.home, cf.NEAREST, 0.0, cf.ANY, cf.SEQUENTIAL, out)
                      for p in box_points[:4000].tolist()])
     np.testing.assert_array_equal(fast, inside[:4000])
     start = crane.random_configurations(1, np.random.default_rng(1))[0]

@@ -121,7 +121,7 @@ class ClosedFormBackend:
         x, y, z = target.tolist()
         out = np.empty(7)
         solved, verdict, error = cf.solve_checked(crane.geometry, x, y, z, q0, policy, value, knuckle, telescoping,
-                                                  tol, out)
+                                                  out)
         if solved and verdict == 0 and error <= tol:
             out.flags.writeable = False  # handed to the result without a copy
             return IKResult(q=out, success=True, position_error=error, method="closed-form", target=target)
@@ -143,8 +143,7 @@ class ClosedFormBackend:
         solved = np.empty(n, dtype=np.bool_)
         verdict = np.empty(n, dtype=np.int64)
         error = np.empty(n)
-        cf.solve_many(crane.geometry, np.ascontiguousarray(points), q0, *codes(parsed), tol, q, solved, verdict,
-                      error)
+        cf.solve_many(crane.geometry, np.ascontiguousarray(points), q0, *codes(parsed), q, solved, verdict, error)
         success = solved & (verdict == 0) & (error <= tol)
         reasons: tuple[str, ...] = ("",) * n
         failed = np.flatnonzero(~success)
@@ -181,14 +180,21 @@ def nearest_configuration(crane: Crane, targets: FloatArray, starts: FloatArray,
 
     near, _ = nearest_many(crane, targets)
     policy, value, knuckle, telescoping = codes(options)
-    errors = np.empty(targets.shape[0])
+    n = targets.shape[0]
     outside = np.any(near != targets, axis=1)
-    g = crane.geometry
-    for i in range(targets.shape[0]):
-        out[i] = starts[i]
-        inside = not outside[i]
-        if not inside and not cf.solve(g, near[i, 0], near[i, 1], near[i, 2], starts[i], policy, value, knuckle,
-                                       telescoping, out[i]):
-            cf.solve(g, near[i, 0], near[i, 1], near[i, 2], starts[i], cf.NEAREST, 0.0, cf.ANY, telescoping, out[i])
-        verdict, errors[i] = cf.recheck(g, targets[i, 0], targets[i, 1], targets[i, 2], out[i], out[i])
+    starts = np.ascontiguousarray(starts)
+    solved, verdict, errors = np.empty(n, dtype=np.bool_), np.empty(n, dtype=np.int64), np.empty(n)
+    near = np.ascontiguousarray(near)
+    out[:] = starts
+    cf.solve_many(crane.geometry, near, starts, policy, value, knuckle, telescoping, out, solved, verdict, errors)
+    retry = np.flatnonzero(~solved & outside)  # a fixed extension or luff that cannot reach the nearest point
+    if retry.size:
+        rows = out[retry]
+        cf.solve_many(crane.geometry, near[retry], starts[retry], cf.NEAREST, 0.0, cf.ANY, telescoping, rows,
+                      solved[retry], verdict[retry], errors[retry])
+        out[retry] = rows
+    inside = np.flatnonzero(~outside)
+    out[inside] = starts[inside]
+    q = out.copy()
+    cf.recheck_many(crane.geometry, np.ascontiguousarray(targets), q, out, verdict, errors)
     return errors, outside
