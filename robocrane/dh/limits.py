@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from robocrane._checks import FloatArray, as_real_array, check_tol, check_vector
 from robocrane.errors import InvalidInputError, JointLimitError
@@ -29,6 +30,11 @@ class JointLimits:
     The constructor copies ``lower`` and ``upper`` into read-only float64 arrays (the caller's arrays are
     left as they are) and checks that everything has one entry per joint, that no limit is NaN and
     that ``lower <= upper`` (infinite limits are allowed: an unbounded joint).
+
+    One rule judges limits, in :meth:`contains`, :meth:`violations` and :meth:`check` alike: a joint
+    value ``v`` is within its limits when ``lower - tol <= v <= upper + tol``, both ends included, with
+    ``tol`` in the joint's own unit ([rad] for revolute, [m] for prismatic joints). ``tol`` defaults
+    to 0: the limits are exact, and a value one rounding step (ulp) past a limit is out. NaN is out.
 
     Attributes:
         lower: Array of shape ``(n,)``.
@@ -78,9 +84,9 @@ class JointLimits:
         return len(self.names)
 
     def contains(self, q: Any, *, tol: float = 0.0) -> np.ndarray:
-        """Boolean array of shape ``q.shape[:-1]``: True where every joint is within limits (+ ``tol``).
+        """Boolean array of shape ``q.shape[:-1]``: True where every joint is within limits.
 
-        NaN entries are outside the limits.
+        Within means ``lower - tol <= q <= upper + tol`` (the class's one rule; NaN is outside).
 
         Raises:
             InvalidInputError: On a non-numeric ``q``, a wrong last axis, or a ``tol`` that is not a finite number >= 0.
@@ -91,30 +97,33 @@ class JointLimits:
             arr = q
         else:
             arr = as_real_array(q, self.size, "q", hint=", ".join(self.names))
-        ok = (arr >= self.lower - tol) & (arr <= self.upper + tol)
-        return np.asarray(np.all(ok, axis=-1))
+        return np.asarray(~np.any(self._outside(arr, tol), axis=-1))
 
     def violations(self, q: Any, *, tol: float = 0.0) -> list[str]:
-        """Sentences naming each joint of one configuration that is out of limits, and by how much.
+        """Sentences naming each joint of one configuration ``(n,)`` that is out of limits, and by how much.
 
         Raises:
-            InvalidInputError: On a malformed ``q`` or a ``tol`` that is not a finite number >= 0.
+            InvalidInputError: On a malformed ``q`` (a batch of configurations included) or a ``tol`` that
+                is not a finite number >= 0.
         """
         tol = check_tol(tol)
         arr = check_vector(q, self.size, "q", hint=", ".join(self.names))
+        if arr.ndim != 1:
+            raise InvalidInputError(f"violations judges one configuration of shape ({self.size},), got shape "
+                                    f"{arr.shape}; call it once per row")
         out = []
-        for i, value in enumerate(arr.reshape(-1, self.size)[0] if arr.ndim > 1 else arr):
-            lo, hi, kind = self.lower[i], self.upper[i], self.kinds[i]
-            if value < lo - tol:
+        for i in np.flatnonzero(self._outside(arr, tol)):
+            value, lo, hi, kind = arr[i], self.lower[i], self.upper[i], self.kinds[i]
+            if value < lo:
                 out.append(f"joint {self.names[i]} = {format_joint_value(value, kind)} is below its lower limit "
                            f"{format_joint_value(lo, kind)} by {format_joint_value(lo - value, kind)}")
-            elif value > hi + tol:
+            else:
                 out.append(f"joint {self.names[i]} = {format_joint_value(value, kind)} is above its upper limit "
                            f"{format_joint_value(hi, kind)} by {format_joint_value(value - hi, kind)}")
         return out
 
     def check(self, q: Any, *, tol: float = 0.0) -> FloatArray:
-        """Return ``q`` as float64 if every configuration is within limits, else raise.
+        """Return ``q`` as float64 if every configuration is within limits (``lower - tol <= q <= upper + tol``).
 
         Raises:
             InvalidInputError: On wrong shapes or non-finite values, or a ``tol`` that is not a finite number >= 0.
@@ -123,7 +132,7 @@ class JointLimits:
         tol = check_tol(tol)
         arr = check_vector(q, self.size, "q", hint=", ".join(self.names))
         flat = arr.reshape(-1, self.size)
-        bad = ~((flat >= self.lower - tol) & (flat <= self.upper + tol))
+        bad = self._outside(flat, tol)
         if bad.any():
             row, col = (int(i) for i in np.argwhere(bad)[0])
             value = float(flat[row, col])
@@ -133,6 +142,10 @@ class JointLimits:
             raise JointLimitError(message, joint=self.names[col], value=value,
                                   lower=float(self.lower[col]), upper=float(self.upper[col]))
         return arr
+
+    def _outside(self, arr: FloatArray, tol: float) -> npt.NDArray[np.bool_]:
+        """The one limit rule, per entry: True where ``arr`` is not in ``[lower - tol, upper + tol]`` (NaN too)."""
+        return ~((arr >= self.lower - tol) & (arr <= self.upper + tol))
 
     def clip(self, q: Any) -> FloatArray:
         """``q`` clipped into the limits (for display and seeding, never for solver steps)."""

@@ -78,3 +78,136 @@ def test_arrays_are_read_only(limits: JointLimits) -> None:
 def test_format_joint_value() -> None:
     assert format_joint_value(math.pi, "revolute") == "180 deg"
     assert format_joint_value(0.125, "prismatic") == "0.125 m"
+
+
+# -- the one limit rule at its boundaries (issue 20) -----------------------------------------------
+#: Joints of every kind with both kinds of lower limit (negative and zero): (name, kind, lower, upper).
+BOUNDARY_JOINTS = (
+    ("luff", "revolute", -math.pi / 2, math.radians(10.0)),
+    ("tele", "prismatic", 0.5, 2.5),
+    ("tele0", "prismatic", 0.0, 2.9),
+    ("fold", "revolute", 0.0, math.radians(162.0)),
+)
+
+
+@pytest.fixture
+def boundary_limits() -> JointLimits:
+    return JointLimits(lower=np.array([j[2] for j in BOUNDARY_JOINTS]), upper=np.array([j[3] for j in BOUNDARY_JOINTS]),
+                       names=tuple(j[0] for j in BOUNDARY_JOINTS), kinds=tuple(j[1] for j in BOUNDARY_JOINTS))
+
+
+def _middle() -> np.ndarray:
+    return np.array([(j[2] + j[3]) / 2 for j in BOUNDARY_JOINTS])
+
+
+def _boundary_cases(tol: float) -> list[tuple[int, str, float, bool]]:
+    """(joint, side, value, within) around both limits of every joint, for the rule lower - tol <= v <= upper + tol."""
+    cases = []
+    for i, (_, _, lo, hi) in enumerate(BOUNDARY_JOINTS):
+        for side, limit, out in (("lower", lo, -math.inf), ("upper", hi, math.inf)):
+            edge = limit - tol if side == "lower" else limit + tol
+            cases += [
+                (i, side, float(np.nextafter(limit, -out)), True),   # just inside the limit
+                (i, side, limit, True),                              # exactly at the limit
+                (i, side, edge, True),                               # exactly at the limit's tolerance
+                (i, side, float(np.nextafter(edge, out)), False),    # one ulp past the tolerance
+                (i, side, edge + (1e-6 if side == "upper" else -1e-6), False),  # a micrometre / microradian past
+                (i, side, edge + (1e-3 if side == "upper" else -1e-3), False),  # a millimetre / milliradian past
+            ]
+    return cases
+
+
+@pytest.mark.parametrize("tol", [0.0, 1e-9, 1e-3])
+def test_contains_violations_and_check_agree_at_every_boundary(boundary_limits: JointLimits, tol: float) -> None:
+    for i, side, value, within in _boundary_cases(tol):
+        q = _middle()
+        q[i] = value
+        name, kind = BOUNDARY_JOINTS[i][:2]
+        assert bool(boundary_limits.contains(q, tol=tol)) is within, (name, side, value)
+        sentences = boundary_limits.violations(q, tol=tol)
+        if within:
+            assert sentences == [], (name, side, value)
+            np.testing.assert_array_equal(boundary_limits.check(q, tol=tol), q)
+        else:
+            assert len(sentences) == 1 and sentences[0].startswith(f"joint {name} = ")
+            assert f"is {'below' if side == 'lower' else 'above'} its {side} limit" in sentences[0]
+            with pytest.raises(JointLimitError) as err:
+                boundary_limits.check(q, tol=tol)
+            assert (err.value.joint, err.value.value) == (name, value)
+            assert str(err.value) == sentences[0]
+
+
+@pytest.mark.parametrize("tol", [0.0, 1e-9])
+def test_contains_on_a_batch_equals_check_row_by_row(boundary_limits: JointLimits, tol: float) -> None:
+    cases = _boundary_cases(tol)
+    batch = np.tile(_middle(), (len(cases), 1))
+    for row, (i, _, value, _) in enumerate(cases):
+        batch[row, i] = value
+    flags = boundary_limits.contains(batch, tol=tol)
+    assert flags.shape == (len(cases),)
+    np.testing.assert_array_equal(flags, [within for *_, within in cases])
+    np.testing.assert_array_equal(flags.reshape(4, -1), boundary_limits.contains(batch.reshape(4, -1, 4), tol=tol))
+    first_bad = int(np.flatnonzero(~flags)[0])
+    with pytest.raises(JointLimitError, match=f"^configuration {first_bad}: "):
+        boundary_limits.check(batch, tol=tol)
+
+
+def test_issue20_a_luff_of_10_029_deg_is_out_of_a_10_deg_limit(boundary_limits: JointLimits) -> None:
+    q = _middle()
+    q[0] = math.radians(10.029)
+    assert not boundary_limits.contains(q)
+    assert boundary_limits.violations(q) == ["joint luff = 10.03 deg is above its upper limit 10 deg by 0.029 deg"]
+    with pytest.raises(JointLimitError, match="joint luff = 10.03 deg is above its upper limit 10 deg"):
+        boundary_limits.check(q)
+
+
+def test_two_joints_out_give_two_sentences_and_check_names_the_first(boundary_limits: JointLimits) -> None:
+    q = np.array([-math.pi, 0.5, 3.0, 0.0])
+    assert boundary_limits.violations(q) == [
+        "joint luff = -180 deg is below its lower limit -90 deg by 90 deg",
+        "joint tele0 = 3 m is above its upper limit 2.9 m by 0.1 m",
+    ]
+    with pytest.raises(JointLimitError) as err:
+        boundary_limits.check(q)
+    assert err.value.joint == "luff"
+
+
+def test_nan_is_outside_for_contains_and_refused_by_check_and_violations(boundary_limits: JointLimits) -> None:
+    q = _middle()
+    q[1] = math.nan
+    assert not boundary_limits.contains(q)
+    assert not boundary_limits.contains(q, tol=1e3)
+    for predicate in (boundary_limits.check, boundary_limits.violations):
+        with pytest.raises(InvalidInputError, match="non-finite"):
+            predicate(q)
+
+
+def test_unbounded_joints_contain_every_finite_value() -> None:
+    free = JointLimits(lower=np.array([-math.inf, 0.0]), upper=np.array([math.inf, math.inf]),
+                       names=("slew", "rope"), kinds=("revolute", "prismatic"))
+    q = np.array([1e300, 1e300])
+    assert free.contains(q) and free.violations(q) == []
+    np.testing.assert_array_equal(free.check(q), q)
+    assert not free.contains([0.0, -1e-300])
+
+
+def test_violations_refuses_a_batch(boundary_limits: JointLimits) -> None:
+    with pytest.raises(InvalidInputError, match=r"violations judges one configuration of shape \(4,\), got shape \(2, 4\)"):
+        boundary_limits.violations(np.tile(_middle(), (2, 1)))
+
+
+def test_clip_lands_inside_for_every_boundary_case(boundary_limits: JointLimits) -> None:
+    for i, side, value, within in _boundary_cases(1e-3):
+        q = _middle()
+        q[i] = value
+        clipped = boundary_limits.clip(q)
+        assert boundary_limits.contains(clipped)
+        expected = min(max(value, BOUNDARY_JOINTS[i][2]), BOUNDARY_JOINTS[i][3])
+        assert clipped[i] == expected and (within or clipped[i] == BOUNDARY_JOINTS[i][2 if side == "lower" else 3])
+
+
+@pytest.mark.parametrize("bad_tol", [-1e-9, math.inf, math.nan, True, "0"])
+def test_every_predicate_refuses_a_bad_tolerance(boundary_limits: JointLimits, bad_tol: object) -> None:
+    for predicate in (boundary_limits.contains, boundary_limits.violations, boundary_limits.check):
+        with pytest.raises(InvalidInputError, match="tol must be a non-negative finite number"):
+            predicate(_middle(), tol=bad_tol)
