@@ -192,7 +192,8 @@ def test_unbounded_joints_contain_every_finite_value() -> None:
 
 
 def test_violations_refuses_a_batch(boundary_limits: JointLimits) -> None:
-    with pytest.raises(InvalidInputError, match=r"violations judges one configuration of shape \(4,\), got shape \(2, 4\)"):
+    message = r"violations judges one configuration of shape \(4,\), got shape \(2, 4\)"
+    with pytest.raises(InvalidInputError, match=message):
         boundary_limits.violations(np.tile(_middle(), (2, 1)))
 
 
