@@ -11,7 +11,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 
 from robocrane.errors import InvalidInputError
 
-__all__ = ["EpisodeStats", "EpisodeTracker", "autoreset_mode", "info_flag"]
+__all__ = ["EpisodeStats", "EpisodeTracker", "autoreset_mode", "ending_flag", "info_flag"]
 
 
 def autoreset_mode(envs: VectorEnv) -> AutoresetMode:
@@ -33,6 +33,22 @@ def info_flag(info: dict[str, Any], key: str, num_envs: int) -> npt.NDArray[np.b
     values = np.asarray(info[key]).astype(bool).reshape(num_envs)
     mask = np.asarray(info.get(f"_{key}", np.ones(num_envs, dtype=bool)), dtype=bool).reshape(num_envs)
     return values & mask
+
+
+def ending_flag(info: dict[str, Any], key: str, num_envs: int) -> npt.NDArray[np.bool_]:
+    """A flag of the step each environment just took, also where that step ended an episode.
+
+    In ``AutoresetMode.SAME_STEP`` gymnasium resets a finished sub-environment within the step and
+    returns the *reset's* info in its place; the ending step's info moves to ``info["final_info"]``
+    (marked by ``info["_final_info"]``). Read there for those environments, as :func:`info_flag`
+    everywhere else (next-step autoreset has no ``final_info``).
+    """
+    flags = info_flag(info, key, num_envs)
+    final = info.get("final_info")
+    if isinstance(final, dict):
+        ended = np.asarray(info.get("_final_info", np.ones(num_envs, dtype=bool)), dtype=bool).reshape(num_envs)
+        flags = np.where(ended, info_flag(final, key, num_envs), flags)
+    return flags
 
 
 @dataclass(frozen=True)
@@ -71,7 +87,7 @@ class EpisodeTracker:
         self.lengths += ok
         finished = d & ok
         if finished.any():
-            success = info_flag(info, "is_success", self.num_envs)
+            success = ending_flag(info, "is_success", self.num_envs)
             for i in np.flatnonzero(finished):
                 self._done_returns.append(float(self.returns[i]))
                 self._done_lengths.append(int(self.lengths[i]))

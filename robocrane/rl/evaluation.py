@@ -22,7 +22,7 @@ import numpy as np
 from gymnasium.vector import VectorEnv
 
 from robocrane.errors import InvalidInputError
-from robocrane.rl.episodes import autoreset_mode, info_flag
+from robocrane.rl.episodes import autoreset_mode, ending_flag
 from robocrane.rl.networks import Policy
 
 __all__ = ["HELDOUT_POOL_SEED", "HELDOUT_SEED", "EvalResult", "evaluate", "evaluate_vector", "heldout_vec"]
@@ -112,9 +112,9 @@ def evaluate_vector(
         steps += running
         ended = running & np.logical_or(terminated, truncated)
         if ended.any():
-            success = info_flag(info, "is_success", n)
-            collision = info_flag(info, COLLISION_KEY, n)
-            working = info_flag(info, WORKING_SPACE_KEY, n)
+            success = ending_flag(info, "is_success", n)
+            collision = ending_flag(info, COLLISION_KEY, n)
+            working = ending_flag(info, WORKING_SPACE_KEY, n)
             for i in np.flatnonzero(ended):
                 outcome[i] = _classify(bool(success[i]), bool(terminated[i]), bool(collision[i]), bool(working[i]))
             running &= ~ended

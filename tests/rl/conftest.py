@@ -72,3 +72,44 @@ class PointReachEnv(gym.Env[np.ndarray, np.ndarray]):
 def make_point_env() -> type[PointReachEnv]:
     """A factory of PointReachEnv instances (the class itself)."""
     return PointReachEnv
+
+
+class ScriptedEnv(gym.Env[np.ndarray, np.ndarray]):
+    """Episodes of a fixed length with hand-countable rewards and a fixed ending, for bookkeeping tests.
+
+    Observation ``[env_id, k, episode]`` (``k`` steps taken in the current episode, ``episode`` the
+    0-based episode index since construction); action Box(-1, 1, (3,)), ignored. Step ``k`` (1-based)
+    pays ``reward_scale * k``; the episode ends at ``k == length`` with ``ending``: "success" and
+    "collision" and "out_of_workspace" terminate (with that info flag), "timeout" truncates.
+    """
+
+    metadata: dict[str, Any] = {"render_modes": []}
+
+    def __init__(self, env_id: int = 0, length: int = 3, reward_scale: float = 1.0, ending: str = "success"):
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (3,), np.float32)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (3,), np.float32)
+        self.env_id, self.length, self.reward_scale, self.ending = env_id, length, reward_scale, ending
+        self.episode = -1
+
+    def _obs(self) -> np.ndarray:
+        return np.array([self.env_id, self.k, self.episode], dtype=np.float32)
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        self.k, self.episode = 0, self.episode + 1
+        return self._obs(), {"is_success": False}
+
+    def step(self, action: np.ndarray):
+        self.k += 1
+        end = self.k == self.length
+        info = {"is_success": end and self.ending == "success", "collision": end and self.ending == "collision",
+                "out_of_workspace": end and self.ending == "out_of_workspace"}
+        terminated = end and self.ending != "timeout"
+        truncated = end and self.ending == "timeout"
+        return self._obs(), self.reward_scale * self.k, terminated, truncated, info
+
+
+@pytest.fixture(scope="session")
+def make_scripted_env() -> type[ScriptedEnv]:
+    """A factory of ScriptedEnv instances (the class itself)."""
+    return ScriptedEnv
