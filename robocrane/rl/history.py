@@ -1,4 +1,4 @@
-"""Reading training runs back (no torch): ``read_run`` and ``steps_to_success``.
+"""Reading training runs back (no torch): ``read_run``, ``steps_to_success`` and its summaries.
 
 A run folder (written by :func:`robocrane.rl.runs.run_training`) holds ``run.json`` (settings and
 config) and ``history.json`` (per-update records and the periodic held-out evaluations).
@@ -7,14 +7,17 @@ config) and ``history.json`` (per-update records and the periodic held-out evalu
 from __future__ import annotations
 
 import json
+import math
 import os
+import statistics
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 from robocrane._files import output_file
 from robocrane.errors import ModelFileError
 
-__all__ = ["read_run", "steps_to_success", "write_json"]
+__all__ = ["format_steps", "median_steps", "read_run", "steps_to_success", "write_json"]
 
 
 def write_json(path: Path, data: Any) -> None:
@@ -31,6 +34,27 @@ def steps_to_success(evals: list[dict[str, Any]], threshold: float = 0.97) -> in
         if entry["success"] >= threshold:
             return int(entry["global_step"])
     return None
+
+
+def median_steps(values: Sequence[float | None]) -> float | None:
+    """Median of :func:`steps_to_success` values, where ``None`` (never reached) counts as infinitely late.
+
+    The median is ``None`` when it falls on a never-reached value (for an even count: when either
+    middle value is ``None``); an empty sequence has no median (``None``).
+    """
+    ranked = sorted(values, key=lambda v: math.inf if v is None else v)
+    if not ranked:
+        return None
+    half = len(ranked) // 2
+    if len(ranked) % 2:
+        return ranked[half]
+    low, high = ranked[half - 1], ranked[half]
+    return None if low is None or high is None else statistics.mean([low, high])
+
+
+def format_steps(steps: float | None) -> str:
+    """Steps in thousands for the summary tables (``"140k"``), ``"not reached"`` for ``None``."""
+    return "not reached" if steps is None else f"{steps / 1000:.0f}k"
 
 
 def read_run(path: str | os.PathLike[str]) -> dict[str, Any]:

@@ -2,7 +2,7 @@
 
 Needs the ``bench`` extra (``pip install "robocrane[bench]"``: stable-baselines3)::
 
-    python -m robocrane.rl.compare_sb3 --case 1 --seeds 0 1 2 --steps 500000 -o runs/sb3
+    python tools/compare_sb3.py --case 1 --seeds 0 1 2 --steps 500000 -o runs/sb3
 
 Three SB3 settings: ``sb3-defaults`` (SB3's PPO defaults: one env, 2048-step rollouts, minibatches
 of 64, tanh, log-std 0), ``sb3-matched`` (robocrane's default preset translated: 16 envs x 128 steps,
@@ -28,8 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from robocrane._files import make_folder
-from robocrane.rl.history import write_json
+from robocrane.rl.history import format_steps, median_steps, steps_to_success, write_json
 
 
 class SB3Policy:
@@ -98,16 +97,14 @@ def _run(job: tuple[int, str, int, int, int, str]) -> str:
     model.learn(total_timesteps=steps, callback=Every())
     if not evals or evals[-1]["global_step"] != model.num_timesteps:
         record(model.num_timesteps)
-    folder = make_folder(Path(out) / f"case{case}" / name / f"seed{seed}", "the comparison folder")
+    folder = Path(out) / f"case{case}" / name / f"seed{seed}"
+    folder.mkdir(parents=True, exist_ok=True)
     write_json(folder / "evals.json", evals)
     return f"{folder}: {len(evals)} evaluations, final success {evals[-1]['success']:.2f}"
 
 
 def summary(out: Path, threshold: float = 0.97) -> str:
     """Markdown table of the SB3 runs under ``out``."""
-    from robocrane.rl.ablation import _k, _median
-    from robocrane.rl.history import steps_to_success
-
     lines = [f"| case | setting | steps to {threshold:.0%} per seed | median | final success per seed |",
              "|---|---|---|---|---|"]
     for case_dir in sorted(out.glob("case*")):
@@ -116,13 +113,14 @@ def summary(out: Path, threshold: float = 0.97) -> str:
             if runs:
                 reached = [steps_to_success(r, threshold) for r in runs]
                 final = ", ".join(f"{r[-1]['success']:.2f}" for r in runs)
-                lines.append(f"| {case_dir.name[4:]} | {setting.name} | {', '.join(_k(s) for s in reached)} | "
-                             f"{_k(_median(reached))} | {final} |")
+                per_seed = ", ".join(format_steps(s) for s in reached)
+                lines.append(f"| {case_dir.name[4:]} | {setting.name} | {per_seed} | "
+                             f"{format_steps(median_steps(reached))} | {final} |")
     return "\n".join(lines)
 
 
 def main(argv: Sequence[str] | None = None) -> None:
-    """Command-line entry point (``python -m robocrane.rl.compare_sb3 --help``)."""
+    """Command-line entry point (``python tools/compare_sb3.py --help``)."""
     parser = argparse.ArgumentParser(description="stable-baselines3 PPO on the lifting environment.")
     parser.add_argument("--case", type=int, default=1)
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])

@@ -1,10 +1,11 @@
 """The ablation of docs/benchmarks.md: PPO vs PPO-I vs default vs each improvement removed.
 
-Run it as a module (training runs go through :func:`robocrane.rl.runs.run_training`, two at a time,
-each on one torch thread and ``nice``-d, so the machine stays usable)::
+A measurement script, not part of the package (training runs go through
+:func:`robocrane.rl.runs.run_training`, two at a time, each on one torch thread and ``nice``-d, so the
+machine stays usable)::
 
-    python -m robocrane.rl.ablation --cases 1 2 --seeds 0 1 2 --steps 1000000 -o runs/ablation
-    python -m robocrane.rl.ablation --summary-only -o runs/ablation     # the tables again
+    python tools/ablation.py --cases 1 2 --seeds 0 1 2 --steps 1000000 -o runs/ablation
+    python tools/ablation.py --summary-only -o runs/ablation     # the tables again
 
 Every run lands in ``OUT/case{c}/{variant}/seed{s}`` (a normal run folder, so ``robocrane
 plot-training`` draws Figure 8 from any of them). The summary is a Markdown table: steps to 97 %
@@ -15,14 +16,13 @@ from __future__ import annotations
 
 import argparse
 import os
-import statistics
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
 from robocrane.rl.config import PPOConfig
-from robocrane.rl.history import read_run, steps_to_success
+from robocrane.rl.history import format_steps, median_steps, read_run, steps_to_success
 
 #: The six improvements of section 3.4 as (name, the fields that turn it off relative to PPO-I).
 IMPROVEMENTS: dict[str, dict[str, Any]] = {
@@ -96,10 +96,10 @@ def summary(out: Path, threshold: float = 0.97) -> str:
             cpu = [_time_at(r["evals"], s, "train_cpu_s") for r, s in zip(runs, reached, strict=True)]
             final = [r["evals"][-1]["success"] for r in runs]
             best = [max(e["success"] for e in r["evals"]) for r in runs]
-            timing = f"{_fmt_time(_median(times))} / {_fmt_time(_median(cpu))}"
+            timing = f"{_fmt_time(median_steps(times))} / {_fmt_time(median_steps(cpu))}"
             lines.append(
-                f"| {case_dir.name[4:]} | {variant_dir.name} | {', '.join(_k(s) for s in reached)} | "
-                f"{_k(_median(reached))} | {timing} | {', '.join(f'{v:.2f}' for v in final)} | "
+                f"| {case_dir.name[4:]} | {variant_dir.name} | {', '.join(format_steps(s) for s in reached)} | "
+                f"{format_steps(median_steps(reached))} | {timing} | {', '.join(f'{v:.2f}' for v in final)} | "
                 f"{', '.join(f'{v:.2f}' for v in best)} |"
             )
     return "\n".join(lines)
@@ -115,26 +115,12 @@ def _time_at(evals: list[dict[str, Any]], step: int | None, key: str) -> float |
     return next(float(e.get(key, float("nan"))) for e in evals if e["global_step"] == step)
 
 
-def _median(values: Sequence[float | int | None]) -> float | None:
-    """Median where a missing value (never reached) counts as infinitely late."""
-    ranked = sorted(values, key=lambda v: float("inf") if v is None else v)
-    mid = ranked[len(ranked) // 2] if len(ranked) % 2 else None
-    if len(ranked) % 2 == 0 and ranked:
-        a, b = ranked[len(ranked) // 2 - 1], ranked[len(ranked) // 2]
-        mid = None if a is None or b is None else statistics.mean([a, b])
-    return mid
-
-
-def _k(steps: float | None) -> str:
-    return "not reached" if steps is None else f"{steps / 1000:.0f}k"
-
-
 def _fmt_time(seconds: float | None) -> str:
     return "-" if seconds is None else f"{seconds:.0f}"
 
 
 def main(argv: Sequence[str] | None = None) -> None:
-    """Command-line entry point (``python -m robocrane.rl.ablation --help``)."""
+    """Command-line entry point (``python tools/ablation.py --help``)."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--cases", type=int, nargs="+", default=[1, 2])
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])

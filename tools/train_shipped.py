@@ -1,7 +1,7 @@
 """Regenerate the shipped policies ``robocrane/rl/policies/case{1..4}.pt``.
 
-    python -m robocrane.rl.train_shipped                      # all four cases, 2 at a time
-    python -m robocrane.rl.train_shipped --cases 2 --steps 600000
+    python tools/train_shipped.py                      # all four cases, 2 at a time
+    python tools/train_shipped.py --cases 2 --steps 600000
 
 Each case is trained from scratch with :meth:`PPOConfig.default` (``SHIPPED_SEEDS`` and ``SHIPPED_STEPS``
 below, one torch thread per run, ``nice``-d), in a normal run folder
@@ -56,7 +56,7 @@ def _train_case(job: tuple[int, int, int, str, float]) -> dict[str, Any]:
 
 
 def main(argv: Sequence[str] | None = None) -> None:
-    """Command-line entry point (``python -m robocrane.rl.train_shipped --help``)."""
+    """Command-line entry point (``python tools/train_shipped.py --help``)."""
     parser = argparse.ArgumentParser(description="Regenerate the shipped lifting policies.")
     parser.add_argument("--cases", type=int, nargs="+", default=[1, 2, 3, 4])
     parser.add_argument("--steps", type=int, default=None, help="steps for every case (default: SHIPPED_STEPS)")
