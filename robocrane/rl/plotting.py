@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from robocrane._files import save_figure
+from robocrane.errors import InvalidInputError
 
 __all__ = ["plot_training"]
 
@@ -51,7 +52,19 @@ def plot_training(
 
     Returns:
         The written path.
+
+    Raises:
+        InvalidInputError: For no runs, a label count other than the run count, or a ``smooth`` that is
+            not a positive integer.
+        ModelFileError: When the image cannot be written (an existing file is left as it was).
     """
+    if not runs:
+        raise InvalidInputError("plot_training needs at least one run")
+    if labels is not None and (isinstance(labels, str) or len(labels) != len(runs)):
+        count = "a string" if isinstance(labels, str) else f"{len(labels)} labels"
+        raise InvalidInputError(f"plot_training got {count} for {len(runs)} runs; give one label per run or None")
+    if isinstance(smooth, bool) or not isinstance(smooth, int) or smooth < 1:
+        raise InvalidInputError(f"smooth must be a positive integer [updates], got {smooth!r}")
     import matplotlib
 
     matplotlib.use("Agg")
