@@ -183,7 +183,8 @@ def _limit_problems(joint: UrdfJoint) -> list[str]:
     if joint.type not in LIMITED_TYPES:
         return []
     if joint.lower is None or joint.upper is None:
-        return [f"{joint.type} joint {joint.name!r} has no lower and upper limit"]
+        missing = [side for side, value in (("lower", joint.lower), ("upper", joint.upper)) if value is None]
+        return [f"{joint.type} joint {joint.name!r} has no {' and '.join(missing)} limit"]
     unit = "rad" if joint.type == "revolute" else "m"
     if not (math.isfinite(joint.lower) and math.isfinite(joint.upper)):
         return [f"joint {joint.name!r} has a non-finite limit [{joint.lower}, {joint.upper}] {unit}"]

@@ -10,7 +10,7 @@ import pytest
 import robocrane
 from robocrane.dh import DHChain, DHLink
 from robocrane.dh.transforms import craig_transform, rot_x, translation
-from robocrane.errors import InvalidInputError
+from robocrane.errors import InvalidInputError, JointLimitError
 
 
 def _product(chain: DHChain, q: np.ndarray) -> np.ndarray:
@@ -199,3 +199,20 @@ def test_as_single_takes_only_plain_finite_vectors() -> None:
                 chain.fk(other)
         else:
             np.testing.assert_allclose(chain.fk(other), expected, atol=0)
+
+
+def test_check_limits_is_the_limits_rule_with_its_tolerance() -> None:
+    # issue 20's mutation run: nothing called DHChain.check_limits.
+    chain = _rpr()
+    np.testing.assert_array_equal(chain.check_limits([3.0, 0.2, -3.0]), [3.0, 0.2, -3.0])
+    with pytest.raises(JointLimitError, match="^joint joint2 = 0.19 m is below its lower limit 0.2 m by 0.01 m$"):
+        chain.check_limits([0.0, 0.19, 0.0])
+    chain.check_limits([0.0, 0.19, 0.0], tol=0.02)
+
+
+def test_random_configurations_refuse_one_infinite_limit() -> None:
+    half_open = DHChain([DHLink(0.0, 0.0, 0.0, 0.0, "prismatic", 0.0, math.inf)])
+    with pytest.raises(InvalidInputError, match="random configurations need finite limits on every joint"):
+        half_open.random_configurations(2, 0)
+    with pytest.raises(InvalidInputError, match="^n must be a non-negative integer"):
+        _rpr().random_configurations(-1, 0)

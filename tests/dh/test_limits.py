@@ -212,3 +212,25 @@ def test_every_predicate_refuses_a_bad_tolerance(boundary_limits: JointLimits, b
     for predicate in (boundary_limits.contains, boundary_limits.violations, boundary_limits.check):
         with pytest.raises(InvalidInputError, match="tol must be a non-negative finite number"):
             predicate(_middle(), tol=bad_tol)
+
+
+# -- closing the survivors of the mutation run (docs/testing.md) ----------------------------------
+def test_shape_errors_name_the_joints(boundary_limits: JointLimits) -> None:
+    message = "q has 3 values but 4 are expected: luff, tele, tele0, fold"
+    for predicate in (boundary_limits.contains, boundary_limits.violations, boundary_limits.check):
+        with pytest.raises(InvalidInputError, match=f"^{message}$"):
+            predicate([0.0, 1.0, 1.0])
+    with pytest.raises(InvalidInputError, match=f"^{message}$"):
+        boundary_limits.contains(np.zeros(3))  # the float64-array path too
+
+
+def test_check_with_a_tolerance_names_the_joint_beyond_it(boundary_limits: JointLimits) -> None:
+    # luff is past its limit but within tol; tele is past by more than tol: the error is about tele.
+    q = _middle()
+    q[0] = math.radians(10.0) + 5e-4
+    q[1] = 2.5 + 2e-3
+    with pytest.raises(JointLimitError) as err:
+        boundary_limits.check(q, tol=1e-3)
+    assert err.value.joint == "tele"
+    assert str(err.value).startswith("joint tele = 2.502 m is above its upper limit 2.5 m")
+    assert boundary_limits.violations(q, tol=1e-3) == [str(err.value)]

@@ -101,3 +101,90 @@ def test_tree_defects(crane_urdf_text: str, tmp_path: Path) -> None:
     problems = check_urdf(_write(tmp_path, two_parents)).problems
     assert problems[0] == "link 'link2' has two parent joints ('luff' and 'tele1')"
     assert "the links must form one tree with one root, found 2 roots: link4, world" in problems
+
+
+# -- the whole report on every early exit, and the sentences of each defect (issue 20's mutation run) --
+from robocrane.dh.urdf_check import UrdfJoint, UrdfReport  # noqa: E402
+
+
+def test_early_exits_report_nothing_but_the_problem(tmp_path: Path) -> None:
+    missing = tmp_path / "none.urdf"
+    assert check_urdf(missing) == UrdfReport(missing, "", 0, (), (f"{missing} does not exist",))
+    assert check_urdf(str(tmp_path)) == UrdfReport(tmp_path, "", 0, (), (f"{tmp_path} is a directory",))
+    broken = _write(tmp_path, "<robot", "broken.urdf")
+    report = check_urdf(broken)
+    assert (report.path, report.robot_name, report.links, report.joints, report.pinocchio_nq) == (broken, "", 0, (),
+                                                                                                   None)
+    other = _write(tmp_path, '<sdf name="x"/>', "other.urdf")
+    assert check_urdf(other) == UrdfReport(other, "", 0, (), (
+        f"{other} is XML but not URDF: the root element is <sdf>, not <robot>",))
+    assert not check_urdf(other).ok
+
+
+def _urdf(joints: str, links: str = "abc", name: str = ' name="r"') -> str:
+    declared = "".join(f'<link name="{link}"/>' for link in links)
+    return f"<robot{name}>{declared}{joints}</robot>"
+
+
+def _joint(name: str, parent: str, child: str, kind: str = "fixed", limit: str = "") -> str:
+    axis = '<axis xyz="0 0 1"/>' if kind != "fixed" else ""
+    return (f'<joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/>'
+            f'<origin xyz="0 0 0" rpy="0 0 0"/>{axis}{limit}</joint>')
+
+
+def _limit(lower: str, upper: str) -> str:
+    return f'<limit effort="1" velocity="1" lower="{lower}" upper="{upper}"/>'
+
+
+def test_a_sound_small_file_reports_its_joints(tmp_path: Path) -> None:
+    path = _write(tmp_path, _urdf(_joint("j1", "a", "b", "revolute", _limit("-1", "1"))
+                                  + _joint("j2", "b", "c", "prismatic", _limit("0.5", "0.5"))))
+    report = check_urdf(path)
+    assert report == UrdfReport(path, "r", 3, (UrdfJoint("j1", "revolute", "a", "b", -1.0, 1.0),
+                                               UrdfJoint("j2", "prismatic", "b", "c", 0.5, 0.5)), (), 2, 2)
+    assert report.ok  # lower == upper (a locked joint) is a limit, not a defect
+
+
+def test_a_robot_without_a_name_reports_an_empty_name(tmp_path: Path) -> None:
+    report = check_urdf(_write(tmp_path, _urdf(_joint("j1", "a", "b") + _joint("j2", "b", "c"), name="")))
+    assert report.robot_name == ""
+
+
+def test_duplicate_joint_names_are_counted(tmp_path: Path) -> None:
+    text = _urdf(_joint("j", "a", "b") + _joint("j", "b", "c") + _joint("j", "c", "d"), links="abcd")
+    assert "joint name 'j' is used 3 times" in check_urdf(_write(tmp_path, text)).problems
+
+
+def test_undeclared_links_name_their_role(tmp_path: Path) -> None:
+    problems = check_urdf(_write(tmp_path, _urdf(_joint("j1", "a", "b") + _joint("j2", "x", "c")))).problems
+    assert "joint 'j2' names the parent link 'x', which is not declared" in problems
+    problems = check_urdf(_write(tmp_path, _urdf(_joint("j1", "a", "b") + _joint("j2", "b", "y")))).problems
+    assert "joint 'j2' names the child link 'y', which is not declared" in problems
+
+
+def test_a_ring_of_links_has_no_root(tmp_path: Path) -> None:
+    text = _urdf(_joint("j1", "a", "b") + _joint("j2", "b", "c") + _joint("j3", "c", "a"))
+    assert "the links must form one tree with one root, found 0 roots (a cycle)" in check_urdf(
+        _write(tmp_path, text)).problems
+
+
+@pytest.mark.parametrize("kind, lower, upper, unit", [("revolute", "-inf", "1", "rad"), ("prismatic", "0", "inf", "m")])
+def test_a_non_finite_limit_names_its_unit(tmp_path: Path, kind: str, lower: str, upper: str, unit: str) -> None:
+    text = _urdf(_joint("j1", "a", "b", kind, _limit(lower, upper)) + _joint("j2", "b", "c"))
+    problems = check_urdf(_write(tmp_path, text)).problems
+    assert f"joint 'j1' has a non-finite limit [{float(lower)}, {float(upper)}] {unit}" in problems
+
+
+def test_a_revolute_lower_above_upper_is_in_rad(tmp_path: Path) -> None:
+    text = _urdf(_joint("j1", "a", "b", "revolute", _limit("1", "-1")) + _joint("j2", "b", "c"))
+    assert "joint 'j1' has lower limit 1 rad above its upper limit -1 rad" in check_urdf(
+        _write(tmp_path, text)).problems
+
+
+def test_one_missing_bound_is_named(tmp_path: Path) -> None:
+    text = _urdf(_joint("j1", "a", "b", "prismatic", '<limit effort="1" velocity="1" upper="1"/>')
+                 + _joint("j2", "b", "c"))
+    report = check_urdf(_write(tmp_path, text))
+    assert (report.joints[0].lower, report.joints[0].upper) == (None, 1.0)
+    assert report.problems == ("yourdfpy: URDFIncompleteError: Tag <limit> of joint is missing attribute 'lower'.",
+                               "prismatic joint 'j1' has no lower limit")
