@@ -27,10 +27,6 @@ URDF_VELOCITY = 10.0
 UNBOUNDED_LIMIT = 1.0e4
 
 
-def _link_name(chain: DHChain, i: int) -> str:
-    return f"link{i}" if i > 0 else "link0"
-
-
 def _finite(value: float) -> float:
     return value if math.isfinite(value) else math.copysign(UNBOUNDED_LIMIT, value)
 
@@ -49,18 +45,18 @@ def to_urdf_string(chain: DHChain) -> str:
     joints = [yourdfpy.Joint(name="base_fixed", type="fixed", parent="world", child="link0",
                              origin=np.array(chain.base))]
     for i, link in enumerate(chain.links, start=1):
-        links.append(yourdfpy.Link(name=_link_name(chain, i)))
+        links.append(yourdfpy.Link(name=f"link{i}"))
         origin = np.asarray(craig_transform(link.alpha, link.a, link.theta, link.d))
         limit = None
         if link.is_movable:
             limit = yourdfpy.Limit(effort=URDF_EFFORT, velocity=URDF_VELOCITY,
                                    lower=_finite(link.lower), upper=_finite(link.upper))
-        joints.append(yourdfpy.Joint(name=link.name, type=link.joint, parent=_link_name(chain, i - 1),
-                                     child=_link_name(chain, i), origin=origin,
+        joints.append(yourdfpy.Joint(name=link.name, type=link.joint, parent=f"link{i - 1}",
+                                     child=f"link{i}", origin=origin,
                                      axis=np.array([0.0, 0.0, 1.0]) if link.is_movable else None, limit=limit))
     links.append(yourdfpy.Link(name=chain.end_frame))
     joints.append(yourdfpy.Joint(name=f"{chain.end_frame}_fixed", type="fixed",
-                                 parent=_link_name(chain, len(chain.links)), child=chain.end_frame,
+                                 parent=f"link{len(chain.links)}", child=chain.end_frame,
                                  origin=np.array(chain.tool)))
     robot = yourdfpy.Robot(name=chain.name, links=links, joints=joints)
     urdf = yourdfpy.URDF(robot=robot, build_scene_graph=False, load_meshes=False)

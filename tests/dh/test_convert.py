@@ -53,3 +53,8 @@ def test_base_tool_names_and_limits() -> None:
     assert (chain.links[1].alpha, chain.links[1].a) == (math.pi / 2, 0.5)
     q = np.array([0.4, 0.2])
     np.testing.assert_allclose(chain.fk(q), base @ _standard_fk(rows, q) @ tool, atol=1e-14)
+
+
+def test_default_chain_and_tool_frame_names() -> None:
+    chain = craig_from_standard([StandardDHRow(0.0, 0.1, 0.2, 0.0, "revolute")])
+    assert (chain.name, chain.end_frame) == ("robot", "tool")

@@ -7,6 +7,7 @@ The crane's own export is tested in tests/kinematics/test_export.py; these use c
 from __future__ import annotations
 
 import math
+import sys
 import xml.etree.ElementTree as ElementTree
 
 import numpy as np
@@ -15,7 +16,7 @@ import pytest
 from robocrane.dh import DHChain, DHLink
 from robocrane.dh.export import UNBOUNDED_LIMIT, URDF_EFFORT, URDF_VELOCITY, to_pinocchio, to_urdf, to_urdf_string
 from robocrane.dh.transforms import rot_z, translation
-from robocrane.errors import InvalidInputError
+from robocrane.errors import BackendUnavailableError, InvalidInputError, ModelFileError
 
 pin = pytest.importorskip("pinocchio")
 
@@ -102,3 +103,21 @@ def test_to_urdf_writes_the_string_and_refuses_a_non_path(tmp_path):
     assert written.read_text() == to_urdf_string(chain)
     with pytest.raises(InvalidInputError, match="URDF path must be a str or path-like object"):
         to_urdf(chain, 3)  # type: ignore[arg-type]
+
+
+def test_an_unwritable_target_is_one_model_file_error(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("keep")
+    with pytest.raises(ModelFileError, match=f"^cannot write URDF to {blocker / 'one.urdf'}"):
+        to_urdf(cylindrical(), blocker / "one.urdf")
+    assert blocker.read_text() == "keep"
+
+
+@pytest.mark.parametrize("module, export, message", [
+    ("yourdfpy", to_urdf_string, "URDF export needs yourdfpy: pip install yourdfpy"),
+    ("pinocchio", to_pinocchio, "the Pinocchio export needs Pinocchio: pip install pin"),
+])
+def test_a_missing_backend_says_what_to_install(monkeypatch, module, export, message):
+    monkeypatch.setitem(sys.modules, module, None)  # import raises ImportError
+    with pytest.raises(BackendUnavailableError, match=f"^{message}$"):
+        export(cylindrical())

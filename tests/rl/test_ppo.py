@@ -94,3 +94,27 @@ def test_bad_arguments_raise_invalid_input(make_point_env):
         train(make_point_env, FAST, steps=0)
     with pytest.raises(InvalidInputError, match="seed must be a non-negative integer"):
         train(make_point_env, FAST, steps=10, seed=-1)
+
+
+def _record(update: int, episode_return: float):
+    from robocrane.rl.ppo import UpdateRecord
+
+    return UpdateRecord(update=update, global_step=100 * update, episodes=1, episode_return=episode_return,
+                        episode_length=10.0, success=0.0, actor_loss=0.0, critic_loss=0.0, entropy=0.0,
+                        approx_kl=0.0, clip_fraction=0.0, learning_rate=1e-3, action_std=1.0, train_time_s=0.0)
+
+
+@pytest.mark.parametrize("returns, expected", [
+    ([2.0, 6.0, 4.0], [0.0, 1.0, 0.5]),
+    ([float("nan"), -1.0, 3.0], [float("nan"), 0.0, 1.0]),  # an update without episodes stays NaN
+    ([5.0, 5.0], [0.0, 0.0]),                                 # flat: zeros, not a division by zero
+    ([float("nan")], [0.0]),                                  # no finite return at all
+])
+def test_normalized_returns_by_hand(returns, expected):
+    from robocrane.rl.ppo import TrainResult
+
+    result = TrainResult(policy=None, history=[_record(i + 1, r) for i, r in enumerate(returns)],  # type: ignore[arg-type]
+                         global_step=0, train_time_s=0.0)
+    out = result.normalized_returns()
+    assert out.dtype == np.float64
+    np.testing.assert_array_equal(out, expected)
