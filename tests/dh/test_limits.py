@@ -234,3 +234,10 @@ def test_check_with_a_tolerance_names_the_joint_beyond_it(boundary_limits: Joint
     assert err.value.joint == "tele"
     assert str(err.value).startswith("joint tele = 2.502 m is above its upper limit 2.5 m")
     assert boundary_limits.violations(q, tol=1e-3) == [str(err.value)]
+
+
+def test_a_batch_of_two_names_its_row(boundary_limits: JointLimits) -> None:
+    batch = np.tile(_middle(), (2, 1))
+    batch[1, 2] = -0.5
+    with pytest.raises(JointLimitError, match="^configuration 1: joint tele0 = -0.5 m is below its lower limit 0 m"):
+        boundary_limits.check(batch)

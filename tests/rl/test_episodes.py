@@ -127,3 +127,13 @@ def test_ending_flag_reads_final_info_where_a_same_step_reset_replaced_the_info(
     mixed = {"is_success": np.array([False, True]), "final_info": {"is_success": np.array([True, False])},
              "_final_info": np.array([True, False])}
     assert ending_flag(mixed, "is_success", 2).tolist() == [True, True]
+
+
+def test_integer_dones_and_valid_flags_are_flags_not_indices():
+    tracker = EpisodeTracker(3)
+    tracker.step([1.0, 2.0, 3.0], [0, 0, 1], [1, 1, 1], {})
+    assert tracker.pop() == EpisodeStats(1, 3.0, 1.0, 0.0)
+    assert tracker.returns.tolist() == [1.0, 2.0, 0.0] and tracker.lengths.tolist() == [1, 1, 0]
+    tracker.step([1.0, 1.0, 1.0], [1, 0, 0], [1, 0, 1], {})
+    assert tracker.pop() == EpisodeStats(1, 2.0, 2.0, 0.0)
+    assert tracker.returns.tolist() == [0.0, 2.0, 1.0] and tracker.lengths.tolist() == [0, 1, 1]

@@ -113,3 +113,14 @@ def test_xi_ac_of_a_zero_action_policy_is_zero(make_scripted_env):
 
     result = evaluate_vector(Still(), scripted_envs(make_scripted_env), seed=0, step_size=2.0)
     assert result.xi_ac == 0.0 and not math.isnan(result.mean_length)
+
+
+def test_evaluate_runs_the_held_out_scenarios_of_its_seed():
+    from robocrane.rl.evaluation import heldout_vec
+    from robocrane.rl.shipped import shipped_policy
+
+    policy = shipped_policy(1)
+    one = evaluate(policy, case=1, episodes=1, seed=11)
+    assert one.episodes == 1 and one.case == 1
+    pair = evaluate(policy, case=1, episodes=2, seed=11)
+    assert pair == evaluate_vector(policy, heldout_vec(1, 2, 11), 11, case=1)

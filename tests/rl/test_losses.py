@@ -77,3 +77,23 @@ def test_clipped_surrogate_matches_a_hand_computation():
     # d(-mean)/d log r: -r A / n where the unclipped term is the minimum, 0 where the clipped one is.
     expected = -np.array([0.5 * 1.0, -2.0, 0.0, 1.1 * -1.0, 0.0]) / 5
     np.testing.assert_allclose(log_ratio.grad.numpy(), expected, rtol=1e-12)
+
+
+def test_compute_gae_of_integer_rewards_is_not_truncated():
+    # Whole-number inputs (e.g. sparse +1 rewards) must give the same float advantages as floats do.
+    rewards = np.array([[1], [0], [2]])
+    values = np.array([[0.5], [0.25], [0.75]])
+    term = np.zeros((3, 1), dtype=bool)
+    done = np.array([[False], [False], [True]])
+    adv, ret = compute_gae(rewards, values, values, term, done, 0.9, 0.8)
+    adv_f, ret_f = compute_gae(rewards.astype(float), values, values, term, done, 0.9, 0.8)
+    np.testing.assert_array_equal(adv, adv_f)
+    np.testing.assert_array_equal(ret, ret_f)
+    assert adv.dtype == np.float64 and adv[2, 0] == pytest.approx(2 + 0.9 * 0.75 - 0.75)
+
+
+def test_a_ratio_exactly_at_the_clip_bound_is_not_clipped():
+    # [1 - eps, 1 + eps] is closed: ratios 1.5 and 0.5 with eps 0.5 are inside, 2 is outside.
+    log_ratio = torch.log(torch.tensor([1.5, 0.5, 2.0, 1.0], dtype=torch.float64))
+    _, fraction = clipped_surrogate_loss(log_ratio, torch.ones(4, dtype=torch.float64), 0.5)
+    assert fraction == 0.25
