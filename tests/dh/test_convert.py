@@ -9,6 +9,7 @@ import pytest
 
 from robocrane.dh import StandardDHRow, craig_from_standard
 from robocrane.dh.transforms import rot_x, translation
+from robocrane.errors import InvalidInputError
 
 
 def _elementary(theta: float, d: float, a: float, alpha: float) -> np.ndarray:
@@ -58,3 +59,10 @@ def test_base_tool_names_and_limits() -> None:
 def test_default_chain_and_tool_frame_names() -> None:
     chain = craig_from_standard([StandardDHRow(0.0, 0.1, 0.2, 0.0, "revolute")])
     assert (chain.name, chain.end_frame) == ("robot", "tool")
+
+
+def test_messages_name_the_unnamed_row_and_the_tool() -> None:
+    with pytest.raises(InvalidInputError, match=r"standard DH parameter d of row \?"):
+        StandardDHRow(0.0, "x", 0.0, 0.0, "revolute")  # type: ignore[arg-type]
+    with pytest.raises(InvalidInputError, match="^tool must be a 4x4 homogeneous transform"):
+        craig_from_standard([StandardDHRow(0.0, 0.1, 0.2, 0.0, "revolute")], tool=np.eye(3))

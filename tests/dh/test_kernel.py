@@ -109,3 +109,18 @@ def test_batches_across_the_block_boundary_equal_one_configuration_at_a_time(rng
 
 def test_an_empty_batch():
     assert planar().fk_batch(np.zeros((0, 2))).shape == (0, 4, 4)
+
+
+@pytest.mark.parametrize("angle", [1e-9, -3e-10])
+def test_angles_whose_cosine_rounds_to_one_still_rotate(angle):
+    # cos(1e-9) is 1.0 in float64 but sin is not 0: skipping the rotation would lose a 1e-9 term.
+    assert math.cos(angle) == 1.0 and math.sin(angle) != 0.0
+    kernel = planar()
+    expected = planar_by_hand(angle, 0.0)
+    np.testing.assert_allclose(kernel.fk_single([angle, 0.0]), expected, rtol=0, atol=1e-18)
+    # The same angle as a fixed row's constant theta, in batches.
+    fixed = ChainKernel([DHLink(0.0, 0.0, angle, 0.0, "fixed"), DHLink(0.0, 1.0, 0.0, 0.0, "prismatic")],
+                        np.eye(4), np.eye(4))
+    pose = fixed.fk_batch(np.array([[0.5]]))[0]
+    np.testing.assert_allclose(pose[:3, :3], rz(angle), rtol=0, atol=1e-18)
+    assert pose[1, 0] == math.sin(angle)

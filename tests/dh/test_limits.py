@@ -241,3 +241,13 @@ def test_a_batch_of_two_names_its_row(boundary_limits: JointLimits) -> None:
     batch[1, 2] = -0.5
     with pytest.raises(JointLimitError, match="^configuration 1: joint tele0 = -0.5 m is below its lower limit 0 m"):
         boundary_limits.check(batch)
+
+
+def test_a_tolerance_of_another_number_type_is_read_as_its_value(boundary_limits: JointLimits) -> None:
+    q = _middle()
+    q[1] = 2.5 + 0.5
+    for tol in (1, np.float32(1.0), np.int64(1)):
+        assert boundary_limits.contains(q, tol=tol)  # type: ignore[arg-type]
+    assert not boundary_limits.contains(q, tol=0)
+    with pytest.raises(InvalidInputError, match="got -1"):
+        boundary_limits.contains(q, tol=-1)

@@ -188,3 +188,11 @@ def test_one_missing_bound_is_named(tmp_path: Path) -> None:
     assert (report.joints[0].lower, report.joints[0].upper) == (None, 1.0)
     assert report.problems == ("yourdfpy: URDFIncompleteError: Tag <limit> of joint is missing attribute 'lower'.",
                                "prismatic joint 'j1' has no lower limit")
+
+
+def test_a_file_yourdfpy_cannot_load_keeps_the_robot_name_and_says_why(tmp_path: Path) -> None:
+    path = _write(tmp_path, '<robot name="r"><link/></robot>')
+    assert check_urdf(path) == UrdfReport(path, "r", 0, (), ("yourdfpy cannot load robot.urdf: KeyError: 'name'",))
+    bad_number = _urdf(_joint("j1", "a", "b", "revolute", _limit("x", "1")) + _joint("j2", "b", "c"))
+    assert check_urdf(_write(tmp_path, bad_number)).problems == (
+        "yourdfpy cannot load robot.urdf: ValueError: could not convert string to float: 'x'",)

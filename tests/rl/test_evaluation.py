@@ -124,3 +124,12 @@ def test_evaluate_runs_the_held_out_scenarios_of_its_seed():
     assert one.episodes == 1 and one.case == 1
     pair = evaluate(policy, case=1, episodes=2, seed=11)
     assert pair == evaluate_vector(policy, heldout_vec(1, 2, 11), 11, case=1)
+
+
+def test_evaluate_defaults_to_the_papers_100_held_out_scenarios():
+    import inspect
+
+    from robocrane.rl.evaluation import HELDOUT_SEED
+
+    parameters = inspect.signature(evaluate).parameters
+    assert (parameters["episodes"].default, parameters["seed"].default) == (100, HELDOUT_SEED)
