@@ -153,6 +153,8 @@ def test_a_robot_without_a_name_reports_an_empty_name(tmp_path: Path) -> None:
 def test_duplicate_joint_names_are_counted(tmp_path: Path) -> None:
     text = _urdf(_joint("j", "a", "b") + _joint("j", "b", "c") + _joint("j", "c", "d"), links="abcd")
     assert "joint name 'j' is used 3 times" in check_urdf(_write(tmp_path, text)).problems
+    text = _urdf(_joint("j", "a", "b") + _joint("j", "b", "c"))
+    assert "joint name 'j' is used 2 times" in check_urdf(_write(tmp_path, text)).problems
 
 
 def test_undeclared_links_name_their_role(tmp_path: Path) -> None:
@@ -193,6 +195,8 @@ def test_one_missing_bound_is_named(tmp_path: Path) -> None:
 def test_a_file_yourdfpy_cannot_load_keeps_the_robot_name_and_says_why(tmp_path: Path) -> None:
     path = _write(tmp_path, '<robot name="r"><link/></robot>')
     assert check_urdf(path) == UrdfReport(path, "r", 0, (), ("yourdfpy cannot load robot.urdf: KeyError: 'name'",))
+    nameless = _write(tmp_path, "<robot><link/></robot>", "nameless.urdf")
+    assert check_urdf(nameless).robot_name == ""
     bad_number = _urdf(_joint("j1", "a", "b", "revolute", _limit("x", "1")) + _joint("j2", "b", "c"))
     assert check_urdf(_write(tmp_path, bad_number)).problems == (
         "yourdfpy cannot load robot.urdf: ValueError: could not convert string to float: 'x'",)
