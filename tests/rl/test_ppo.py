@@ -118,3 +118,19 @@ def test_normalized_returns_by_hand(returns, expected):
     out = result.normalized_returns()
     assert out.dtype == np.float64
     np.testing.assert_array_equal(out, expected)
+
+
+@pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
+def test_issue20_history_counts_episodes_as_the_script_has_them(make_scripted_env, mode):
+    # 3-step episodes paying 1, 2, 3 and ending in success: every finished episode has length 3, return 6,
+    # success 1, whatever the autoreset mode (next-step reset transitions are not part of any episode).
+    import functools
+
+    envs = SyncVectorEnv([functools.partial(make_scripted_env, i, 3, 1.0, "success") for i in range(2)],
+                         autoreset_mode=mode)
+    config = PPOConfig.ppo().replace(num_envs=2, num_steps=16, num_minibatches=1, update_epochs=1, hidden=8)
+    result = train(envs, config, steps=64, seed=0)
+    expected_episodes = [10, 10] if mode is AutoresetMode.SAME_STEP else [8, 8]  # 16 steps: 5 episodes per env, 4 with a reset step after each
+    assert [r.episodes for r in result.history] == expected_episodes
+    for record in result.history:
+        assert (record.episode_length, record.episode_return, record.success) == (3.0, 6.0, 1.0)
