@@ -130,7 +130,8 @@ def test_issue20_history_counts_episodes_as_the_script_has_them(make_scripted_en
                          autoreset_mode=mode)
     config = PPOConfig.ppo().replace(num_envs=2, num_steps=16, num_minibatches=1, update_epochs=1, hidden=8)
     result = train(envs, config, steps=64, seed=0)
-    expected_episodes = [10, 10] if mode is AutoresetMode.SAME_STEP else [8, 8]  # 16 steps: 5 episodes per env, 4 with a reset step after each
+    # 16 steps per update: 5 episodes per env, or 4 when a reset step follows each.
+    expected_episodes = [10, 10] if mode is AutoresetMode.SAME_STEP else [8, 8]
     assert [r.episodes for r in result.history] == expected_episodes
     for record in result.history:
         assert (record.episode_length, record.episode_return, record.success) == (3.0, 6.0, 1.0)
