@@ -125,7 +125,7 @@ def robocrane_rows(crane: robocrane.Crane, targets: np.ndarray, repeat: int) -> 
         def kernel(p: np.ndarray) -> np.ndarray:
             cf.solve_checked(crane.geometry, p[0], p[1], p[2], crane.home, cf.NEAREST, 0.0, cf.ANY, cf.SEQUENTIAL,
                              out)
-            return out
+            return out.copy()
 
         rows.append(measure("robocrane closed-form, solver core only", crane, kernel, targets, repeat,
                             "closed_form.solve_checked: no input validation, no IKResult"))

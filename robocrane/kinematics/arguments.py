@@ -28,6 +28,12 @@ def check_target(target: Any) -> FloatArray:
             point = np.array(target)
             point.flags.writeable = False
             return point
+    elif kind is np.ndarray and target.shape == (3,) and target.dtype == np.float64:
+        x, y, z = target.tolist()
+        if math.isfinite(x + y + z):
+            point = target.copy()
+            point.flags.writeable = False
+            return point
     arr = check_vector(target, 3, "target", hint="x, y, z in metres")
     if arr.ndim != 1:
         raise InvalidInputError(f"target must be one point (x, y, z), got shape {arr.shape}; use ik_batch")

@@ -171,7 +171,7 @@ def breakpoint_pair(k, p_r: float, p_z: float, rho: float, gamma: float, j: int)
 @njit(cache=True)
 def reachable_planar(k, p_r: float, p_z: float) -> bool:
     """The exact planar workspace test: some breakpoint is feasible."""
-    rho = math.hypot(p_r, p_z)
+    rho = math.sqrt(p_r * p_r + p_z * p_z)  # (inf past 1e154 m: out of reach, as it is)
     gamma = math.atan2(p_z, p_r)
     for j in range(n_breakpoint_pairs(k)):
         exists, t_a, c_a, s_a, t_b, c_b, s_b = breakpoint_pair(k, p_r, p_z, rho, gamma, j)
@@ -190,7 +190,7 @@ def nearest_luff(k, p_r: float, p_z: float, t2_0: float, c0: float, s0: float):
     """
     if clear(k, p_r, p_z, c0, s0):
         return True, t2_0, c0, s0
-    rho = math.hypot(p_r, p_z)
+    rho = math.sqrt(p_r * p_r + p_z * p_z)  # (inf past 1e154 m: out of reach, as it is)
     gamma = math.atan2(p_z, p_r)
     best, best_t, best_c, best_s = math.inf, 0.0, 1.0, 0.0
     for j in range(n_breakpoint_pairs(k)):
@@ -216,7 +216,7 @@ def min_extension_luff(k, p_r: float, p_z: float, t2_0: float):
     ``|w|^2``) when feasible, and every feasible breakpoint; keys within TIE_M2 of the least are ties,
     broken by the distance to ``t2_0`` (then by candidate order).
     """
-    rho = math.hypot(p_r, p_z)
+    rho = math.sqrt(p_r * p_r + p_z * p_z)  # (inf past 1e154 m: out of reach, as it is)
     base = p_r * p_r + p_z * p_z + k.l3sq
     least = math.inf
     gamma = math.atan2(p_z, p_r)
@@ -257,7 +257,7 @@ def extension_luffs(k, p_r: float, p_z: float, ext: float):
 
     ``up`` is the higher knuckle (the larger ``-sin t2``); both mapped into the luff window by whole turns.
     """
-    rho = math.hypot(p_r, p_z)
+    rho = math.sqrt(p_r * p_r + p_z * p_z)  # (inf past 1e154 m: out of reach, as it is)
     if not rho > 0.0:
         return False, 0.0, 0.0
     arg = (rho * rho + (k.l3sq - ext * ext)) * (0.5 / k.l3) / rho
@@ -317,7 +317,7 @@ def aim(k, p_r: float, p_z: float, t2: float, c: float, s: float):
     """
     w_r = p_r - k.l3 * c
     w_z = p_z + k.l3 * s
-    return wrap(math.atan2(w_r, w_z) - t2 - k.t3_mid) + k.t3_mid, math.hypot(w_r, w_z)
+    return wrap(math.atan2(w_r, w_z) - t2 - k.t3_mid) + k.t3_mid, math.sqrt(w_r * w_r + w_z * w_z)
 
 
 @njit(cache=True)
@@ -387,7 +387,7 @@ def solve(k, x: float, y: float, z: float, q0, policy: int, value: float, knuckl
     t3_0 = q0[2]
     ext_0 = q0[3] + q0[4] + q0[5] + q0[6]
     c0, s0 = math.cos(t2_0), math.sin(t2_0)
-    radius = math.hypot(x, y)
+    radius = math.sqrt(x * x + y * y)
     p_z = z - k.l1
     if radius != 0.0:
         alpha = math.atan2(y, x)
@@ -439,7 +439,7 @@ def reachable(k, x: float, y: float, z: float) -> bool:
     a feasible breakpoint of its planar problem (what :func:`solve` succeeds on, for any start)."""
     if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
         return False
-    radius = math.hypot(x, y)
+    radius = math.sqrt(x * x + y * y)
     p_z = z - k.l1
     front, back = slew_sides(k, x, y)
     return (front and reachable_planar(k, radius, p_z)) or (back and reachable_planar(k, -radius, p_z))
