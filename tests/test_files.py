@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 from matplotlib.figure import Figure
 
-from robocrane._files import make_folder, output_file, save_figure
+from robocrane._files import make_folder, open_output, output_file, save_figure
 from robocrane.errors import ModelFileError
 
 PNG = b"\x89PNG\r\n\x1a\n"
@@ -55,3 +55,45 @@ def test_save_figure_checks_the_format_before_writing(tmp_path: Path) -> None:
         with pytest.raises(ModelFileError, match=f"{shown} is not an image format matplotlib writes"):
             save_figure(fig, tmp_path / "sub" / name, make_parents=True)
     assert not (tmp_path / "sub").exists()  # refused before any folder was made
+
+
+def _leftovers(folder: Path) -> list[str]:
+    return sorted(p.name for p in folder.iterdir() if p.name.endswith(".tmp"))
+
+
+def test_output_file_is_atomic_issue_14(tmp_path: Path) -> None:
+    old = tmp_path / "out.csv"
+    old.write_text("old content\n")
+    old.chmod(0o640)
+    with pytest.raises(KeyboardInterrupt):  # Ctrl-C in the middle of the write
+        with output_file(old, "the table") as temporary:
+            assert temporary.parent == tmp_path and temporary != old
+            temporary.write_text("half of the new")
+            raise KeyboardInterrupt
+    assert old.read_text() == "old content\n" and _leftovers(tmp_path) == []
+    with pytest.raises(ModelFileError, match=r"cannot write the table to .*out\.csv: No space left on device"):
+        with output_file(old, "the table") as temporary:
+            raise OSError(28, "No space left on device")
+    assert old.read_text() == "old content\n" and _leftovers(tmp_path) == []
+    with output_file(old, "the table") as temporary:
+        temporary.write_text("new content\n")
+        assert old.read_text() == "old content\n"  # replaced only when the block ends
+    assert old.read_text() == "new content\n" and _leftovers(tmp_path) == []
+    assert old.stat().st_mode & 0o777 == 0o640  # the replaced file's mode is kept
+
+
+def test_output_file_follows_links_and_writes_devices_in_place(tmp_path: Path) -> None:
+    real = tmp_path / "real.txt"
+    real.write_text("old")
+    link = tmp_path / "link.txt"
+    link.symlink_to(real)
+    with open_output(link, "the text") as handle:
+        handle.write("new")
+    assert link.is_symlink() and real.read_text() == "new"
+    with output_file("/dev/null", "the text") as target:
+        assert target == Path("/dev/null")  # a device cannot be renamed over: written in place
+        target.write_text("discarded")
+    assert Path("/dev/null").is_char_device()
+    with pytest.raises(ModelFileError, match="cannot write the text to /dev/full: No space left on device"):
+        with open_output("/dev/full", "the text") as handle:
+            handle.write("x" * 100_000)

@@ -60,8 +60,10 @@ def to_urdf_string(chain: DHChain) -> str:
                                  origin=np.array(chain.tool)))
     robot = yourdfpy.Robot(name=chain.name, links=links, joints=joints)
     urdf = yourdfpy.URDF(robot=robot, build_scene_graph=False, load_meshes=False)
-    text = urdf.write_xml_string()
-    return text.decode() if isinstance(text, bytes) else str(text)
+    from xml.dom import minidom
+
+    text = urdf.write_xml_string()  # one line: yourdfpy drops the pretty_print it is given
+    return str(minidom.parseString(text).toprettyxml(indent="  "))
 
 
 def to_urdf(chain: DHChain, path: str | Path) -> Path:
@@ -73,9 +75,9 @@ def to_urdf(chain: DHChain, path: str | Path) -> Path:
     """
     path = check_path(path, "URDF path")
     text = to_urdf_string(chain)
-    with output_file(path, "URDF") as target:
-        target.write_text(text)
-    return target
+    with output_file(path, "URDF") as temporary:
+        temporary.write_text(text)
+    return Path(path)
 
 
 def to_pinocchio(chain: DHChain) -> Any:

@@ -83,11 +83,9 @@ def save_checkpoint(
         "meta": dict(meta or {}),
         "trainer": trainer,
     }
-    with output_file(path, "the checkpoint", make_parents=True) as target:
-        tmp = target.with_name(target.name + ".tmp")
-        torch.save(payload, tmp)
-        os.replace(tmp, target)
-    return target
+    with output_file(path, "the checkpoint", make_parents=True) as temporary:
+        torch.save(payload, temporary)
+    return Path(path)
 
 
 def _read(path: Path) -> dict[str, Any]:

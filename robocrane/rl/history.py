@@ -21,11 +21,9 @@ __all__ = ["format_steps", "median_steps", "read_run", "steps_to_success", "writ
 
 
 def write_json(path: Path, data: Any) -> None:
-    """Write ``data`` as JSON atomically (a temporary file renamed over ``path``)."""
-    with output_file(path, "the run record") as target:
-        tmp = target.with_name(target.name + ".tmp")
-        tmp.write_text(json.dumps(data, indent=1, allow_nan=True))
-        os.replace(tmp, target)
+    """Write ``data`` as JSON atomically (:func:`robocrane._files.output_file`: a temporary file renamed)."""
+    with output_file(path, "the run record") as temporary:
+        temporary.write_text(json.dumps(data, indent=1, allow_nan=True))
 
 
 def steps_to_success(evals: list[dict[str, Any]], threshold: float = 0.97) -> int | None:

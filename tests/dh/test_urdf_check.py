@@ -91,13 +91,13 @@ def test_missing_limit_reported_by_all_three(crane_urdf_text: str, tmp_path: Pat
 def test_tree_defects(crane_urdf_text: str, tmp_path: Path) -> None:
     duplicate = _edit(crane_urdf_text, '<link name="link3"/>', '<link name="link3"/><link name="link3"/>')
     assert check_urdf(_write(tmp_path, duplicate)).problems[0] == "link name 'link3' is used 2 times"
-    cycle = _edit(crane_urdf_text, '<parent link="world"/><child link="link0"/>',
-                  '<parent link="link5"/><child link="link0"/>')
+    cycle = _edit(crane_urdf_text, '<parent link="world"/>\n    <child link="link0"/>',
+                  '<parent link="link5"/>\n    <child link="link0"/>')
     assert check_urdf(_write(tmp_path, cycle)).problems == (
         "links not connected to the root 'world' (a cycle): boom_tip, link0, link1, link2, link3, link4, link5, "
         "link6, link7",)
-    two_parents = _edit(crane_urdf_text, '<parent link="link3"/><child link="link4"/>',
-                        '<parent link="link3"/><child link="link2"/>')
+    two_parents = _edit(crane_urdf_text, '<parent link="link3"/>\n    <child link="link4"/>',
+                        '<parent link="link3"/>\n    <child link="link2"/>')
     problems = check_urdf(_write(tmp_path, two_parents)).problems
     assert problems[0] == "link 'link2' has two parent joints ('luff' and 'tele1')"
     assert "the links must form one tree with one root, found 2 roots: link4, world" in problems
