@@ -1,13 +1,17 @@
 """The ``robocrane`` command line: a thin click + rich layer over the library.
 
 The group lives here; the commands live in :mod:`robocrane.commands` (one module per layer), and are
-the only place besides this one that imports click or rich. Every :class:`RobocraneError` is caught
-once, here, and printed as one line: invalid input and malformed files exit 2, any other robocrane
-error exits 1. Usage errors of a subcommand (a missing value, a bad number) are printed as one line too.
+the only place besides this one that imports click or rich. Every error is caught once, here, and
+printed as one line with the exit code of docs/conventions.md: invalid input, malformed files and
+unwritable outputs (a full disk, ``> /dev/full``) exit 2, any other robocrane error exits 1, Ctrl-C
+exits 130, and a closed pipe (``| head``) ends quietly with 141, as a Unix tool killed by SIGPIPE.
+Usage errors of a subcommand (a missing value, a bad number) are printed as one line too.
 """
 
 from __future__ import annotations
 
+import errno
+import os
 import sys
 from typing import Any
 
@@ -22,9 +26,11 @@ from robocrane.commands import rl as rl_commands
 from robocrane.commands import view as view_commands
 from robocrane.errors import InvalidInputError, ModelFileError, RobocraneError
 
-#: Exit codes shared by every command.
+#: Exit codes shared by every command (the table in docs/conventions.md).
 EXIT_FAILURE = 1  # the request was valid but could not be met (unreachable target, failed check)
-EXIT_USAGE = 2  # invalid input: counts, NaN, out-of-limit joints, malformed files (as click.BadParameter)
+EXIT_USAGE = 2  # invalid input: counts, NaN, out-of-limit joints, malformed files, unwritable output
+EXIT_INTERRUPTED = 130  # Ctrl-C: 128 + SIGINT, as the shell reports a command killed by it
+EXIT_CLOSED_PIPE = 141  # stdout closed by its reader: 128 + SIGPIPE, as the shell reports for Unix tools
 
 
 class RobocraneGroup(click.Group):
@@ -32,7 +38,22 @@ class RobocraneGroup(click.Group):
 
     def invoke(self, ctx: click.Context) -> Any:
         try:
-            return super().invoke(ctx)
+            result = super().invoke(ctx)
+            sys.stdout.flush()  # a failing stdout (a full disk) fails here, not silently at exit
+            return result
+        except KeyboardInterrupt as exc:
+            _silence_stdout()
+            detail = f": {exc}" if str(exc) else ""
+            click.echo(f"Interrupted{detail}", err=True)
+            ctx.exit(EXIT_INTERRUPTED)
+        except OSError as exc:
+            # Files robocrane writes fail as ModelFileError; a bare OSError is the output stream itself.
+            _silence_stdout()
+            if exc.errno == errno.EPIPE:
+                ctx.exit(EXIT_CLOSED_PIPE)
+            where = "stdout" if exc.filename is None else str(exc.filename)
+            click.echo(f"Error: cannot write {where}: {exc.strerror or exc}", err=True)
+            ctx.exit(EXIT_USAGE)
         except click.exceptions.NoArgsIsHelpError:
             raise  # prints the help text, as click does
         except click.UsageError as exc:
@@ -49,6 +70,21 @@ class RobocraneGroup(click.Group):
         except RobocraneError as exc:
             click.echo(f"Error: {exc}", err=True)
             ctx.exit(EXIT_FAILURE)
+
+
+def _silence_stdout() -> None:
+    """Point stdout at the null device: the output still buffered cannot fail again when Python exits."""
+    try:
+        sys.stdout.flush()
+    except (OSError, ValueError):
+        pass
+    try:
+        fd = sys.stdout.fileno()
+    except (OSError, ValueError):  # not a real file (click's test runner): nothing is flushed at exit
+        return
+    null = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(null, fd)
+    os.close(null)
 
 
 @click.group(cls=RobocraneGroup, context_settings={"help_option_names": ["-h", "--help"]})

@@ -37,6 +37,7 @@ COLORS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b")
 #: Line widths [pt] of the inner boom, the outer boom (d4) and the telescopes d5, d6, d7.
 BOOM_WIDTHS = (6.0, 4.5, 3.6, 2.8, 2.0)
 ENVELOPE_COLOR = "#9ecae1"
+MIRROR_COLOR = "#deebf7"
 GRID_STEP_M = 0.1
 
 
@@ -102,7 +103,7 @@ def draw_crane(crane: Crane, q: Any, ax_side: Axes | None = None, ax_top: Axes |
     if ax_side is not None:
         r, z = _side(points, float(arr[0]))
         _draw_booms(ax_side, r, z, color, label)
-        _style(ax_side, "side view (in the slew plane)", "signed radius R [m]", "height z [m]")
+        _style(ax_side, "side view (vertical plane of the slew)", "signed radius R [m]", "height z [m]")
         ax_side.axhline(0.0, color="0.35", lw=1.0, zorder=0)
     if ax_top is not None:
         _draw_booms(ax_top, points[:, 0], points[:, 1], color, label, carrier_ms=7.0)
@@ -142,8 +143,8 @@ def default_label(q: FloatArray) -> str:
 def draw_envelope(crane: Crane, ax_side: Axes | None, ax_top: Axes | None = None, *, slew: float = 0.0) -> None:
     """Draw the reachable region of the boom tip faintly behind the crane.
 
-    The side view shows the workspace cut by the vertical plane of the slew angle ``slew`` [rad]
-    (``crane.reachable`` on a 0.1 m grid); the top view shows the circle of greatest horizontal reach.
+    The side view shows the workspace cut by the vertical plane of the slew angle ``slew`` [rad]: the
+    points of that plane the tip reaches at some slew angle (``crane.reachable`` on a 0.1 m grid); the top view shows the circle of greatest horizontal reach.
     When the workspace test is unavailable, sampled FK of configurations within the limits is drawn
     instead.
     """
@@ -160,7 +161,7 @@ def draw_envelope(crane: Crane, ax_side: Axes | None, ax_top: Axes | None = None
         if ax_side is not None:
             ax_side.contourf(grid_r, grid_z, inside, levels=[0.5, 1.5], colors=[ENVELOPE_COLOR], alpha=0.35, zorder=0)
             ax_side.contour(grid_r, grid_z, inside, levels=[0.5], colors=[ENVELOPE_COLOR], linewidths=0.8, zorder=0)
-            ax_side.fill([], [], color=ENVELOPE_COLOR, alpha=0.35, label="reachable by the boom tip")
+            ax_side.fill([], [], color=ENVELOPE_COLOR, alpha=0.35, label="reachable by the boom tip (any slew angle)")
         radius = float(np.abs(grid_r[inside > 0.5]).max()) if inside.any() else 0.0
     else:
         q = crane.random_configurations(20_000, np.random.default_rng(0))
@@ -214,27 +215,35 @@ def plot_crane(crane: Crane, configurations: Any, path: str | Path, *, labels: S
     return save_figure(fig, path, dpi=dpi)
 
 
-def plot_workspace(crane: Crane, path: str | Path, *, step_m: float = 0.05, dpi: int = 150) -> Path:
-    """Draw the exact reach envelope of the boom tip: side view (signed R, Z) and top view, and save it.
+def workspace_figure(crane: Crane, *, step_m: float = 0.05) -> Any:
+    """The figure of :func:`plot_workspace`: side view (signed R, z) and top view of the reach envelope [m].
 
-    The side view fills the boundary polylines of :func:`robocrane.kinematics.workspace.envelope_rz`
-    (the exact region; positive R in front of the slew axis, negative R over the top). The top view
-    shades the horizontal radii the tip reaches at some height (from a ``step_m`` grid of the same
-    exact test), for every azimuth the slew window allows.
-
-    Raises:
-        ModelFileError: If the file cannot be written.
+    The side view is the vertical plane through the slew axis at the home slew angle. It fills the exact
+    region of :func:`robocrane.kinematics.workspace.envelope_rz` (reached at that slew angle: positive R in
+    front of the slew axis, negative R over the top) and, lighter, its mirror image -R (reached after
+    slewing 180 degrees, when the slew window allows it): together, every point of the plane the boom tip
+    reaches at some slew angle, as ``crane.reachable`` says (issue 14: the mirror image was missing). The
+    top view shades the horizontal radii the tip reaches at some height (from a ``step_m`` grid of the same
+    exact test), for every azimuth.
     """
     from robocrane.kinematics import workspace
 
     _, figure_cls = _matplotlib()
     fig = figure_cls(figsize=(12, 5.5), layout="constrained")
     ax_side, ax_top = fig.subplots(1, 2, width_ratios=(1.35, 1.0))
-    for i, line in enumerate(workspace.envelope_rz(crane, step_m)):
-        ax_side.fill(line[:, 0], line[:, 1], color=ENVELOPE_COLOR, alpha=0.45, zorder=0,
-                     label="reachable (exact boundary)" if i == 0 else None)
+    lines = workspace.envelope_rz(crane, step_m)
+    home_slew = float(crane.home[0])
+    if _slew_allows(crane, home_slew + math.pi) or _slew_allows(crane, home_slew - math.pi):
+        for i, line in enumerate(lines):
+            ax_side.fill(-line[:, 0], line[:, 1], color=MIRROR_COLOR, zorder=0,
+                         label="reachable after slewing 180 deg" if i == 0 else None)
+            ax_side.plot(-line[:, 0], line[:, 1], color="#3182bd", linewidth=0.8, linestyle="--", zorder=0)
+    for i, line in enumerate(lines):
+        ax_side.fill(line[:, 0], line[:, 1], color=ENVELOPE_COLOR, alpha=0.8, zorder=0,
+                     label="reachable at the home slew angle" if i == 0 else None)
         ax_side.plot(line[:, 0], line[:, 1], color="#3182bd", linewidth=1.0, zorder=1)
     draw_crane(crane, crane.home, ax_side, None, envelope=False, color=COLORS[0], label="home")
+    ax_side.set_title("side view: vertical plane through the slew axis, every slew angle")
     inner, outer = _horizontal_reach(crane, step_m)
     angle = np.linspace(0.0, 2.0 * math.pi, 361)
     ring_x = np.concatenate([outer * np.cos(angle), inner * np.cos(angle[::-1])])
@@ -247,7 +256,23 @@ def plot_workspace(crane: Crane, path: str | Path, *, step_m: float = 0.05, dpi:
     low, high = workspace.reach_limits(crane)
     fig.suptitle(f"{crane.name}: reach envelope of the boom tip [m] "
                  f"(distance from the inner-boom pivot {low:.2f} m to {high:.2f} m)")
-    return save_figure(fig, path, dpi=dpi)
+    return fig
+
+
+def _slew_allows(crane: Crane, angle: float) -> bool:
+    """Whether some turn of ``angle`` [rad] (plus a multiple of 360 deg) lies in the slew window."""
+    lo, hi = float(crane.limits.lower[0]), float(crane.limits.upper[0])
+    turn = lo + (angle - lo) % (2.0 * math.pi)
+    return turn <= hi
+
+
+def plot_workspace(crane: Crane, path: str | Path, *, step_m: float = 0.05, dpi: int = 150) -> Path:
+    """Draw the exact reach envelope of the boom tip (:func:`workspace_figure`) and save it.
+
+    Raises:
+        ModelFileError: If the file cannot be written.
+    """
+    return save_figure(workspace_figure(crane, step_m=step_m), path, dpi=dpi)
 
 
 def _horizontal_reach(crane: Crane, step_m: float) -> tuple[float, float]:

@@ -146,7 +146,7 @@ def test_plot_writes_a_png(tmp_path: Path) -> None:
     out = tmp_path / "crane.png"
     result = run("plot", "--theta", "30", "-45", "60", "--d", "4", "1", "1", "0", "-o", str(out))
     assert result.exit_code == 0, result.output
-    assert result.stdout.strip() == f"wrote {out}"
+    assert result.stdout.strip() == f"Wrote {out}"
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     from matplotlib.image import imread
 

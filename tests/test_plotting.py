@@ -101,3 +101,31 @@ def test_plot_workspace_writes_a_png(crane: robocrane.Crane, tmp_path: Path) -> 
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     with pytest.raises(ModelFileError):
         plot_workspace(crane, tmp_path / "missing" / "ws.png")
+
+
+def test_workspace_side_view_is_the_envelope_over_every_slew_angle_issue_14(crane: robocrane.Crane) -> None:
+    from matplotlib.path import Path as PolygonPath
+
+    from robocrane.plotting import workspace_figure
+
+    ax_side = workspace_figure(crane, step_m=0.05).axes[0]
+    polygons = [PolygonPath(patch.get_xy()) for patch in ax_side.patches]
+    assert "every slew angle" in ax_side.get_title()
+    labels = ax_side.get_legend_handles_labels()[1]
+    assert "reachable at the home slew angle" in labels and "reachable after slewing 180 deg" in labels
+    # Independent reference: the exact 3-D test on points of the drawn plane (slew 0: R along x).
+    rng = np.random.default_rng(14)
+    r = rng.uniform(-20.0, 20.0, 4000)
+    z = rng.uniform(-17.0, 23.0, 4000)
+    reference = crane.reachable(np.stack([r, np.zeros_like(r), z], axis=-1))
+    drawn = np.zeros(r.size, dtype=bool)
+    for polygon in polygons:
+        drawn |= polygon.contains_points(np.stack([r, z], axis=-1))
+    # Points within 2 cm of a boundary may fall either side of the sampled polylines.
+    near = np.zeros(r.size, dtype=bool)
+    for dr, dz in ((0.02, 0.0), (-0.02, 0.0), (0.0, 0.02), (0.0, -0.02)):
+        near |= crane.reachable(np.stack([r + dr, np.zeros_like(r), z + dz], axis=-1)) != reference
+    assert reference.sum() > 1000
+    assert np.array_equal(drawn[~near], reference[~near])
+    assert crane.reachable([-14.0, 0.0, 0.0])  # reached by slewing 180 deg, not at slew 0 (the issue's case)
+    assert any(polygon.contains_point((-14.0, 0.0)) for polygon in polygons)

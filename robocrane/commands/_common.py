@@ -15,6 +15,7 @@ the group in :mod:`robocrane.cli` prints either as one line and exits 2.
 
 from __future__ import annotations
 
+import errno
 import json
 import math
 from collections.abc import Callable, Sequence
@@ -122,14 +123,21 @@ def numbers_callback(ctx: click.Context, param: click.Parameter, value: Any) -> 
 
 
 # -- output ----------------------------------------------------------------------------------
+class _PipeConsole(Console):
+    """A rich console that lets a closed pipe reach the group in robocrane.cli (rich would exit 1 itself)."""
+
+    def on_broken_pipe(self) -> None:
+        raise BrokenPipeError(errno.EPIPE, "Broken pipe")
+
+
 def stdout_console() -> Console:
     """A rich console on the current stdout (created per call, so click's test runner captures it)."""
-    return Console(highlight=False, markup=False, soft_wrap=False)
+    return _PipeConsole(highlight=False, markup=False, soft_wrap=False)
 
 
 def stderr_console() -> Console:
     """A rich console on the current stderr (progress bars, notes that must not mix with the output)."""
-    return Console(stderr=True, highlight=False, markup=False)
+    return _PipeConsole(stderr=True, highlight=False, markup=False)
 
 
 def simple_table(*columns: str, left: int = 1, show_header: bool = True) -> Table:

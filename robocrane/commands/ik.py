@@ -7,14 +7,17 @@ and extensions are metres; ``--json`` output is SI.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import math
+import sys
 import time
 from pathlib import Path
 
 import click
 import numpy as np
 
+from robocrane._files import open_output
 from robocrane.commands._common import (
     EXIT_FAILURE,
     crane_option,
@@ -135,7 +138,7 @@ def read_targets_csv(path: Path) -> np.ndarray:
     """
     points: list[tuple[float, ...]] = []
     try:
-        with path.open(newline="") as handle:
+        with path.open(newline="", encoding="utf-8-sig") as handle:  # -sig: Excel's byte-order mark
             reader = csv.reader(handle)
             header = next((row for row in reader if any(cell.strip() for cell in row)), None)
             if header is None:
@@ -174,26 +177,20 @@ def _csv_number(cell: str, path: Path, line: int, column: str) -> float:
 
 def _ik_batch(crane: Crane, batch: Path, output: Path | None, method: str, q0: list[float] | None) -> None:
     points = read_targets_csv(batch)
-    destination = "-" if output is None else str(output)
-    name = "stdout" if destination == "-" else destination
-    try:
-        handle = click.open_file(destination, "w")  # opened before solving: a bad path fails fast
-    except OSError as exc:
-        raise click.ClickException(f"cannot write {name}: {exc.strerror}") from exc
-    with handle:
+    to_stdout = output is None or str(output) == "-"
+    # The file is opened (as a temporary beside it) before solving, so a bad path fails fast; it replaces
+    # the old file only once complete (issue 14: Ctrl-C during a long write used to leave half a file).
+    with contextlib.nullcontext(sys.stdout) if to_stdout else open_output(output, "the solutions", newline="") as handle:
         q, success, error, reasons = _solve_in_blocks(crane, points, method, q0)
         units = ["m" if kind == "prismatic" else "rad" for kind in crane.joint_kinds]
         writer = csv.writer(handle, lineterminator="\n")
-        try:
-            writer.writerow(["x", "y", "z", "success", "position_error",
-                             *(f"{n}_{u}" for n, u in zip(crane.joint_names, units, strict=True)), "reason"])
-            for i in range(len(points)):
-                writer.writerow([*map(repr, points[i].tolist()), "true" if success[i] else "false",
-                                 repr(float(error[i])), *map(repr, q[i].tolist()), reasons[i]])
-        except OSError as exc:
-            raise click.ClickException(f"cannot write {name}: {exc.strerror}") from exc
+        writer.writerow(["x", "y", "z", "success", "position_error",
+                         *(f"{n}_{u}" for n, u in zip(crane.joint_names, units, strict=True)), "reason"])
+        for i in range(len(points)):
+            writer.writerow([*map(repr, points[i].tolist()), "true" if success[i] else "false",
+                             repr(float(error[i])), *map(repr, q[i].tolist()), reasons[i]])
     solved = int(success.sum())
-    where = "" if destination == "-" else f"; wrote {destination}"
+    where = "" if to_stdout else f"; wrote {output}"
     click.echo(f"Solved {solved} of {len(points)} targets with {method}{where}", err=True)
     if solved < len(points):
         raise click.exceptions.Exit(EXIT_FAILURE)
@@ -221,10 +218,12 @@ def _solve_in_blocks(crane: Crane, points: np.ndarray, method: str,
               help="Image file to write (.png, .svg or .pdf).")
 @crane_option
 def workspace(output: Path, crane: Crane) -> None:
-    """Draw the reach envelope of the boom tip: side view (r, z) and top view.
+    """Draw the reach envelope of the boom tip over every slew angle: side view (R, z) and top view.
 
-    The side view fills the exact boundary of the reachable (signed radius, height) region; the top
-    view shades the horizontal reach. The crane is drawn at home for scale.
+    The side view is the vertical plane through the slew axis: it fills the exact region reached at
+    the home slew angle (R > 0 in front of the slew axis, R < 0 over the top) and, lighter, the region
+    reached after slewing 180 degrees. The top view shades the horizontal reach. The crane is drawn at
+    home for scale.
 
     \b
     Example:   robocrane workspace -o workspace.png

@@ -130,4 +130,4 @@ def plot(theta: tuple[float, ...], d: tuple[float, ...] | None, radians: bool, o
     from robocrane.plotting import plot_crane
 
     path = plot_crane(crane, q, output)
-    click.echo(f"wrote {path}")
+    click.echo(f"Wrote {path}")

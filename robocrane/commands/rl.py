@@ -244,4 +244,4 @@ def plot_training_command(runs: tuple[Path, ...], image: Path, labels: tuple[str
         raise InvalidInputError(f"got {len(labels)} --label values for {len(runs)} runs; give one per run or none")
     data = [read_run(path) for path in runs]
     written = plot_training(data, image, labels or None, smooth)
-    click.echo(f"wrote {written} ({len(data)} runs)")
+    click.echo(f"Wrote {written} ({len(data)} run{'' if len(data) == 1 else 's'})")

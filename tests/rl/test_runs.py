@@ -85,7 +85,7 @@ def test_plot_training_cli_writes_figure8(run_dir, tmp_path):
     result = CliRunner().invoke(cli, ["plot-training", str(folder), str(folder), "-o", str(out), "--label", "a",
                                       "--label", "b"])
     assert result.exit_code == 0, result.output
-    assert result.output == f"wrote {out} (2 runs)\n"
+    assert result.output == f"Wrote {out} (2 runs)\n"
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     bad = CliRunner().invoke(cli, ["plot-training", str(folder), "-o", str(out), "--label", "a", "--label", "b"])
     assert bad.exit_code == 2 and "got 2 --label values for 1 runs" in bad.output
