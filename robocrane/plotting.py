@@ -144,9 +144,9 @@ def draw_envelope(crane: Crane, ax_side: Axes | None, ax_top: Axes | None = None
     """Draw the reachable region of the boom tip faintly behind the crane.
 
     The side view shows the workspace cut by the vertical plane of the slew angle ``slew`` [rad]: the
-    points of that plane the tip reaches at some slew angle (``crane.reachable`` on a 0.1 m grid); the top view shows the circle of greatest horizontal reach.
-    When the workspace test is unavailable, sampled FK of configurations within the limits is drawn
-    instead.
+    points of that plane the tip reaches at some slew angle (``crane.reachable`` on a 0.1 m grid); the
+    top view shows the circle of greatest horizontal reach. When the workspace test is unavailable,
+    sampled FK of configurations within the limits is drawn instead.
     """
     reach = crane.l3 + crane.extension_range[1]
     r = np.arange(-reach - 0.5, reach + 0.5, GRID_STEP_M)

@@ -64,7 +64,7 @@ def _one(job: tuple[int, str, dict[str, Any], int, int, int, str]) -> str:
     if (folder / "policy.pt").is_file():
         return f"{folder} (kept)"
     settings = RunSettings(case=case, steps=steps, seed=seed, preset=name, eval_every=eval_every)
-    summary = run_training(settings, PPOConfig.from_dict(config), folder)
+    summary = run_training(settings, PPOConfig.from_dict(config), folder, force=True)  # restart an unfinished run
     return f"{folder}: {summary.global_step} steps, {summary.train_time_s:.0f} s"
 
 

@@ -40,7 +40,7 @@ def _train_case(job: tuple[int, int, int, str, float]) -> dict[str, Any]:
     from robocrane.rl.runs import RunSettings, env_identity, run_training
 
     settings = RunSettings(case=case, steps=steps, seed=seed, preset=SHIPPED_PRESET, eval_every=50_000)
-    summary = run_training(settings, PPOConfig.preset(SHIPPED_PRESET), Path(work) / f"case{case}")
+    summary = run_training(settings, PPOConfig.preset(SHIPPED_PRESET), Path(work) / f"case{case}", force=True)
     policy = load_checkpoint(Path(work) / f"case{case}" / "policy.pt").policy
     result = evaluate(policy, case, episodes=100, seed=HELDOUT_SEED)
     row = {"case": case, "steps": summary.global_step, "train_time_s": round(summary.train_time_s, 1),

@@ -34,6 +34,8 @@ F = TypeVar("F", bound=Callable[..., Any])
 
 #: Exit code of a valid request that could not be met (as ``robocrane.cli.EXIT_FAILURE``).
 EXIT_FAILURE = 1
+#: Numbers at least this large [any unit] are printed in exponent form.
+LARGE = 1e9
 
 
 # -- option decorators -----------------------------------------------------------------------
@@ -92,6 +94,8 @@ def parse_number(text: str, what: str) -> float:
         click.BadParameter: On text, NaN or infinity, or an option where a number belongs.
     """
     try:
+        if "_" in text:  # float() reads "1_0" as 10, a typo more likely than a digit separator
+            raise ValueError(text)
         value = float(text)
     except ValueError:
         if text.startswith("-") and len(text) > 1:
@@ -181,8 +185,11 @@ def print_json(value: Any) -> None:
 
 
 def fmt_float(value: float, digits: int = 6) -> str:
-    """``value`` with ``digits`` decimals, never printing "-0.000000"."""
-    text = f"{value:.{digits}f}"
+    """``value`` with ``digits`` decimals, never printing "-0.000000"; from 1e9 on in exponent form (1.000000e+308).
+
+    A fixed-point 1e308 would print 309 digits (``fk --no-limits --d 1e308 ...``, issue 14).
+    """
+    text = f"{value:.{digits}e}" if abs(value) >= LARGE else f"{value:.{digits}f}"
     return text[1:] if text.startswith("-") and float(text) == 0.0 else text
 
 

@@ -54,12 +54,13 @@ def check_command(case: int | None, seed: int, steps: int, as_json: bool) -> Non
     if as_json:
         print_json(rows)
     else:
-        table = simple_table("Case", "check_env", "Warnings", "Rollout steps", "Episodes", "Return", "Pool")
+        table = simple_table("Case", "check_env", "Warnings", "Steps", "Episodes", "Return", "Pool/drawn")
         for r in rows:
             table.add_row(str(r["case"]), "passed" if r["passed"] else "FAILED", str(len(r["warnings"])),
                           str(r["steps"]), str(r["episodes"]), f"{r['return']:.2f}",
-                          f"{r['pool_size']} of {r['pool_drawn']} drawn")
-        print_table(table, "robocrane/CraneLift-v1")
+                          f"{r['pool_size']}/{r['pool_drawn']}")
+        print_table(table, "robocrane/CraneLift-v1 (steps, episodes and return of the seeded random rollout; "
+                           "scenario pool: kept of drawn)")
     failed = [r for r in rows if not r["passed"]]
     for r in failed:
         for text in r["warnings"]:

@@ -13,6 +13,7 @@ import math
 import sys
 import time
 from pathlib import Path
+from typing import IO
 
 import click
 import numpy as np
@@ -167,6 +168,8 @@ def read_targets_csv(path: Path) -> np.ndarray:
 
 def _csv_number(cell: str, path: Path, line: int, column: str) -> float:
     try:
+        if "_" in cell:  # float() reads "1_0" as 10
+            raise ValueError(cell)
         value = float(cell)
     except ValueError:
         raise InvalidInputError(f"{path} line {line}, column {column}: {cell.strip()!r} is not a number") from None
@@ -178,9 +181,14 @@ def _csv_number(cell: str, path: Path, line: int, column: str) -> float:
 def _ik_batch(crane: Crane, batch: Path, output: Path | None, method: str, q0: list[float] | None) -> None:
     points = read_targets_csv(batch)
     to_stdout = output is None or str(output) == "-"
+    sink: contextlib.AbstractContextManager[IO[str]]
     # The file is opened (as a temporary beside it) before solving, so a bad path fails fast; it replaces
     # the old file only once complete (issue 14: Ctrl-C during a long write used to leave half a file).
-    with contextlib.nullcontext(sys.stdout) if to_stdout else open_output(output, "the solutions", newline="") as handle:
+    if output is None or to_stdout:
+        sink = contextlib.nullcontext(sys.stdout)
+    else:
+        sink = open_output(output, "the solutions", newline="")
+    with sink as handle:
         q, success, error, reasons = _solve_in_blocks(crane, points, method, q0)
         units = ["m" if kind == "prismatic" else "rad" for kind in crane.joint_kinds]
         writer = csv.writer(handle, lineterminator="\n")

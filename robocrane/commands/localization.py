@@ -85,7 +85,8 @@ def pick(site_path: Path, setup_id: int, bbox: tuple[float, ...], z: float, clea
                     "point_site": plan.point_site, "approach_site": plan.approach_site,
                     "target_crane": plan.target_crane, "joint_names": list(site.crane.joint_names), "q": plan.q,
                     "tip_site": plan.tip_site, "position_error": plan.ik.position_error, "method": plan.ik.method,
-                    "in_zone": plan.in_zone, "reason": plan.reason, "reachable_setups": list(plan.reachable_setups)})
+                    "in_zone": plan.in_zone, "reason": plan.reason, "reachable_setups": list(plan.reachable_setups),
+                    "nearest_crane": plan.nearest_crane, "nearest_site": plan.nearest_site})
     else:
         _print_plan(site.crane, plan)
     if not plan.in_zone:
@@ -101,6 +102,9 @@ def _print_plan(crane: Crane, plan: PickPlan) -> None:
     summary.add_row("container point, site [m]", fmt_point(plan.point_site, 3))
     summary.add_row("approach point, site [m]", fmt_point(plan.approach_site, 3))
     summary.add_row("boom-tip target, crane [m]", fmt_point(plan.target_crane, 3))
+    if plan.nearest_site is not None and plan.nearest_crane is not None:
+        summary.add_row("nearest reachable, site [m]", fmt_point(plan.nearest_site, 3))
+        summary.add_row("nearest reachable, crane [m]", fmt_point(plan.nearest_crane, 3))
     summary.add_row("method", plan.ik.method)
     summary.add_row("position error [m]", f"{plan.ik.position_error:.3g}")
     print_table(summary, f"Pick from setup {plan.setup_id}")

@@ -75,6 +75,7 @@ def _parse_overrides(items: tuple[str, ...]) -> dict[str, Any]:
 @click.option("-o", "--out", "out_dir", type=click.Path(file_okay=False, path_type=Path), required=True,
               help="Run folder: run.json, history.json, checkpoint.pt, policy.pt.")
 @click.option("--resume", is_flag=True, help="Continue the run in --out from its checkpoint.")
+@click.option("--force", is_flag=True, help="Replace the run in --out (its files are deleted first).")
 @click.option("--eval-every", type=click.IntRange(min=0), default=20_000, show_default=True,
               help="Steps between evaluations on the fixed held-out scenario set (0: only at the end).")
 @click.option("--eval-episodes", type=click.IntRange(min=1), default=100, show_default=True,
@@ -84,13 +85,15 @@ def _parse_overrides(items: tuple[str, ...]) -> dict[str, Any]:
 @click.option("--stop-at", type=click.FloatRange(0, 1), default=None,
               help="Stop once a held-out evaluation reaches this success ratio.")
 def train_command(case: int, steps: int, preset: str, overrides: tuple[str, ...], seed: int, out_dir: Path,
-                  resume: bool, eval_every: int, eval_episodes: int, checkpoint_every: int,
+                  resume: bool, force: bool, eval_every: int, eval_episodes: int, checkpoint_every: int,
                   stop_at: float | None) -> None:
     """Train a lifting policy with PPO / PPO-I on one case.
 
     Shows a progress bar (steps/s, training success, return), evaluates the deterministic policy
     on a fixed held-out scenario set every --eval-every steps, and writes checkpoints to --out;
-    --resume continues an interrupted run.
+    --resume continues an interrupted run. A folder that holds a run is refused (exit 2) unless
+    --resume or --force is given. Ctrl-C stops the run (exit 130); --resume continues it from its last
+    checkpoint.
 
     \b
     Example:   robocrane train --case 1 --steps 300000 --preset default --seed 0 -o runs/case1
@@ -102,24 +105,31 @@ def train_command(case: int, steps: int, preset: str, overrides: tuple[str, ...]
     config = PPOConfig.preset(preset).replace(**_parse_overrides(overrides))
     settings = RunSettings(case=case, steps=steps, seed=seed, preset=preset, eval_every=eval_every,
                            eval_episodes=eval_episodes, checkpoint_every=checkpoint_every, stop_success=stop_at)
-    last_eval = {"success": math.nan}
+    last = {"held": "at the end" if eval_every == 0 else "-", "step": 0}
     bar = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-                   TextColumn("{task.fields[sps]:>6.0f} steps/s  train success {task.fields[success]:.2f}  "
-                              "return {task.fields[ret]:7.2f}  held-out {task.fields[held]:.2f}"),
+                   TextColumn("{task.fields[sps]:>6.0f} steps/s  train success {task.fields[success]}  "
+                              "return {task.fields[ret]:>7}  held-out {task.fields[held]}"),
                    console=stderr_console(), transient=False)
-    task = bar.add_task(f"case {case} {preset}", total=steps, sps=0.0, success=math.nan, ret=math.nan, held=math.nan)
+    task = bar.add_task(f"case {case} {preset}", total=steps, sps=0.0, success="-", ret="-", held=last["held"])
 
     def progress(trainer: Any, entry: dict[str, Any] | None) -> None:
         bar.start()  # at the first update: an error before training (a folder, a resume) prints only itself
         record = trainer.history[-1]
         if entry is not None:
-            last_eval["success"] = entry["success"]
-        bar.update(task, completed=min(trainer.global_step, steps), success=record.success,
-                   ret=record.episode_return, held=last_eval["success"],
+            last["held"] = _or_dash(entry["success"], 2)
+        last["step"] = trainer.global_step
+        bar.update(task, completed=min(trainer.global_step, steps), success=_or_dash(record.success, 2),
+                   ret=_or_dash(record.episode_return, 2), held=last["held"],
                    sps=trainer.global_step / max(record.train_time_s, 1e-9))
 
     try:
-        summary = run_training(settings, config, out_dir, resume=resume, progress=progress)
+        summary = run_training(settings, config, out_dir, resume=resume, progress=progress, force=force)
+    except KeyboardInterrupt:
+        bar.live.transient = True  # the one line below replaces the bar
+        then = ("continue it from its last checkpoint with --resume" if (out_dir / "checkpoint.pt").is_file()
+                else "it stopped before its first checkpoint, so --resume has nothing to continue")
+        raise KeyboardInterrupt(f"training stopped at step {last['step']} of {steps}; the run is in {out_dir}: "
+                                f"{then}") from None
     finally:
         if bar.live.is_started:
             bar.stop()
@@ -129,6 +139,16 @@ def train_command(case: int, steps: int, preset: str, overrides: tuple[str, ...]
         table.add_row(str(summary.global_step), f"{summary.train_time_s:.1f}", f"{f.success:.2f}", f"{f.xi_ac:.2f}",
                       f"{f.collision:.2f}", f"{f.working_space:.2f}", f"{f.timeout:.2f}")
     print_table(table, f"Held-out evaluation ({settings.eval_episodes} scenarios); policy: {out_dir / 'policy.pt'}")
+
+
+def _warn_case_mismatch(policy: Any, checkpoint: Path, cases: tuple[int, ...]) -> None:
+    """Warn on stderr when ``checkpoint`` records a training case other than some of ``cases`` (issue 14)."""
+    trained = policy.meta.get("case")
+    others = [c for c in cases if trained is not None and c != trained]
+    if others:
+        click.echo(f"Warning: {checkpoint} was trained on case {trained}, not case "
+                   f"{', '.join(str(c) for c in others)}: its figures there are not the paper's comparison "
+                   f"(Table 6 has one policy per case)", err=True)
 
 
 # -- evaluate ----------------------------------------------------------------------------------
@@ -163,6 +183,8 @@ def evaluate_command(case: int | None, all_cases: bool, checkpoint: Path | None,
         raise click.BadParameter("give either --case or --all, not both", param_hint="--case")
     cases = CASES if case is None else (case,)
     fixed = None if checkpoint is None else load_policy(checkpoint, expected_env=env_identity())
+    if fixed is not None and checkpoint is not None:
+        _warn_case_mismatch(fixed, checkpoint, cases)
     results = []
     for c in cases:
         policy = fixed if fixed is not None else shipped_policy(c)
@@ -190,10 +212,13 @@ def evaluate_command(case: int | None, all_cases: bool, checkpoint: Path | None,
               help="Draw the lift (top and side view) to this image (.png, .svg or .pdf).")
 @json_option
 def lift_command(case: int, seed: int, checkpoint: Path | None, image: Path | None, as_json: bool) -> None:
-    """Run the policy on one scenario and print the joint commands step by step.
+    """Run the policy on one scenario and print the hook path and joint configurations step by step.
 
-    The pick-up position is given by the scenario (no detection). Each row is one command the
-    crane executes: the boom-tip target and the joint configuration reached.
+    The pick-up position is given by the scenario (no detection). Each row is one step of the
+    environment: the hook position after the policy's move and a joint configuration that holds the
+    hook there, solved for that position alone. Rows are not yet a motion the crane can execute:
+    between two rows the joints may jump (steps 4 to 5 of --case 2 --seed 3 slew 193.6 degrees
+    while the hook moves 0.9 m).
 
     \b
     Example:   robocrane lift --case 2 --seed 3 -o lift.png
@@ -206,21 +231,33 @@ def lift_command(case: int, seed: int, checkpoint: Path | None, image: Path | No
     from robocrane.rl.shipped import shipped_policy
 
     policy = shipped_policy(case) if checkpoint is None else load_policy(checkpoint, expected_env=env_identity())
+    if checkpoint is not None:
+        _warn_case_mismatch(policy, checkpoint, (case,))
     trajectory = run_lift(policy, case, seed, image)
     if as_json:
         print_json(trajectory.to_dict())
         return
-    table = simple_table("Step", "Hook x y z [m]", "Slew luff fold [deg]", "Telescopes d4-d7 [m]")
-    for i, step in enumerate(trajectory.steps, start=1):
-        q = [float(v) for v in step["q"]]
-        table.add_row(str(i), _fmt(step["hook"], 2), " ".join(f"{math.degrees(v):.1f}" for v in q[:3]), _fmt(q[3:], 2))
+    table = simple_table("Step", "Hook x y z [m]", "Slew luff fold [deg]", "Telescopes d4-d7 [m]", left=0)
+    hooks = _aligned([step["hook"] for step in trajectory.steps], 2)
+    angles = _aligned([[math.degrees(float(v)) for v in step["q"][:3]] for step in trajectory.steps], 1)
+    telescopes = _aligned([step["q"][3:] for step in trajectory.steps], 2)
+    for i, cells in enumerate(zip(hooks, angles, telescopes, strict=True), start=1):
+        table.add_row(str(i), *cells)
     outcome = "reached the target" if trajectory.success else f"failed: {trajectory.outcome}"
     note = f"; drawing: {image}" if image is not None else ""
     print_table(table, f"Case {case}, scenario seed {seed}: {len(trajectory.steps)} steps, {outcome}{note}")
 
 
-def _fmt(values: Any, digits: int) -> str:
-    return " ".join(f"{float(v):.{digits}f}" for v in values)
+def _or_dash(value: float, digits: int) -> str:
+    """``value`` with ``digits`` decimals, or "-" while there is none (NaN: no episode ended yet)."""
+    return "-" if math.isnan(value) else f"{value:.{digits}f}"
+
+
+def _aligned(rows: list[Any], digits: int) -> list[str]:
+    """Rows of numbers as cells of joined values, each value padded to the widest, so they line up."""
+    texts = [[f"{float(v):.{digits}f}" for v in row] for row in rows]
+    width = max((len(t) for row in texts for t in row), default=0)
+    return [" ".join(t.rjust(width) for t in row) for row in texts]
 
 
 # -- plot-training -----------------------------------------------------------------------------

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -47,6 +48,9 @@ class PickPlan:
         in_zone: Whether the localized point lies over the setup's pick-up zone.
         reachable_setups: On failure, the ids of the setup positions whose crane could reach the
             approach point (empty on success, or when none can).
+        nearest_crane: On failure, the reachable boom-tip point nearest to ``target_crane``, in the crane's
+            base frame [m] (None on success).
+        nearest_site: The same point in site coordinates [m] (None on success).
     """
 
     setup_id: int
@@ -59,6 +63,8 @@ class PickPlan:
     tip_site: FloatArray
     in_zone: bool
     reachable_setups: tuple[int, ...] = field(default=())
+    nearest_crane: FloatArray | None = None
+    nearest_site: FloatArray | None = None
 
     @property
     def success(self) -> bool:
@@ -72,15 +78,30 @@ class PickPlan:
 
     @property
     def reason(self) -> str:
-        """Empty on success; otherwise why the pick cannot be made and which setups could make it."""
+        """Empty on success; otherwise why the pick cannot be made and which setups could make it.
+
+        Every point in it names its frame: the IK works in the crane's base frame, so the points of the IK's
+        reason are marked "crane frame" (issue 14: they were printed beside site points unmarked).
+        """
         if self.success:
             return ""
         if self.reachable_setups:
             where = "setup positions " + ", ".join(str(i) for i in self.reachable_setups) + " can reach it"
         else:
             where = "no setup position of the site can reach it"
-        return (f"the approach point {_fmt(self.approach_site)} m (site) is out of reach from setup "
-                f"{self.setup_id}: {self.ik.reason}; {where}")
+        ik_reason = _CRANE_POINT.sub(r"\g<0> (crane frame)", self.ik.reason.rstrip(". "))
+        nearest = ""
+        if self.nearest_site is not None and self.nearest_crane is not None:
+            nearest = (f"; that point is {_fmt(self.nearest_site)} m in the site frame"
+                       if "nearest reachable point" in ik_reason else
+                       f"; the nearest reachable point is {_fmt(self.nearest_site)} m in the site frame, "
+                       f"{_fmt(self.nearest_crane)} m in the crane frame")
+        return (f"the approach point {_fmt(self.approach_site)} m (site frame), {_fmt(self.target_crane)} m in the "
+                f"crane frame, is out of reach from setup {self.setup_id}: {ik_reason}{nearest}; {where}")
+
+
+#: A point as the IK's reasons print it: "(x, y, z) m".
+_CRANE_POINT = re.compile(r"\((?:\s*[-+0-9.eE]+\s*,){2}\s*[-+0-9.eE]+\s*\) m\b")
 
 
 def _fmt(point: FloatArray) -> str:
@@ -128,8 +149,12 @@ def plan_pick(site: Site, setup_id: int, bbox: Any, z: float, clearance: float =
     target_crane = setup.crane_from_site(approach_site)
     result = crane.ik(target_crane, method=method, q0=q0, **ik_options)
     reachable: tuple[int, ...] = ()
+    nearest_crane = nearest_site = None
     if not result.success:
         reachable = site.reachable_setups(approach_site, crane)
+        nearest_crane = crane.nearest_reachable(target_crane)
+        nearest_site = setup.site_from_crane(nearest_crane)
     return PickPlan(setup_id=setup_id, bbox=box, pixel=pixel, point_site=point_site, approach_site=approach_site,
                     target_crane=target_crane, ik=result, tip_site=setup.site_from_crane(crane.position(result.q)),
-                    in_zone=bool(setup.zone.contains(point_site)), reachable_setups=reachable)
+                    in_zone=bool(setup.zone.contains(point_site)), reachable_setups=reachable,
+                    nearest_crane=nearest_crane, nearest_site=nearest_site)

@@ -27,6 +27,8 @@ from robocrane.rl.ppo import PPOTrainer, UpdateRecord, train
 
 __all__ = ["RunSettings", "RunSummary", "env_identity", "run_training"]
 
+#: The files of a run folder (what ``--force`` replaces).
+RUN_FILES = ("run.json", "history.json", "checkpoint.pt", "policy.pt")
 #: (case, num_envs, seed) -> vector env; default :func:`robocrane.env.make_vec`.
 EnvFn = Callable[[int, int, int], VectorEnv]
 
@@ -95,23 +97,28 @@ def run_training(
     progress: Callable[[PPOTrainer, dict[str, Any] | None], None] | None = None,
     env_fn: EnvFn | None = None,
     env_id: dict[str, Any] | None = None,
+    force: bool = False,
 ) -> RunSummary:
     """Train on one case with periodic held-out evaluation, checkpoints and optional resume.
 
     Args:
         settings: Case, steps, seed and evaluation / checkpoint cadence.
         config: PPO hyperparameters.
-        out_dir: Run folder (created); ``None`` keeps everything in memory.
+        out_dir: Run folder (created); ``None`` keeps everything in memory. A folder that already holds a
+            run is refused unless ``resume`` or ``force`` is given (issue 14: a forgotten ``--resume`` wiped
+            a long run).
         resume: Continue from ``out_dir/checkpoint.pt`` (the run's settings must match).
         progress: Called after every update with the trainer and the evaluation just made (or None).
         env_fn: ``(case, num_envs, seed) -> VectorEnv``; default :func:`robocrane.env.make_vec`.
         env_id: Environment identity stored in checkpoints; default :func:`env_identity`.
+        force: Start a new run in ``out_dir`` even if it holds one: the old run's files are deleted first.
 
     Returns:
         History, evaluations, step count, training time and the final evaluation.
 
     Raises:
-        InvalidInputError: Bad settings, or ``resume`` without a checkpoint / with other settings.
+        InvalidInputError: Bad settings, ``resume`` without a checkpoint / with other settings, ``resume``
+            with ``force``, or a folder holding a run without either.
         ModelFileError: An unreadable checkpoint when resuming.
     """
     make = env_fn or _make_vec
@@ -120,7 +127,7 @@ def run_training(
     )
     folder = None if out_dir is None else Path(out_dir)
     request = {"settings": settings.__dict__, "config": config.to_dict()}
-    state, evals = _prepare(folder, request, resume)
+    state, evals = _prepare(folder, request, resume, force)
     eval_envs = (heldout_vec if env_fn is None else make)(settings.case, settings.eval_episodes, settings.eval_seed)
     next_eval = _next_mark(state["global_step"] if state else 0, settings.eval_every)
     next_ckpt = _next_mark(state["global_step"] if state else 0, settings.checkpoint_every)
@@ -168,14 +175,26 @@ def _next_mark(step: int, every: int) -> int:
     return (step // every + 1) * every if every > 0 else 2**62
 
 
-def _prepare(folder: Path | None, request: dict[str, Any], resume: bool) -> tuple[dict[str, Any] | None, list[Any]]:
-    """Create the run folder (or check it for resume); the trainer state and past evaluations."""
+def _prepare(folder: Path | None, request: dict[str, Any], resume: bool,
+             force: bool) -> tuple[dict[str, Any] | None, list[Any]]:
+    """Create the run folder (or check it for resume); the trainer state and past evaluations.
+
+    Every check comes before anything is written: a refused run leaves the disk as it was.
+    """
+    if resume and force:
+        raise InvalidInputError("give either --resume (continue the run) or --force (replace it), not both")
     if folder is None:
         if resume:
             raise InvalidInputError("resume needs a run folder (-o DIR)")
         return None, []
-    make_folder(folder, "the run folder")
     if not resume:
+        held = [name for name in RUN_FILES if (folder / name).exists()]
+        if held and not force:
+            raise InvalidInputError(f"{str(folder)!r} already holds a training run ({', '.join(held)}): continue it "
+                                    "with --resume, or replace it with --force")
+        make_folder(folder, "the run folder")
+        for name in held:
+            _remove(folder / name)
         write_json(folder / "run.json", request)
         return None, []
     checkpoint = folder / "checkpoint.pt"
@@ -200,6 +219,13 @@ def _prepare(folder: Path | None, request: dict[str, Any], resume: bool) -> tupl
         else []
     )
     return ckpt.trainer, evals
+
+
+def _remove(path: Path) -> None:
+    try:
+        path.unlink()
+    except OSError as exc:
+        raise ModelFileError(f"cannot replace the run: cannot delete {path}: {exc.strerror}") from exc
 
 
 def _save(folder: Path, trainer: PPOTrainer, identity: dict[str, Any], meta: dict[str, Any], evals: list[Any]) -> None:
