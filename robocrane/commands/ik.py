@@ -197,6 +197,7 @@ def _ik_batch(crane: Crane, batch: Path, output: Path | None, method: str, q0: l
         for i in range(len(points)):
             writer.writerow([*map(repr, points[i].tolist()), "true" if success[i] else "false",
                              repr(float(error[i])), *map(repr, q[i].tolist()), reasons[i]])
+        handle.flush()  # a closed or full stdout fails here, before the summary below
     solved = int(success.sum())
     where = "" if to_stdout else f"; wrote {output}"
     click.echo(f"Solved {solved} of {len(points)} targets with {method}{where}", err=True)
@@ -211,7 +212,9 @@ def _solve_in_blocks(crane: Crane, points: np.ndarray, method: str,
 
     block = BATCH_BLOCK.get(method, BATCH_BLOCK_DEFAULT)
     results = []
-    with Progress(console=stderr_console(), transient=True, disable=len(points) < PROGRESS_MIN_ROWS) as progress:
+    console = stderr_console()  # no bar into a file or pipe: rich would leave an empty line there
+    with Progress(console=console, transient=True,
+                  disable=len(points) < PROGRESS_MIN_ROWS or not console.is_terminal) as progress:
         task = progress.add_task(f"IK ({method})", total=len(points))
         for start in range(0, len(points), block):
             results.append(crane.ik_batch(points[start:start + block], method=method, q0=q0))

@@ -93,6 +93,7 @@ def info(as_json: bool, crane: Crane) -> None:
     Angles in degrees and lengths in metres; --json gives the same in SI units ([rad], [m]).
 
     \b
+    Example:   robocrane info --json
     In Python: crane = robocrane.copma510(); crane.chain.links, crane.limits, crane.home
     """
     chain = crane.chain
@@ -155,6 +156,8 @@ def urdf(output: Path | None, check_path: Path | None, as_json: bool, crane: Cra
     do not form one tree, a joint with lower > upper or without limits, a model Pinocchio cannot build.
 
     \b
+    Examples:  robocrane urdf -o crane.urdf
+               robocrane urdf --check crane.urdf
     In Python: crane.to_urdf("crane.urdf")
                robocrane.dh.urdf_check.check_urdf("crane.urdf")
     """

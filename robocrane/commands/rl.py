@@ -105,7 +105,7 @@ def train_command(case: int, steps: int, preset: str, overrides: tuple[str, ...]
     config = PPOConfig.preset(preset).replace(**_parse_overrides(overrides))
     settings = RunSettings(case=case, steps=steps, seed=seed, preset=preset, eval_every=eval_every,
                            eval_episodes=eval_episodes, checkpoint_every=checkpoint_every, stop_success=stop_at)
-    last = {"held": "at the end" if eval_every == 0 else "-", "step": 0}
+    last: dict[str, Any] = {"held": "at the end" if eval_every == 0 else "-", "step": None}
     bar = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                    TextColumn("{task.fields[sps]:>6.0f} steps/s  train success {task.fields[success]}  "
                               "return {task.fields[ret]:>7}  held-out {task.fields[held]}"),
@@ -125,11 +125,11 @@ def train_command(case: int, steps: int, preset: str, overrides: tuple[str, ...]
     try:
         summary = run_training(settings, config, out_dir, resume=resume, progress=progress, force=force)
     except KeyboardInterrupt:
-        bar.live.transient = True  # the one line below replaces the bar
-        then = ("continue it from its last checkpoint with --resume" if (out_dir / "checkpoint.pt").is_file()
-                else "it stopped before its first checkpoint, so --resume has nothing to continue")
-        raise KeyboardInterrupt(f"training stopped at step {last['step']} of {steps}; the run is in {out_dir}: "
-                                f"{then}") from None
+        bar.console.quiet = True  # the one line below replaces the bar (rich would print it, or an empty line)
+        when = "before its first update" if last["step"] is None else f"at step {last['step']} of {steps}"
+        then = (f"--resume continues the run in {out_dir} from its last checkpoint"
+                if (out_dir / "checkpoint.pt").is_file() else "it had no checkpoint yet, so --resume cannot continue it")
+        raise KeyboardInterrupt(f"training stopped {when}; {then}") from None
     finally:
         if bar.live.is_started:
             bar.stop()
