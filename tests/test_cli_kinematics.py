@@ -439,3 +439,54 @@ def test_workspace_writes_an_image(tmp_path: Path) -> None:
     assert result.exit_code == 2 and "Traceback" not in result.output
     assert result.stderr.startswith(f"Error: cannot write the figure to {missing}: ")
     assert len(result.stderr.splitlines()) == 1
+
+
+# -- issue 14 --------------------------------------------------------------------------------
+def test_ik_batch_reads_a_csv_with_a_byte_order_mark_issue_14(tmp_path: Path) -> None:
+    targets = tmp_path / "excel.csv"
+    targets.write_bytes(b"\xef\xbb\xbfx,y,z\r\n6,2,8\r\n")  # Excel's "CSV UTF-8" export
+    result = run("ik", "--batch", str(targets))
+    assert result.exit_code == 0, result.output
+    row = next(csv.DictReader(result.stdout.splitlines()))
+    assert [float(row[c]) for c in "xyz"] == [6.0, 2.0, 8.0] and row["success"] == "true"
+
+
+def test_ik_batch_output_is_atomic_and_one_line_on_failure_issue_14(tmp_path: Path) -> None:
+    targets = _write_targets(tmp_path / "targets.csv", [[6.0, 2.0, 8.0]])
+    old = tmp_path / "out.csv"
+    old.write_text("old\n")
+    blocker = tmp_path / "a-file"
+    blocker.write_text("x")
+    for path, reason in ((blocker / "out.csv", f"{blocker} exists and is not a folder"),
+                         (Path("/dev/full"), "No space left on device")):
+        assert_one_line_error(run("ik", "--batch", str(targets), "-o", str(path)), 2,
+                              f"Error: cannot write the solutions to {path}: {reason}")
+    assert run("ik", "--batch", str(targets), "-o", str(old)).exit_code == 0
+    assert old.read_text().startswith("x,y,z,success") and sorted(p.name for p in tmp_path.iterdir()) == [
+        "a-file", "out.csv", "targets.csv"]
+
+
+def test_underscored_numbers_are_refused_issue_14(tmp_path: Path) -> None:
+    assert_one_line_error(run("fk", "--theta", "1_0", "0", "0"), 2,
+                          "Error: Invalid value for '--theta': value 1 of --theta must be a number, got '1_0' "
+                          "(see 'robocrane fk --help')")
+    targets = _write_targets(tmp_path / "t.csv", [[6.0, 2.0, 8.0]], header="x,y,z")
+    targets.write_text("x,y,z\n6,2,8_0\n")
+    assert_one_line_error(run("ik", "--batch", str(targets)), 2,
+                          f"Error: {targets} line 2, column z: '8_0' is not a number")
+
+
+def test_fk_prints_huge_numbers_in_exponent_form_issue_14() -> None:
+    result = run("fk", "--no-limits", "--theta", "0", "0", "0", "--d", "1e308", "0", "0", "0")
+    assert result.exit_code == 0, result.output
+    z_row = next(r for r in rows(result.stdout) if r[:1] == ["z"])
+    assert z_row[1] == "1.000000e+308" and max(len(line) for line in result.stdout.splitlines()) < 80
+
+
+def test_urdf_is_indented_issue_14(tmp_path: Path) -> None:
+    path = tmp_path / "crane.urdf"
+    assert run("urdf", "-o", str(path)).exit_code == 0
+    lines = path.read_text().splitlines()
+    assert lines[0].startswith("<?xml") and lines[1] == '<robot name="copma510">'
+    assert '  <link name="world"/>' in lines and lines[-1] == "</robot>"
+    assert run("urdf", "--check", str(path)).exit_code == 0

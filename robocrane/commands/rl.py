@@ -128,7 +128,8 @@ def train_command(case: int, steps: int, preset: str, overrides: tuple[str, ...]
         bar.console.quiet = True  # the one line below replaces the bar (rich would print it, or an empty line)
         when = "before its first update" if last["step"] is None else f"at step {last['step']} of {steps}"
         then = (f"--resume continues the run in {out_dir} from its last checkpoint"
-                if (out_dir / "checkpoint.pt").is_file() else "it had no checkpoint yet, so --resume cannot continue it")
+                if (out_dir / "checkpoint.pt").is_file()
+                else "it had no checkpoint yet, so --resume cannot continue it")
         raise KeyboardInterrupt(f"training stopped {when}; {then}") from None
     finally:
         if bar.live.is_started:

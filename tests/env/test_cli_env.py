@@ -17,6 +17,15 @@ def test_env_check_one_case() -> None:
     assert '"passed": true' in result.output and '"warnings": []' in result.output
 
 
+def test_env_check_table_fits_80_columns_issue_14() -> None:
+    result = CliRunner().invoke(cli, ["env", "check", "--case", "1", "--steps", "20"], terminal_width=80)
+    assert result.exit_code == 0, result.output
+    lines = result.stdout.splitlines()
+    row = next(line.split() for line in lines if line.strip().startswith("1 "))
+    assert row[1] == "passed" and row[-1].count("/") == 1  # "kept/drawn" in one cell, not wrapped
+    assert len([line for line in lines if line.strip()]) == 4  # title, header, rule, the one row
+
+
 def test_env_render_writes_an_image(tmp_path: Path) -> None:
     out = tmp_path / "episode.png"
     result = CliRunner().invoke(cli, ["env", "render", "--case", "2", "--seed", "0", "-o", str(out)])

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -85,6 +86,24 @@ def test_out_of_reach_names_the_setups_that_can_reach() -> None:
     plan_far = plan_pick(site, 1, box_around(setup.camera.project(ground)), 0.0, clearance=25.0)
     assert not plan_far.success and plan_far.reachable_setups == ()
     assert "no setup position of the site can reach it" in plan_far.reason
+
+
+@pytest.mark.parametrize("method", ["closed-form", "qp"])
+def test_every_point_of_a_failed_pick_names_its_frame_issue_14(site: Site, method: str) -> None:
+    setup = site.setup(3)
+    plan = plan_pick(site, 3, [600, 320, 700, 400], -30.0, method=method)
+    assert not plan.success and plan.nearest_crane is not None and plan.nearest_site is not None
+    # Independent check of the two frames: the nearest point is the crane's, carried by the setup's base pose.
+    crane = site.crane
+    np.testing.assert_allclose(plan.nearest_crane, crane.nearest_reachable(plan.target_crane))
+    np.testing.assert_allclose(setup.crane_from_site(plan.nearest_site), plan.nearest_crane, atol=1e-9)
+    assert crane.reachable(plan.nearest_crane)
+    points = re.findall(r"\((?:[^()]*?,){2}[^()]*?\) m( \([a-z ]+\)| in the [a-z]+ frame)?", plan.reason)
+    assert len(points) >= 3 and all(points), plan.reason  # every "(x, y, z) m" is followed by its frame
+    site_point = "(" + ", ".join(f"{v:.3f}" for v in plan.nearest_site) + ") m in the site frame"
+    assert site_point in plan.reason and "(site frame)" in plan.reason
+    if method == "closed-form":  # its reason gives the pivot and the nearest point, in the crane's frame
+        assert plan.reason.count("(crane frame)") == 2, plan.reason
 
 
 def test_bad_input(site: Site) -> None:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 
@@ -93,6 +94,47 @@ def test_train_writes_a_run_and_resumes(tmp_path):
     assert [u["global_step"] for u in history["updates"]][-1] == 3072
     other = invoke(*args, "--resume")
     assert other.exit_code == 2 and "the PPO config differs" in other.output
+    kept = {p.name: p.read_bytes() for p in out.iterdir()}
+    forgot = invoke(*args, "--set", "num_envs=8", "--set", "num_steps=64")  # issue 14: --resume forgotten
+    assert forgot.exit_code == 2 and forgot.stderr.splitlines() == [
+        f"Error: '{out}' already holds a training run (run.json, history.json, checkpoint.pt, policy.pt): "
+        "continue it with --resume, or replace it with --force"]
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == kept
+    missing = tmp_path / "missing"
+    refused = invoke(*args[:-1], str(missing), "--resume")
+    assert refused.exit_code == 2 and not missing.exists()
+    replaced = invoke(*args, "--set", "num_envs=8", "--set", "num_steps=64", "--force")
+    assert replaced.exit_code == 0, replaced.output
+    assert json.loads((out / "history.json").read_text())["updates"][-1]["global_step"] == 3072
+    assert "nan" not in replaced.stderr and "held-out 0." in replaced.stderr  # the evaluation at the end
+
+
+def test_evaluate_and_lift_warn_when_the_checkpoint_is_of_another_case_issue_14():
+    from robocrane.rl.shipped import shipped_policy_path
+
+    case1 = str(shipped_policy_path(1))
+    result = invoke("evaluate", "--case", "2", "--episodes", "2", "--checkpoint", case1)
+    assert result.exit_code == 0, result.output
+    assert result.stderr.splitlines() == [
+        f"Warning: {case1} was trained on case 1, not case 2: its figures there are not the paper's comparison "
+        "(Table 6 has one policy per case)"]
+    assert invoke("evaluate", "--case", "1", "--episodes", "2", "--checkpoint", case1).stderr == ""
+    lift = invoke("lift", "--case", "3", "--checkpoint", case1)
+    assert lift.exit_code == 0 and lift.stderr.startswith(f"Warning: {case1} was trained on case 1, not case 3")
+
+
+def test_lift_help_says_what_a_row_is_and_its_columns_line_up_issue_14():
+    help_text = " ".join(invoke("lift", "--help").output.split())
+    assert "Each row is one step of" in help_text and "not yet a motion the crane can execute" in help_text
+    table = invoke("lift", "--case", "2", "--seed", "3")
+    assert table.exit_code == 0
+    body = [line for line in table.stdout.splitlines()[4:] if line.strip()]
+    assert len(body) >= 12
+    # Every number of every row ends at the same column as the number above it.
+    ends = [[m.end() for m in re.finditer(r"-?\d+\.\d+", line)] for line in body]
+    assert all(row == ends[0] for row in ends), table.stdout
+    slews = [float(line.split()[4]) for line in body]
+    assert abs(slews[4] - slews[3]) == pytest.approx(193.6, abs=0.05)  # the jump the help names
 
 
 def test_train_rejects_bad_overrides():

@@ -68,6 +68,34 @@ def test_resume_continues_the_run(tmp_path, env_fn):
         run_training(RunSettings(case=1, steps=4096, seed=5), FAST, folder, resume=True, env_fn=env_fn)
     with pytest.raises(InvalidInputError, match="does not exist"):
         run_training(settings, FAST, tmp_path / "empty", resume=True, env_fn=env_fn)
+    assert not (tmp_path / "empty").exists()  # a refused resume leaves nothing behind (issue 14)
+
+
+def test_a_folder_holding_a_run_is_refused_without_resume_or_force_issue_14(tmp_path, env_fn):
+    folder = tmp_path / "r"
+    settings = RunSettings(case=1, steps=512, eval_every=0, eval_episodes=4)
+    run_training(settings, FAST, folder, env_fn=env_fn)
+    kept = {p.name: p.read_bytes() for p in folder.iterdir()}
+    assert sorted(kept) == ["checkpoint.pt", "history.json", "policy.pt", "run.json"]
+    message = (f"'{folder}' already holds a training run (run.json, history.json, checkpoint.pt, policy.pt): "
+               "continue it with --resume, or replace it with --force")
+    with pytest.raises(InvalidInputError) as refused:
+        run_training(settings, FAST, folder, env_fn=env_fn)
+    assert str(refused.value) == message
+    assert {p.name: p.read_bytes() for p in folder.iterdir()} == kept
+    with pytest.raises(InvalidInputError, match="give either --resume .* or --force .*, not both"):
+        run_training(settings, FAST, folder, resume=True, force=True, env_fn=env_fn)
+    (folder / "policy.pt").unlink()  # an unfinished run must not survive beside a new one
+    replaced = run_training(settings.__class__(case=1, steps=1024, eval_every=0, eval_episodes=4), FAST, folder,
+                            force=True, env_fn=env_fn)
+    assert replaced.global_step == 1024
+    assert read_run(folder)["settings"]["steps"] == 1024
+    assert load_checkpoint(folder / "checkpoint.pt").trainer["global_step"] == 1024
+    assert sorted(p.name for p in folder.iterdir()) == ["checkpoint.pt", "history.json", "policy.pt", "run.json"]
+    (tmp_path / "empty").mkdir()
+    (tmp_path / "empty" / "notes.txt").write_text("mine")
+    run_training(settings, FAST, tmp_path / "empty", env_fn=env_fn)  # a folder without a run is fine
+    assert (tmp_path / "empty" / "notes.txt").read_text() == "mine"
 
 
 def test_read_run_errors(tmp_path):
