@@ -36,7 +36,12 @@ QUICK = {"--steps": "512", "--episodes": "2"}
 QUICK_EXTRA = {("train",): ["--set", "num_envs=8", "--set", "num_steps=64", "--eval-every", "0",
                             "--eval-episodes", "2"],
                ("env", "check"): ["--steps", "20"]}
-OUTPUT_OPTIONS = ("-o", "--output", "--out")
+OUTPUT_OPTIONS = ("-o", "--output", "--out", "--html")
+#: A command with this option serves until Ctrl-C when its example writes no file (robocrane view): the test
+#: sends it SIGINT after SERVE_S seconds, which is how such a command is done.
+SERVE_OPTION, SERVE_S = "--port", 4.0
+#: No example may run longer than this in these tests [s].
+HUNG_S = 300.0
 
 
 def _leaf_commands(group: click.Group, prefix: tuple[str, ...] = ()) -> Iterator[tuple[tuple[str, ...], Any]]:
@@ -86,6 +91,12 @@ def _output(command: click.Command, args: list[str]) -> tuple[int, bool] | None:
     return None
 
 
+def _serves(path: tuple[str, ...], args: list[str]) -> bool:
+    command = dict(COMMANDS)[path]
+    options = {opt for param in command.params if isinstance(param, click.Option) for opt in param.opts}
+    return SERVE_OPTION in options and _output(command, args) is None
+
+
 def test_every_command_shows_an_example_of_itself() -> None:
     missing = [" ".join(path) for path, command in COMMANDS if not _examples(command)]
     assert not missing, f"add an 'Example:' line to the help of: {', '.join(missing)}"
@@ -122,11 +133,28 @@ def workdir(inputs: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Pa
     return tmp_path
 
 
-def _run(args: list[str], stdout: Path | IO[str]) -> tuple[int, str, str]:
-    """Run ``robocrane ARGS`` in this process with stdout on a file (or an open stream): (code, stdout, stderr)."""
+class _Hung(BaseException):
+    """An example ran longer than HUNG_S."""
+
+
+def _alarm(signum: int, frame: Any) -> None:
+    raise _PENDING[0]()
+
+
+_PENDING: list[type[BaseException]] = [_Hung]
+
+
+def _run(args: list[str], stdout: Path | IO[str], ctrl_c_after_s: float | None = None) -> tuple[int, str, str]:
+    """Run ``robocrane ARGS`` in this process with stdout on a file (or an open stream): (code, stdout, stderr).
+
+    With ``ctrl_c_after_s``, Ctrl-C arrives after that many seconds (a KeyboardInterrupt in the main thread).
+    """
     handle = open(stdout, "w") if isinstance(stdout, Path) else stdout  # noqa: SIM115
     error_path = Path(os.environ.get("TMPDIR", "/tmp")) / f"robocrane-test-stderr-{os.getpid()}.txt"
     saved = sys.stdout, sys.stderr
+    previous = signal.signal(signal.SIGALRM, _alarm)
+    _PENDING[0] = _Hung if ctrl_c_after_s is None else KeyboardInterrupt
+    signal.setitimer(signal.ITIMER_REAL, HUNG_S if ctrl_c_after_s is None else ctrl_c_after_s)
     with open(error_path, "w+") as errors:
         sys.stdout, sys.stderr = handle, errors
         try:
@@ -135,6 +163,8 @@ def _run(args: list[str], stdout: Path | IO[str]) -> tuple[int, str, str]:
         except SystemExit as exc:
             code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
         finally:
+            signal.setitimer(signal.ITIMER_REAL, 0.0)
+            signal.signal(signal.SIGALRM, previous)
             sys.stdout, sys.stderr = saved
             try:
                 handle.close()
@@ -155,9 +185,10 @@ def _baseline(path: tuple[str, ...], args: list[str], workdir: Path, *, keep: bo
     """Run the example as it is (it must succeed), once per session unless ``keep`` (then its output stays)."""
     key = (*path, *args)
     if key not in _BASELINES or keep:
-        code, out, err = _run([*path, *args], workdir / "baseline.out")
+        serving = _serves(path, args)
+        code, out, err = _run([*path, *args], workdir / "baseline.out", SERVE_S if serving else None)
         skipped = code != DONE and "pip install" in err
-        assert skipped or code == DONE, err
+        assert skipped or code == (INTERRUPTED if serving else DONE), err
         _BASELINES[key] = (skipped, err.strip() if skipped else out)
         where = _output(dict(COMMANDS)[path], args)
         if where is not None and not keep and not skipped:
@@ -179,7 +210,7 @@ def test_unwritable_stdout_is_one_line_and_exit_2(path: tuple[str, ...], example
                                                   workdir: Path) -> None:
     args = _quick(path, example)
     printed = _baseline(path, args, workdir)
-    code, _, err = _run([*path, *args], open("/dev/full", "w"))  # noqa: SIM115
+    code, _, err = _run([*path, *args], open("/dev/full", "w"), SERVE_S if _serves(path, args) else None)  # noqa: SIM115
     if not printed:  # nothing goes to stdout: nothing to fail
         assert code == DONE, err
         return
@@ -194,7 +225,7 @@ def test_a_closed_pipe_ends_quietly(path: tuple[str, ...], example: tuple[str, .
     printed = _baseline(path, args, workdir)
     read, write = os.pipe()
     os.close(read)  # the reader is gone, as after `| head -1`
-    code, _, err = _run([*path, *args], os.fdopen(write, "w"))
+    code, _, err = _run([*path, *args], os.fdopen(write, "w"), SERVE_S if _serves(path, args) else None)
     assert code == (CLOSED_PIPE if printed else DONE), err
     assert _error_lines(err) == []
 

@@ -88,7 +88,7 @@ def _output(vis: Any, what: str, html: Path | None, port: int) -> None:
 
     if html is not None:
         written = write_html(vis, html)
-        click.echo(f"wrote {written} ({what})")
+        click.echo(f"Wrote {written} ({what})")
         return
     server = serve(vis, port)
     try:

@@ -100,8 +100,8 @@ class PickPlan:
                 f"crane frame, is out of reach from setup {self.setup_id}: {ik_reason}{nearest}; {where}")
 
 
-#: A point as the IK's reasons print it: "(x, y, z) m".
-_CRANE_POINT = re.compile(r"\((?:\s*[-+0-9.eE]+\s*,){2}\s*[-+0-9.eE]+\s*\) m\b")
+#: A point as the IK's reasons print it, "(x, y, z) m", not yet followed by its frame in parentheses.
+_CRANE_POINT = re.compile(r"\((?:\s*[-+0-9.eE]+\s*,){2}\s*[-+0-9.eE]+\s*\) m\b(?! \()")
 
 
 def _fmt(point: FloatArray) -> str:

@@ -118,21 +118,12 @@ def offline_visualizer(title: str = "robocrane view") -> Any:
 
 
 def write_html(vis: Any, path: str | os.PathLike[str]) -> Path:
-    """Write ``vis.static_html()`` to ``path`` through a temporary file, so a failed write keeps the old file.
+    """Write ``vis.static_html()`` to ``path`` atomically, so a failed or interrupted write keeps the old file.
 
     Raises:
         ModelFileError: When the file cannot be written (a missing or read-only folder, a folder in its place).
     """
     page = vis.static_html()
-    target = Path(path)
-    with output_file(target, "the HTML view") as out:
-        if out.is_dir():
-            raise IsADirectoryError(21, "Is a directory", str(out))
-        tmp = out.with_name(f".{out.name}.tmp-{os.getpid()}")
-        try:
-            tmp.write_text(page, encoding="utf-8")
-            os.replace(tmp, out)
-        finally:
-            if tmp.exists():
-                tmp.unlink()
-    return target
+    with output_file(path, "the HTML view") as temporary:
+        temporary.write_text(page, encoding="utf-8")
+    return Path(path)

@@ -57,7 +57,7 @@ def test_configuration_html(tmp_path) -> None:
     out = tmp_path / "crane.html"
     result = run("view", "--theta", "30", "-40", "80", "--d", "5", "1", "1", "0", "--html", str(out))
     assert result.exit_code == 0, result.output
-    assert result.stdout == f"wrote {out} (crane copma510)\n"
+    assert result.stdout == f"Wrote {out} (crane copma510)\n"
     page = out.read_text()
     assert page.startswith("<!DOCTYPE html>") and "MeshCat.Viewer" in page
     assert urls(page) <= {"http://www.w3.org/1999/xhtml"}  # meshcat's script names the XHTML namespace only
@@ -68,7 +68,7 @@ def test_lift_html_and_trajectory(tmp_path) -> None:
     out = tmp_path / "lift.html"
     result = run("view", "--case", "2", "--seed", "3", "--html", str(out))
     assert result.exit_code == 0, result.output
-    assert re.fullmatch(rf"wrote {re.escape(str(out))} \(case 2, seed 3, scripted: \d+ steps, success\)\n",
+    assert re.fullmatch(rf"Wrote {re.escape(str(out))} \(case 2, seed 3, scripted: \d+ steps, success\)\n",
                         result.stdout)
     sent = commands(out.read_text())
     animations = [c for c in sent if c["type"] == "set_animation"]
@@ -81,7 +81,7 @@ def test_lift_html_and_trajectory(tmp_path) -> None:
     traj.write_text(f"{HEADER}\n0,{HOME}\n1.5,0.2,-0.7,0.9,3.6,0.5,0,0\n4,0.6,-0.6,1.0,4.0,1.0,0.5,0\n")
     result = run("view", "--case", "1", "--trajectory", str(traj), "--html", str(out))
     assert result.exit_code == 0, result.output
-    assert result.stdout == f"wrote {out} (case 1, seed 0, trajectory: 2 steps)\n"
+    assert result.stdout == f"Wrote {out} (case 1, seed 0, trajectory: 2 steps)\n"
 
 
 @pytest.mark.parametrize(("args", "message"), [
