@@ -388,6 +388,21 @@ def test_interrupting_env_check_is_one_line(tmp_path: Path) -> None:
     _check_interrupted(code, output)
 
 
+def test_batch_ik_into_head_ends_quietly_issue_14(tmp_path: Path) -> None:
+    rows = "\n".join(f"{6 + (i % 50) * 0.1},2,8" for i in range(5000))  # about 1 MB of CSV: more than a pipe holds
+    (tmp_path / "t.csv").write_text("x,y,z\n" + rows + "\n")
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))}
+    process = subprocess.Popen([sys.executable, "-m", "robocrane", "ik", "--batch", "t.csv"], cwd=tmp_path, env=env,
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert process.stdout is not None and process.stderr is not None
+    head = [process.stdout.readline() for _ in range(2)]  # what `| head -2` reads before it exits
+    process.stdout.close()
+    errors = process.stderr.read()
+    assert process.wait(timeout=120) == CLOSED_PIPE
+    assert head[0].startswith("x,y,z,success") and head[1].startswith("6.0,2.0,8.0,true")
+    assert errors == ""
+
+
 # -- the exit-code table ---------------------------------------------------------------------------
 def test_the_exit_code_table_in_the_docs_is_the_cli_s() -> None:
     import robocrane.cli as cli_module
