@@ -92,10 +92,9 @@ class PickPlan:
         ik_reason = _CRANE_POINT.sub(r"\g<0> (crane frame)", self.ik.reason.rstrip(". "))
         nearest = ""
         if self.nearest_site is not None and self.nearest_crane is not None:
-            nearest = (f"; that point is {_fmt(self.nearest_site)} m in the site frame"
-                       if "nearest reachable point" in ik_reason else
-                       f"; the nearest reachable point is {_fmt(self.nearest_site)} m in the site frame, "
-                       f"{_fmt(self.nearest_crane)} m in the crane frame")
+            nearest = f"; the nearest reachable point is {_fmt(self.nearest_site)} m in the site frame"
+            if "nearest reachable point" not in ik_reason:
+                nearest += f", {_fmt(self.nearest_crane)} m in the crane frame"
         return (f"the approach point {_fmt(self.approach_site)} m (site frame), {_fmt(self.target_crane)} m in the "
                 f"crane frame, is out of reach from setup {self.setup_id}: {ik_reason}{nearest}; {where}")
 
