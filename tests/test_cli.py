@@ -319,7 +319,12 @@ def _interrupt(args: list[str], cwd: Path, ready: Any, target: str = "-", pause:
         time.sleep(0.01)
     time.sleep(settle_s)
     process.send_signal(signal.SIGINT)
-    output, _ = process.communicate(timeout=60)
+    try:
+        output, _ = process.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        output, _ = process.communicate()
+        raise AssertionError(f"still running 60 s after SIGINT; its output: {output}") from None
     return process.returncode, output
 
 
@@ -377,14 +382,15 @@ def test_interrupting_evaluate_is_one_line(tmp_path: Path) -> None:
     pytest.importorskip("torch")
     pytest.importorskip("gymnasium")
     code, output = _interrupt(["evaluate", "--case", "1", "--episodes", "100000"], tmp_path, Path.exists,
-                              target="robocrane.rl.evaluation:evaluate")
+                              target="robocrane.rl.evaluation:evaluate", settle_s=1.5)  # past the envs' setup
     _check_interrupted(code, output)
 
 
 def test_interrupting_env_check_is_one_line(tmp_path: Path) -> None:
     pytest.importorskip("gymnasium")
+    # The longest phase is the rollout: the marker is the first step (check_env's own steps come first).
     code, output = _interrupt(["env", "check", "--case", "1", "--steps", "100000000"], tmp_path, Path.exists,
-                              target="robocrane.env.check:check_case")
+                              target="robocrane.env:CraneLiftEnv.step", settle_s=1.0)
     _check_interrupted(code, output)
 
 
