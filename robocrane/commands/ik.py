@@ -9,9 +9,11 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import io
 import math
 import sys
 import time
+import warnings
 from pathlib import Path
 from typing import IO
 
@@ -34,15 +36,18 @@ from robocrane.commands._common import (
     simple_table,
     stderr_console,
 )
+from robocrane.commands.compiling import compile_notice
 from robocrane.errors import InvalidInputError
+from robocrane.kinematics.backends import BACKENDS
 from robocrane.kinematics.crane import Crane
-from robocrane.kinematics.ik import BACKENDS
 
 #: Rows per ``Crane.ik_batch`` call in ``ik --batch``: the progress bar advances once per block.
-BATCH_BLOCK = {"closed-form": 4096}
+BATCH_BLOCK = {"closed-form": 65536}
 BATCH_BLOCK_DEFAULT = 128
 #: Files with at least this many targets get a progress bar.
 PROGRESS_MIN_ROWS = 1000
+#: Rows formatted at a time when writing the solutions (keeps the strings of one block in memory, not all).
+WRITE_BLOCK = 65536
 
 
 def register(group: click.Group) -> None:
@@ -99,7 +104,8 @@ def ik(target: tuple[str, ...], method: str, q_from: tuple[float, ...] | None, r
 def _ik_single(crane: Crane, point: tuple[float, ...], method: str, q0: list[float] | None, as_json: bool) -> None:
     # Backends import their solvers and build their models on first use (0.3-0.5 s for qp and
     # pinocchio); a solve of the home position first keeps that setup out of the time printed below.
-    crane.ik(crane.position(crane.home), method=method)
+    with compile_notice():
+        crane.ik(crane.position(crane.home), method=method)
     start = time.perf_counter()
     result = crane.ik(point, method=method, q0=q0)
     elapsed_s = time.perf_counter() - start
@@ -109,7 +115,12 @@ def _ik_single(crane: Crane, point: tuple[float, ...], method: str, q0: list[flo
                     "method": result.method, "reason": result.reason, "iterations": result.iterations,
                     "target": list(point), "solve_time_s": elapsed_s, "nearest_reachable": nearest})
     else:
-        title = "Joints" if result.success else "Joints (best configuration found, not a solution)"
+        if result.success:
+            title = "Joints"
+        elif "the returned configuration reaches that point" in result.reason:
+            title = "Joints (reaching the nearest reachable point, not a solution)"
+        else:
+            title = "Joints (best configuration found, not a solution)"
         joints = simple_table("joint", "value", "unit")
         for name, kind, value in zip(crane.joint_names, crane.joint_kinds, result.q.tolist(), strict=True):
             joints.add_row(name, *fmt_joint(value, kind))
@@ -134,9 +145,48 @@ def _ik_single(crane: Crane, point: tuple[float, ...], method: str, q0: list[flo
 def read_targets_csv(path: Path) -> np.ndarray:
     """The ``(N, 3)`` targets [m] of a CSV file whose header names the columns x, y, z (any order).
 
+    A well-formed file is parsed by numpy's C reader; any other is read row by row to name its first error.
+
     Raises:
         InvalidInputError: Naming the line (and column) of the first malformed entry.
     """
+    try:
+        text = path.read_text(encoding="utf-8-sig")  # -sig: Excel's byte-order mark
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InvalidInputError(f"cannot read {path}: {exc}") from exc
+    found = parse_plain_csv(text)
+    return found if found is not None else read_csv_rows(path)
+
+
+def parse_plain_csv(text: str) -> np.ndarray | None:
+    """The ``(N, 3)`` targets of a CSV text without quotes, blanks in numbers or other oddities; None otherwise."""
+    if '"' in text or "_" in text:  # quoted fields, or numbers like 1_0 that float() would take: the row reader
+        return None
+    start = 0
+    while True:  # the header: the first line that is not blank
+        end = text.find("\n", start)
+        line = text[start:] if end < 0 else text[start:end]
+        if line.strip():
+            break
+        if end < 0:
+            return None
+        start = end + 1
+    names = [cell.strip().lower() for cell in line.split(",")]
+    if not {"x", "y", "z"} <= set(names) or end < 0:
+        return None
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # an empty body is a warning of numpy's: the row reader words it
+            values = np.loadtxt(io.StringIO(text[end + 1:]), delimiter=",", ndmin=2, comments=None, dtype=np.float64)
+    except (ValueError, UserWarning):
+        return None
+    if values.shape[1] != len(names) or not np.isfinite(values).all():
+        return None
+    return np.ascontiguousarray(values[:, [names.index(axis) for axis in "xyz"]])
+
+
+def read_csv_rows(path: Path) -> np.ndarray:
+    """:func:`read_targets_csv` row by row, naming the line (and column) of the first malformed entry."""
     points: list[tuple[float, ...]] = []
     try:
         with path.open(newline="", encoding="utf-8-sig") as handle:  # -sig: Excel's byte-order mark
@@ -191,18 +241,31 @@ def _ik_batch(crane: Crane, batch: Path, output: Path | None, method: str, q0: l
     with sink as handle:
         q, success, error, reasons = _solve_in_blocks(crane, points, method, q0)
         units = ["m" if kind == "prismatic" else "rad" for kind in crane.joint_kinds]
-        writer = csv.writer(handle, lineterminator="\n")
-        writer.writerow(["x", "y", "z", "success", "position_error",
-                         *(f"{n}_{u}" for n, u in zip(crane.joint_names, units, strict=True)), "reason"])
-        for i in range(len(points)):
-            writer.writerow([*map(repr, points[i].tolist()), "true" if success[i] else "false",
-                             repr(float(error[i])), *map(repr, q[i].tolist()), reasons[i]])
+        handle.write(",".join(["x", "y", "z", "success", "position_error",
+                               *(f"{n}_{u}" for n, u in zip(crane.joint_names, units, strict=True)), "reason"]))
+        handle.write("\n")
+        for start in range(0, len(points), WRITE_BLOCK):
+            stop = start + WRITE_BLOCK
+            columns = [list(map(repr, column)) for column in points[start:stop].T.tolist()]
+            columns.append(["true" if ok else "false" for ok in success[start:stop].tolist()])
+            columns.append(list(map(repr, error[start:stop].tolist())))
+            columns += [list(map(repr, column)) for column in q[start:stop].T.tolist()]
+            columns.append([csv_field(text) for text in reasons[start:stop]])
+            handle.write("\n".join(map(",".join, zip(*columns, strict=True))))
+            handle.write("\n")
         handle.flush()  # a closed or full stdout fails here, before the summary below
     solved = int(success.sum())
     where = "" if to_stdout else f"; wrote {output}"
     click.echo(f"Solved {solved} of {len(points)} targets with {method}{where}", err=True)
     if solved < len(points):
         raise click.exceptions.Exit(EXIT_FAILURE)
+
+
+def csv_field(text: str) -> str:
+    """``text`` as one CSV field: quoted (quotes doubled) when it holds a comma, a quote or a line break."""
+    if "," in text or '"' in text or "\n" in text or "\r" in text:
+        return '"' + text.replace('"', '""') + '"'
+    return text
 
 
 def _solve_in_blocks(crane: Crane, points: np.ndarray, method: str,
@@ -216,6 +279,8 @@ def _solve_in_blocks(crane: Crane, points: np.ndarray, method: str,
     with Progress(console=console, transient=True,
                   disable=len(points) < PROGRESS_MIN_ROWS or not console.is_terminal) as progress:
         task = progress.add_task(f"IK ({method})", total=len(points))
+        with compile_notice():
+            crane.ik_batch(points[:1], method=method, q0=q0)
         for start in range(0, len(points), block):
             results.append(crane.ik_batch(points[start:start + block], method=method, q0=q0))
             progress.advance(task, len(results[-1]))

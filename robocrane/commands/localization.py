@@ -27,8 +27,9 @@ from robocrane.commands._common import (
     radians_option,
     simple_table,
 )
+from robocrane.commands.compiling import compile_notice
+from robocrane.kinematics.backends import BACKENDS
 from robocrane.kinematics.crane import Crane
-from robocrane.kinematics.ik import BACKENDS
 from robocrane.localization import PickPlan, Site, plan_pick
 
 
@@ -79,7 +80,8 @@ def pick(site_path: Path, setup_id: int, bbox: tuple[float, ...], z: float, clea
     """
     site = Site.from_file(site_path)
     q0 = None if q_from is None else q_si(site.crane, q_from, radians)
-    plan = plan_pick(site, setup_id, bbox, z, clearance=clearance, q0=q0, method=method)
+    with compile_notice():
+        plan = plan_pick(site, setup_id, bbox, z, clearance=clearance, q0=q0, method=method)
     if as_json:
         print_json({"success": plan.success, "setup": plan.setup_id, "bbox": plan.bbox, "pixel": plan.pixel,
                     "point_site": plan.point_site, "approach_site": plan.approach_site,

@@ -23,6 +23,7 @@ from robocrane.kinematics.arguments import (
     start_configuration,
     start_configurations,
 )
+from robocrane.kinematics.backends import BACKENDS
 from robocrane.kinematics.explain import verdict_reason
 from robocrane.kinematics.result import IKBatchResult, IKResult
 
@@ -52,13 +53,6 @@ class IKBackend(Protocol):
         ...
 
 
-#: name -> "module:Class", imported on first use so pinocchio and placo load only when asked for.
-BACKENDS: dict[str, str] = {
-    "closed-form": "robocrane.kinematics.backends.closed_form:ClosedFormBackend",
-    "qp": "robocrane.kinematics.backends.qp:QPBackend",
-    "pinocchio": "robocrane.kinematics.backends.pinocchio:PinocchioBackend",
-    "placo": "robocrane.kinematics.backends.placo:PlacoBackend",
-}
 _instances: dict[str, IKBackend] = {}
 
 
