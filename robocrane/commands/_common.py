@@ -15,6 +15,7 @@ the group in :mod:`robocrane.cli` prints either as one line and exits 2.
 
 from __future__ import annotations
 
+import errno
 import json
 import math
 from collections.abc import Callable, Sequence
@@ -33,6 +34,8 @@ F = TypeVar("F", bound=Callable[..., Any])
 
 #: Exit code of a valid request that could not be met (as ``robocrane.cli.EXIT_FAILURE``).
 EXIT_FAILURE = 1
+#: Numbers at least this large [any unit] are printed in exponent form.
+LARGE = 1e9
 
 
 # -- option decorators -----------------------------------------------------------------------
@@ -91,6 +94,8 @@ def parse_number(text: str, what: str) -> float:
         click.BadParameter: On text, NaN or infinity, or an option where a number belongs.
     """
     try:
+        if "_" in text:  # float() reads "1_0" as 10, a typo more likely than a digit separator
+            raise ValueError(text)
         value = float(text)
     except ValueError:
         if text.startswith("-") and len(text) > 1:
@@ -122,14 +127,21 @@ def numbers_callback(ctx: click.Context, param: click.Parameter, value: Any) -> 
 
 
 # -- output ----------------------------------------------------------------------------------
+class _PipeConsole(Console):
+    """A rich console that lets a closed pipe reach the group in robocrane.cli (rich would exit 1 itself)."""
+
+    def on_broken_pipe(self) -> None:
+        raise BrokenPipeError(errno.EPIPE, "Broken pipe")
+
+
 def stdout_console() -> Console:
     """A rich console on the current stdout (created per call, so click's test runner captures it)."""
-    return Console(highlight=False, markup=False, soft_wrap=False)
+    return _PipeConsole(highlight=False, markup=False, soft_wrap=False)
 
 
 def stderr_console() -> Console:
     """A rich console on the current stderr (progress bars, notes that must not mix with the output)."""
-    return Console(stderr=True, highlight=False, markup=False)
+    return _PipeConsole(stderr=True, highlight=False, markup=False)
 
 
 def simple_table(*columns: str, left: int = 1, show_header: bool = True) -> Table:
@@ -173,8 +185,11 @@ def print_json(value: Any) -> None:
 
 
 def fmt_float(value: float, digits: int = 6) -> str:
-    """``value`` with ``digits`` decimals, never printing "-0.000000"."""
-    text = f"{value:.{digits}f}"
+    """``value`` with ``digits`` decimals, never printing "-0.000000"; from 1e9 on in exponent form (1.000000e+308).
+
+    A fixed-point 1e308 would print 309 digits (``fk --no-limits --d 1e308 ...``, issue 14).
+    """
+    text = f"{value:.{digits}e}" if abs(value) >= LARGE else f"{value:.{digits}f}"
     return text[1:] if text.startswith("-") and float(text) == 0.0 else text
 
 
