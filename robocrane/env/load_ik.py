@@ -31,7 +31,17 @@ import numpy as np
 from numba import njit
 
 from robocrane.env.world import boom_distance, tip_in_crane
-from robocrane.kinematics.closed_form import ANY, NEAREST, SEQUENTIAL, complete, feasible, slew, solve, telescope
+from robocrane.kinematics.closed_form import (
+    ANY,
+    NEAREST,
+    SEQUENTIAL,
+    complete,
+    feasible,
+    slew,
+    solve,
+    telescope,
+    unpack,
+)
 
 __all__ = ["candidate_order", "move", "moves"]
 
@@ -57,11 +67,11 @@ def candidate_order(grid, n, t2_0, order):
 
 
 @njit(cache=True)
-def move(g, world, setup, hx, hy, hz, q0, out, work):
+def move(k, world, setup, hx, hy, hz, q0, out, work):
     """Configuration for the hook at (hx, hy, hz) [m, site] from ``q0`` (7,), written into ``out`` (7,).
 
-    ``g`` is the crane's geometry value (``crane.geometry``), ``work`` scratch space of at least
-    ``world.n_grid + 7`` floats.
+    ``k`` is the crane's geometry as the kinematics kernels read it (``closed_form.unpack(crane.geometry)``),
+    ``work`` scratch space of at least ``world.n_grid + 7`` floats.
 
     Returns:
         ``(ok, boom_distance)``: ``ok`` False when the crane cannot reach the tip within its limits (the
@@ -70,15 +80,15 @@ def move(g, world, setup, hx, hy, hz, q0, out, work):
     """
     w = world[0]
     x, y, z = tip_in_crane(setup, w.rope_length, hx, hy, hz)
-    if not solve(g, x, y, z, q0, NEAREST, 0.0, ANY, SEQUENTIAL, out):
+    if not solve(k, x, y, z, q0, NEAREST, 0.0, ANY, SEQUENTIAL, out):
         return False, math.inf
-    dist = boom_distance(g, world, setup, out, hx, hy, hz)
+    dist = boom_distance(k, world, setup, out, hx, hy, hz)
     if dist > 0.0 or not w.clear_booms:
         return True, dist
     t1 = out[0]
     p_r = x * math.cos(t1) + y * math.sin(t1)  # the tip's signed radius along the stage-1 slew
-    p_z = z - g[0]["l1"]
-    t2_0 = min(max(q0[1], g[0]["lower"][1]), g[0]["upper"][1])
+    p_z = z - k.l1
+    t2_0 = min(max(q0[1], k.lower[1]), k.upper[1])
     n = w.n_grid
     order = work[7:7 + n]
     candidate_order(w.luff_grid, n, t2_0, order)
@@ -86,18 +96,18 @@ def move(g, world, setup, hx, hy, hz, q0, out, work):
     for side in range(2):
         slew_c, radius = t1, p_r
         if side == 1:  # over the top: the other slew, nearest the current one
-            slew_c = slew(g, t1 + math.pi, min(max(q0[0], g[0]["lower"][0]), g[0]["upper"][0]))
+            slew_c = slew(k, t1 + math.pi, min(max(q0[0], k.lower[0]), k.upper[0]))
             if slew_c != slew_c:
                 break
             radius = -p_r
         for i in range(n):
             t2 = w.luff_grid[int(order[i])]
-            if not feasible(g, radius, p_z, t2):
+            if not feasible(k, radius, p_z, t2):
                 continue
             cand[0] = slew_c
-            cand[1], cand[2], ext = complete(g, radius, p_z, t2)
-            telescope(g, ext, SEQUENTIAL, cand)
-            d = boom_distance(g, world, setup, cand, hx, hy, hz)
+            cand[1], cand[2], ext = complete(k, radius, p_z, t2)
+            telescope(k, ext, SEQUENTIAL, cand)
+            d = boom_distance(k, world, setup, cand, hx, hy, hz)
             if d > 0.0:
                 out[:] = cand
                 return True, d
@@ -108,9 +118,10 @@ def move(g, world, setup, hx, hy, hz, q0, out, work):
 def moves(g, world, setups, rows, hook, q0, q_out, ok_out, dist_out):
     """:func:`move` of rows ``i``: the crane's geometry ``g`` (``crane.geometry``), setup rows ``rows (N,)``, hooks
     ``(N, 3)``, starts ``(N, 7)``; rows that fail keep q0."""
+    k = unpack(g)
     work = np.empty(7 + world[0].n_grid)
     for i in range(hook.shape[0]):
-        ok, dist = move(g, world, setups[rows[i]], hook[i, 0], hook[i, 1], hook[i, 2], q0[i], q_out[i], work)
+        ok, dist = move(k, world, setups[rows[i]], hook[i, 0], hook[i, 1], hook[i, 2], q0[i], q_out[i], work)
         if not ok:
             q_out[i] = q0[i]
         ok_out[i], dist_out[i] = ok, dist

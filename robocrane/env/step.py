@@ -29,6 +29,7 @@ from robocrane.env.rewards import RewardParams, step_reward
 from robocrane.env.scenarios import ScenarioSet
 from robocrane.env.world import MIN_START_DISTANCE, LiftWorld, boom_distances, clearance, clearances, records
 from robocrane.errors import InvalidInputError
+from robocrane.kinematics.closed_form import unpack
 
 __all__ = ["DRAW_BLOCK", "DYNAMICS", "OBS_SIZE", "OUTCOME", "STATE", "LiftBatch", "LiftDynamics", "observe",
            "pack", "step"]
@@ -131,7 +132,7 @@ def pack(world: LiftWorld, scenarios: ScenarioSet) -> np.ndarray:
 
 
 @njit(cache=True)
-def _step_one(g, world, setup, dyn, s, action, o, q_new, work):
+def _step_one(k, world, setup, dyn, s, action, o, q_new, work):
     """One environment's step: updates the state record ``s``, writes the outcome record ``o``."""
     w, p = world[0], dyn[0]
     nx = s.hook[0] + min(max(action[0], -1.0), 1.0) * p.step_size
@@ -142,7 +143,7 @@ def _step_one(g, world, setup, dyn, s, action, o, q_new, work):
              and w.ws_lo[2] <= nz <= w.ws_hi[2])
     boom_dist = math.inf
     if moved:
-        moved, boom_dist = move(g, world, setup, nx, ny, nz, s.q, q_new, work)
+        moved, boom_dist = move(k, world, setup, nx, ny, nz, s.q, q_new, work)
     collision = False
     if moved:  # a refused move leaves hook, crane and clearance as they were
         s.hook[0], s.hook[1], s.hook[2] = nx, ny, nz
@@ -203,6 +204,7 @@ def step(g, world, setups, dyn, state, actions, pool, draws, outcome, obs):
     for i in range(actions.shape[0]):
         if not (math.isfinite(actions[i, 0]) and math.isfinite(actions[i, 1]) and math.isfinite(actions[i, 2])):
             return -1 - i
+    k = unpack(g)
     q_new = np.empty(7)
     work = np.empty(7 + world[0].n_grid)
     spent = 0
@@ -216,7 +218,7 @@ def step(g, world, setups, dyn, state, actions, pool, draws, outcome, obs):
             spent += s.draw >= DRAW_BLOCK
             o.reward = o.terminated = o.truncated = o.success = o.collision = o.exit = 0.0
         else:
-            _step_one(g, world, setups[s.setup], dyn, s, actions[i], o, q_new, work)
+            _step_one(k, world, setups[s.setup], dyn, s, actions[i], o, q_new, work)
         o.clear, o.distance = s.clear, s.d
         o.hook[:] = s.hook
         o.q[:] = s.q

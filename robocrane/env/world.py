@@ -33,6 +33,7 @@ from robocrane.env.distances import (
 )
 from robocrane.env.sites import LiftSite
 from robocrane.errors import InvalidInputError
+from robocrane.kinematics.closed_form import unpack
 
 if TYPE_CHECKING:  # pragma: no cover
     from robocrane.kinematics.crane import Crane
@@ -231,10 +232,10 @@ def clearance(world, setup, others_lo, others_hi, hx, hy, hz):
 
 
 @njit(cache=True)
-def boom_distance(g, world, setup, q, hx, hy, hz):
+def boom_distance(k, world, setup, q, hx, hy, hz):
     """Distance [m] from the counted booms of configuration ``q`` to the container under the hook (inf: none).
 
-    ``g`` is the crane's geometry value (``crane.geometry``).
+    ``k`` is the crane's geometry as the kinematics kernels read it (``closed_form.unpack(crane.geometry)``).
 
     Relative to the hook: the inner boom from the pivot to the knuckle by :func:`segment_box_distance`
     against the container grown by the booms' half width, the outer boom (from the tip, right above that
@@ -243,7 +244,7 @@ def boom_distance(g, world, setup, q, hx, hy, hz):
     w = world[0]
     if w.booms == 0:
         return math.inf
-    l1, l3 = g[0]["l1"], g[0]["l3"]
+    l1, l3 = k.l1, k.l3
     slew = q[0] + setup.heading  # the booms' direction in the site frame [rad]
     radial = math.cos(q[1]) * l3
     sx, sy, sz = setup.slew_axis[0] - hx, setup.slew_axis[1] - hy, l1 - hz  # the pivot
@@ -274,6 +275,7 @@ def clearances(world, setups, k, others_lo, others_hi, hook, ground, out):
 def boom_distances(g, world, setups, rows, q, hook, out):
     """:func:`boom_distance` of rows ``i``: the crane's geometry ``g`` (``crane.geometry``), setup rows
     ``rows (N,)``, configurations ``(N, 7)``, hooks ``(N, 3)``."""
+    k = unpack(g)
     for i in range(hook.shape[0]):
-        out[i] = boom_distance(g, world, setups[rows[i]], q[i], hook[i, 0], hook[i, 1], hook[i, 2])
+        out[i] = boom_distance(k, world, setups[rows[i]], q[i], hook[i, 0], hook[i, 1], hook[i, 2])
     return out

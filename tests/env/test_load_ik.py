@@ -12,6 +12,7 @@ import robocrane
 from robocrane.env.load_ik import candidate_order, move, moves
 from robocrane.env.sites import builtin_site
 from robocrane.env.world import LUFF_GRID_STEP_DEG, LiftWorld, boom_distances, luff_grid
+from robocrane.kinematics.closed_form import unpack
 
 
 def uncompiled(kernel):
@@ -111,11 +112,11 @@ def test_batched_loop_equals_the_scalar_kernel_compiled_and_not(world: LiftWorld
     np.testing.assert_array_equal(q_py, q)
     np.testing.assert_array_equal(dist_py, dist)
     work = np.empty(7 + len(world.luff_grid))
+    geometry = unpack(world.crane.geometry)
     for i in range(n):
         for kernel, records in ((move, lambda a: a), (uncompiled(move), rec)):
             out = np.empty(7)
-            got = kernel(records(world.geometry), records(world.params), records(world.setups)[0], *hooks[i], q0[i],
-                         out, work)
+            got = kernel(geometry, records(world.params), records(world.setups)[0], *hooks[i], q0[i], out, work)
             assert got == (ok[i], dist[i])
             if ok[i]:
                 np.testing.assert_array_equal(out, q[i])

@@ -19,6 +19,7 @@ from robocrane.env.world import (
     tip_in_crane,
 )
 from robocrane.errors import InvalidInputError
+from robocrane.kinematics.closed_form import unpack
 
 coal = pytest.importorskip("coal")
 
@@ -108,8 +109,8 @@ def test_boom_distances_match_coal(rng: np.random.Generator, coal_segment_box_di
         ref_all = min(ref_inner, coal_segment_box_distance(knuckle, tip, lo, hi))
         assert d_inner[i] == pytest.approx(ref_inner if ref_inner > CONTACT_TOL else 0.0, abs=1e-6)
         assert d_all[i] == pytest.approx(ref_all if ref_all > CONTACT_TOL else 0.0, abs=1e-6)
-        args = (world.geometry, world.params, world.setups[0], q[i], *hooks[i])
-        py_args = (rec(world.geometry), rec(world.params), rec(world.setups)[0], *args[3:])
+        args = (unpack(world.geometry), world.params, world.setups[0], q[i], *hooks[i])
+        py_args = (args[0], rec(world.params), rec(world.setups)[0], *args[3:])
         assert boom_distance(*args) == d_all[i] == uncompiled(boom_distance)(*py_args)
     assert (d_inner == 0).sum() > 5 and (d_inner > 0).sum() > 50 and (d_all == 0).sum() > (d_inner == 0).sum()
     py = uncompiled(boom_distances)(rec(world.geometry), rec(world.params), rec(world.setups), k, q, hooks,
