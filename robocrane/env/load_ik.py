@@ -118,7 +118,7 @@ def _search(world: LiftWorld, k: int, t1: float, p_r: float, z: float, q0_slew: 
     for over, cols in enumerate(plane.scalar_walk[bisect.bisect_left(plane.breaks, min(max(q0_luff, t2_lo), t2_hi))]):
         if over:  # the over-the-top columns come last
             k_ik = world.kin.constants
-            found = closed_form.slew(closed_form.unpack(world.kin.crane.geometry), t1 + math.pi,
+            found = closed_form.slew(world.kin.crane.geometry, t1 + math.pi,
                                      min(max(q0_slew, k_ik.t1_lo), k_ik.t1_hi))
             if math.isnan(found):
                 break

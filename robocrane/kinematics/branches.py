@@ -50,7 +50,7 @@ def all_branches(crane: Crane, target: Any, q0: Any = None, *, extension: float 
     start = start_configuration(crane, q0)
     if not isinstance(telescoping, str) or telescoping not in TELESCOPING:
         raise InvalidInputError(f"telescoping must be one of {', '.join(TELESCOPING)}, got {telescoping!r}")
-    k = cf.unpack(crane.geometry)
+    k = crane.geometry
     d_min, d_max = crane.extension_range
     if extension is None:
         near = workspace.nearest_reachable(crane, point)
@@ -107,14 +107,14 @@ def slews(crane: Crane, base: float, on_axis: float | None) -> list[tuple[int, f
 
 def knuckles(crane: Crane, p_r: float, p_z: float, ext: float) -> list[tuple[str, float, float]]:
     """The up and down knuckle solutions ``(name, t2, t3)``; the closest approach when there is none."""
-    k = cf.unpack(crane.geometry)
+    k = crane.geometry
     exists, up, down = cf.extension_luffs(k, p_r, p_z, ext)
     if not exists:  # no solution: the closest approach has the knuckle towards (or away from) the target
         rho = math.hypot(p_r, p_z)
         l3 = crane.l3
         arg = (rho * rho + l3 * l3 - ext * ext) / (2.0 * l3 * rho) if rho > 0.0 else 1.0
         t2 = -math.atan2(p_z, p_r) - math.acos(min(max(arg, -1.0), 1.0))
-        mid = k.t2_mid
+        mid = float(crane.geometry[0]["t2_mid"])
         up = down = mid + cf.wrap(t2 - mid)
     out = []
     for name, t2 in (("up", up), ("down", down)):

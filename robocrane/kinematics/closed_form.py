@@ -18,7 +18,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.extending import overload
 
 from robocrane.kinematics.geometry import CLEAR_MARGIN_M, EPS_M, EPS_RAD, TAU, Geometry
 
@@ -62,6 +63,24 @@ def unpack(g) -> Geometry:
     )
 
 
+def as_geometry(g):
+    """``g`` as the :class:`~robocrane.kinematics.geometry.Geometry` named tuple: unpacked from ``crane.geometry``,
+    or ``g`` itself when it is one already.
+
+    Every kernel starts with it, so each takes either form: the structured array is cheap to pass from Python,
+    the named tuple cheap to read (and a no-op to pass on, decided when the caller compiles).
+    """
+    return g if isinstance(g, tuple) else unpack(g)
+
+
+@overload(as_geometry)
+def as_geometry_compiled(g):
+    """:func:`as_geometry` in compiled code: chosen by the argument's type when the caller compiles."""
+    if isinstance(g, types.BaseTuple):
+        return lambda g: g
+    return lambda g: unpack(g)
+
+
 @njit(cache=True)
 def wrap(angle: float) -> float:
     """``angle`` [rad] wrapped to [-pi, pi] (``angle - 2 pi rint(angle / 2 pi)``)."""
@@ -69,11 +88,12 @@ def wrap(angle: float) -> float:
 
 
 @njit(cache=True)
-def lines_ok(k, p_r: float, p_z: float, c: float, s: float, margin: float) -> bool:
+def lines_ok(g, p_r: float, p_z: float, c: float, s: float, margin: float) -> bool:
     """Whether the fold lines and the outer-boom lines hold for the luff with cos ``c``, sin ``s``.
 
     Each line's signed distance [m] must be at least ``margin`` (``-EPS_M`` for feasibility).
     """
+    k = as_geometry(g)
     if k.n_fold > 0:
         a = p_r * c - p_z * s
         b = p_r * s + p_z * c
@@ -92,8 +112,9 @@ def lines_ok(k, p_r: float, p_z: float, c: float, s: float, margin: float) -> bo
 
 
 @njit(cache=True)
-def feasible_cs(k, p_r: float, p_z: float, t2: float, c: float, s: float) -> bool:
+def feasible_cs(g, p_r: float, p_z: float, t2: float, c: float, s: float) -> bool:
     """Whether luff ``t2`` [rad] (cos ``c``, sin ``s``) reaches ``(p_r, p_z)`` within every limit (slack EPS_M)."""
+    k = as_geometry(g)
     w2 = p_r * p_r + p_z * p_z + k.l3sq - 2.0 * k.l3 * (p_r * c - p_z * s)
     if not (k.w2_lo <= w2 <= k.w2_hi):  # also False for NaN
         return False
@@ -103,17 +124,19 @@ def feasible_cs(k, p_r: float, p_z: float, t2: float, c: float, s: float) -> boo
 
 
 @njit(cache=True)
-def feasible(k, p_r: float, p_z: float, t2: float) -> bool:
+def feasible(g, p_r: float, p_z: float, t2: float) -> bool:
     """:func:`feasible_cs` computing the cosine and sine of ``t2`` itself."""
+    k = as_geometry(g)
     return feasible_cs(k, p_r, p_z, t2, math.cos(t2), math.sin(t2))
 
 
 @njit(cache=True)
-def clear(k, p_r: float, p_z: float, c: float, s: float) -> bool:
+def clear(g, p_r: float, p_z: float, c: float, s: float) -> bool:
     """Whether the luff with cos ``c``, sin ``s`` reaches with every length slack at least CLEAR_MARGIN_M.
 
     The luff window is not tested (the caller's luff lies in it).
     """
+    k = as_geometry(g)
     w2 = p_r * p_r + p_z * p_z + k.l3sq - 2.0 * k.l3 * (p_r * c - p_z * s)
     if not (k.clear_w2_lo <= w2 <= k.clear_w2_hi):
         return False
@@ -127,7 +150,7 @@ def n_breakpoint_pairs(k) -> int:
 
 
 @njit(cache=True)
-def breakpoint_pair(k, p_r: float, p_z: float, rho: float, gamma: float, j: int):
+def breakpoint_pair(g, p_r: float, p_z: float, rho: float, gamma: float, j: int):
     """Pair ``j`` of breakpoints: ``(exists, t2_a, cos_a, sin_a, t2_b, cos_b, sin_b)``.
 
     ``rho``, ``gamma`` are the length and angle of ``p = (p_r, p_z)``. Pair 0 is the luff window's ends; the
@@ -137,6 +160,7 @@ def breakpoint_pair(k, p_r: float, p_z: float, rho: float, gamma: float, j: int)
     ``cos(acos(arg)) = arg``: no further transcendental call. A pair that does not exist (no such angle, or a
     target at the pivot) has ``exists`` False.
     """
+    k = as_geometry(g)
     if j == 0:
         return True, k.lower[1], k.cos_t2_lo, k.sin_t2_lo, k.upper[1], k.cos_t2_hi, k.sin_t2_hi
     nothing = (False, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0)
@@ -169,8 +193,9 @@ def breakpoint_pair(k, p_r: float, p_z: float, rho: float, gamma: float, j: int)
 
 
 @njit(cache=True)
-def reachable_planar(k, p_r: float, p_z: float) -> bool:
+def reachable_planar(g, p_r: float, p_z: float) -> bool:
     """The exact planar workspace test: some breakpoint is feasible."""
+    k = as_geometry(g)
     rho = math.sqrt(p_r * p_r + p_z * p_z)  # (inf past 1e154 m: out of reach, as it is)
     gamma = math.atan2(p_z, p_r)
     for j in range(n_breakpoint_pairs(k)):
@@ -181,13 +206,14 @@ def reachable_planar(k, p_r: float, p_z: float) -> bool:
 
 
 @njit(cache=True)
-def nearest_luff(k, p_r: float, p_z: float, t2_0: float, c0: float, s0: float):
+def nearest_luff(g, p_r: float, p_z: float, t2_0: float, c0: float, s0: float):
     """Policy "nearest": ``(found, t2, cos, sin)``, the start luff if it reaches, else the nearest feasible breakpoint.
 
     The start luff is taken at once when it reaches with every slack above CLEAR_MARGIN_M; otherwise it
     is taken when it is feasible and some breakpoint is (so the verdict is the workspace test's), else the
     feasible breakpoint nearest to it (the first in breakpoint order on ties).
     """
+    k = as_geometry(g)
     if clear(k, p_r, p_z, c0, s0):
         return True, t2_0, c0, s0
     rho = math.sqrt(p_r * p_r + p_z * p_z)  # (inf past 1e154 m: out of reach, as it is)
@@ -209,13 +235,14 @@ def nearest_luff(k, p_r: float, p_z: float, t2_0: float, c0: float, s0: float):
 
 
 @njit(cache=True)
-def min_extension_luff(k, p_r: float, p_z: float, t2_0: float):
+def min_extension_luff(g, p_r: float, p_z: float, t2_0: float):
     """Policy "min-extension": ``(found, t2, cos, sin)``, the feasible luff of the least total extension.
 
     Candidates: the luff aiming the knuckle at the target (``-gamma``, the unconstrained minimum of
     ``|w|^2``) when feasible, and every feasible breakpoint; keys within TIE_M2 of the least are ties,
     broken by the distance to ``t2_0`` (then by candidate order).
     """
+    k = as_geometry(g)
     rho = math.sqrt(p_r * p_r + p_z * p_z)  # (inf past 1e154 m: out of reach, as it is)
     base = p_r * p_r + p_z * p_z + k.l3sq
     least = math.inf
@@ -252,11 +279,12 @@ def min_extension_luff(k, p_r: float, p_z: float, t2_0: float):
 
 
 @njit(cache=True)
-def extension_luffs(k, p_r: float, p_z: float, ext: float):
+def extension_luffs(g, p_r: float, p_z: float, ext: float):
     """The two luffs with total extension ``ext`` [m] (law of cosines): ``(exists, up, down)`` [rad].
 
     ``up`` is the higher knuckle (the larger ``-sin t2``); both mapped into the luff window by whole turns.
     """
+    k = as_geometry(g)
     rho = math.sqrt(p_r * p_r + p_z * p_z)  # (inf past 1e154 m: out of reach, as it is)
     if not rho > 0.0:
         return False, 0.0, 0.0
@@ -273,11 +301,12 @@ def extension_luffs(k, p_r: float, p_z: float, ext: float):
 
 
 @njit(cache=True)
-def extension_luff(k, p_r: float, p_z: float, t2_0: float, ext: float, knuckle: int):
+def extension_luff(g, p_r: float, p_z: float, t2_0: float, ext: float, knuckle: int):
     """Policy "extension": ``(found, t2)``, the chosen knuckle's luff if feasible.
 
     With ``knuckle`` ANY: the feasible one of the two nearest ``t2_0`` (the up knuckle on ties).
     """
+    k = as_geometry(g)
     exists, up, down = extension_luffs(k, p_r, p_z, ext)
     if not exists:
         return False, 0.0
@@ -293,9 +322,10 @@ def extension_luff(k, p_r: float, p_z: float, t2_0: float, ext: float, knuckle: 
 
 
 @njit(cache=True)
-def choose_luff(k, p_r: float, p_z: float, t2_0: float, c0: float, s0: float, policy: int, value: float,
+def choose_luff(g, p_r: float, p_z: float, t2_0: float, c0: float, s0: float, policy: int, value: float,
                 knuckle: int):
     """The luff ``policy`` picks for the planar target: ``(found, t2, cos, sin)``."""
+    k = as_geometry(g)
     if policy == NEAREST:
         return nearest_luff(k, p_r, p_z, t2_0, c0, s0)
     if policy == MIN_EXTENSION:
@@ -308,24 +338,26 @@ def choose_luff(k, p_r: float, p_z: float, t2_0: float, c0: float, s0: float, po
 
 
 @njit(cache=True)
-def aim(k, p_r: float, p_z: float, t2: float, c: float, s: float):
+def aim(g, p_r: float, p_z: float, t2: float, c: float, s: float):
     """The fold angle and total extension that aim the outer boom at ``(p_r, p_z)`` from luff ``t2``, unclipped.
 
     The outer boom points from the knuckle to the tip: ``w = p - l3 (cos t2, -sin t2)``, ``D = |w|``,
     ``t2 + t3 = atan2(w_r, w_z)``; ``t3`` is taken within half a turn of the fold window's centre.
     Returns ``(t3 [rad], D [m])``.
     """
+    k = as_geometry(g)
     w_r = p_r - k.l3 * c
     w_z = p_z + k.l3 * s
     return wrap(math.atan2(w_r, w_z) - t2 - k.t3_mid) + k.t3_mid, math.sqrt(w_r * w_r + w_z * w_z)
 
 
 @njit(cache=True)
-def complete_cs(k, p_r: float, p_z: float, t2: float, c: float, s: float):
+def complete_cs(g, p_r: float, p_z: float, t2: float, c: float, s: float):
     """:func:`aim` for luff ``t2`` (cos ``c``, sin ``s``), clipped into the limits: ``(t2, t3 [rad], D [m])``.
 
     Clipping only removes rounding for a feasible luff.
     """
+    k = as_geometry(g)
     if t2 < k.lower[1] or t2 > k.upper[1]:
         t2 = min(max(t2, k.lower[1]), k.upper[1])
         c, s = math.cos(t2), math.sin(t2)
@@ -334,14 +366,16 @@ def complete_cs(k, p_r: float, p_z: float, t2: float, c: float, s: float):
 
 
 @njit(cache=True)
-def complete(k, p_r: float, p_z: float, t2: float):
+def complete(g, p_r: float, p_z: float, t2: float):
     """:func:`complete_cs` computing the cosine and sine of ``t2`` itself."""
+    k = as_geometry(g)
     return complete_cs(k, p_r, p_z, t2, math.cos(t2), math.sin(t2))
 
 
 @njit(cache=True)
-def slew(k, alpha: float, t1_0: float) -> float:
+def slew(g, alpha: float, t1_0: float) -> float:
     """The slew ``alpha + 2 pi n`` inside the slew window nearest ``t1_0`` [rad]; NaN when none is inside."""
+    k = as_geometry(g)
     lo, hi = k.lower[0], k.upper[0]
     t = alpha + TAU * np.rint((t1_0 - alpha) / TAU)
     if t > hi + EPS_RAD:
@@ -354,8 +388,9 @@ def slew(k, alpha: float, t1_0: float) -> float:
 
 
 @njit(cache=True)
-def telescope(k, ext: float, telescoping: int, out) -> None:
+def telescope(g, ext: float, telescoping: int, out) -> None:
     """Split the total extension ``ext`` [m] over ``out[3:7]`` (d4..d7), sequentially or synchronously."""
+    k = as_geometry(g)
     if telescoping == SYNCHRONOUS:
         f = (ext - k.d_min) / k.tele_total if k.tele_total > 0.0 else 0.0
         f = min(max(f, 0.0), 1.0)
@@ -370,7 +405,7 @@ def telescope(k, ext: float, telescoping: int, out) -> None:
 
 
 @njit(cache=True)
-def solve(k, x: float, y: float, z: float, q0, policy: int, value: float, knuckle: int,
+def solve(g, x: float, y: float, z: float, q0, policy: int, value: float, knuckle: int,
           telescoping: int, out) -> bool:
     """Closed-form IK of one boom-tip target (x, y, z) [m] from ``q0`` (7,): the answer into ``out`` (7,).
 
@@ -380,6 +415,7 @@ def solve(k, x: float, y: float, z: float, q0, policy: int, value: float, knuckl
     axis: the start slew); each side's luff comes from ``policy``; the side with the least joint-metric
     distance to ``q0`` wins, the front on ties. ``q0``'s slew and luff are clipped into their windows.
     """
+    k = as_geometry(g)
     if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
         return False
     t1_0 = min(max(q0[0], k.lower[0]), k.upper[0])
@@ -424,8 +460,9 @@ def solve(k, x: float, y: float, z: float, q0, policy: int, value: float, knuckl
 
 
 @njit(cache=True)
-def slew_sides(k, x: float, y: float):
+def slew_sides(g, x: float, y: float):
     """Whether the front and the over-the-top side of a point have a slew inside the window: ``(front, back)``."""
+    k = as_geometry(g)
     if x == 0.0 and y == 0.0:  # on the slew axis every slew reaches it
         return True, True
     mid = 0.5 * (k.lower[0] + k.upper[0])
@@ -434,9 +471,10 @@ def slew_sides(k, x: float, y: float):
 
 
 @njit(cache=True)
-def reachable(k, x: float, y: float, z: float) -> bool:
+def reachable(g, x: float, y: float, z: float) -> bool:
     """The exact workspace test of a boom-tip point [m]: a side of the slew axis inside the slew window and
     a feasible breakpoint of its planar problem (what :func:`solve` succeeds on, for any start)."""
+    k = as_geometry(g)
     if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
         return False
     radius = math.sqrt(x * x + y * y)
@@ -446,8 +484,9 @@ def reachable(k, x: float, y: float, z: float) -> bool:
 
 
 @njit(cache=True)
-def tip(k, q):
+def tip(g, q):
     """The boom-tip position (x, y, z) [m] of configuration ``q`` (7,), by equations 4-6."""
+    k = as_geometry(g)
     t23 = q[1] + q[2]
     ext = q[3] + q[4] + q[5] + q[6]
     radial = ext * math.sin(t23) + k.l3 * math.cos(q[1])
@@ -455,7 +494,7 @@ def tip(k, q):
 
 
 @njit(cache=True)
-def recheck(k, x: float, y: float, z: float, q, out):
+def recheck(g, x: float, y: float, z: float, q, out):
     """Re-check an answer ``q`` (7,) for the target (x, y, z) [m], whatever produced it: ``(verdict, error)``.
 
     ``out`` receives ``q`` with overshoots of at most LIMIT_TOL (rounding) clipped onto the limits; the
@@ -464,6 +503,7 @@ def recheck(k, x: float, y: float, z: float, q, out):
     ``out`` is then ``q`` unchanged); ``error`` is the distance [m] from the closed-form FK of ``out`` to
     the target.
     """
+    k = as_geometry(g)
     verdict = 0
     for i in range(7):
         v = q[i]
@@ -494,12 +534,13 @@ def recheck(k, x: float, y: float, z: float, q, out):
 
 
 @njit(cache=True)
-def checked(k, x: float, y: float, z: float, q0, policy: int, value: float, knuckle: int, telescoping: int, out):
+def checked(g, x: float, y: float, z: float, q0, policy: int, value: float, knuckle: int, telescoping: int, out):
     """:func:`solve` and :func:`recheck` in one: ``(solved, verdict, error)``.
 
     ``solved`` is False when the target is unreachable by the policy (``out`` then holds ``q0``); otherwise
     ``out`` holds the re-checked answer, a success when ``verdict == 0`` and ``error`` is within the tolerance.
     """
+    k = as_geometry(g)
     if not solve(k, x, y, z, q0, policy, value, knuckle, telescoping, out):
         for i in range(7):
             out[i] = q0[i]
@@ -512,14 +553,14 @@ def checked(k, x: float, y: float, z: float, q0, policy: int, value: float, knuc
 def solve_checked(g, x: float, y: float, z: float, q0, policy: int, value: float, knuckle: int, telescoping: int,
                   out):
     """:func:`checked` of one target, from Python: ``(solved, verdict, error)``."""
-    return checked(unpack(g), x, y, z, q0, policy, value, knuckle, telescoping, out)
+    return checked(g, x, y, z, q0, policy, value, knuckle, telescoping, out)
 
 
 @njit(cache=True)
 def solve_many(g, points, q0, policy: int, value: float, knuckle: int, telescoping: int, q_out, solved, verdict,
                error) -> None:
     """:func:`checked` of each row of ``points`` (N, 3) from ``q0`` (N, 7) into the (N, ...) outputs."""
-    k = unpack(g)
+    k = as_geometry(g)
     for i in range(points.shape[0]):
         ok, v, e = checked(k, points[i, 0], points[i, 1], points[i, 2], q0[i], policy, value, knuckle, telescoping,
                            q_out[i])
@@ -529,7 +570,7 @@ def solve_many(g, points, q0, policy: int, value: float, knuckle: int, telescopi
 @njit(cache=True)
 def recheck_many(g, points, q, q_out, verdict, error) -> None:
     """:func:`recheck` of each row: answers ``q`` (N, 7) for ``points`` (N, 3)."""
-    k = unpack(g)
+    k = as_geometry(g)
     for i in range(points.shape[0]):
         v, e = recheck(k, points[i, 0], points[i, 1], points[i, 2], q[i], q_out[i])
         verdict[i], error[i] = v, e
@@ -538,7 +579,7 @@ def recheck_many(g, points, q, q_out, verdict, error) -> None:
 @njit(cache=True)
 def reachable_many(g, points, out) -> None:
     """:func:`reachable` of each row of ``points`` (N, 3) into ``out`` (N,)."""
-    k = unpack(g)
+    k = as_geometry(g)
     for i in range(points.shape[0]):
         out[i] = reachable(k, points[i, 0], points[i, 1], points[i, 2])
 
@@ -546,7 +587,7 @@ def reachable_many(g, points, out) -> None:
 @njit(cache=True)
 def reachable_planar_many(g, p_r, z, out) -> None:
     """:func:`reachable_planar` of signed radii ``p_r`` and heights ``z`` [m] (N,) into ``out`` (N,)."""
-    k = unpack(g)
+    k = as_geometry(g)
     for i in range(p_r.shape[0]):
         out[i] = reachable_planar(k, p_r[i], z[i] - k.l1)
 
@@ -554,6 +595,6 @@ def reachable_planar_many(g, p_r, z, out) -> None:
 @njit(cache=True)
 def slew_sides_many(g, points, front, back) -> None:
     """:func:`slew_sides` of each row of ``points`` (N, 3) into ``front``, ``back`` (N,)."""
-    k = unpack(g)
+    k = as_geometry(g)
     for i in range(points.shape[0]):
         front[i], back[i] = slew_sides(k, points[i, 0], points[i, 1])

@@ -107,7 +107,7 @@ def policy_reasons(crane: Crane, pts: FloatArray, starts: FloatArray, policy: st
 def policy_sentence(crane: Crane, target: list[float], start: list[float], policy: str, value: float,
                     knuckle: str | None) -> str:
     """Why a fixed extension or luff cannot reach a target inside the workspace, side by side."""
-    k = cf.unpack(crane.geometry)
+    k = crane.geometry
     x, y, z = target
     r = math.hypot(x, y)
     alpha = math.atan2(y, x)
@@ -135,7 +135,7 @@ def policy_sentence(crane: Crane, target: list[float], start: list[float], polic
 
 def extension_needs(crane: Crane, p_r: float, p_z: float, ext: float, knuckle: str | None) -> str:
     """What the two knuckle solutions of a fixed extension ``ext`` [m] would violate."""
-    k = cf.unpack(crane.geometry)
+    k = crane.geometry
     exists, up, down = cf.extension_luffs(k, p_r, p_z, ext)
     if not exists:
         rho = math.hypot(p_r, p_z)
