@@ -42,11 +42,12 @@ def test_compiled_solve_equals_the_uncompiled_code(crane: robocrane.Crane, polic
                                                    knuckle: int) -> None:
     points, starts = _cases(crane, 300, 1)
     g = cf.unpack(crane.geometry)
+    uncompiled = getattr(cf.solve, "py_func", cf.solve)  # under NUMBA_DISABLE_JIT=1 the function is not compiled
     compiled, plain = np.empty(7), np.empty(7)
     for p, q0 in zip(points, starts, strict=True):
         for tele in (cf.SEQUENTIAL, cf.SYNCHRONOUS):
             a = cf.solve(g, *p, q0, policy, value, knuckle, tele, compiled)
-            b = cf.solve.py_func(g, *p, q0, policy, value, knuckle, tele, plain)
+            b = uncompiled(g, *p, q0, policy, value, knuckle, tele, plain)
             assert a == b
             if a:
                 np.testing.assert_allclose(compiled, plain, rtol=0, atol=1e-12)
