@@ -337,14 +337,13 @@ def _check_interrupted(code: int, output: str) -> str:
 
 
 def test_interrupting_batch_ik_while_it_writes_keeps_the_old_file(tmp_path: Path) -> None:
-    rows = "\n".join(f"{6 + (i % 50) * 0.1},{2 - (i % 7) * 0.2},{8 + (i % 11) * 0.1}" for i in range(40_000))
+    rows = "\n".join(f"{6 + (i % 50) * 0.1},{2 - (i % 7) * 0.2},{8 + (i % 11) * 0.1}" for i in range(4_000))
     (tmp_path / "targets.csv").write_text("x,y,z\n" + rows + "\n")
     (tmp_path / "out.csv").write_text("old solutions\n")
-
-    def writing(marker: Path) -> bool:  # the longest phase: the temporary file has started to fill
-        return any(p.stat().st_size > 0 for p in tmp_path.glob(".out.csv.*.tmp"))
-
-    code, output = _interrupt(["ik", "--batch", "targets.csv", "-o", "out.csv"], tmp_path, writing, settle_s=0.0)
+    # The longest phase is the write: each row's reason field is formatted there; a pause of 1 ms a row holds the
+    # command in it (the header is already in the temporary file) until the interrupt.
+    code, output = _interrupt(["ik", "--batch", "targets.csv", "-o", "out.csv"], tmp_path, Path.exists,
+                              target="robocrane.commands.ik:csv_field", pause=0.001, settle_s=0.2)
     assert _check_interrupted(code, output) == "Interrupted"
     assert (tmp_path / "out.csv").read_text() == "old solutions\n"
     assert list(tmp_path.glob("*.tmp")) + list(tmp_path.glob(".*.tmp")) == []
