@@ -48,7 +48,7 @@ def render_figure(env: CraneLiftEnv) -> Any:
     matplotlib.use("Agg", force=False)
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(12, 5.2), dpi=100)
+    fig = Figure(figsize=(12, 6.0), dpi=100)
     top, side = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.0, 1.0]})
     site, world = env.world.site, env.world
     _boxes(top, site.box_lo, site.box_hi, site.box_kinds, axes=(0, 1))
@@ -88,9 +88,26 @@ def render_figure(env: CraneLiftEnv) -> Any:
         ax.grid(True, lw=0.3, alpha=0.5)
     top.set_title(f"{site.name}: setup {setup.id}, step {env.steps} (top view)")
     side.set_title("side view (looking north)")
-    top.legend(loc="lower right", fontsize=8)
-    fig.tight_layout()
+    fig.legend(handles=legend_handles(top), loc="lower center", fontsize=8, ncol=5, frameon=False)
+    fig.tight_layout(rect=(0.0, 0.13, 1.0, 1.0))  # the legend below both views
     return fig
+
+
+def legend_handles(ax: Any) -> list[Any]:
+    """The legend of :func:`render_figure`: every kind of thing drawn, by its colour and line."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    lines, _ = ax.get_legend_handles_labels()  # the hook path and the crane
+    return [*lines,
+            *(Patch(fc=color, ec="0.35", alpha=0.55, label=f"{kind} (obstacle)") for kind, color in _COLORS.items()),
+            Patch(fc="tab:blue", alpha=0.6, label="containers on the ground"),
+            Patch(fc="none", ec="tab:green", lw=1.5, label="start (container)"),
+            Patch(fc="none", ec="tab:red", lw=1.5, ls="--", label="target (container)"),
+            Patch(fc="tab:orange", alpha=0.5, ec="tab:orange", label="load on the hook"),
+            Patch(fc="none", ec="tab:green", ls="--", label="pick-up zone"),
+            Patch(fc="0.3", ec="black", label="crane carrier"),
+            Line2D([], [], marker="^", ls="", color="black", label="setup positions (grey: other cases)")]
 
 
 def render_rgb(env: CraneLiftEnv) -> np.ndarray:
