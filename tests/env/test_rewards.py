@@ -178,3 +178,13 @@ def test_reward_params_are_validated() -> None:
         RewardParams(cr2="literal")
     with pytest.raises(InvalidInputError, match="finite number"):
         RewardParams(p1=float("nan"))
+
+
+# -- RewardParams' checks (mutation run survivors, docs/testing.md) --------------------------------------------
+@pytest.mark.parametrize("name", ["p1", "p2", "p3", "p4", "p5", "p6", "p7"])
+def test_reward_magnitudes_of_zero_and_non_numbers_are_refused(name: str) -> None:
+    from robocrane.errors import InvalidInputError
+
+    for bad in (0.0, True, "0.1"):
+        with pytest.raises(InvalidInputError, match=f"RewardParams.{name} must be"):
+            RewardParams(**{name: bad})

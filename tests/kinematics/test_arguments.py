@@ -58,3 +58,26 @@ def test_bad_iteration_limits(max_iter: object) -> None:
     with pytest.raises(robocrane.InvalidInputError, match="max_iter must be a positive integer"):
         check_max_iter(max_iter)
     assert check_max_iter(np.int64(7)) == 7
+
+
+# -- the mutation run's survivors (docs/testing.md) -------------------------------------------------------------
+def test_max_iter_of_one_is_accepted() -> None:
+    assert check_max_iter(1) == 1
+    assert check_max_iter(np.int64(1)) == 1
+    for bad in (0, -1, True, 1.0):
+        with pytest.raises(robocrane.InvalidInputError, match="max_iter must be a positive integer"):
+            check_max_iter(bad)
+
+
+@pytest.mark.parametrize("rows", [1, 2])
+def test_starts_within_the_rounding_tolerance_are_accepted(crane: robocrane.Crane, rows: int) -> None:
+    # LIMIT_TOL = 1e-9: a luff 0.5e-9 rad past its upper limit is rounding and accepted; 1e-6 is refused.
+    q0 = crane.home.copy()
+    q0[1] = crane.limits.upper[1] + 0.5e-9
+    starts = q0 if rows == 1 else np.vstack([q0, q0])
+    assert start_configurations(crane, starts, 2).shape == (2, 7)
+    assert start_configuration(crane, q0).shape == (7,)
+    q0[1] = crane.limits.upper[1] + 1e-6
+    starts = q0 if rows == 1 else np.vstack([q0, q0])
+    with pytest.raises(robocrane.InvalidInputError):
+        start_configurations(crane, starts, 2)

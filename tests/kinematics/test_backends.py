@@ -265,3 +265,21 @@ def test_build_problem_rejects_bad_input(crane: robocrane.Crane) -> None:
         qp.build_problem(crane, [0.0] * 6, [8.0, 1.0, 6.0])
     with pytest.raises(InvalidInputError, match="unknown option"):
         qp.build_problem(crane, crane.home, [8.0, 1.0, 6.0], restarts=3)
+
+
+# -- the closed form's option values (mutation run survivors, docs/testing.md) ---------------------------------
+def test_extension_option_bounds_and_types(crane: robocrane.Crane) -> None:
+    d_min, d_max = crane.extension_range  # 3.2, 13.6 m
+    target = [8.0, 0.0, 6.0]
+    for ext in (d_min, d_max, np.float32(8.0), 8, d_min - 5e-13):  # both ends included; 1e-12 of rounding
+        crane.ik(target, policy="extension", extension=ext)
+    for ext in (d_min - 1e-9, d_max + 1e-9):
+        with pytest.raises(InvalidInputError, match=r"extension = .* m is outside its range \[3.2, 13.6\] m"):
+            crane.ik(target, policy="extension", extension=ext)
+    for bad in (True, "8", [8.0]):
+        with pytest.raises(InvalidInputError, match="extension must be a number"):
+            crane.ik(target, policy="extension", extension=bad)
+    lo = float(crane.limits.lower[1])
+    crane.ik(target, policy="luff", luff=lo)
+    with pytest.raises(InvalidInputError, match=r"luff = -80.* deg is outside its range \[-80, 10\] deg"):
+        crane.ik(target, policy="luff", luff=lo - 1e-9)
