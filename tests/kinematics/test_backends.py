@@ -283,3 +283,27 @@ def test_extension_option_bounds_and_types(crane: robocrane.Crane) -> None:
     crane.ik(target, policy="luff", luff=lo)
     with pytest.raises(InvalidInputError, match=r"luff = -80.* deg is outside its range \[-80, 10\] deg"):
         crane.ik(target, policy="luff", luff=lo - 1e-9)
+
+
+def test_closed_form_batch_success_is_the_tolerance_test(crane: robocrane.Crane) -> None:
+    targets = np.array([[8.0, 3.0, 6.0], [7.0, -2.0, 9.0], [40.0, 0.0, 5.0]])
+    loose = crane.ik_batch(targets)
+    assert loose.method == "closed-form" and loose.success.tolist() == [True, True, False]
+    errors = loose.position_error[:2]
+    assert np.all(errors > 0.0)  # rounding: the FK of the answer lands within ~1e-15 m, not exactly
+    exact = crane.ik_batch(targets[:2], tol=float(errors.max()))  # error == tol is a success
+    assert exact.success[np.argmax(errors)]
+    tight = crane.ik_batch(targets, tol=float(errors.min()) / 2)
+    assert not tight.success.any()
+    assert all("from the target" in text for text in tight.reasons[:2])
+    single = crane.ik(targets[0], tol=float(errors.min()) / 2)
+    assert tight.reasons[0] == single.reason
+
+
+@pytest.mark.parametrize(("targets", "match"), [
+    ([[1.0, 2.0]], r"targets .*an \(N, 3\) array of x, y, z in metres"),
+    ([1.0, 2.0, 3.0], r"targets must have shape \(N, 3\), got \(3,\)"),
+])
+def test_batch_target_messages(crane: robocrane.Crane, targets: object, match: str) -> None:
+    with pytest.raises(InvalidInputError, match=match):
+        crane.ik_batch(targets)

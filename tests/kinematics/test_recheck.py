@@ -16,7 +16,7 @@ import pytest
 import robocrane
 from robocrane.kinematics import closed_form as cf
 from robocrane.kinematics import ik
-from robocrane.kinematics.result import IKResult
+from robocrane.kinematics.result import IKBatchResult, IKResult
 
 OFFSET_CRANE = Path(__file__).parent / "data" / "telescopes_offset.toml"
 
@@ -135,3 +135,36 @@ def test_ik_is_exact_on_a_crane_whose_telescopes_start_above_zero(offset: robocr
     retracted = offset.ik_batch(targets[1000:2000], extension=d_min)
     assert retracted.success.all() and offset.limits.contains(retracted.q).all()
     np.testing.assert_allclose(retracted.q[:, 3:], np.broadcast_to(offset.limits.lower[3:], (1000, 4)), atol=1e-12)
+
+
+class WrongBatchBackend:
+    """A batched backend (``solve_batch``, no re-check of its own) answering rows chosen to be wrong."""
+
+    name = "wrong-batch"
+
+    def solve_batch(self, crane: robocrane.Crane, points: np.ndarray, starts: np.ndarray, *, tol: float,
+                    **options: object) -> IKBatchResult:
+        right = crane.ik_batch(points, q0=starts)
+        q = np.array(right.q)
+        q[0, 1] = crane.limits.upper[1] + 1e-6  # row 0: luff past its limit by 1e-6
+        q[2, 0] = np.nan  # row 2: not finite
+        success = np.array([True, True, True, False])  # row 3: the backend's own failure, with its reason
+        return IKBatchResult(q=q, success=success, position_error=np.zeros(4), method=self.name,
+                             reasons=("", "", "", "my own reason"))
+
+
+def test_a_batched_backends_wrong_rows_are_refused(crane: robocrane.Crane, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setitem(ik.BACKENDS, "wrong-batch", "unused:Unused")
+    monkeypatch.setitem(ik._instances, "wrong-batch", WrongBatchBackend())
+    targets = np.array([[8.0, 3.0, 6.0], [7.0, -2.0, 9.0], [9.0, 1.0, 5.0], [6.0, 0.0, 8.0]])
+    batch = crane.ik_batch(targets, method="wrong-batch")
+    assert batch.method == "wrong-batch" and len(batch) == 4
+    assert batch.success.tolist() == [False, True, False, False]
+    assert "returned joints outside the limits" in batch.reasons[0] and "luff" in batch.reasons[0]
+    assert batch.q[0, 1] == crane.limits.upper[1]  # clipped into the limits
+    assert batch.reasons[1] == "" and batch.position_error[1] < 1e-9
+    np.testing.assert_array_equal(batch.q[2], crane.limits.clip(crane.home))  # a NaN answer: home comes back
+    assert batch.position_error[2] == pytest.approx(float(np.linalg.norm(crane.position(crane.home) - targets[2])))
+    assert batch.reasons[2] != ""
+    assert batch.reasons[3] == "my own reason" and not batch.success[3]
+    assert bool(np.all(crane.limits.contains(batch.q)))
