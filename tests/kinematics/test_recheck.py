@@ -168,3 +168,32 @@ def test_a_batched_backends_wrong_rows_are_refused(crane: robocrane.Crane, monke
     assert batch.reasons[2] != ""
     assert batch.reasons[3] == "my own reason" and not batch.success[3]
     assert bool(np.all(crane.limits.contains(batch.q)))
+
+
+def test_the_recheck_boundary_is_at_most_limit_tol(crane: robocrane.Crane) -> None:
+    """"Overshoots of at most LIMIT_TOL" are rounding: exactly LIMIT_TOL past a limit is clipped, not refused."""
+    k = cf.unpack(crane.geometry)
+    right = crane.ik([8.0, 3.0, 6.0]).q
+    out = np.empty(7)
+    for joint in range(7):
+        for bound, sign in ((crane.limits.lower, -1.0), (crane.limits.upper, 1.0)):
+            q = right.copy()
+            q[joint] = bound[joint] + sign * cf.LIMIT_TOL
+            target = crane.position(np.clip(q, crane.limits.lower, crane.limits.upper))
+            verdict, error = cf.recheck(k, *target, q, out)
+            assert verdict == 0 and out[joint] == bound[joint] and error < 1e-12
+            q[joint] = np.nextafter(bound[joint] + sign * cf.LIMIT_TOL, sign * np.inf)
+            assert cf.recheck(k, *target, q, out)[0] == cf.OUT_OF_LIMITS
+
+
+def test_the_window_boundary_is_at_most_limit_tol() -> None:
+    windowed = robocrane.copma510().with_outer_boom_window(0.5, 1.5)
+    k = cf.unpack(windowed.geometry)
+    out = np.empty(7)
+    for phi in (0.5 - cf.LIMIT_TOL, 1.5 + cf.LIMIT_TOL):
+        q = np.array([0.0, 0.0, phi, 5.8, 0.2, 0.0, 0.0])  # theta2 + theta3 = phi exactly
+        assert float(k.outer_lo) == 0.5 and float(k.outer_hi) == 1.5
+        target = windowed.position(q)
+        assert cf.recheck(k, *target, q, out)[0] == 0
+        q[2] = np.nextafter(phi, np.inf if phi > 1.0 else -np.inf)
+        assert cf.recheck(k, *target, q, out)[0] == cf.OUT_OF_WINDOW
