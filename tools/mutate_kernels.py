@@ -81,6 +81,7 @@ def main() -> int:
     parser.add_argument("file")
     parser.add_argument("functions", nargs="+")
     parser.add_argument("--budget", type=float, default=600.0, help="seconds of machine time")
+    parser.add_argument("--only", action="append", default=[], help="run only this mutant (NAME:LINE:KIND)")
     parser.add_argument("--jit", action="store_true", help="keep numba's JIT on (recompiles every mutant)")
     args, tests = parser.parse_known_args()
     tests = [t for t in tests if t != "--"]
@@ -113,12 +114,14 @@ def main() -> int:
                     print("budget spent")
                     return 0
                 new = mutate(func, index, kind)
+                where = list(ast.walk(new))[index]
+                label = f"{name}:{getattr(where, 'lineno', '?')}:{kind}"
+                if args.only and label not in args.only:
+                    continue
                 body = ast.unparse(new).splitlines()
                 text = "".join(lines[:first - 1]) + "".join(f"{indent}{line}\n" for line in body) + \
                     "".join(lines[func.end_lineno:])
                 (scratch / args.file).write_text(text)
-                where = list(ast.walk(new))[index]
-                label = f"{name}:{getattr(where, 'lineno', '?')}:{kind}"
                 done = subprocess.run(command, cwd=scratch, env=env, capture_output=True, text=True, timeout=300)
                 if done.returncode == 0:
                     survived += 1
