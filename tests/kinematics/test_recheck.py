@@ -147,24 +147,27 @@ class WrongBatchBackend:
         right = crane.ik_batch(points, q0=starts)
         q = np.array(right.q)
         q[0, 1] = crane.limits.upper[1] + 1e-6  # row 0: luff past its limit by 1e-6
-        q[2, 0] = np.nan  # row 2: not finite
-        success = np.array([True, True, True, False])  # row 3: the backend's own failure, with its reason
-        return IKBatchResult(q=q, success=success, position_error=np.zeros(4), method=self.name,
-                             reasons=("", "", "", "my own reason"))
+        q[2, 0] = np.nan  # rows 2 and 4: not finite
+        q[4, 3] = np.inf
+        success = np.array([True, True, True, False, True])  # row 3: the backend's own failure, with its reason
+        return IKBatchResult(q=q, success=success, position_error=np.zeros(5), method=self.name,
+                             reasons=("", "", "", "my own reason", ""))
 
 
 def test_a_batched_backends_wrong_rows_are_refused(crane: robocrane.Crane, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setitem(ik.BACKENDS, "wrong-batch", "unused:Unused")
     monkeypatch.setitem(ik._instances, "wrong-batch", WrongBatchBackend())
-    targets = np.array([[8.0, 3.0, 6.0], [7.0, -2.0, 9.0], [9.0, 1.0, 5.0], [6.0, 0.0, 8.0]])
+    targets = np.array([[8.0, 3.0, 6.0], [7.0, -2.0, 9.0], [9.0, 1.0, 5.0], [6.0, 0.0, 8.0], [5.0, 5.0, 5.0]])
     batch = crane.ik_batch(targets, method="wrong-batch")
-    assert batch.method == "wrong-batch" and len(batch) == 4
-    assert batch.success.tolist() == [False, True, False, False]
+    assert batch.method == "wrong-batch" and len(batch) == 5
+    assert batch.success.tolist() == [False, True, False, False, False]
     assert "returned joints outside the limits" in batch.reasons[0] and "luff" in batch.reasons[0]
     assert batch.q[0, 1] == crane.limits.upper[1]  # clipped into the limits
     assert batch.reasons[1] == "" and batch.position_error[1] < 1e-9
     np.testing.assert_array_equal(batch.q[2], crane.limits.clip(crane.home))  # a NaN answer: home comes back
-    assert batch.position_error[2] == pytest.approx(float(np.linalg.norm(crane.position(crane.home) - targets[2])))
+    for row in (2, 4):  # each row's own distance from home's tip
+        home_tip = crane.position(crane.limits.clip(crane.home))
+        assert batch.position_error[row] == pytest.approx(float(np.linalg.norm(home_tip - targets[row])))
     assert batch.reasons[2] != ""
     assert batch.reasons[3] == "my own reason" and not batch.success[3]
     assert bool(np.all(crane.limits.contains(batch.q)))
@@ -197,3 +200,28 @@ def test_the_window_boundary_is_at_most_limit_tol() -> None:
         assert cf.recheck(k, *target, q, out)[0] == 0
         q[2] = np.nextafter(phi, np.inf if phi > 1.0 else -np.inf)
         assert cf.recheck(k, *target, q, out)[0] == cf.OUT_OF_WINDOW
+
+
+class FixedBatchBackend:
+    """A batched backend (no re-check of its own) answering every row with one fixed q, claiming success."""
+
+    name = "fixed-batch"
+
+    def __init__(self, q: np.ndarray) -> None:
+        self.q = q
+
+    def solve_batch(self, crane: robocrane.Crane, points: np.ndarray, starts: np.ndarray, *, tol: float,
+                    **options: object) -> IKBatchResult:
+        n = points.shape[0]
+        return IKBatchResult(q=np.tile(self.q, (n, 1)), success=np.ones(n, dtype=bool), position_error=np.zeros(n),
+                             method=self.name, reasons=("",) * n)
+
+
+def test_a_batched_backends_window_violation_is_refused(monkeypatch: pytest.MonkeyPatch) -> None:
+    windowed = robocrane.copma510().with_outer_boom_window(0.5, 1.5)
+    q = np.array([0.0, -0.5, 0.5, 3.2, 0.0, 0.0, 0.0])  # theta2 + theta3 = 0, outside [0.5, 1.5] rad
+    monkeypatch.setitem(ik.BACKENDS, "fixed-batch", "unused:Unused")
+    monkeypatch.setitem(ik._instances, "fixed-batch", FixedBatchBackend(q))
+    batch = windowed.ik_batch(windowed.position(np.vstack([q, q])), method="fixed-batch")
+    assert not batch.success.any()
+    assert all(text for text in batch.reasons)
