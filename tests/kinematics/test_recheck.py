@@ -161,7 +161,7 @@ def test_a_batched_backends_wrong_rows_are_refused(crane: robocrane.Crane, monke
     batch = crane.ik_batch(targets, method="wrong-batch")
     assert batch.method == "wrong-batch" and len(batch) == 5
     assert batch.success.tolist() == [False, True, False, False, False]
-    assert "returned joints outside the limits" in batch.reasons[0] and "luff" in batch.reasons[0]
+    assert "backend wrong-batch returned joints outside the limits" in batch.reasons[0] and "luff" in batch.reasons[0]
     assert batch.q[0, 1] == crane.limits.upper[1]  # clipped into the limits
     assert batch.reasons[1] == "" and batch.position_error[1] < 1e-9
     np.testing.assert_array_equal(batch.q[2], crane.limits.clip(crane.home))  # a NaN answer: home comes back
