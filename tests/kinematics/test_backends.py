@@ -265,3 +265,45 @@ def test_build_problem_rejects_bad_input(crane: robocrane.Crane) -> None:
         qp.build_problem(crane, [0.0] * 6, [8.0, 1.0, 6.0])
     with pytest.raises(InvalidInputError, match="unknown option"):
         qp.build_problem(crane, crane.home, [8.0, 1.0, 6.0], restarts=3)
+
+
+# -- the closed form's option values (mutation run survivors, docs/testing.md) ---------------------------------
+def test_extension_option_bounds_and_types(crane: robocrane.Crane) -> None:
+    d_min, d_max = crane.extension_range  # 3.2, 13.6 m
+    target = [8.0, 0.0, 6.0]
+    for ext in (d_min, d_max, np.float32(8.0), 8, d_min - 5e-13):  # both ends included; 1e-12 of rounding
+        crane.ik(target, policy="extension", extension=ext)
+    for ext in (d_min - 1e-9, d_max + 1e-9):
+        with pytest.raises(InvalidInputError, match=r"extension = .* m is outside its range \[3.2, 13.6\] m"):
+            crane.ik(target, policy="extension", extension=ext)
+    for bad in (True, "8", [8.0]):
+        with pytest.raises(InvalidInputError, match="extension must be a number"):
+            crane.ik(target, policy="extension", extension=bad)
+    lo = float(crane.limits.lower[1])
+    crane.ik(target, policy="luff", luff=lo)
+    with pytest.raises(InvalidInputError, match=r"luff = -80.* deg is outside its range \[-80, 10\] deg"):
+        crane.ik(target, policy="luff", luff=lo - 1e-9)
+
+
+def test_closed_form_batch_success_is_the_tolerance_test(crane: robocrane.Crane) -> None:
+    targets = np.array([[8.0, 3.0, 6.0], [7.0, -2.0, 9.0], [40.0, 0.0, 5.0]])
+    loose = crane.ik_batch(targets)
+    assert loose.method == "closed-form" and loose.success.tolist() == [True, True, False]
+    errors = loose.position_error[:2]
+    assert np.all(errors > 0.0)  # rounding: the FK of the answer lands within ~1e-15 m, not exactly
+    exact = crane.ik_batch(targets[:2], tol=float(errors.max()))  # error == tol is a success
+    assert exact.success[np.argmax(errors)]
+    tight = crane.ik_batch(targets, tol=float(errors.min()) / 2)
+    assert not tight.success.any()
+    assert all("from the target" in text for text in tight.reasons[:2])
+    single = crane.ik(targets[0], tol=float(errors.min()) / 2)
+    assert tight.reasons[0] == single.reason
+
+
+@pytest.mark.parametrize(("targets", "match"), [
+    ([[1.0, 2.0]], r"targets .*an \(N, 3\) array of x, y, z in metres"),
+    ([1.0, 2.0, 3.0], r"targets must have shape \(N, 3\), got \(3,\)"),
+])
+def test_batch_target_messages(crane: robocrane.Crane, targets: object, match: str) -> None:
+    with pytest.raises(InvalidInputError, match=match):
+        crane.ik_batch(targets)
