@@ -28,10 +28,14 @@ POLICY_CODES = {"nearest": cf.NEAREST, "min-extension": cf.MIN_EXTENSION, "exten
 KNUCKLE_CODES = {None: cf.ANY, "up": cf.UP, "down": cf.DOWN}
 
 
-def unreachable_reasons(crane: Crane, pts: FloatArray) -> list[str]:
-    """One sentence per ``(N, 3)`` point [m]: empty where reachable, else why not and the nearest point."""
+def unreachable_reasons(crane: Crane, pts: FloatArray,
+                        nearest: tuple[FloatArray, FloatArray] | None = None) -> list[str]:
+    """One sentence per ``(N, 3)`` point [m]: empty where reachable, else why not and the nearest point.
+
+    ``nearest``: the points' :func:`~robocrane.kinematics.workspace.nearest_many`, when the caller has it.
+    """
     l1 = crane.l1
-    near, dist = nearest_many(crane, pts)
+    near, dist = nearest_many(crane, pts) if nearest is None else nearest
     with np.errstate(over="ignore"):  # a distance beyond the largest float is inf
         rho = np.hypot(np.hypot(pts[:, 0], pts[:, 1]), pts[:, 2] - l1)
     low, high = reach_limits(crane.geometry)
@@ -92,12 +96,19 @@ def unreachable_reason(crane: Crane, point: Any) -> str:
 
 
 def policy_reasons(crane: Crane, pts: FloatArray, starts: FloatArray, policy: str, value: float,
-                   knuckle: str | None) -> list[str]:
-    """Reasons for ``(N, 3)`` unsolved targets [m] from ``(N, 7)`` starts: outside the workspace or the policy."""
-    inside = reachable_points(crane.geometry, pts) if pts.shape[0] else np.zeros(0, dtype=bool)
+                   knuckle: str | None, nearest: tuple[FloatArray, FloatArray] | None = None) -> list[str]:
+    """Reasons for ``(N, 3)`` unsolved targets [m] from ``(N, 7)`` starts: outside the workspace or the policy.
+
+    ``nearest``: the targets' :func:`~robocrane.kinematics.workspace.nearest_many`, when the caller has it.
+    """
+    if nearest is None:
+        inside = reachable_points(crane.geometry, pts) if pts.shape[0] else np.zeros(0, dtype=bool)
+    else:
+        inside = nearest[1] == 0.0  # nearest_many's distance is 0 exactly where the workspace test holds
     out = [""] * pts.shape[0]
     outside = np.flatnonzero(~inside)
-    for i, text in zip(outside.tolist(), unreachable_reasons(crane, pts[outside]), strict=True):
+    given = None if nearest is None else (nearest[0][outside], nearest[1][outside])
+    for i, text in zip(outside.tolist(), unreachable_reasons(crane, pts[outside], given), strict=True):
         out[i] = text
     for i in np.flatnonzero(inside).tolist():
         out[i] = policy_sentence(crane, pts[i].tolist(), starts[i].tolist(), policy, value, knuckle)

@@ -128,10 +128,8 @@ class ClosedFormBackend:
         if solved:
             reason = verdict_reason(crane, verdict, out, error, tol, self.name)
         else:
-            reason = policy_reasons(crane, target[None, :], q0[None, :], *parsed[:3])[0]
-            errors, outside = nearest_configuration(crane, target[None, :], q0[None, :], out[None, :], parsed)
-            error = float(errors[0])
-            reason += REACHED if outside[0] else ""
+            reasons, errors = unsolved_answers(crane, target[None, :], q0[None, :], out[None, :], parsed)
+            reason, error = reasons[0], float(errors[0])
         return IKResult(q=out, success=False, position_error=error, method=self.name, reason=reason, target=target)
 
     def solve_batch(self, crane: Crane, points: FloatArray, q0: FloatArray, *, tol: float,
@@ -151,34 +149,43 @@ class ClosedFormBackend:
             listed = list(reasons)
             unsolved = failed[~solved[failed]]
             if unsolved.size:
-                texts = policy_reasons(crane, points[unsolved], np.asarray(q0)[unsolved], *parsed[:3])
+                rows = q[unsolved]
+                texts, error[unsolved] = unsolved_answers(crane, points[unsolved], np.asarray(q0)[unsolved], rows,
+                                                          parsed)
+                q[unsolved] = rows
                 for i, text in zip(unsolved.tolist(), texts, strict=True):
                     listed[i] = text
-                rows = q[unsolved]
-                errors, outside = nearest_configuration(crane, points[unsolved], np.asarray(q0)[unsolved], rows,
-                                                        parsed)
-                error[unsolved] = errors
-                q[unsolved] = rows
-                for i in unsolved[outside].tolist():
-                    listed[i] += REACHED
             for i in failed[solved[failed]].tolist():
                 listed[i] = verdict_reason(crane, int(verdict[i]), q[i], float(error[i]), tol, self.name)
             reasons = tuple(listed)
         return IKBatchResult(q=q, success=success, position_error=error, reasons=reasons, method=self.name)
 
 
+def unsolved_answers(crane: Crane, targets: FloatArray, starts: FloatArray, out: FloatArray,
+                     options: Options) -> tuple[list[str], FloatArray]:
+    """The answers of targets the policy cannot reach: their reasons, and ``out`` (N, 7) with their distances [m].
+
+    ``out`` receives :func:`nearest_configuration`'s configurations; the nearest reachable points are computed
+    once for both.
+    """
+    from robocrane.kinematics.workspace import nearest_many
+
+    nearest = nearest_many(crane, targets)
+    reasons = policy_reasons(crane, targets, starts, *options[:3], nearest=nearest)
+    errors, outside = nearest_configuration(crane, targets, starts, out, options, nearest[0])
+    return [text + REACHED if away else text for text, away in zip(reasons, outside.tolist(), strict=True)], errors
+
+
 def nearest_configuration(crane: Crane, targets: FloatArray, starts: FloatArray, out: FloatArray,
-                          options: Options) -> tuple[FloatArray, np.ndarray]:
+                          options: Options, near: FloatArray) -> tuple[FloatArray, np.ndarray]:
     """For targets the policy cannot reach: ``out`` (N, 7) := the configuration reaching the nearest reachable point.
 
     For a target outside the workspace that is the policy's answer at its nearest reachable point (policy
     "nearest" where a fixed extension or luff cannot reach it there); for a target inside the workspace
     that a fixed extension or luff cannot reach, the start. Returns the distances [m] from each answer's
-    boom tip to its target, and which targets lie outside the workspace.
+    boom tip to its target, and which targets lie outside the workspace. ``near``: the targets' nearest
+    reachable points (:func:`robocrane.kinematics.workspace.nearest_many`).
     """
-    from robocrane.kinematics.workspace import nearest_many
-
-    near, _ = nearest_many(crane, targets)
     policy, value, knuckle, telescoping = codes(options)
     n = targets.shape[0]
     outside = np.any(near != targets, axis=1)
