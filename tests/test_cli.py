@@ -233,12 +233,18 @@ def test_a_closed_pipe_ends_quietly(path: tuple[str, ...], example: tuple[str, .
 OUTPUT_EXAMPLES = [(p, e) for p, e in EXAMPLES if _output(dict(COMMANDS)[p], list(e)) is not None]
 
 
-@pytest.mark.parametrize(("path", "example"), OUTPUT_EXAMPLES, ids=[" ".join(p + e) for p, e in OUTPUT_EXAMPLES])
-def test_an_unwritable_output_path_is_one_line_and_exit_2(path: tuple[str, ...], example: tuple[str, ...],
-                                                          workdir: Path) -> None:
+def _output_args(path: tuple[str, ...], example: tuple[str, ...]) -> tuple[list[str], tuple[int, bool]]:
+    """An example's quick arguments and where its output option's value sits (index, whether a folder)."""
     args = _quick(path, example)
     where = _output(dict(COMMANDS)[path], args)
     assert where is not None
+    return args, where
+
+
+@pytest.mark.parametrize(("path", "example"), OUTPUT_EXAMPLES, ids=[" ".join(p + e) for p, e in OUTPUT_EXAMPLES])
+def test_an_unwritable_output_path_is_one_line_and_exit_2(path: tuple[str, ...], example: tuple[str, ...],
+                                                          workdir: Path) -> None:
+    args, where = _output_args(path, example)
     blocker = workdir / "a-file"
     blocker.write_text("not a folder")
     args[where[0]] = str(blocker / Path(args[where[0]]).name)
@@ -259,9 +265,7 @@ def _snapshot(path: Path) -> dict[str, bytes]:
 @pytest.mark.parametrize(("path", "example"), OUTPUT_EXAMPLES, ids=[" ".join(p + e) for p, e in OUTPUT_EXAMPLES])
 def test_an_existing_output_is_replaced_whole_or_kept(path: tuple[str, ...], example: tuple[str, ...],
                                                       workdir: Path) -> None:
-    args = _quick(path, example)
-    where = _output(dict(COMMANDS)[path], args)
-    assert where is not None
+    args, where = _output_args(path, example)
     target = workdir / args[where[0]]
     if where[1]:  # a folder: the example's own output is the existing one
         _baseline(path, args, workdir, keep=True)
