@@ -8,12 +8,8 @@ and extensions are metres; ``--json`` output is SI.
 from __future__ import annotations
 
 import contextlib
-import csv
-import io
-import math
 import sys
 import time
-import warnings
 from pathlib import Path
 from typing import IO
 
@@ -37,7 +33,7 @@ from robocrane.commands._common import (
     stderr_console,
 )
 from robocrane.commands.compiling import compile_notice
-from robocrane.errors import InvalidInputError
+from robocrane.commands.csv_text import csv_field, number_lines, read_columns
 from robocrane.kinematics.backends import BACKENDS
 from robocrane.kinematics.crane import Crane
 
@@ -142,94 +138,8 @@ def _ik_single(crane: Crane, point: tuple[float, ...], method: str, q0: list[flo
         raise click.exceptions.Exit(EXIT_FAILURE)
 
 
-def read_targets_csv(path: Path) -> np.ndarray:
-    """The ``(N, 3)`` targets [m] of a CSV file whose header names the columns x, y, z (any order).
-
-    A well-formed file is parsed by numpy's C reader; any other is read row by row to name its first error.
-
-    Raises:
-        InvalidInputError: Naming the line (and column) of the first malformed entry.
-    """
-    try:
-        text = path.read_text(encoding="utf-8-sig")  # -sig: Excel's byte-order mark
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InvalidInputError(f"cannot read {path}: {exc}") from exc
-    found = parse_plain_csv(text)
-    return found if found is not None else read_csv_rows(path)
-
-
-def parse_plain_csv(text: str) -> np.ndarray | None:
-    """The ``(N, 3)`` targets of a CSV text without quotes, blanks in numbers or other oddities; None otherwise."""
-    if '"' in text or "_" in text:  # quoted fields, or numbers like 1_0 that float() would take: the row reader
-        return None
-    start = 0
-    while True:  # the header: the first line that is not blank
-        end = text.find("\n", start)
-        line = text[start:] if end < 0 else text[start:end]
-        if line.strip():
-            break
-        if end < 0:
-            return None
-        start = end + 1
-    names = [cell.strip().lower() for cell in line.split(",")]
-    if not {"x", "y", "z"} <= set(names) or end < 0:
-        return None
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("error")  # an empty body is a warning of numpy's: the row reader words it
-            values = np.loadtxt(io.StringIO(text[end + 1:]), delimiter=",", ndmin=2, comments=None, dtype=np.float64)
-    except (ValueError, UserWarning):
-        return None
-    if values.shape[1] != len(names) or not np.isfinite(values).all():
-        return None
-    return np.ascontiguousarray(values[:, [names.index(axis) for axis in "xyz"]])
-
-
-def read_csv_rows(path: Path) -> np.ndarray:
-    """:func:`read_targets_csv` row by row, naming the line (and column) of the first malformed entry."""
-    points: list[tuple[float, ...]] = []
-    try:
-        with path.open(newline="", encoding="utf-8-sig") as handle:  # -sig: Excel's byte-order mark
-            reader = csv.reader(handle)
-            header = next((row for row in reader if any(cell.strip() for cell in row)), None)
-            if header is None:
-                raise InvalidInputError(f"{path} is empty: expected a header line naming the columns x, y, z")
-            names = [cell.strip().lower() for cell in header]
-            if not {"x", "y", "z"} <= set(names):
-                raise InvalidInputError(f"{path} line {reader.line_num}: the header must name the columns x, y, z, "
-                                        f"got {','.join(header)!r}")
-            columns = [names.index(axis) for axis in "xyz"]
-            for row in reader:
-                if not any(cell.strip() for cell in row):
-                    continue
-                if len(row) != len(names):
-                    raise InvalidInputError(f"{path} line {reader.line_num}: expected {len(names)} fields "
-                                            f"({','.join(names)}), got {len(row)}")
-                points.append(tuple(_csv_number(row[c], path, reader.line_num, axis)
-                                    for c, axis in zip(columns, "xyz", strict=True)))
-    except csv.Error as exc:
-        raise InvalidInputError(f"{path}: malformed CSV: {exc}") from exc
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InvalidInputError(f"cannot read {path}: {exc}") from exc
-    if not points:
-        raise InvalidInputError(f"{path} has a header but no targets")
-    return np.array(points)
-
-
-def _csv_number(cell: str, path: Path, line: int, column: str) -> float:
-    try:
-        if "_" in cell:  # float() reads "1_0" as 10
-            raise ValueError(cell)
-        value = float(cell)
-    except ValueError:
-        raise InvalidInputError(f"{path} line {line}, column {column}: {cell.strip()!r} is not a number") from None
-    if not math.isfinite(value):
-        raise InvalidInputError(f"{path} line {line}, column {column}: {cell.strip()!r} is not a finite number")
-    return value
-
-
 def _ik_batch(crane: Crane, batch: Path, output: Path | None, method: str, q0: list[float] | None) -> None:
-    points = read_targets_csv(batch)
+    points = read_columns(batch, ("x", "y", "z"), rows="targets")
     to_stdout = output is None or str(output) == "-"
     sink: contextlib.AbstractContextManager[IO[str]]
     # The file is opened (as a temporary beside it) before solving, so a bad path fails fast; it replaces
@@ -246,12 +156,12 @@ def _ik_batch(crane: Crane, batch: Path, output: Path | None, method: str, q0: l
         handle.write("\n")
         for start in range(0, len(points), WRITE_BLOCK):
             stop = start + WRITE_BLOCK
-            columns = [list(map(repr, column)) for column in points[start:stop].T.tolist()]
-            columns.append(["true" if ok else "false" for ok in success[start:stop].tolist()])
-            columns.append(list(map(repr, error[start:stop].tolist())))
-            columns += [list(map(repr, column)) for column in q[start:stop].T.tolist()]
-            columns.append([csv_field(text) for text in reasons[start:stop]])
-            handle.write("\n".join(map(",".join, zip(*columns, strict=True))))
+            targets = number_lines(points[start:stop])
+            answers = number_lines(np.column_stack((error[start:stop], q[start:stop])))
+            verdicts = ["true" if ok else "false" for ok in success[start:stop].tolist()]
+            notes = [csv_field(text) for text in reasons[start:stop]]
+            handle.write("\n".join(f"{p},{v},{a},{n}" for p, v, a, n in zip(targets, verdicts, answers, notes,
+                                                                            strict=True)))
             handle.write("\n")
         handle.flush()  # a closed or full stdout fails here, before the summary below
     solved = int(success.sum())
@@ -259,13 +169,6 @@ def _ik_batch(crane: Crane, batch: Path, output: Path | None, method: str, q0: l
     click.echo(f"Solved {solved} of {len(points)} targets with {method}{where}", err=True)
     if solved < len(points):
         raise click.exceptions.Exit(EXIT_FAILURE)
-
-
-def csv_field(text: str) -> str:
-    """``text`` as one CSV field: quoted (quotes doubled) when it holds a comma, a quote or a line break."""
-    if "," in text or '"' in text or "\n" in text or "\r" in text:
-        return '"' + text.replace('"', '""') + '"'
-    return text
 
 
 def _solve_in_blocks(crane: Crane, points: np.ndarray, method: str,
