@@ -7,7 +7,6 @@ install gives one line saying what to install. Each command parses, makes one li
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from pathlib import Path
 from typing import Any
@@ -18,6 +17,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from robocrane.commands._common import json_option, print_json, print_table, simple_table, stderr_console
 from robocrane.errors import BackendUnavailableError, InvalidInputError
 from robocrane.rl.config import PRESETS, PPOConfig
+from robocrane.rl.overrides import parse_overrides
 
 #: Table 6 of the paper: case -> (success ratio, xi_ac [m]).
 PAPER_TABLE6 = {1: (1.00, 0.76), 2: (0.97, 0.74), 3: (0.99, 0.75), 4: (0.99, 0.77)}
@@ -42,25 +42,11 @@ def _require_torch(command: str) -> None:
 
 
 def _parse_overrides(items: tuple[str, ...]) -> dict[str, Any]:
-    """``KEY=VALUE`` strings -> typed PPOConfig changes (bool, int, float or str, as the field)."""
-    types = {f.name: type(getattr(PPOConfig(), f.name)) for f in dataclasses.fields(PPOConfig)}
-    changes: dict[str, Any] = {}
-    for item in items:
-        key, sep, text = item.partition("=")
-        if not sep or key not in types:
-            raise click.BadParameter(f"expected KEY=VALUE with KEY one of {', '.join(types)}, got {item!r}",
-                                     param_hint="--set")
-        kind = types[key]
-        try:
-            if kind is bool:
-                if text.lower() not in ("true", "false", "1", "0", "on", "off"):
-                    raise ValueError(text)
-                changes[key] = text.lower() in ("true", "1", "on")
-            else:
-                changes[key] = kind(text)
-        except ValueError:
-            raise click.BadParameter(f"{key} takes a {kind.__name__} value, got {text!r}", param_hint="--set") from None
-    return changes
+    """``KEY=VALUE`` strings -> typed PPOConfig changes (:func:`robocrane.rl.overrides.parse_overrides`)."""
+    try:
+        return parse_overrides(items)
+    except InvalidInputError as exc:
+        raise click.BadParameter(str(exc), param_hint="--set") from None
 
 
 # -- train -------------------------------------------------------------------------------------
