@@ -35,7 +35,9 @@ QUICK = {"--steps": "512", "--episodes": "2"}
 #: Extra options that keep a command's example quick (a training update of 512 steps, 2 held-out scenarios).
 QUICK_EXTRA = {("train",): ["--set", "num_envs=8", "--set", "num_steps=64", "--eval-every", "0",
                             "--eval-episodes", "2"],
-               ("env", "check"): ["--steps", "20"]}
+               ("env", "check"): ["--steps", "20"], ("sweep",): ["--cpus", "1"]}
+#: The sweep example trains 4 x 300,000 steps: the tests give it a one-task sweep of one 512-step update instead.
+QUICK_SWEEP = '[grid]\nsteps = 512\nset = ["num_envs=8", "num_steps=64"]\n[run]\neval_every = 0\neval_episodes = 2\n'
 OUTPUT_OPTIONS = ("-o", "--output", "--out", "--html")
 #: A command with this option serves until Ctrl-C when its example writes no file (robocrane view): the test
 #: sends it SIGINT after SERVE_S seconds, which is how such a command is done.
@@ -111,6 +113,7 @@ def inputs(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """The files the examples read: the site file, a CSV of reachable targets, a URDF and two training runs."""
     folder = tmp_path_factory.mktemp("inputs")
     shutil.copytree(ROOT / "examples", folder / "examples")
+    (folder / "examples" / "sweep.toml").write_text(QUICK_SWEEP)
     (folder / "targets.csv").write_text("x,y,z\n6,2,8\n4,-3,6\n")
     robocrane.copma510().to_urdf(folder / "crane.urdf")
     try:
@@ -126,8 +129,26 @@ def inputs(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return folder
 
 
+@pytest.fixture(scope="session")
+def ray_instance() -> Iterator[None]:
+    """One local Ray instance for this process's sweep examples: a sweep uses a Ray connection the caller made,
+    so the examples do not each start one (a start takes 5-10 s; tests/rl/test_sweep.py runs the command's own)."""
+    try:
+        import ray
+    except ImportError:
+        yield  # the example then says what to install, and is skipped
+        return
+    os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
+    ray.init(num_cpus=1, include_dashboard=False, log_to_driver=False, logging_level="warning")
+    yield
+    ray.shutdown()
+
+
 @pytest.fixture
-def workdir(inputs: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+def workdir(inputs: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, request: pytest.FixtureRequest) -> Path:
+    callspec = getattr(request.node, "callspec", None)
+    if callspec is not None and callspec.params.get("path") == ("sweep",):
+        request.getfixturevalue("ray_instance")
     shutil.copytree(inputs, tmp_path, dirs_exist_ok=True)
     monkeypatch.chdir(tmp_path)
     return tmp_path
@@ -395,6 +416,25 @@ def test_interrupting_env_check_is_one_line(tmp_path: Path) -> None:
     code, output = _interrupt(["env", "check", "--case", "1", "--steps", "100000000"], tmp_path, Path.exists,
                               target="robocrane.env:CraneLiftEnv.step", settle_s=1.0)
     _check_interrupted(code, output)
+
+
+def test_interrupting_a_sweep_keeps_what_finished(tmp_path: Path) -> None:
+    pytest.importorskip("ray")
+    pytest.importorskip("torch")
+    tiny = 'set = ["num_envs=8", "num_steps=64"]\n'
+    (tmp_path / "s.toml").write_text(f"[[grid]]\nsteps = 512\n{tiny}[[grid]]\nsteps = 100000000\n{tiny}"
+                                     "[run]\neval_every = 0\neval_episodes = 2\n")
+    summary = tmp_path / "out" / "summary.json"
+
+    def one_finished(marker: Path) -> bool:
+        return summary.is_file() and '"finished"' in summary.read_text()
+
+    code, output = _interrupt(["sweep", "s.toml", "-o", "out", "--cpus", "2"], tmp_path, one_finished, settle_s=1.0)
+    line = _check_interrupted(code, output)
+    assert line == (f"Interrupted: sweep stopped: 1 of 2 tasks finished, 0 failed ({summary.resolve()}); "
+                    "run it again to run the rest")
+    statuses = {e["settings"]["steps"]: e["status"] for e in json.loads(summary.read_text())["tasks"]}
+    assert statuses == {512: "finished", 100_000_000: "pending"}
 
 
 def test_batch_ik_into_head_ends_quietly_issue_14(tmp_path: Path) -> None:

@@ -1,29 +1,33 @@
 """The ablation of docs/benchmarks.md: PPO vs PPO-I vs default vs each improvement removed.
 
-A measurement script, not part of the package (training runs go through
-:func:`robocrane.rl.runs.run_training`, two at a time, each on one torch thread and ``nice``-d, so the
-machine stays usable)::
+A measurement script, not part of the package. The runs are the sweep ``tools/sweeps/ablation.toml``, run on
+Ray (:func:`robocrane.rl.sweep.run_sweep`: a local instance by default, ``--address`` for a cluster, one CPU
+and one torch thread per run); a rerun skips the finished runs::
 
-    python tools/ablation.py --cases 1 2 --seeds 0 1 2 --steps 1000000 -o runs/ablation
-    python tools/ablation.py --summary-only -o runs/ablation     # the tables again
+    python tools/ablation.py -o runs/ablation                                   # run the sweep, print the table
+    python tools/ablation.py --sweep tools/sweeps/ppo-long.toml -o runs/long    # PPO against PPO-I, 2M steps
+    python tools/ablation.py --summary-only -o runs/ablation                    # the table again
 
-Every run lands in ``OUT/case{c}/{variant}/seed{s}`` (a normal run folder, so ``robocrane
-plot-training`` draws Figure 8 from any of them). The summary is a Markdown table: steps to 97 %
-held-out success per seed and their median, the training time to get there, and the final success.
+The same runs come from ``robocrane sweep tools/sweeps/ablation.toml -o runs/ablation``. Every run lands in
+``OUT/<task id>`` (``case1/default+norm_adv=false/steps500000/seed0``: a normal run folder, so ``robocrane
+plot-training`` draws Figure 8 from any of them). The table is read from ``OUT/summary.json``: steps to 97 %
+held-out success per seed and their median, the training time to get there, and the final and best success.
 """
 
 from __future__ import annotations
 
 import argparse
-import os
-from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor
+import sys
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
-from robocrane.rl.config import PPOConfig
-from robocrane.rl.history import format_steps, median_steps, read_run, steps_to_success
+from robocrane.rl.history import format_steps, median_steps
+from robocrane.rl.overrides import format_overrides
+from robocrane.rl.sweep import SweepCounts, read_summary, run_sweep
+from robocrane.rl.sweep_file import load_sweep
 
+ROOT = Path(__file__).resolve().parents[1]
 #: The six improvements of section 3.4 as (name, the fields that turn it off relative to PPO-I).
 IMPROVEMENTS: dict[str, dict[str, Any]] = {
     "adv-norm": {"norm_adv": False},
@@ -34,106 +38,86 @@ IMPROVEMENTS: dict[str, dict[str, Any]] = {
     "eps-1e-5": {"adam_eps": 1e-8},
     "tanh": {"activation": "relu"},
 }
+_NAMES = {format_overrides(off): name for name, off in IMPROVEMENTS.items()}
 
 
-def variants(base: str = "default") -> dict[str, PPOConfig]:
-    """The compared configurations: the presets, ``base`` minus each improvement it uses, and, where
-    ``base`` departs from PPO-I (activation, initial log-std), ``base`` with PPO-I's value instead."""
-    out = {"ppo": PPOConfig.ppo(), "ppo-i": PPOConfig.ppo_i(), "default": PPOConfig.default()}
-    base_cfg = PPOConfig.preset(base)
-    for name, off in IMPROVEMENTS.items():
-        changed = {k: v for k, v in off.items() if getattr(base_cfg, k) != v}
-        if changed:  # skip an improvement the base does not use (e.g. tanh when the default is ReLU)
-            out[f"{base}-no-{name}"] = base_cfg.replace(**changed)
-    paper = PPOConfig.ppo_i()
-    for key, label in (("activation", "tanh"), ("init_log_std", "logstd0")):
-        variant = base_cfg.replace(**{key: getattr(paper, key)})
-        if getattr(base_cfg, key) != getattr(paper, key) and variant not in out.values():
-            out[f"{base}-{label}"] = variant
-    # Does the initial std alone rescue plain PPO?
-    out["ppo-logstd-1"] = PPOConfig.ppo().replace(init_log_std=-1.0)
-    return out
+def variant(settings: dict[str, Any]) -> str:
+    """A task's row name: the preset, ``PRESET-no-X`` without improvement X, ``PRESET-logstd-1``, else the overrides."""
+    preset, overrides = settings["preset"], tuple(settings["set"])
+    if not overrides:
+        return preset
+    if overrides in _NAMES:
+        return f"{preset}-no-{_NAMES[overrides]}"
+    if len(overrides) == 1 and overrides[0].startswith("init_log_std="):
+        return f"{preset}-logstd{float(overrides[0].partition('=')[2]):g}"
+    return "+".join((preset, *overrides))
 
 
-def _one(job: tuple[int, str, dict[str, Any], int, int, int, str]) -> str:
-    case, name, config, seed, steps, eval_every, out = job
-    os.nice(10)
-    from robocrane.rl.runs import RunSettings, run_training
-
-    folder = Path(out) / f"case{case}" / name / f"seed{seed}"
-    if (folder / "policy.pt").is_file():
-        return f"{folder} (kept)"
-    settings = RunSettings(case=case, steps=steps, seed=seed, preset=name, eval_every=eval_every)
-    summary = run_training(settings, PPOConfig.from_dict(config), folder, force=True)  # restart an unfinished run
-    return f"{folder}: {summary.global_step} steps, {summary.train_time_s:.0f} s"
-
-
-def run(cases: Sequence[int], seeds: Sequence[int], steps: int, out: Path, jobs: int, eval_every: int,
-        only: Sequence[str] | None = None, base: str = "default") -> None:
-    """Train every (case, variant, seed) not yet in ``out``, ``jobs`` at a time."""
-    configs = variants(base)
-    names = [n for n in configs if only is None or n in only]
-    work = [(c, n, configs[n].to_dict(), s, steps, eval_every, str(out)) for c in cases for n in names for s in seeds]
-    with ProcessPoolExecutor(max_workers=jobs) as pool:
-        for line in pool.map(_one, work):
-            print(line, flush=True)
-
-
-def summary(out: Path, threshold: float = 0.97) -> str:
-    """The Markdown table of every finished run under ``out``."""
+def summary(out: Path, threshold_label: str = "97%") -> str:
+    """The Markdown table of every finished task in ``out/summary.json`` (the header alone when there is none)."""
     lines = [
-        f"| case | variant | steps to {threshold:.0%} per seed | median | wall / CPU time to {threshold:.0%} [s] "
+        f"| case | variant | steps to {threshold_label} per seed | median | wall / CPU time to {threshold_label} [s] "
         "(median) | final success per seed | best success per seed |",
         "|---|---|---|---|---|---|---|",
     ]
-    for case_dir in sorted(out.glob("case*")):
-        for variant_dir in sorted(case_dir.iterdir(), key=lambda p: _order(p.name)):
-            runs = [read_run(p) for p in sorted(variant_dir.glob("seed*")) if (p / "history.json").is_file()]
-            if not runs:
-                continue
-            reached = [steps_to_success(r["evals"], threshold) for r in runs]
-            times = [_time_at(r["evals"], s, "train_time_s") for r, s in zip(runs, reached, strict=True)]
-            cpu = [_time_at(r["evals"], s, "train_cpu_s") for r, s in zip(runs, reached, strict=True)]
-            final = [r["evals"][-1]["success"] for r in runs]
-            best = [max(e["success"] for e in r["evals"]) for r in runs]
-            timing = f"{_fmt_time(median_steps(times))} / {_fmt_time(median_steps(cpu))}"
-            lines.append(
-                f"| {case_dir.name[4:]} | {variant_dir.name} | {', '.join(format_steps(s) for s in reached)} | "
-                f"{format_steps(median_steps(reached))} | {timing} | {', '.join(f'{v:.2f}' for v in final)} | "
-                f"{', '.join(f'{v:.2f}' for v in best)} |"
-            )
+    data = read_summary(out) or {"tasks": []}
+    rows: dict[tuple[int, str], list[dict[str, Any]]] = {}
+    for entry in data["tasks"]:
+        if entry["status"] == "finished":
+            rows.setdefault((entry["settings"]["case"], variant(entry["settings"])), []).append(entry)
+    for case, name in sorted(rows, key=lambda key: (key[0], _order(key[1]))):
+        runs = sorted(rows[case, name], key=lambda e: e["settings"]["seed"])
+        reached = [e["steps_to_97"] for e in runs]
+        timing = (f"{_fmt_time(median_steps([e['train_time_to_97_s'] for e in runs]))} / "
+                  f"{_fmt_time(median_steps([e['train_cpu_to_97_s'] for e in runs]))}")
+        lines.append(
+            f"| {case} | {name} | {', '.join(format_steps(s) for s in reached)} | "
+            f"{format_steps(median_steps(reached))} | {timing} | "
+            f"{_ratios(e['validation_success'] for e in runs)} | "
+            f"{_ratios(e['best_validation_success'] for e in runs)} |"
+        )
     return "\n".join(lines)
+
+
+def _ratios(values: Iterable[float]) -> str:
+    return ", ".join(f"{v:.2f}" for v in values)
 
 
 def _order(name: str) -> tuple[int, str]:
     return ({"ppo": 0, "ppo-i": 1, "default": 2}.get(name, 4 if name.startswith("ppo") else 3), name)
 
 
-def _time_at(evals: list[dict[str, Any]], step: int | None, key: str) -> float | None:
-    if step is None:
-        return None
-    return next(float(e.get(key, float("nan"))) for e in evals if e["global_step"] == step)
-
-
 def _fmt_time(seconds: float | None) -> str:
     return "-" if seconds is None else f"{seconds:.0f}"
+
+
+def progress_printer() -> Callable[[SweepCounts], None]:
+    """A progress callback printing one line on stderr whenever the counts change."""
+    last = [""]
+
+    def show(counts: SweepCounts) -> None:
+        line = (f"{counts.done + counts.failed}/{counts.total} ended: {counts.done} done, {counts.running} running, "
+                f"{counts.failed} failed")
+        if line != last[0]:
+            print(line, file=sys.stderr, flush=True)
+            last[0] = line
+
+    return show
 
 
 def main(argv: Sequence[str] | None = None) -> None:
     """Command-line entry point (``python tools/ablation.py --help``)."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--cases", type=int, nargs="+", default=[1, 2])
-    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
-    parser.add_argument("--steps", type=int, default=1_000_000)
-    parser.add_argument("--eval-every", type=int, default=10_000)
-    parser.add_argument("--jobs", type=int, default=2)
-    parser.add_argument("--only", nargs="+", default=None, help="variant names to run (default: all)")
-    parser.add_argument("--base", default="default", help="preset the improvements are removed from")
+    parser.add_argument("--sweep", type=Path, default=ROOT / "tools" / "sweeps" / "ablation.toml",
+                        help="sweep file (default: tools/sweeps/ablation.toml)")
     parser.add_argument("-o", "--out", type=Path, default=Path("runs/ablation"))
-    parser.add_argument("--summary-only", action="store_true")
+    parser.add_argument("--address", default=None, help="Ray cluster address (default: a local Ray instance)")
+    parser.add_argument("--cpus", type=int, default=None, help="CPUs of the local Ray instance (default: all)")
+    parser.add_argument("--summary-only", action="store_true", help="print the table of the runs in --out")
     args = parser.parse_args(argv)
     if not args.summary_only:
-        run(args.cases, args.seeds, args.steps, args.out, args.jobs, args.eval_every, args.only, args.base)
+        run_sweep(load_sweep(args.sweep), args.out, address=args.address, num_cpus=args.cpus,
+                  progress=progress_printer())
     print(summary(args.out))
 
 

@@ -2,15 +2,21 @@
 
 Needs the ``bench`` extra (``pip install "robocrane[bench]"``: stable-baselines3)::
 
-    python tools/compare_sb3.py --case 1 --seeds 0 1 2 --steps 500000 -o runs/sb3
+    python tools/compare_sb3.py -o runs/sb3                  # the sweep tools/sweeps/sb3.toml, then the table
+    python tools/compare_sb3.py --summary-only -o runs/sb3   # the table again
+
+The runs are a sweep (:func:`robocrane.rl.sweep.run_sweep` on a local Ray instance, ``--address`` for a
+cluster; a rerun skips the finished runs) whose presets are the SB3 settings below and whose tasks run
+:func:`sb3_task` instead of robocrane's trainer.
 
 Three SB3 settings: ``sb3-defaults`` (SB3's PPO defaults: one env, 2048-step rollouts, minibatches
 of 64, tanh, log-std 0), ``sb3-matched`` (robocrane's default preset translated: 16 envs x 128 steps,
 4 minibatches of 512, tanh, log-std -1, entropy 0.01, gradient clip 0.5, linear learning-rate decay)
 and ``sb3-matched-relu`` (the same with ReLU). SB3 normalizes advantages per minibatch and has no
-reward scaling. Every ``--eval-every`` steps the deterministic SB3 policy is evaluated
-with :func:`robocrane.rl.evaluation.evaluate_vector` on the same held-out scenarios as robocrane's runs.
-Each run writes ``OUT/case{c}/{setting}/seed{s}/evals.json``; the summary is a Markdown table.
+reward scaling. Every ``eval_every`` steps (the sweep file's ``[run]`` table) the deterministic SB3 policy is
+evaluated with :func:`robocrane.rl.evaluation.evaluate_vector` on the same held-out scenarios as robocrane's
+runs. Each run writes ``OUT/<task id>/evals.json`` (``case1/sb3-matched/steps500000/seed0``) and its entry in
+``OUT/summary.json``; the table is a Markdown table read from the summary.
 SB3 counts steps without gymnasium's next-step autoreset transitions, robocrane counts them (about
 one extra step per episode), so the step counts slightly favour SB3.
 """
@@ -18,17 +24,20 @@ one extra step per episode), so the step counts slightly favour SB3.
 from __future__ import annotations
 
 import argparse
-import json
-import os
+import sys
 import time
-from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from robocrane.rl.history import format_steps, median_steps, steps_to_success, write_json
+from robocrane._files import make_folder
+from robocrane.rl.history import format_steps, median_steps, write_json
+from robocrane.rl.sweep import SweepCounts, evals_summary, read_summary, run_sweep
+from robocrane.rl.sweep_file import SweepTask, load_sweep
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 class SB3Policy:
@@ -40,6 +49,10 @@ class SB3Policy:
     def act(self, obs: Any, deterministic: bool = True) -> np.ndarray:
         action, _ = self.model.predict(np.asarray(obs, dtype=np.float32), deterministic=deterministic)
         return np.clip(action, -1.0, 1.0)
+
+
+#: The SB3 settings, the presets of an SB3 sweep file.
+SETTINGS = ("sb3-defaults", "sb3-matched", "sb3-matched-relu")
 
 
 def _settings(name: str) -> tuple[int, dict[str, Any]]:
@@ -61,9 +74,8 @@ def _settings(name: str) -> tuple[int, dict[str, Any]]:
     raise ValueError(f"unknown setting {name!r}")
 
 
-def _run(job: tuple[int, str, int, int, int, str]) -> str:
-    case, name, seed, steps, eval_every, out = job
-    os.nice(10)
+def sb3_task(task: SweepTask, run_dir: Path) -> dict[str, Any]:
+    """A sweep task: train SB3's PPO with the setting named by the task's preset; ``run_dir/evals.json``."""
     import torch
     from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import BaseCallback
@@ -72,11 +84,12 @@ def _run(job: tuple[int, str, int, int, int, str]) -> str:
     from robocrane.env import CraneLiftEnv
     from robocrane.rl.evaluation import HELDOUT_SEED, evaluate_vector, heldout_vec
 
+    case, seed, eval_every = task.case, task.seed, task.eval_every or task.steps
     torch.set_num_threads(1)
-    n_envs, kwargs = _settings(name)
+    n_envs, kwargs = _settings(task.preset)
     venv = make_vec_env(lambda: CraneLiftEnv(case=case), n_envs=n_envs, seed=seed)
     model = PPO("MlpPolicy", venv, seed=seed, device="cpu", verbose=0, **kwargs)
-    eval_envs = heldout_vec(case, 100, HELDOUT_SEED)
+    eval_envs = heldout_vec(case, task.eval_episodes, HELDOUT_SEED)
     evals: list[dict[str, Any]] = []
     clock = {"train": 0.0, "cpu": 0.0, "t": time.perf_counter(), "c": time.process_time()}
 
@@ -94,49 +107,59 @@ def _run(job: tuple[int, str, int, int, int, str]) -> str:
                 record(self.num_timesteps)
             return True
 
-    model.learn(total_timesteps=steps, callback=Every())
+    model.learn(total_timesteps=task.steps, callback=Every())
     if not evals or evals[-1]["global_step"] != model.num_timesteps:
         record(model.num_timesteps)
-    folder = Path(out) / f"case{case}" / name / f"seed{seed}"
-    folder.mkdir(parents=True, exist_ok=True)
-    write_json(folder / "evals.json", evals)
-    return f"{folder}: {len(evals)} evaluations, final success {evals[-1]['success']:.2f}"
+    make_folder(run_dir, "the run folder")
+    write_json(run_dir / "evals.json", evals)
+    return {"global_step": int(model.num_timesteps), **evals_summary(evals)}
 
 
-def summary(out: Path, threshold: float = 0.97) -> str:
-    """Markdown table of the SB3 runs under ``out``."""
-    lines = [f"| case | setting | steps to {threshold:.0%} per seed | median | final success per seed |",
+def summary(out: Path, threshold_label: str = "97%") -> str:
+    """Markdown table of the finished SB3 runs in ``out/summary.json`` (the header alone when there is none)."""
+    lines = [f"| case | setting | steps to {threshold_label} per seed | median | final success per seed |",
              "|---|---|---|---|---|"]
-    for case_dir in sorted(out.glob("case*")):
-        for setting in sorted(p for p in case_dir.iterdir() if p.is_dir()):
-            runs = [json.loads(p.read_text()) for p in sorted(setting.glob("seed*/evals.json"))]
-            if runs:
-                reached = [steps_to_success(r, threshold) for r in runs]
-                final = ", ".join(f"{r[-1]['success']:.2f}" for r in runs)
-                per_seed = ", ".join(format_steps(s) for s in reached)
-                lines.append(f"| {case_dir.name[4:]} | {setting.name} | {per_seed} | "
-                             f"{format_steps(median_steps(reached))} | {final} |")
+    rows: dict[tuple[int, str], list[dict[str, Any]]] = {}
+    for entry in (read_summary(out) or {"tasks": []})["tasks"]:
+        if entry["status"] == "finished":
+            rows.setdefault((entry["settings"]["case"], entry["settings"]["preset"]), []).append(entry)
+    for case, setting in sorted(rows):
+        runs = sorted(rows[case, setting], key=lambda e: e["settings"]["seed"])
+        reached = [e["steps_to_97"] for e in runs]
+        final = ", ".join(f"{e['validation_success']:.2f}" for e in runs)
+        per_seed = ", ".join(format_steps(s) for s in reached)
+        lines.append(f"| {case} | {setting} | {per_seed} | {format_steps(median_steps(reached))} | {final} |")
     return "\n".join(lines)
+
+
+def progress_printer() -> Callable[[SweepCounts], None]:
+    """A progress callback printing one line on stderr whenever the counts change."""
+    last = [""]
+
+    def show(counts: SweepCounts) -> None:
+        line = (f"{counts.done + counts.failed}/{counts.total} ended: {counts.done} done, {counts.running} running, "
+                f"{counts.failed} failed")
+        if line != last[0]:
+            print(line, file=sys.stderr, flush=True)
+            last[0] = line
+
+    return show
 
 
 def main(argv: Sequence[str] | None = None) -> None:
     """Command-line entry point (``python tools/compare_sb3.py --help``)."""
     parser = argparse.ArgumentParser(description="stable-baselines3 PPO on the lifting environment.")
-    parser.add_argument("--case", type=int, default=1)
-    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
-    parser.add_argument("--settings", nargs="+", default=["sb3-defaults", "sb3-matched", "sb3-matched-relu"])
-    parser.add_argument("--steps", type=int, default=500_000)
-    parser.add_argument("--eval-every", type=int, default=10_000)
-    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--sweep", type=Path, default=ROOT / "tools" / "sweeps" / "sb3.toml",
+                        help="sweep file whose presets are SB3 settings (default: tools/sweeps/sb3.toml)")
     parser.add_argument("-o", "--out", type=Path, default=Path("runs/sb3"))
-    parser.add_argument("--summary-only", action="store_true")
+    parser.add_argument("--address", default=None, help="Ray cluster address (default: a local Ray instance)")
+    parser.add_argument("--cpus", type=int, default=None, help="CPUs of the local Ray instance (default: all)")
+    parser.add_argument("--summary-only", action="store_true", help="print the table of the runs in --out")
     args = parser.parse_args(argv)
     if not args.summary_only:
-        jobs = [(args.case, n, s, args.steps, args.eval_every, str(args.out))
-                for n in args.settings for s in args.seeds]
-        with ProcessPoolExecutor(max_workers=args.jobs) as pool:
-            for line in pool.map(_run, jobs):
-                print(line, flush=True)
+        sweep = load_sweep(args.sweep, presets=SETTINGS)
+        run_sweep(sweep, args.out, address=args.address, num_cpus=args.cpus, task_fn=sb3_task,
+                  progress=progress_printer())
     print(summary(args.out))
 
 

@@ -1,53 +1,52 @@
 """Regenerate the shipped policies ``robocrane/rl/policies/case{1..4}.pt``.
 
-    python tools/train_shipped.py                      # all four cases, 2 at a time
-    python tools/train_shipped.py --cases 2 --steps 600000
+    python tools/train_shipped.py                      # all four cases (the sweep on a local Ray instance)
+    python tools/train_shipped.py --cases 2            # ship case 2 only (the sweep still runs what is left)
+    python tools/train_shipped.py --summary-only       # the table of the finished runs, nothing shipped
 
-Each case is trained from scratch with :meth:`PPOConfig.default` (``SHIPPED_SEEDS`` and ``SHIPPED_STEPS``
-below, one torch thread per run, ``nice``-d), in a normal run folder
-under ``--work``. The *final* policy is shipped (no pick of the
-best checkpoint, so the held-out figures below are not selected on), stripped of the trainer state
-(a few tens of kB), with the held-out evaluation it reached stored in its metadata. A case that
-ends below ``--min-success`` is reported and not shipped.
+The runs are the sweep ``tools/sweeps/shipped.toml`` (the default preset; the steps and seed of each case are
+written there, with why), run on Ray by :func:`robocrane.rl.sweep.run_sweep` into ``--work`` (one CPU and one
+torch thread per run; a rerun skips the finished runs; ``robocrane sweep tools/sweeps/shipped.toml -o
+runs/shipped`` runs the same). The *final* policy of each run is shipped (no pick of the best checkpoint, so
+the held-out figures below are not selected on), stripped of the trainer state (a few tens of kB), with the
+held-out evaluation it reached stored in its metadata. A case that ends below ``--min-success`` is reported
+and not shipped.
 """
 
 from __future__ import annotations
 
 import argparse
-import os
-from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor
+import sys
+from collections.abc import Callable, Sequence
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
-#: What the shipped policies are trained with: steps and seed per case. On CraneLift-v0 (inner boom only)
-#: 500k steps sufficed (1M for case 4). On v1 (both booms, load-aware IK) the final held-out success of the
-#: 2M-step seed-0 runs was 1.00 / 0.89 / 0.99 / 0.98 for cases 1-4; case 2 was then trained for 1M steps
-#: (seed 0: 1.00) and case 4 with seed 1 (2M: 0.99). These two choices were made looking at the held-out
-#: set, which is why docs/benchmarks.md also reports 1,000 other held-out scenarios.
-SHIPPED_STEPS = {1: 2_000_000, 2: 1_000_000, 3: 2_000_000, 4: 2_000_000}
-SHIPPED_SEEDS = {1: 0, 2: 0, 3: 0, 4: 1}
-SHIPPED_PRESET = "default"
+from robocrane.rl.sweep import SweepCounts, read_summary, run_sweep
+from robocrane.rl.sweep_file import load_sweep
+
+ROOT = Path(__file__).resolve().parents[1]
+SWEEP = ROOT / "tools" / "sweeps" / "shipped.toml"
+HEADER = ("| case | steps | train time [s] | held-out success | xi_ac [m] | collision | working space | timeout "
+          "| shipped |\n|---|---|---|---|---|---|---|---|---|")
 
 
-def _train_case(job: tuple[int, int, int, str, float]) -> dict[str, Any]:
-    case, steps, seed, work, min_success = job
-    os.nice(10)
+def ship(entry: dict[str, Any], work: Path, min_success: float, write: bool) -> dict[str, Any]:
+    """Evaluate a finished run's final policy on the 100 held-out scenarios; ship it if it reaches ``min_success``."""
     from robocrane.rl.checkpoint import load_checkpoint, save_checkpoint
-    from robocrane.rl.config import PPOConfig
     from robocrane.rl.evaluation import HELDOUT_SEED, evaluate
-    from robocrane.rl.runs import RunSettings, env_identity, run_training
+    from robocrane.rl.runs import env_identity
 
-    settings = RunSettings(case=case, steps=steps, seed=seed, preset=SHIPPED_PRESET, eval_every=50_000)
-    summary = run_training(settings, PPOConfig.preset(SHIPPED_PRESET), Path(work) / f"case{case}", force=True)
-    policy = load_checkpoint(Path(work) / f"case{case}" / "policy.pt").policy
+    settings = entry["settings"]
+    case = settings["case"]
+    policy = load_checkpoint(work / entry["run_dir"] / "policy.pt").policy
     result = evaluate(policy, case, episodes=100, seed=HELDOUT_SEED)
-    row = {"case": case, "steps": summary.global_step, "train_time_s": round(summary.train_time_s, 1),
+    row = {"case": case, "steps": entry["global_step"], "train_time_s": round(entry["train_time_s"], 1),
            **result.to_dict()}
-    if result.success >= min_success:
+    if write and result.success >= min_success:
         target = Path(str(resources.files("robocrane.rl"))) / "policies" / f"case{case}.pt"
-        meta = {"case": case, "seed": seed, "preset": SHIPPED_PRESET, "global_step": summary.global_step,
+        meta = {"case": case, "seed": settings["seed"], "preset": settings["preset"],
+                "global_step": entry["global_step"],
                 "heldout": {k: row[k] for k in ("episodes", "success", "xi_ac", "collision", "working_space",
                                                 "timeout")}}
         save_checkpoint(target, policy, env_identity(), meta)
@@ -55,26 +54,43 @@ def _train_case(job: tuple[int, int, int, str, float]) -> dict[str, Any]:
     return row
 
 
+def progress_printer() -> Callable[[SweepCounts], None]:
+    """A progress callback printing one line on stderr whenever the counts change."""
+    last = [""]
+
+    def show(counts: SweepCounts) -> None:
+        line = (f"{counts.done + counts.failed}/{counts.total} ended: {counts.done} done, {counts.running} running, "
+                f"{counts.failed} failed")
+        if line != last[0]:
+            print(line, file=sys.stderr, flush=True)
+            last[0] = line
+
+    return show
+
+
 def main(argv: Sequence[str] | None = None) -> None:
     """Command-line entry point (``python tools/train_shipped.py --help``)."""
     parser = argparse.ArgumentParser(description="Regenerate the shipped lifting policies.")
-    parser.add_argument("--cases", type=int, nargs="+", default=[1, 2, 3, 4])
-    parser.add_argument("--steps", type=int, default=None, help="steps for every case (default: SHIPPED_STEPS)")
-    parser.add_argument("--seed", type=int, default=None, help="seed for every case (default: SHIPPED_SEEDS)")
-    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--cases", type=int, nargs="+", default=[1, 2, 3, 4], help="cases to ship")
+    parser.add_argument("--sweep", type=Path, default=SWEEP, help="sweep file (default: tools/sweeps/shipped.toml)")
     parser.add_argument("--min-success", type=float, default=0.99)
     parser.add_argument("--work", type=Path, default=Path("runs/shipped"))
+    parser.add_argument("--address", default=None, help="Ray cluster address (default: a local Ray instance)")
+    parser.add_argument("--cpus", type=int, default=None, help="CPUs of the local Ray instance (default: all)")
+    parser.add_argument("--summary-only", action="store_true", help="the table of the finished runs; ship nothing")
     args = parser.parse_args(argv)
-    jobs = [(c, args.steps or SHIPPED_STEPS[c], SHIPPED_SEEDS[c] if args.seed is None else args.seed, str(args.work),
-             args.min_success) for c in args.cases]
-    print("| case | steps | train time [s] | held-out success | xi_ac [m] | collision | working space | timeout "
-          "| shipped |")
-    print("|---|---|---|---|---|---|---|---|---|")
-    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
-        for row in pool.map(_train_case, jobs):
-            print(f"| {row['case']} | {row['steps']} | {row['train_time_s']} | {row['success']:.2f} | "
-                  f"{row['xi_ac']:.2f} | {row['collision']:.2f} | {row['working_space']:.2f} | {row['timeout']:.2f} | "
-                  f"{'yes' if 'shipped' in row else 'NO (below --min-success)'} |", flush=True)
+    if not args.summary_only:
+        run_sweep(load_sweep(args.sweep), args.work, address=args.address, num_cpus=args.cpus,
+                  progress=progress_printer())
+    print(HEADER)
+    for entry in (read_summary(args.work) or {"tasks": []})["tasks"]:
+        if entry["status"] != "finished" or entry["settings"]["case"] not in args.cases:
+            continue
+        row = ship(entry, args.work, args.min_success, write=not args.summary_only)
+        shipped = "yes" if "shipped" in row else ("-" if args.summary_only else "NO (below --min-success)")
+        print(f"| {row['case']} | {row['steps']} | {row['train_time_s']} | {row['success']:.2f} | "
+              f"{row['xi_ac']:.2f} | {row['collision']:.2f} | {row['working_space']:.2f} | {row['timeout']:.2f} | "
+              f"{shipped} |", flush=True)
 
 
 if __name__ == "__main__":

@@ -1,7 +1,8 @@
 """PPO / PPO-I for the lifting task (optional extra ``robocrane[rl]``: torch).
 
 ``from robocrane.rl import PPOConfig`` works without torch; everything else (``train``,
-``evaluate``, checkpoints, the shipped policies) imports torch on first access.
+``evaluate``, checkpoints, the shipped policies) imports torch on first access; ``run_sweep`` runs on Ray
+(``robocrane[sweep]``), imported when a sweep starts.
 
 >>> from robocrane.rl import PPOConfig
 >>> PPOConfig.ppo().activation, PPOConfig.ppo_i().activation
@@ -21,12 +22,17 @@ __all__ = [
     "EvalResult",
     "Policy",
     "PPOConfig",
+    "Sweep",
+    "SweepResult",
+    "SweepTask",
     "TrainResult",
     "UpdateRecord",
     "compute_gae",
     "evaluate",
     "load_checkpoint",
     "load_policy",
+    "load_sweep",
+    "run_sweep",
     "save_checkpoint",
     "shipped_policy",
     "train",
@@ -46,6 +52,11 @@ _LAZY = {
     "train": "ppo",
     "compute_gae": "losses",
     "shipped_policy": "shipped",
+    "Sweep": "sweep_file",
+    "SweepTask": "sweep_file",
+    "load_sweep": "sweep_file",
+    "SweepResult": "sweep",
+    "run_sweep": "sweep",
 }
 
 
