@@ -128,7 +128,10 @@ class PPOTrainer:
         self.obs_dim, self.act_dim = int(np.prod(obs_space.shape)), int(np.prod(act_space.shape))
         self.act_low, self.act_high = act_space.low.astype(np.float32), act_space.high.astype(np.float32)
         self.policy = Policy.new(self.obs_dim, self.act_dim, config)
-        self.optimizer = torch.optim.Adam(self.policy.model.parameters(), lr=config.learning_rate, eps=config.adam_eps)
+        # foreach: one call per step over all parameters instead of a Python loop over them, with the same
+        # arithmetic in the same order (issue 17: the weights equal the plain loop's, tests/rl/test_ppo.py).
+        self.optimizer = torch.optim.Adam(self.policy.model.parameters(), lr=config.learning_rate, eps=config.adam_eps,
+                                          foreach=True)
         self.reward_scaler = RewardScaler(self.num_envs, config.gamma)
         self.shuffle = torch.Generator().manual_seed(seed)
         self.global_step, self.update, self.train_time_s, self.train_cpu_s = 0, 0, 0.0, 0.0
@@ -239,21 +242,23 @@ class PPOTrainer:
         mb_size = max(1, n // cfg.num_minibatches)
         sums = {"actor_loss": 0.0, "critic_loss": 0.0, "entropy": 0.0, "approx_kl": 0.0, "clip_fraction": 0.0}
         count = 0
+        columns = (batch["obs"], batch["actions"], batch["logp"], advantages, batch["returns"])
         for _ in range(cfg.update_epochs):
-            order = torch.randperm(n, generator=self.shuffle)
-            for start in range(0, mb_size * cfg.num_minibatches, mb_size):
-                idx = order[start : start + mb_size]
-                logp, entropy, value = model.evaluate(batch["obs"][idx], batch["actions"][idx])
-                log_ratio = logp - batch["logp"][idx]
-                actor_loss, clip_fraction = clipped_surrogate_loss(log_ratio, advantages[idx], cfg.clip_coef)
-                critic_loss = ((value - batch["returns"][idx]) ** 2).mean()
+            # One gather per column and epoch, then views of it: the minibatches of the per-minibatch gathers.
+            order = torch.randperm(n, generator=self.shuffle)[: mb_size * cfg.num_minibatches]
+            minibatches = zip(*(column[order].split(mb_size) for column in columns), strict=True)
+            for obs, actions, logp_old, mb_advantages, returns in minibatches:
+                logp, entropy, value = model.evaluate(obs, actions)
+                log_ratio = logp - logp_old
+                actor_loss, clip_fraction = clipped_surrogate_loss(log_ratio, mb_advantages, cfg.clip_coef)
+                critic_loss = ((value - returns) ** 2).mean()
                 loss = actor_loss + cfg.vf_coef * critic_loss
                 if cfg.entropy_bonus:
                     loss = loss - cfg.ent_coef * entropy.mean()
                 self.optimizer.zero_grad()
                 loss.backward()
                 if cfg.grad_clip:
-                    torch.nn.utils.clip_grad_norm_(model.parameters(), cfg.max_grad_norm)
+                    torch.nn.utils.clip_grad_norm_(model.parameters(), cfg.max_grad_norm, foreach=True)
                 self.optimizer.step()
                 with torch.no_grad():
                     ratio = log_ratio.exp()
@@ -287,6 +292,8 @@ class PPOTrainer:
         """Resume from :meth:`state_dict` output (environments restart on fresh episodes)."""
         self.policy.model.load_state_dict(state["model"])
         self.optimizer.load_state_dict(state["optimizer"])
+        for group in self.optimizer.param_groups:  # a checkpoint's groups replace ours: keep the foreach step
+            group["foreach"] = True
         if self.policy.obs_normalizer is not None and state.get("obs_rms") is not None:
             self.policy.obs_normalizer.rms.load_state_dict(state["obs_rms"])
         self.reward_scaler.load_state_dict(state["reward_scaler"])

@@ -159,8 +159,8 @@ def run_sweep(sweep: Sweep, out_dir: str | os.PathLike[str], *, address: str | N
     todo = [task for task in sweep.tasks if not book.finished(task)]
     book.write()
     report = progress or (lambda counts: None)
-    report(book.counts(running=0))
     if not todo:
+        report(book.counts(running=0))
         return book.result()
     ray = _import_ray()
     owns_connection = not ray.is_initialized()
@@ -168,6 +168,7 @@ def run_sweep(sweep: Sweep, out_dir: str | os.PathLike[str], *, address: str | N
         _connect(ray, address, num_cpus)
     refs: dict[Any, SweepTask] = {}
     try:
+        report(book.counts(running=0))
         board = ray.remote(num_cpus=0)(_Board).remote()
         remote = ray.remote(num_cpus=1, max_retries=0)(_execute)
         refs = {remote.remote(task_fn, task, str(folder), board): task for task in todo}
@@ -297,10 +298,11 @@ def _connect(ray: Any, address: str | None, num_cpus: int | None) -> None:
     """Start a local Ray instance, or connect to ``address``; no usage statistics are sent anywhere."""
     os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
     quiet = {"logging_level": logging.WARNING, "log_to_driver": False}
-    if address is None:
-        ray.init(num_cpus=num_cpus, include_dashboard=False, **quiet)
-        return
     try:
-        ray.init(address=address, **quiet)
+        if address is None:
+            ray.init(num_cpus=num_cpus, include_dashboard=False, **quiet)
+        else:
+            ray.init(address=address, **quiet)
     except (ConnectionError, RuntimeError, ValueError) as exc:
-        raise RobocraneError(f"cannot connect to the Ray cluster at {address!r}: {exc}") from exc
+        where = "start a local Ray instance" if address is None else f"connect to the Ray cluster at {address!r}"
+        raise RobocraneError(f"cannot {where}: {exc}") from exc

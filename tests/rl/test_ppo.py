@@ -135,3 +135,56 @@ def test_issue20_history_counts_episodes_as_the_script_has_them(make_scripted_en
     assert [r.episodes for r in result.history] == expected_episodes
     for record in result.history:
         assert (record.episode_length, record.episode_return, record.success) == (3.0, 6.0, 1.0)
+
+
+def plain_update(model: torch.nn.Module, batch: dict, cfg: PPOConfig, shuffle: torch.Generator,
+                 optimizer: torch.optim.Optimizer) -> None:
+    """The update written plainly (cleanrl's loop): a gather per minibatch, Adam and clipping one tensor at a time."""
+    n = batch["obs"].shape[0]
+    adv = batch["advantages"]
+    adv = (adv - adv.mean()) / (adv.std() + 1e-8)
+    mb = n // cfg.num_minibatches
+    for _ in range(cfg.update_epochs):
+        order = torch.randperm(n, generator=shuffle)
+        for start in range(0, mb * cfg.num_minibatches, mb):
+            idx = order[start:start + mb]
+            logp, entropy, value = model.evaluate(batch["obs"][idx], batch["actions"][idx])
+            ratio = (logp - batch["logp"][idx]).exp()
+            surrogate = torch.min(ratio * adv[idx], ratio.clamp(1 - cfg.clip_coef, 1 + cfg.clip_coef) * adv[idx])
+            loss = -surrogate.mean() + cfg.vf_coef * ((value - batch["returns"][idx]) ** 2).mean() \
+                - cfg.ent_coef * entropy.mean()
+            optimizer.zero_grad()
+            loss.backward()
+            torch.nn.utils.clip_grad_norm_(model.parameters(), cfg.max_grad_norm, foreach=False)
+            optimizer.step()
+
+
+def test_the_update_is_bit_identical_to_the_plain_loop(make_point_env):
+    # Issue 17: the update gathers each column once per epoch and steps Adam and the clipping over all parameters
+    # at once (foreach); the arithmetic is the plain loop's, so the weights come out equal to the last bit.
+    import copy
+
+    from robocrane.rl.ppo import PPOTrainer
+
+    cfg = FAST.replace(num_minibatches=4, update_epochs=3)
+    trainer = PPOTrainer(SyncVectorEnv([make_point_env] * cfg.num_envs), cfg, seed=5)
+    seen: dict = {}
+    optimize = trainer._optimize
+
+    def capture(batch):
+        seen.update(batch=batch, model=copy.deepcopy(trainer.policy.model), shuffle=trainer.shuffle.get_state(),
+                    optimizer=copy.deepcopy(trainer.optimizer.state_dict()))
+        return optimize(batch)
+
+    trainer._optimize = capture  # type: ignore[method-assign]
+    for _ in range(2):  # the second update starts from Adam's moments of the first
+        trainer.step_update(4 * cfg.batch_size)
+    model = seen["model"]
+    optimizer = torch.optim.Adam(model.parameters(), lr=trainer.optimizer.param_groups[0]["lr"], eps=cfg.adam_eps,
+                                 foreach=False)
+    optimizer.load_state_dict(seen["optimizer"])
+    for group in optimizer.param_groups:
+        group["foreach"] = False
+    plain_update(model, seen["batch"], cfg, torch.Generator().set_state(seen["shuffle"]), optimizer)
+    for name, value in model.state_dict().items():
+        assert torch.equal(value, trainer.policy.model.state_dict()[name]), name
