@@ -331,13 +331,13 @@ main(args)
 
 
 def _interrupt(args: list[str], cwd: Path, ready: Any, target: str = "-", pause: float = 0.0,
-               settle_s: float = 0.3) -> tuple[int, str]:
+               settle_s: float = 0.3, ready_within_s: float = 120.0) -> tuple[int, str]:
     """Start ``robocrane ARGS``, wait until ``ready()`` holds, send SIGINT: (exit code, stdout + stderr)."""
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))}
     marker = cwd / "phase-started"
     process = subprocess.Popen([sys.executable, "-c", PHASE, target, str(marker), str(pause), *args], cwd=cwd,
                                env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    deadline = time.monotonic() + 120
+    deadline = time.monotonic() + ready_within_s
     while not ready(marker):
         assert process.poll() is None, process.communicate()[0]
         assert time.monotonic() < deadline, "the command never reached the phase"
@@ -429,7 +429,9 @@ def test_interrupting_a_sweep_keeps_what_finished(tmp_path: Path) -> None:
     def one_finished(marker: Path) -> bool:
         return summary.is_file() and '"finished"' in summary.read_text()
 
-    code, output = _interrupt(["sweep", "s.toml", "-o", "out", "--cpus", "2"], tmp_path, one_finished, settle_s=1.0)
+    # A Ray start, a worker's imports and one task come first: minutes on a loaded machine.
+    code, output = _interrupt(["sweep", "s.toml", "-o", "out", "--cpus", "2"], tmp_path, one_finished, settle_s=1.0,
+                              ready_within_s=HUNG_S)
     line = _check_interrupted(code, output)
     assert line == (f"Interrupted: sweep stopped: 1 of 2 tasks finished, 0 failed ({summary.resolve()}); "
                     "run it again to run the rest")

@@ -25,6 +25,8 @@ filelock = pytest.importorskip("filelock")  # installed with ray
 from robocrane.rl.config import PPOConfig  # noqa: E402
 from robocrane.rl.history import read_run, steps_to_success  # noqa: E402
 from robocrane.rl.runs import RunSettings, run_training  # noqa: E402
+from robocrane.rl.sweep import SweepCounts, run_sweep  # noqa: E402
+from robocrane.rl.sweep_file import load_sweep  # noqa: E402
 
 TINY = 'steps = 64\nset = ["num_envs=2", "num_steps=16", "num_minibatches=2", "update_epochs=1"{extra}]\n'
 GOOD = "[[grid]]\ncase = 1\nseed = [0, 1]\n" + TINY.format(extra="")
@@ -55,12 +57,6 @@ def swept(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, Any
             record.write_text(json.dumps({"code": done.returncode, "stdout": done.stdout, "stderr": done.stderr,
                                           "seconds": time.perf_counter() - start}))
     return folder, json.loads(record.read_text())
-
-
-def latest_ray_session() -> str | None:
-    """The session folder of the last Ray instance started on this machine (each start makes a new one)."""
-    link = Path("/tmp/ray/session_latest")
-    return os.readlink(link) if link.is_symlink() else None
 
 
 def summary(folder: Path) -> dict[str, Any]:
@@ -134,10 +130,24 @@ def test_a_rerun_skips_the_finished_tasks(swept, tmp_path):
     file.write_text(GOOD + RUN)
     before = summary(copy)
     stamps = {p: p.stat().st_mtime_ns for p in copy.rglob("*.pt")}
-    session = latest_ray_session()
     again = sweep_cli(str(file), "-o", str(copy))
     assert again.returncode == 0, again.stderr
     assert "2/2" in again.stderr and "(2 finished before)" in again.stderr
     assert {p: p.stat().st_mtime_ns for p in copy.rglob("*.pt")} == stamps  # no task ran again
     assert summary(copy)["tasks"] == before["tasks"]  # the other sweep's failed task is kept too
-    assert latest_ray_session() == session  # nothing to run: no Ray instance was started
+
+
+def test_nothing_left_to_run_starts_no_ray(swept, tmp_path, monkeypatch):
+    import ray
+
+    folder, _ = swept
+    shutil.copytree(folder, tmp_path / "sweep")
+    (tmp_path / "good.toml").write_text(GOOD + RUN)
+
+    def no_start(*args: object, **kwargs: object) -> None:
+        raise AssertionError("a sweep with nothing to run started Ray")
+
+    monkeypatch.setattr(ray, "init", no_start)
+    result = run_sweep(load_sweep(tmp_path / "good.toml"), tmp_path / "sweep")
+    assert [e["id"] for e in result.entries] == GOOD_IDS
+    assert result.counts == SweepCounts(total=2, skipped=2, done=2, running=0, failed=0)
