@@ -3,7 +3,8 @@
 The public API, re-exported here (``import robocrane`` loads numpy and nothing heavier):
 
 - the Craig-DH core: :class:`DHLink`, :class:`DHChain`, :class:`JointLimits`, :func:`craig_from_standard`;
-- the crane: :func:`copma510`, :class:`Crane` (closed-form FK, ``ik``/``ik_batch``/``ik_all``, ``reachable``);
+- the crane: :func:`copma510`, :class:`Crane` (closed-form FK, ``ik``/``ik_batch``/``ik_all``, ``reachable``,
+  ``velocity_limits``, ``acceleration_limits``) and its :class:`LoadChart` (``crane.load_chart``);
 - IK results: :class:`IKResult`, :class:`IKBatchResult`, :class:`IKBranch`;
 - localization: :class:`Camera`, :class:`BasePose`, :class:`Site`, :func:`plan_pick`;
 - the error hierarchy rooted at :class:`RobocraneError`.
@@ -31,6 +32,7 @@ from robocrane.errors import (
     UnknownBackendError,
 )
 from robocrane.kinematics import Crane, copma510
+from robocrane.kinematics.load_chart import LoadChart
 from robocrane.kinematics.result import IKBatchResult, IKBranch, IKResult
 from robocrane.localization import BasePose, Camera, PickPlan, Site, bbox_center, plan_pick
 
@@ -50,6 +52,7 @@ __all__ = [
     "InvalidInputError",
     "JointLimitError",
     "JointLimits",
+    "LoadChart",
     "ModelFileError",
     "PickPlan",
     "RobocraneError",

@@ -158,6 +158,24 @@ def test_info_table() -> None:
     assert ["tele1", "prismatic", "3.2", "5.8", "3.2", "m"] in lines
     assert ["tele2", "prismatic", "0", "2.6", "0", "m"] in lines
     assert "transform" not in result.stdout  # identity base and tool are not shown
+    # the motion limits in the file's units and the load chart with its load moment (radius x capacity)
+    assert ["joint", "velocity", "acceleration", "unit"] in lines
+    assert ["slew", "12", "6", "deg/s,", "deg/s^2"] in lines
+    assert ["fold", "10", "10", "deg/s,", "deg/s^2"] in lines
+    assert ["tele4", "0.25", "0.25", "m/s,", "m/s^2"] in lines
+    assert ["4", "12500", "50"] in lines and ["19.2", "2100", "40.32"] in lines
+    assert "COPMA 510's" not in result.stdout  # the file gives every entry
+
+
+def test_info_names_the_entries_a_crane_file_leaves_out() -> None:
+    path = Path(__file__).parent / "kinematics" / "data" / "telescopes_offset.toml"
+    result = run("info", "--crane", str(path))
+    assert result.exit_code == 0, result.output
+    assert ("Motion limits (largest joint speed and acceleration); velocity and acceleration (the crane file "
+            "gives none: the COPMA 510's)") in result.stdout
+    assert "0 beyond the last (the crane file gives none: the COPMA 510's)" in result.stdout
+    assert json.loads(run("info", "--crane", str(path), "--json").stdout)["defaulted"] == [
+        "velocity", "acceleration", "load_chart"]
 
 
 def test_info_json() -> None:
@@ -170,6 +188,11 @@ def test_info_json() -> None:
                                                3.2, 0, 0, 0], rtol=1e-15)
     np.testing.assert_allclose(data["home"], [0, -math.pi / 4, math.pi / 4, 3.2, 0, 0, 0], rtol=1e-15)
     assert data["base"] == np.eye(4).tolist() and data["tool"] == np.eye(4).tolist()
+    np.testing.assert_allclose(data["velocity_limits"], [math.radians(12), math.radians(6), math.radians(10),
+                                                         0.25, 0.25, 0.25, 0.25], rtol=1e-15)
+    np.testing.assert_allclose(data["acceleration_limits"][:3], np.radians([6, 6, 10]), rtol=1e-15)
+    assert data["load_chart"]["radius_m"][-1] == 19.2 and data["load_chart"]["capacity_kg"][0] == 12500.0
+    assert data["defaulted"] == []
 
 
 def test_info_shows_a_non_identity_base() -> None:

@@ -88,13 +88,16 @@ def _dh_cells(i: int, link: Any) -> list[str]:
 @json_option
 @crane_option
 def info(as_json: bool, crane: Crane) -> None:
-    """The crane's DH table (Craig's convention), joint limits and home configuration.
+    """The crane's DH table (Craig's convention), joint limits, home, motion limits and load chart.
 
-    Angles in degrees and lengths in metres; --json gives the same in SI units ([rad], [m]).
+    Angles in degrees and lengths in metres; --json gives the same in SI units ([rad], [m], [rad/s],
+    [rad/s^2], [m/s], [m/s^2]). The load chart rates the capacity [kg] against the radius [m], the
+    horizontal distance from the slew axis to the boom tip.
 
     \b
     Example:   robocrane info --json
-    In Python: crane = robocrane.copma510(); crane.chain.links, crane.limits, crane.home
+    In Python: crane = robocrane.copma510(); crane.chain.links, crane.limits, crane.home,
+               crane.velocity_limits, crane.acceleration_limits, crane.load_chart
     """
     chain = crane.chain
     if as_json:
@@ -106,6 +109,9 @@ def info(as_json: bool, crane: Crane) -> None:
                        "theta": link.theta, "d": link.d} for i, link in enumerate(chain.links, start=1)],
             "base": chain.base, "tool": chain.tool, "joint_names": crane.joint_names,
             "lower": crane.limits.lower, "upper": crane.limits.upper, "home": crane.home,
+            "velocity_limits": crane.velocity_limits, "acceleration_limits": crane.acceleration_limits,
+            "load_chart": {"radius_m": crane.load_chart.radii, "capacity_kg": crane.load_chart.capacities},
+            "defaulted": list(crane.spec.defaulted),
         })
         return
     table = simple_table("i", "joint", "kind", "alpha_{i-1}", "a_{i-1}", "theta_i", "d_i", left=3)
@@ -130,6 +136,28 @@ def info(as_json: bool, crane: Crane) -> None:
         limits.add_row(name, kind, *(fmt_short(float(v) * scale) for v in values),
                        "m" if kind == "prismatic" else "deg")
     print_table(limits, "Joint limits and home configuration")
+    _print_motion(crane)
+
+
+def _print_motion(crane: Crane) -> None:
+    """The motion limits and the load chart, naming the entries the crane file left to the COPMA 510's."""
+    defaulted = set(crane.spec.defaulted)
+    note = " (the crane file gives none: the COPMA 510's)"
+    motion = simple_table("joint", "velocity", "acceleration", "unit", left=1)
+    for i, name in enumerate(crane.joint_names):
+        prismatic = crane.joint_kinds[i] == "prismatic"
+        scale = 1.0 if prismatic else 180.0 / math.pi
+        motion.add_row(name, fmt_short(float(crane.velocity_limits[i]) * scale),
+                       fmt_short(float(crane.acceleration_limits[i]) * scale),
+                       "m/s, m/s^2" if prismatic else "deg/s, deg/s^2")
+    rates = [key for key in ("velocity", "acceleration") if key in defaulted]
+    print_table(motion, "Motion limits (largest joint speed and acceleration)"
+                + (f"; {' and '.join(rates)}{note}" if rates else ""))
+    chart = simple_table("radius [m]", "capacity [kg]", "load moment [t m]", left=0)
+    for r, c in zip(crane.load_chart.radii, crane.load_chart.capacities, strict=True):
+        chart.add_row(fmt_short(float(r)), fmt_short(float(c)), fmt_short(round(float(r * c) / 1000.0, 2)))
+    print_table(chart, "Load chart: rated capacity against radius (slew axis to boom tip), linear between the "
+                       "points, 0 beyond the last" + (note if "load_chart" in defaulted else ""))
 
 
 # -- urdf --------------------------------------------------------------------------------------

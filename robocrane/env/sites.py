@@ -67,6 +67,7 @@ class LiftSite:
         setups: Every setup position of the site.
         case_setups: Ids of the setups the case uses.
         container_size: Container (module) size along x, y, z [m]; its yaw is the site's x axis.
+        container_mass: The container's mass [kg] (``[container] mass_kg``), what the crane lifts.
         box_lo: Lower corners of the static obstacles as drawn (modules, walls, guardrails, stacks), ``(m, 3)``.
         box_hi: Upper corners, ``(m, 3)`` [m].
         box_kinds: Kind of each drawn box ("module", "wall", "guardrail", "timber", ...).
@@ -90,6 +91,7 @@ class LiftSite:
     setups: tuple[Setup, ...]
     case_setups: tuple[int, ...]
     container_size: FloatArray
+    container_mass: float
     box_lo: FloatArray
     box_hi: FloatArray
     box_kinds: tuple[str, ...]
@@ -155,7 +157,7 @@ def load_site(path: str | Path) -> LiftSite:
 _SITE_KEYS = ("name", "case", "description", "case_setups", "container", "workspace", "observation", "scenarios",
               "building", "obstacles", "setups")
 _TABLE_KEYS = {
-    "container": ("size",),
+    "container": ("size", "mass_kg"),
     "workspace": ("lower", "upper"),
     "observation": ("center", "scale"),
     "scenarios": ("start_clearance", "target_clearance", "target_jitter", "min_target_clearance", "obstacle_distance"),
@@ -171,6 +173,7 @@ def site_from_dict(data: dict[str, Any], source: str = "<dict>") -> LiftSite:
     """
     name = _text(data, "name", source)
     container = _vec(_table(data, "container", source), "size", 3, f"{source} [container]", positive=True)
+    container_mass = _number(data["container"], "mass_kg", f"{source} [container]", nonnegative=True)
     workspace = _table(data, "workspace", source)
     ws_lo = _vec(workspace, "lower", 3, f"{source} [workspace]")
     ws_hi = _vec(workspace, "upper", 3, f"{source} [workspace]")
@@ -214,7 +217,8 @@ def site_from_dict(data: dict[str, Any], source: str = "<dict>") -> LiftSite:
         check_known_keys(data[key], keys, f"{source} [{key}]")
     return LiftSite(
         name=name, case=case, description=str(data.get("description", "")), setups=setups,
-        case_setups=case_setups, container_size=container, box_lo=box_lo, box_hi=box_hi, box_kinds=tuple(kinds),
+        case_setups=case_setups, container_size=container, container_mass=container_mass,
+        box_lo=box_lo, box_hi=box_hi, box_kinds=tuple(kinds),
         merged_lo=merged_lo, merged_hi=merged_hi, workspace_lo=ws_lo, workspace_hi=ws_hi,
         obs_center=obs_center, obs_scale=obs_scale,
         start_clearance=_number(sc, "start_clearance", where, positive=True),

@@ -16,6 +16,7 @@ from robocrane.dh.link import DHLink
 from robocrane.errors import InvalidInputError
 from robocrane.kinematics.crane_file import CraneSpec, builtin_path, length_bound_violation, read_spec
 from robocrane.kinematics.geometry import crane_geometry
+from robocrane.kinematics.load_chart import LoadChart
 from robocrane.kinematics.result import IKBatchResult, IKBranch, IKResult
 
 _HALF_PI = math.pi / 2.0
@@ -29,6 +30,11 @@ class Crane:
     ``q = [theta1, theta2, theta3, d4, d5, d6, d7]`` in [rad] and [m]: slew, inner-boom luff, knuckle
     fold, and the four telescope extensions. The boom tip is the origin of DH frame 7; the load
     rotator (joints 8 and 9 of Table 1) is not part of the chain, as it does not move the boom tip.
+
+    ``velocity_limits`` and ``acceleration_limits`` are read-only ``(7,)`` arrays, the largest joint
+    speed and acceleration magnitudes ([rad/s], [rad/s^2] for the three angles; [m/s], [m/s^2] for the
+    telescopes); ``load_chart`` is the rated capacity against radius (:class:`~robocrane.kinematics.load_chart.
+    LoadChart`). All three come from the crane file.
 
     Build one with :func:`robocrane.copma510` or :meth:`Crane.from_file`.
     """
@@ -65,6 +71,12 @@ class Crane:
         self.joint_kinds: tuple[str, ...] = kinds
         #: The immutable geometry value the compiled kernels take (robocrane.kinematics.geometry).
         self.geometry = crane_geometry(spec.l1, spec.l3, lo, hi, spec.outer_boom_window)
+        self.velocity_limits: FloatArray = _motion_limit(spec.velocity, "velocity", spec.name)
+        self.acceleration_limits: FloatArray = _motion_limit(spec.acceleration, "acceleration", spec.name)
+        if not isinstance(spec.load_chart, LoadChart):
+            raise InvalidInputError(f"crane {spec.name!r}: load_chart must be a LoadChart, got {spec.load_chart!r}")
+        #: Rated capacity [kg] against radius [m] (horizontal distance from the slew axis to the boom tip).
+        self.load_chart: LoadChart = spec.load_chart
 
     # -- construction ------------------------------------------------------------------------
     @classmethod
@@ -299,6 +311,15 @@ class Crane:
             InvalidInputError: On an ``n`` that is not a non-negative integer or an ``rng`` of another type.
         """
         return self.chain.random_configurations(n, rng)
+
+
+def _motion_limit(values: Any, what: str, name: str) -> FloatArray:
+    """A read-only copy of a ``(7,)`` array of positive finite joint limits, or InvalidInputError."""
+    arr = np.array(values, dtype=np.float64)
+    if arr.shape != (7,) or not np.all(np.isfinite(arr)) or np.any(arr <= 0):
+        raise InvalidInputError(f"crane {name!r}: {what} limits must be 7 positive finite numbers, got {arr.tolist()}")
+    arr.setflags(write=False)
+    return arr
 
 
 def ik_module() -> Any:

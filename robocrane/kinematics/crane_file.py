@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -13,7 +13,8 @@ import numpy as np
 
 from robocrane._checks import FloatArray, check_path
 from robocrane._files import check_known_keys
-from robocrane.errors import ModelFileError
+from robocrane.errors import InvalidInputError, ModelFileError
+from robocrane.kinematics.load_chart import LoadChart, chart_violation
 
 #: The joint structure of Table 2 that the closed-form kinematics relies on.
 TABLE2_KINDS = ("revolute", "revolute", "revolute", "prismatic", "prismatic", "prismatic", "prismatic")
@@ -33,6 +34,11 @@ class CraneSpec:
     ``theta2 + theta3`` [rad] of the outer boom from the vertical (None: no such limit). Derive a variant
     with :meth:`robocrane.Crane.with_outer_boom_window` or ``dataclasses.replace(spec,
     outer_boom_window=...)`` followed by :func:`check_outer_window`.
+
+    ``velocity`` and ``acceleration`` are the joints' speed and acceleration limits ([rad/s], [rad/s^2]
+    for the revolute joints, [m/s], [m/s^2] for the telescopes), ``load_chart`` the rated capacity
+    against radius. ``defaulted`` names the entries the file left out, which took the values of the
+    package's COPMA 510 (``velocity``, ``acceleration``, ``load_chart``): see :func:`spec_from_dict`.
     """
 
     name: str
@@ -45,6 +51,10 @@ class CraneSpec:
     upper: FloatArray
     home: FloatArray
     outer_boom_window: tuple[float, float] | None = None
+    velocity: FloatArray = field(default_factory=lambda: copma510_spec().velocity)
+    acceleration: FloatArray = field(default_factory=lambda: copma510_spec().acceleration)
+    load_chart: LoadChart = field(default_factory=lambda: copma510_spec().load_chart)
+    defaulted: tuple[str, ...] = ()
 
 
 def check_outer_window(lower: FloatArray, upper: FloatArray, lo: float, hi: float, where: str) -> tuple[float, float]:
@@ -91,9 +101,12 @@ def _outer_window(data: dict[str, Any], lower: FloatArray, upper: FloatArray,
 
 
 #: The keys of a crane file: top level, [lengths], each [[joints]] entry (outer_boom's are in _outer_window).
-_TOP_KEYS = ("name", "description", "representative", "lengths", "joints", "outer_boom")
+_TOP_KEYS = ("name", "description", "representative", "lengths", "joints", "outer_boom", "load_chart")
 _LENGTH_KEYS = ("l1", "l3")
-_JOINT_KEYS = ("name", "kind", "lower", "upper", "home")
+_JOINT_KEYS = ("name", "kind", "lower", "upper", "home", "velocity", "acceleration")
+_CHART_KEYS = ("radius_m", "capacity_kg")
+#: The optional entries of a crane file; one left out takes the package's COPMA 510 value (copma510.toml).
+OPTIONAL_ENTRIES = ("velocity", "acceleration", "load_chart")
 
 
 def _number(table: dict[str, Any], key: str, where: str) -> float:
@@ -145,6 +158,7 @@ def spec_from_dict(data: dict[str, Any], source: str = "<dict>") -> CraneSpec:
                              f"d4, d5, d6, d7 of Table 2), found {count}")
     check_known_keys(data, _TOP_KEYS, source)
     names, lower, upper, home = [], [], [], []
+    rates: dict[str, list[float | None]] = {"velocity": [], "acceleration": []}
     for i, (joint, kind) in enumerate(zip(joints, TABLE2_KINDS, strict=True)):
         where = f"{source} joint {i + 1}"
         if not isinstance(joint, dict):
@@ -163,6 +177,8 @@ def spec_from_dict(data: dict[str, Any], source: str = "<dict>") -> CraneSpec:
         if not lo <= h <= hi:
             raise ModelFileError(
                 f"{where} ({name}): home {joint['home']} is outside [{joint['lower']}, {joint['upper']}]")
+        for key in rates:
+            rates[key].append(_rate(joint, key, scale, f"{where} ({name})") if key in joint else None)
         names.append(name)
         lower.append(lo)
         upper.append(hi)
@@ -172,6 +188,14 @@ def spec_from_dict(data: dict[str, Any], source: str = "<dict>") -> CraneSpec:
     if lower[3] < 0 or min(lower[4:]) < 0:
         raise ModelFileError(f"{source}: telescope extensions d4..d7 must have non-negative lower limits")
     lower_arr, upper_arr = np.array(lower), np.array(upper)
+    defaulted = [key for key, values in rates.items() if any(v is None for v in values)]
+    chart = _load_chart(data["load_chart"], source) if "load_chart" in data else None
+    if chart is None:
+        defaulted.append("load_chart")
+    fallback = copma510_spec() if defaulted else None
+    velocity, acceleration = (
+        _read_only([getattr(fallback, key)[i] if v is None else v for i, v in enumerate(rates[key])])
+        for key in ("velocity", "acceleration"))
     spec = CraneSpec(
         name=str(data.get("name", Path(source).stem)),
         description=str(data.get("description", "")),
@@ -179,11 +203,68 @@ def spec_from_dict(data: dict[str, Any], source: str = "<dict>") -> CraneSpec:
         l1=l1, l3=l3, joint_names=tuple(names),
         lower=lower_arr, upper=upper_arr, home=np.array(home),
         outer_boom_window=_outer_window(data, lower_arr, upper_arr, source),
+        velocity=velocity, acceleration=acceleration,
+        load_chart=chart if chart is not None else fallback.load_chart,  # type: ignore[union-attr]
+        defaulted=tuple(defaulted),
     )
     too_big = length_bound_violation(spec)
     if too_big:
         raise ModelFileError(f"{source}: {too_big}")
     return spec
+
+
+def _rate(joint: dict[str, Any], key: str, scale: float, where: str) -> float:
+    """A joint's ``velocity`` or ``acceleration`` limit in SI units: positive and finite."""
+    value = _number(joint, key, where)
+    if value <= 0:
+        unit = ("deg/s" if key == "velocity" else "deg/s^2") if scale != 1.0 else ("m/s" if key == "velocity"
+                                                                                   else "m/s^2")
+        raise ModelFileError(f"{where}: {key} must be a positive number of {unit}, got {value!r}")
+    return value * scale
+
+
+def _read_only(values: list[Any]) -> FloatArray:
+    arr = np.array(values, dtype=np.float64)
+    arr.setflags(write=False)
+    return arr
+
+
+def _load_chart(table: Any, source: str) -> LoadChart:
+    """The ``[load_chart]`` table: ``radius_m`` [m] and ``capacity_kg`` [kg], lists of the same length."""
+    where = f"{source} [load_chart]"
+    if not isinstance(table, dict):
+        raise ModelFileError(f"{source}: load_chart must be a table with radius_m and capacity_kg")
+    check_known_keys(table, _CHART_KEYS, where)
+    columns = []
+    for key in _CHART_KEYS:
+        values = table.get(key)
+        if not isinstance(values, list) or not values:
+            raise ModelFileError(f"{where}: {key} must be a non-empty list of numbers, got {values!r}")
+        for i, v in enumerate(values):
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                raise ModelFileError(f"{where}: {key} must hold finite numbers, got {v!r} at index {i}")
+        columns.append(np.array(values, dtype=np.float64))
+    problem = chart_violation(columns[0], columns[1])
+    if problem:
+        raise ModelFileError(f"{where}: {problem}")
+    try:
+        return LoadChart(columns[0], columns[1])
+    except InvalidInputError as exc:  # pragma: no cover - chart_violation has said it already
+        raise ModelFileError(f"{where}: {exc}") from None
+
+
+def copma510_spec() -> CraneSpec:
+    """The package's COPMA 510 crane file, read once: the values a crane file's optional entries default to."""
+    if "copma510" not in _READ_ONCE:
+        spec = read_spec(builtin_path("copma510"))
+        if spec.defaulted:
+            raise ModelFileError(f"{builtin_path('copma510')}: the package's crane file must give "
+                                 f"{', '.join(spec.defaulted)} (other crane files default to it)")
+        _READ_ONCE["copma510"] = spec
+    return _READ_ONCE["copma510"]
+
+
+_READ_ONCE: dict[str, CraneSpec] = {}
 
 
 def read_spec(path: str | Path) -> CraneSpec:

@@ -179,7 +179,7 @@ def site_from_dict(data: dict[str, Any], source: str = "<site>", base_dir: Path 
     setups = data.get("setups")
     if not isinstance(setups, list) or not setups:
         raise ModelFileError(f"{source}: missing [[setups]] entries (one per crane setup position)")
-    check_known_keys(data, ("name", "crane", "setups"), source)
+    check_known_keys(data, ("name", "crane", "setups", "container"), source)
     positions = [_setup_from_dict(entry, f"{source} setup #{i + 1}") for i, entry in enumerate(setups)]
     ids = [p.id for p in positions]
     if len(set(ids)) != len(ids):
@@ -190,7 +190,22 @@ def site_from_dict(data: dict[str, Any], source: str = "<site>", base_dir: Path 
     name = data.get("name", Path(source).stem)
     if not isinstance(name, str):
         raise ModelFileError(f"{source}: name must be a string, got {name!r}")
-    return Site(positions, crane, name)
+    return Site(positions, crane, name, _container_mass(data, source))
+
+
+def _container_mass(data: dict[str, Any], source: str) -> float | None:
+    """The optional ``[container] mass_kg`` [kg]: finite and non-negative."""
+    if "container" not in data:
+        return None
+    table = data["container"]
+    where = f"{source} [container]"
+    if not isinstance(table, dict):
+        raise ModelFileError(f"{source}: container must be a table with mass_kg")
+    check_known_keys(table, ("mass_kg",), where)
+    mass = table.get("mass_kg")
+    if isinstance(mass, bool) or not isinstance(mass, (int, float)) or not math.isfinite(mass) or mass < 0:
+        raise ModelFileError(f"{where}: mass_kg must be a finite non-negative number of kilograms, got {mass!r}")
+    return float(mass)
 
 
 def read_site(path: str | Path) -> Site:

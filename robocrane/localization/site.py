@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from robocrane._checks import FloatArray, check_vector
+from robocrane._checks import FloatArray, check_vector, is_real
 from robocrane.errors import InvalidInputError
 from robocrane.localization._validate import crane_or_none
 from robocrane.localization.camera import Camera
@@ -124,9 +124,12 @@ class Site:
         setups: The setup positions; ids must be unique.
         crane: The crane (the COPMA 510 model when None).
         name: Site name.
+        container_mass: Mass [kg] of the container (module) lifted at the site, None when not given
+            (the site file's ``[container] mass_kg``).
     """
 
-    def __init__(self, setups: Any, crane: Crane | None = None, name: str = "site") -> None:
+    def __init__(self, setups: Any, crane: Crane | None = None, name: str = "site",
+                 container_mass: float | None = None) -> None:
         if isinstance(setups, (str, bytes)) or not isinstance(setups, Iterable):
             raise InvalidInputError(f"setups must be a list of SetupPosition, got {setups!r}")
         setups = tuple(setups)
@@ -137,6 +140,10 @@ class Site:
                 raise InvalidInputError(f"setups must be a list of SetupPosition, got {s!r} at index {i}")
         if not isinstance(name, str):
             raise InvalidInputError(f"site name must be a string, got {name!r}")
+        if container_mass is not None and (not is_real(container_mass) or not math.isfinite(container_mass)
+                                           or container_mass < 0):
+            raise InvalidInputError(f"container_mass must be None or a finite non-negative number of kilograms, "
+                                    f"got {container_mass!r}")
         crane = crane_or_none(crane)
         ids = [s.id for s in setups]
         if len(set(ids)) != len(ids):
@@ -148,6 +155,7 @@ class Site:
         self.setups: tuple[SetupPosition, ...] = setups
         self.crane = crane
         self.name = name
+        self.container_mass: float | None = None if container_mass is None else float(container_mass)
 
     @classmethod
     def from_file(cls, path: str | Path) -> Site:

@@ -62,6 +62,43 @@ def test_scenarios_follow_the_rules(case: int, rng: np.random.Generator) -> None
     assert set(np.unique(scen.setup_row)) == {world.setup_index(i) for i in world.site.case_setups}
 
 
+def test_container_mass() -> None:
+    for case in (1, 2, 3, 4):
+        assert builtin_site(case).container_mass == 2700.0  # a light timber-frame module (docs/paper-notes.md)
+
+
+def test_the_chart_lifts_the_container_over_every_pool_scenario() -> None:
+    # The lifted container is farthest from the slew axis at the start of the scripted paths (docs/paper-notes.md,
+    # "Container mass"): every pool scenario of the cases starts within the chart's radius for its mass.
+    from robocrane.env import CraneLiftEnv
+
+    crane = robocrane.copma510()
+    for case in (1, 2, 3, 4):
+        env = CraneLiftEnv(case=case)
+        tip = crane.position(env.pool.q_start)
+        radius = np.hypot(tip[:, 0], tip[:, 1])
+        limit = crane.load_chart.max_radius(env.world.site.container_mass)
+        assert limit == 16.0 and radius.max() < limit - 1.0, (case, radius.max())
+        assert np.all(crane.load_chart.utilization(env.world.site.container_mass, radius) < 0.95)
+
+
+def test_bad_container_masses(tmp_path: Path) -> None:
+    good = (SITES / "case1.toml").read_text()
+    old = "mass_kg = 2700.0"
+    assert old in good
+    for value, shown in (("-1.0", "-1.0"), ("nan", "nan"), ("inf", "inf"), ('"heavy"', "'heavy'")):
+        path = tmp_path / "case.toml"
+        path.write_text(good.replace(old, f"mass_kg = {value}"))
+        with pytest.raises(ModelFileError) as err:
+            load_site(path)
+        expected = (f"case.toml [container]: mass_kg must be non-negative, got {shown}" if value == "-1.0" else
+                    f"case.toml [container]: mass_kg must be a finite number, got {shown}")
+        assert str(err.value) == expected
+    path.write_text(good.replace(old, ""))
+    with pytest.raises(ModelFileError, match=r"case.toml \[container\]: mass_kg must be a finite number, got None"):
+        load_site(path)
+
+
 def test_builtin_site_rejects_unknown_cases() -> None:
     with pytest.raises(InvalidInputError, match="case must be one of 1, 2, 3, 4"):
         builtin_site(5)

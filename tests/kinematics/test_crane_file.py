@@ -126,7 +126,8 @@ def test_home_outside_limits(tmp_path: Path, text: str) -> None:
     ("lower = 0.0", "lower = -1.0", "telescope extensions d4..d7 must have non-negative lower limits"),
     # misspelt keys are refused, not ignored (a misspelt [outer_boom] would silently drop the window)
     ("[lengths]", "[outerboom]\nmin_angle_deg = 0.0\n\n[lengths]",
-     "unknown key(s) outerboom; the keys are name, description, representative, lengths, joints, outer_boom"),
+     "unknown key(s) outerboom; the keys are name, description, representative, lengths, joints, outer_boom, "
+     "load_chart"),
     ("upper = 200.0", "uper = 200.0\nupper = 200.0", "joint 1 (slew): unknown key(s) uper"),
     ("l3 = 5.6", "l3 = 5.6\nl2 = 1.0", "[lengths]: unknown key(s) l2; the keys are l1, l3"),
     ("representative = true", 'representative = "no"', "representative must be a boolean (true or false)"),
@@ -140,3 +141,104 @@ def test_malformed_entries(tmp_path: Path, text: str, old: str, new: str, expect
 def test_messages_name_the_file(tmp_path: Path, text: str) -> None:
     message = _error(tmp_path, text.replace("home = -45.0", "home = 20.0"))
     assert re.match(re.escape(str(tmp_path / "crane.toml")), message)
+
+
+# -- motion limits and load chart ---------------------------------------------------------------
+def test_builtin_motion_limits_in_si_units(crane: robocrane.Crane) -> None:
+    # The file's deg/s and deg/s^2 (slew 12 deg/s = 2 rpm) and m/s, m/s^2, by hand.
+    np.testing.assert_allclose(crane.velocity_limits, [12 * DEG, 6 * DEG, 10 * DEG, 0.25, 0.25, 0.25, 0.25],
+                               rtol=1e-15)
+    np.testing.assert_allclose(crane.acceleration_limits, [6 * DEG, 6 * DEG, 10 * DEG, 0.25, 0.25, 0.25, 0.25],
+                               rtol=1e-15)
+    assert crane.velocity_limits[0] * 60 / (2 * math.pi) == pytest.approx(2.0)  # rpm
+    assert crane.spec.defaulted == ()
+    for arr in (crane.velocity_limits, crane.acceleration_limits, crane.load_chart.radii,
+                crane.load_chart.capacities):
+        assert arr.dtype == np.float64 and not arr.flags.writeable
+    with pytest.raises(ValueError, match="read-only"):
+        crane.velocity_limits[0] = 1.0
+
+
+def test_builtin_load_chart(crane: robocrane.Crane) -> None:
+    chart = crane.load_chart
+    assert chart.radii.tolist() == [4.0, 6.0, 8.0, 10.0, 12.0, 14.0, 16.0, 18.0, 19.2]
+    assert chart.capacities.tolist() == [12500.0, 8300.0, 6100.0, 4750.0, 3850.0, 3200.0, 2700.0, 2300.0, 2100.0]
+    moments = chart.radii * chart.capacities / 1000.0  # [t m]
+    assert moments.max() == pytest.approx(50.0) and moments.min() > 40.0
+    # the last radius is the crane's horizontal reach: l3 + the largest extension
+    assert chart.radii[-1] == pytest.approx(crane.l3 + crane.extension_range[1])
+
+
+def test_a_crane_file_without_motion_entries_takes_the_copma510_values(crane: robocrane.Crane) -> None:
+    other = robocrane.Crane.from_file(Path(__file__).parent / "data" / "telescopes_offset.toml")
+    assert other.spec.defaulted == ("velocity", "acceleration", "load_chart")
+    np.testing.assert_array_equal(other.velocity_limits, crane.velocity_limits)
+    np.testing.assert_array_equal(other.acceleration_limits, crane.acceleration_limits)
+    np.testing.assert_array_equal(other.load_chart.capacities, crane.load_chart.capacities)
+
+
+def test_edited_motion_entries(tmp_path: Path, text: str) -> None:
+    edited = text.replace("velocity = 12.0", "velocity = 18.0").replace(
+        "velocity = 0.25      # [m/s]", "velocity = 0.4").replace(
+        "radius_m =    [4.0,", "radius_m =    [3.0,")
+    other = robocrane.Crane.from_file(_write(tmp_path, edited))
+    assert other.velocity_limits[0] == pytest.approx(18 * DEG) and other.velocity_limits[3] == 0.4
+    assert other.load_chart.radii[0] == 3.0 and other.spec.defaulted == ()
+    # one joint without a velocity: that joint takes the COPMA 510's, the entry is named defaulted
+    partial = robocrane.Crane.from_file(_write(tmp_path, text.replace("velocity = 10.0\n", ""), "partial.toml"))
+    assert partial.velocity_limits[2] == pytest.approx(10 * DEG) and partial.spec.defaulted == ("velocity",)
+
+
+@pytest.mark.parametrize(("old", "new", "expected"), [
+    ("velocity = 12.0", "velocity = 0.0", "joint 1 (slew): velocity must be a positive number of deg/s, got 0.0"),
+    ("velocity = 12.0", "velocity = -12.0", "joint 1 (slew): velocity must be a positive number of deg/s"),
+    ("velocity = 12.0", "velocity = inf", "joint 1 (slew): velocity must be a finite number, got inf"),
+    ("velocity = 12.0", "velocity = nan", "joint 1 (slew): velocity must be a finite number, got nan"),
+    ("acceleration = 6.0", "acceleration = 0", "joint 1 (slew): acceleration must be a positive number of deg/s^2"),
+    ("velocity = 0.25      # [m/s]", "velocity = -0.1",
+     "joint 4 (tele1): velocity must be a positive number of m/s, got -0.1"),
+    ("acceleration = 0.25  # [m/s^2]", "acceleration = 0.0",
+     "joint 4 (tele1): acceleration must be a positive number of m/s^2, got 0.0"),
+    ("acceleration = 0.25  # [m/s^2]", 'acceleration = "fast"',
+     "joint 4 (tele1): acceleration must be a finite number"),
+    ("radius_m =    [4.0,     6.0,", "radius_m =    [6.0,     6.0,",
+     "[load_chart]: radius_m must increase strictly, got 6 m then 6 m (indices 0 and 1)"),
+    ("radius_m =    [4.0,     6.0,", "radius_m =    [7.0,     6.0,",
+     "[load_chart]: radius_m must increase strictly, got 7 m then 6 m (indices 0 and 1)"),
+    ("capacity_kg = [12500.0, 8300.0,", "capacity_kg = [8000.0, 8300.0,",
+     "[load_chart]: capacity_kg must not rise with the radius, got 8000 kg at 4 m then 8300 kg at 6 m"),
+    ("capacity_kg = [12500.0, 8300.0,", "capacity_kg = [-1.0, -2.0,",
+     "[load_chart]: capacity_kg must hold finite non-negative numbers, got -1.0 at index 0"),
+    ("capacity_kg = [12500.0, 8300.0,", "capacity_kg = [nan, 8300.0,",
+     "[load_chart]: capacity_kg must hold finite numbers, got nan at index 0"),
+    ("capacity_kg = [12500.0, 8300.0,", "capacity_kg = [8300.0,",
+     "[load_chart]: radius_m and capacity_kg must be lists of the same length, got 9 radii and 8 capacities"),
+    ("radius_m =    [4.0,", "radius_m =    [-4.0,",
+     "[load_chart]: radius_m must hold finite non-negative numbers, got -4.0 at index 0"),
+    ("radius_m =    [4.0,", "radius_m =    [true,", "[load_chart]: radius_m must hold finite numbers, got True"),
+    ("radius_m =", "radii =", "[load_chart]: unknown key(s) radii; the keys are radius_m, capacity_kg"),
+])
+def test_malformed_motion_entries(tmp_path: Path, text: str, old: str, new: str, expected: str) -> None:
+    assert old in text
+    message = _error(tmp_path, text.replace(old, new, 1))
+    assert message.startswith(str(tmp_path / "crane.toml")) and expected in message
+
+
+def test_load_chart_not_a_table(tmp_path: Path, text: str) -> None:
+    edited = "load_chart = 5\n" + text[:text.rindex("[load_chart]")]
+    assert _error(tmp_path, edited).endswith("crane.toml: load_chart must be a table with radius_m and capacity_kg")
+
+
+@pytest.mark.parametrize(("field", "value", "expected"), [
+    ("velocity", [0.1] * 6 + [0.0], "crane 'copma510': velocity limits must be 7 positive finite numbers"),
+    ("acceleration", [math.nan] * 7, "crane 'copma510': acceleration limits must be 7 positive finite numbers"),
+    ("velocity", [0.1] * 6, "crane 'copma510': velocity limits must be 7 positive finite numbers"),
+    ("load_chart", None, "crane 'copma510': load_chart must be a LoadChart, got None"),
+])
+def test_a_spec_with_bad_motion_entries_is_refused(crane: robocrane.Crane, field: str, value: object,
+                                                   expected: str) -> None:
+    import dataclasses
+
+    with pytest.raises(robocrane.InvalidInputError) as err:
+        robocrane.Crane(dataclasses.replace(crane.spec, **{field: value}))
+    assert str(err.value).startswith(expected)

@@ -112,3 +112,22 @@ def test_crane_reference_relative_to_the_site_file(tmp_path: Path) -> None:
     (tmp_path / "cranes" / "mine.toml").write_text(text)
     site = Site.from_file(write(tmp_path, "crane = 'cranes/mine.toml'\n" + SITE.format(extra="")))
     assert site.crane.name == "mine"
+
+
+def test_container_mass() -> None:
+    assert Site.from_file(EXAMPLE).container_mass == 2700.0  # the env sites' module (docs/paper-notes.md)
+
+
+def test_container_mass_is_optional_and_checked(tmp_path: Path) -> None:
+    assert Site.from_file(write(tmp_path, SITE.format(extra=""))).container_mass is None
+    for value, shown in (("-1.0", "-1.0"), ("nan", "nan"), ("inf", "inf"), ("'heavy'", "'heavy'"), ("true", "True")):
+        path = write(tmp_path, SITE.format(extra="[container]\nmass_kg = " + value))
+        with pytest.raises(ModelFileError) as info:
+            Site.from_file(path)
+        assert str(info.value) == (f"{path} [container]: mass_kg must be a finite non-negative number of "
+                                   f"kilograms, got {shown}")
+    path = write(tmp_path, SITE.format(extra="[container]\nmass = 1.0"))
+    with pytest.raises(ModelFileError, match=r"\[container\]: unknown key\(s\) mass; the keys are mass_kg"):
+        Site.from_file(path)
+    with pytest.raises(InvalidInputError, match="container_mass must be None or a finite non-negative number"):
+        Site(Site.from_file(EXAMPLE).setups, container_mass=-3.0)
