@@ -7,6 +7,8 @@ The public API, re-exported here (``import robocrane`` loads numpy and nothing h
   ``velocity_limits``, ``acceleration_limits``) and its :class:`LoadChart` (``crane.load_chart``);
 - IK results: :class:`IKResult`, :class:`IKBatchResult`, :class:`IKBranch`;
 - localization: :class:`Camera`, :class:`BasePose`, :class:`Site`, :func:`plan_pick`;
+- timed motion (:mod:`robocrane.motion`; toppra, ``pip install "robocrane[motion]"``): :func:`time_parametrize`
+  -> :class:`Trajectory`, :func:`swing` -> :class:`Swing`;
 - the error hierarchy rooted at :class:`RobocraneError`.
 
 The optional layers are subpackages: ``robocrane.env`` (``pip install "robocrane[env]"``) and
@@ -35,6 +37,7 @@ from robocrane.kinematics import Crane, copma510
 from robocrane.kinematics.load_chart import LoadChart
 from robocrane.kinematics.result import IKBatchResult, IKBranch, IKResult
 from robocrane.localization import BasePose, Camera, PickPlan, Site, bbox_center, plan_pick
+from robocrane.motion import Swing, Trajectory, swing, time_parametrize
 
 __version__ = "0.1.0"
 
@@ -58,10 +61,14 @@ __all__ = [
     "RobocraneError",
     "Site",
     "StandardDHRow",
+    "Swing",
+    "Trajectory",
     "UnknownBackendError",
     "__version__",
     "bbox_center",
     "copma510",
     "craig_from_standard",
     "plan_pick",
+    "swing",
+    "time_parametrize",
 ]

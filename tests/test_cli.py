@@ -108,11 +108,19 @@ def test_every_command_shows_an_example_of_itself() -> None:
 
 @pytest.fixture(scope="session")
 def inputs(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """The files the examples read: the site file, a CSV of reachable targets, a URDF and two training runs."""
+    """The files the examples read: the site file, CSV targets, a URDF, a timed trajectory, two training runs."""
     folder = tmp_path_factory.mktemp("inputs")
     shutil.copytree(ROOT / "examples", folder / "examples")
     (folder / "targets.csv").write_text("x,y,z\n6,2,8\n4,-3,6\n")
     robocrane.copma510().to_urdf(folder / "crane.urdf")
+    try:
+        import toppra  # noqa: F401
+    except ImportError:
+        pass
+    else:  # the trajectory that plot-trajectory's example draws
+        code, _, err = _run(["trajectory", str(folder / "examples" / "lift_path.csv"), "-o", str(folder / "traj.csv")],
+                            folder / "trajectory.out")
+        assert code == DONE, err
     try:
         import gymnasium  # noqa: F401
         import torch  # noqa: F401

@@ -1,0 +1,263 @@
+"""Timed joint trajectories: the time-optimal timing of a joint path within the crane's speeds and accelerations.
+
+:func:`time_parametrize` takes joint waypoints ``(N, 7)`` and returns a :class:`Trajectory` sampled at
+``rate_hz`` (50 Hz by default), rest to rest. The steps (docs/motion.md has the derivation and the
+measurements behind the choices):
+
+1. The path ``q(s)`` through the waypoints is a shape-preserving piecewise cubic (scipy's PCHIP, one per
+   joint), so each joint moves monotonically between two waypoints and never leaves the range they span:
+   no overshoot of a joint limit, and the path stays in the joint-space box of each segment. The path
+   parameter ``s`` [s] is the time each segment takes at its slowest joint's top speed.
+2. toppra (time-optimal path parameterization by reachability analysis) finds the largest path speed
+   ``sd(s)`` at grid points ``s_i`` within ``|q'(s) sd| <= v`` and ``|q'(s) sdd + q''(s) sd^2| <= a``;
+   between grid points the path acceleration ``sdd`` is constant, so ``s(t)`` is piecewise quadratic.
+   The grid holds every waypoint, a point just before it (PCHIP's ``q''`` jumps there), and points at most
+   ``grid_step`` [s] of path apart.
+3. The grid only checks the limits at its points. The timing is then stretched uniformly by the least
+   factor ``k >= 1`` that brings every sample within the limits (velocities scale by ``1/k``,
+   accelerations by ``1/k^2``): every sample of the answer is within the limits to float rounding
+   (relative 1e-12); the stretch is reported as :attr:`Trajectory.time_scale` (at most 1.023 on the lift paths
+   of docs/motion.md).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from robocrane._checks import FloatArray, check_real
+from robocrane.errors import BackendUnavailableError, InvalidInputError
+
+if TYPE_CHECKING:  # pragma: no cover
+    from robocrane.kinematics.crane import Crane
+
+__all__ = ["RATE_HZ", "GRID_STEP_S", "Trajectory", "time_parametrize"]
+
+#: Default sample rate of a trajectory [Hz]: 50 Hz, the cycle of a crane's proportional-valve controller.
+RATE_HZ = 50.0
+#: Largest spacing of toppra's grid along the path [s of path at top speed] (docs/motion.md: its measurement).
+GRID_STEP_S = 0.05
+#: A sample may exceed a limit by this relative amount (float rounding of the time stretch).
+LIMIT_TOLERANCE = 1e-12
+#: Rounds of stretching the timing until every output sample is within the limits.
+MAX_ROUNDS = 20
+
+
+@dataclass(frozen=True, eq=False)
+class Trajectory:
+    """A joint trajectory sampled in time, rest to rest.
+
+    Attributes:
+        t: Sample times ``(n,)`` [s], from 0, strictly increasing.
+        q: Joint values ``(n, 7)`` [rad, m].
+        qd: Joint velocities ``(n, 7)`` [rad/s, m/s].
+        qdd: Joint accelerations ``(n, 7)`` [rad/s^2, m/s^2].
+        crane: The crane whose joints these are.
+        time_scale: The uniform stretch applied after toppra to keep every sample within the limits (1: none).
+    """
+
+    t: FloatArray
+    q: FloatArray
+    qd: FloatArray
+    qdd: FloatArray
+    crane: Crane = field(repr=False)
+    time_scale: float = 1.0
+
+    def __post_init__(self) -> None:
+        from robocrane.kinematics.crane import Crane
+
+        if not isinstance(self.crane, Crane):
+            raise InvalidInputError(f"Trajectory.crane must be a Crane, got {self.crane!r}")
+        t = np.array(self.t, dtype=np.float64)
+        if t.ndim != 1 or len(t) < 2:
+            raise InvalidInputError(f"a trajectory needs at least 2 samples in a 1-D t, got shape {t.shape}")
+        if not np.all(np.isfinite(t)):
+            raise InvalidInputError(f"t must be finite, got {float(t[~np.isfinite(t)][0])!r} at index "
+                                    f"{int(np.flatnonzero(~np.isfinite(t))[0])}")
+        step = np.flatnonzero(np.diff(t) <= 0)
+        if step.size:
+            i = int(step[0])
+            raise InvalidInputError(f"t must increase strictly, got {float(t[i])!r} s then {float(t[i + 1])!r} s "
+                                    f"(samples {i} and {i + 1})")
+        object.__setattr__(self, "t", _frozen(t))
+        for name in ("q", "qd", "qdd"):
+            values = self.crane.check_q(getattr(self, name))
+            if values.shape != (len(t), 7):
+                raise InvalidInputError(f"{name} must have shape ({len(t)}, 7) like t, got {values.shape}")
+            object.__setattr__(self, name, _frozen(values))
+        self.crane.check_limits(self.q, tol=1e-9)
+
+    @property
+    def duration(self) -> float:
+        """The time from the first to the last sample [s]."""
+        return float(self.t[-1] - self.t[0])
+
+    def limit_ratios(self) -> tuple[FloatArray, FloatArray]:
+        """Each joint's largest ``|qd| / velocity limit`` and ``|qdd| / acceleration limit`` over the samples."""
+        v = np.max(np.abs(self.qd), axis=0) / self.crane.velocity_limits
+        a = np.max(np.abs(self.qdd), axis=0) / self.crane.acceleration_limits
+        return v, a
+
+
+def time_parametrize(crane: Crane, path_q: Any, *, rate_hz: float = RATE_HZ,
+                     grid_step: float = GRID_STEP_S) -> Trajectory:
+    """The time-optimal rest-to-rest timing of the joint path through ``path_q`` within the crane's limits.
+
+    Args:
+        crane: The crane; its ``velocity_limits`` and ``acceleration_limits`` bound every joint.
+        path_q: Joint waypoints ``(N, 7)`` [rad, m], N >= 2, within the joint limits; consecutive repeats
+            are dropped.
+        rate_hz: Sample rate of the answer [Hz] (the last sample is the end of the motion).
+        grid_step: Largest spacing of toppra's grid [s of path at top speed].
+
+    Returns:
+        The :class:`Trajectory`, rest to rest, every sample within the limits (relative tolerance 1e-12).
+
+    Raises:
+        InvalidInputError: On NaN or infinite waypoints, fewer than 2 distinct waypoints, a waypoint outside
+            the joint limits (:class:`~robocrane.errors.JointLimitError`), or a non-positive rate or grid step.
+        BackendUnavailableError: Without toppra (``pip install "robocrane[motion]"``).
+    """
+    from robocrane.kinematics.crane import Crane
+
+    if not isinstance(crane, Crane):
+        raise InvalidInputError(f"crane must be a robocrane.Crane, got {crane!r}")
+    rate = _positive(rate_hz, "rate_hz", "Hz")
+    step = _positive(grid_step, "grid_step", "s")
+    q = _waypoints(crane, path_q)
+    v, a = crane.velocity_limits, crane.acceleration_limits
+    knots = np.concatenate([[0.0], np.cumsum(np.max(np.abs(np.diff(q, axis=0)) / v, axis=1))])
+    from scipy.interpolate import PchipInterpolator
+
+    path = PchipInterpolator(knots, q, axis=0)
+    grid = _grid(knots, step)
+    speed = _toppra_speeds(path, knots, grid, v, a)
+    law = _TimeLaw(grid, speed)
+    # The least stretch that keeps a dense set of instants (the grid's times and 4 instants per output sample)
+    # within the limits, then raised until the output samples themselves are: usually at once.
+    dense = np.union1d(law.times, _sample_times(law.duration, 4.0 * rate))
+    scale = _worst_ratio(law.evaluate(path, dense), v, a)
+    scale = scale if scale > 1.0 + LIMIT_TOLERANCE else 1.0  # within the limits but for rounding: no stretch
+    for _ in range(MAX_ROUNDS):
+        t = _sample_times(law.duration * scale, rate)
+        q_t, qd_t, qdd_t = law.evaluate(path, t / scale)
+        qd_t /= scale
+        qdd_t /= scale * scale
+        worst = _worst_ratio((q_t, qd_t, qdd_t), v, a)
+        if worst <= 1.0 + LIMIT_TOLERANCE:
+            break
+        scale *= worst * (1.0 + 1e-9)
+    else:  # pragma: no cover - each round raises the stretch by at least the excess it found
+        from robocrane.errors import RobocraneError
+
+        raise RobocraneError(f"the timing exceeds the limits by {worst - 1.0:.3g} after {MAX_ROUNDS} stretches")
+    q_t = np.clip(q_t, crane.limits.lower, crane.limits.upper)  # PCHIP keeps within; this removes rounding
+    return Trajectory(t, q_t, qd_t, qdd_t, crane, time_scale=scale)
+
+
+def _worst_ratio(motion: tuple[FloatArray, FloatArray, FloatArray], v: FloatArray, a: FloatArray) -> float:
+    """The stretch that brings ``motion`` within the limits: ``max(|qd| / v, sqrt(|qdd| / a))``."""
+    _, qd, qdd = motion
+    return max(float(np.max(np.abs(qd) / v)), math.sqrt(float(np.max(np.abs(qdd) / a))))
+
+
+class _TimeLaw:
+    """``s(t)`` piecewise quadratic: the path speed ``speed[i]`` at ``grid[i]``, constant path acceleration between."""
+
+    def __init__(self, grid: FloatArray, speed: FloatArray) -> None:
+        ds = np.diff(grid)
+        self.grid, self.speed = grid, speed
+        self.accel = (speed[1:] ** 2 - speed[:-1] ** 2) / (2.0 * ds)
+        self.times = np.concatenate([[0.0], np.cumsum(2.0 * ds / (speed[:-1] + speed[1:]))])
+        self.duration = float(self.times[-1])
+
+    def evaluate(self, path: Any, t: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """q, qd and qdd at times ``t`` (chain rule: qd = q' sd, qdd = q' sdd + q'' sd^2)."""
+        i = np.clip(np.searchsorted(self.times, t, side="right") - 1, 0, len(self.accel) - 1)
+        dt = t - self.times[i]
+        sdd = self.accel[i]
+        sd = np.maximum(self.speed[i] + sdd * dt, 0.0)
+        s = np.minimum(self.grid[i] + self.speed[i] * dt + 0.5 * sdd * dt * dt, self.grid[-1])
+        d1, d2 = path(s, 1), path(s, 2)
+        return path(s), d1 * sd[:, None], d1 * sdd[:, None] + d2 * (sd * sd)[:, None]
+
+
+def _toppra_speeds(path: Any, knots: FloatArray, grid: FloatArray, v: FloatArray, a: FloatArray) -> FloatArray:
+    """toppra's largest path speed at each grid point, starting and ending at rest."""
+    try:
+        import toppra.algorithm
+        import toppra.constraint
+    except ImportError as exc:
+        raise BackendUnavailableError('time_parametrize needs toppra: pip install "robocrane[motion]"') from exc
+    import logging
+
+    logging.getLogger("toppra").setLevel(logging.ERROR)  # toppra logs every solve at INFO/WARNING
+    geometric = _PathForToppra(path, knots)
+    constraints = [
+        toppra.constraint.JointVelocityConstraint(np.stack([-v, v], axis=1)),
+        toppra.constraint.JointAccelerationConstraint(
+            np.stack([-a, a], axis=1), discretization_scheme=toppra.constraint.DiscretizationType.Interpolation),
+    ]
+    solver = toppra.algorithm.TOPPRA(constraints, geometric, gridpoints=grid, solver_wrapper="seidel")
+    solver.compute_parameterization(0.0, 0.0)
+    speed = solver.problem_data.sd_vec
+    if speed is None or not np.all(np.isfinite(speed)):  # pragma: no cover - vel/acc bounds are always feasible
+        from robocrane.errors import RobocraneError
+
+        raise RobocraneError(f"toppra found no timing for the path ({solver.problem_data.return_code})")
+    return np.maximum(np.asarray(speed, dtype=np.float64), 0.0)
+
+
+class _PathForToppra:
+    """The scipy path in the form toppra reads a geometric path: ``path(s, order)``, ``dof``, ``path_interval``."""
+
+    def __init__(self, path: Any, knots: FloatArray) -> None:
+        self._derivatives = (path, path.derivative(1), path.derivative(2))
+        self.dof = 7
+        self.path_interval = np.array([knots[0], knots[-1]])
+
+    def __call__(self, s: Any, order: int = 0) -> Any:
+        return self._derivatives[order](s)
+
+
+def _grid(knots: FloatArray, step: float) -> FloatArray:
+    """Every knot, a point just before each inner knot, and points at most ``step`` apart."""
+    pieces = [np.linspace(knots[i], knots[i + 1], max(2, math.ceil((knots[i + 1] - knots[i]) / step) + 1))[:-1]
+              for i in range(len(knots) - 1)]
+    seg = np.diff(knots)
+    before = knots[1:-1] - 1e-4 * np.minimum(seg[:-1], seg[1:])  # q'' of PCHIP jumps at a knot: check both sides
+    return np.unique(np.concatenate([*pieces, before, knots[-1:]]))
+
+
+def _sample_times(duration: float, rate: float) -> FloatArray:
+    n = max(1, math.ceil(duration * rate - 1e-9))
+    return np.concatenate([np.arange(n, dtype=np.float64) / rate, [duration]])
+
+
+def _waypoints(crane: Crane, path_q: Any) -> FloatArray:
+    q = crane.check_q(path_q)
+    if q.ndim != 2:
+        raise InvalidInputError(f"path_q must be an (N, 7) array of waypoints, got shape {q.shape}")
+    crane.check_limits(q)
+    moving = np.concatenate([[True], np.any(np.diff(q, axis=0) != 0.0, axis=1)])
+    q = q[moving]
+    if len(q) < 2:
+        raise InvalidInputError(f"path_q needs at least 2 distinct waypoints to move through, got {len(q)} "
+                                f"(of {int(moving.size)} rows)")
+    return q
+
+
+def _positive(value: Any, what: str, unit: str) -> float:
+    number = check_real(value, what)
+    if number <= 0:
+        raise InvalidInputError(f"{what} must be a positive number of {unit}, got {value!r}")
+    return number
+
+
+def _frozen(values: FloatArray) -> FloatArray:
+    out = np.array(values, dtype=np.float64)
+    out.setflags(write=False)
+    return out

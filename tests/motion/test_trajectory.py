@@ -1,0 +1,171 @@
+"""time_parametrize: hand-computed trapezoids and triangles, every limit at every sample, and refusals."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+import robocrane
+from robocrane.errors import InvalidInputError, JointLimitError
+from robocrane.motion import Trajectory, time_parametrize
+from robocrane.motion.trajectory import LIMIT_TOLERANCE
+
+DEG = math.pi / 180.0
+
+
+def _trapezoid(distance: float, v: float, a: float, t: np.ndarray) -> tuple[float, np.ndarray]:
+    """The rest-to-rest minimum-time profile by hand: (duration, speed at t); a triangle when v is never reached."""
+    t_acc = min(v / a, math.sqrt(distance / a))
+    top = a * t_acc
+    duration = 2.0 * t_acc + (distance - a * t_acc**2) / top
+    return duration, np.clip(np.minimum.reduce([a * t, np.full_like(t, top), a * (duration - t)]), 0.0, None)
+
+
+@pytest.mark.parametrize(("joint", "distance", "by_hand"), [
+    (0, 90 * DEG, 9.5),                      # slew 90 deg at 12 deg/s, 6 deg/s^2: 2 s + 5.5 s + 2 s
+    (0, 20 * DEG, 2 * math.sqrt(20 / 6)),    # a triangle: peak 10.95 deg/s at 1.826 s
+    (1, -30 * DEG, 6.0),                     # luff 30 deg up at 6 deg/s, 6 deg/s^2: 1 s + 4 s + 1 s
+    (4, 2.6, 11.4),                          # tele2 out at 0.25 m/s, 0.25 m/s^2: 1 s + 9.4 s + 1 s
+])
+def test_a_single_joint_move_is_the_hand_computed_trapezoid(crane: robocrane.Crane, joint: int,
+                                                            distance: float, by_hand: float) -> None:
+    start = crane.home.copy()
+    end = start.copy()
+    end[joint] += distance
+    traj = time_parametrize(crane, [start, end])
+    v, a = crane.velocity_limits[joint], crane.acceleration_limits[joint]
+    duration, speed = _trapezoid(abs(distance), v, a, traj.t)
+    assert traj.duration == pytest.approx(duration, rel=1e-6)
+    assert by_hand == pytest.approx(duration, rel=1e-12)
+    np.testing.assert_allclose(np.abs(traj.qd[:, joint]), speed, rtol=0, atol=1e-6 * v)
+    others = [k for k in range(7) if k != joint]
+    assert np.all(traj.q[:, others] == start[others]) and np.all(traj.qd[:, others] == 0.0)
+    np.testing.assert_allclose(traj.q[[0, -1]], [start, end], atol=1e-12)
+    assert traj.time_scale == 1.0
+
+
+def _check_limits(crane: robocrane.Crane, traj: Trajectory) -> None:
+    tol = 1.0 + LIMIT_TOLERANCE
+    assert np.all(np.abs(traj.qd) <= crane.velocity_limits * tol)
+    assert np.all(np.abs(traj.qdd) <= crane.acceleration_limits * tol)
+    assert np.all(traj.q >= crane.limits.lower) and np.all(traj.q <= crane.limits.upper)
+
+
+def _check_rest_to_rest_through(traj: Trajectory, path: np.ndarray) -> None:
+    np.testing.assert_allclose(traj.q[0], path[0], atol=1e-12)
+    np.testing.assert_allclose(traj.q[-1], path[-1], atol=1e-12)
+    assert np.all(traj.qd[[0, -1]] == 0.0) or np.abs(traj.qd[[0, -1]]).max() < 1e-9
+    # the path passes through every waypoint: some sample lies within one sample's travel of it
+    step = np.abs(np.diff(traj.q, axis=0)).max(axis=0)
+    for waypoint in path:
+        assert np.min(np.max(np.abs(traj.q - waypoint) - step, axis=1)) <= 1e-9
+
+
+def _check_consistent(crane: robocrane.Crane, traj: Trajectory) -> None:
+    """q is the integral of qd and qd of qdd: the trapezoid rule's error is below a dt^2 per sample."""
+    dt = np.diff(traj.t)[:, None]
+    a = crane.acceleration_limits
+    assert np.all(np.abs(np.diff(traj.q, axis=0) - 0.5 * (traj.qd[1:] + traj.qd[:-1]) * dt) <= a * dt**2)
+    assert np.all(np.abs(np.diff(traj.qd, axis=0)) <= a * dt * (1 + 1e-9))
+
+
+def test_the_example_lift_respects_every_limit_at_every_sample(crane: robocrane.Crane,
+                                                                lift_path: np.ndarray) -> None:
+    traj = time_parametrize(crane, lift_path)
+    _check_limits(crane, traj)
+    _check_rest_to_rest_through(traj, lift_path)
+    _check_consistent(crane, traj)
+    v_ratio, a_ratio = traj.limit_ratios()
+    assert max(v_ratio.max(), a_ratio.max()) > 0.99  # time-optimal: some joint runs at its limit
+    np.testing.assert_allclose(np.diff(traj.t)[:-1], 1.0 / 50.0, rtol=1e-9)  # 50 Hz, the last step shorter
+    assert 0 < traj.t[-1] - traj.t[-2] <= 1.0 / 50.0 + 1e-12
+
+
+def test_random_paths_respect_every_limit(crane: robocrane.Crane, rng: np.random.Generator) -> None:
+    for _ in range(5):
+        path = crane.random_configurations(6, rng)
+        traj = time_parametrize(crane, path, rate_hz=20.0)
+        _check_limits(crane, traj)
+        _check_rest_to_rest_through(traj, path)
+        _check_consistent(crane, traj)
+        # no joint can beat its own rest-to-rest trapezoid over its largest excursion from the start
+        lower = max(_trapezoid(float(np.max(np.abs(path[:, j] - path[0, j]))), crane.velocity_limits[j],
+                               crane.acceleration_limits[j], np.zeros(1))[0] for j in range(7))
+        assert traj.duration >= lower * (1 - 1e-9)
+        assert 1.0 <= traj.time_scale < 1.05
+
+
+def test_repeated_waypoints_are_dropped(crane: robocrane.Crane) -> None:
+    end = crane.home.copy()
+    end[0] += 90 * DEG
+    traj = time_parametrize(crane, [crane.home, crane.home, end, end])
+    assert traj.duration == pytest.approx(9.5, rel=1e-6)
+
+
+def test_the_trajectory_is_read_only(crane: robocrane.Crane) -> None:
+    end = crane.home.copy()
+    end[3] += 1.0
+    traj = time_parametrize(crane, [crane.home, end])
+    for name in ("t", "q", "qd", "qdd"):
+        with pytest.raises(ValueError, match="read-only"):
+            getattr(traj, name)[0] = 1.0
+
+
+@pytest.mark.parametrize(("path", "message"), [
+    ([[0.0, -0.7, 0.7, 3.2, 0, 0, 0]], "path_q needs at least 2 distinct waypoints to move through, got 1 (of 1 rows)"),
+    ([[0.0, -0.7, 0.7, 3.2, 0, 0, 0]] * 3, "path_q needs at least 2 distinct waypoints to move through, got 1 (of 3 "
+                                           "rows)"),
+    ([[0.0, -0.7, 0.7, 3.2, 0, 0, 0], [math.nan, -0.7, 0.7, 3.2, 0, 0, 0]],
+     "q contains a non-finite value (nan) at index (1, 0)"),
+    ([[0.0, -0.7, 0.7, 3.2, 0, 0]] * 2, "q has 6 values but 7 are expected"),
+    ([0.0, -0.7, 0.7, 3.2, 0, 0, 0], "path_q must be an (N, 7) array of waypoints, got shape (7,)"),
+])
+def test_bad_paths_are_one_clear_error(crane: robocrane.Crane, path: list, message: str) -> None:
+    with pytest.raises(InvalidInputError) as err:
+        time_parametrize(crane, path)
+    assert str(err.value).startswith(message)
+
+
+def test_a_waypoint_outside_the_limits_names_the_joint(crane: robocrane.Crane) -> None:
+    bad = crane.home.copy()
+    bad[4] = 3.0  # tele2 beyond 2.6 m
+    with pytest.raises(JointLimitError) as err:
+        time_parametrize(crane, [crane.home, bad])
+    assert err.value.joint == "tele2" and err.value.value == 3.0
+
+
+@pytest.mark.parametrize(("option", "value", "message"), [
+    ("rate_hz", 0.0, "rate_hz must be a positive number of Hz, got 0.0"),
+    ("rate_hz", math.nan, "rate_hz must be finite, a real number (Python or numpy), got nan"),
+    ("grid_step", -0.1, "grid_step must be a positive number of s, got -0.1"),
+])
+def test_bad_options(crane: robocrane.Crane, option: str, value: float, message: str) -> None:
+    end = crane.home.copy()
+    end[0] = 1.0
+    with pytest.raises(InvalidInputError) as err:
+        time_parametrize(crane, [crane.home, end], **{option: value})
+    assert str(err.value) == message
+
+
+def test_zero_limits_are_refused_before_any_timing(crane: robocrane.Crane) -> None:
+    # A crane cannot hold a zero limit (its file is refused, ModelFileError; a spec, InvalidInputError), so
+    # time_parametrize never divides by one.
+    with pytest.raises(InvalidInputError, match="velocity limits must be 7 positive finite numbers"):
+        robocrane.Crane(dataclasses.replace(crane.spec, velocity=np.zeros(7)))
+    with pytest.raises(InvalidInputError, match="crane must be a robocrane.Crane"):
+        time_parametrize("copma510", [crane.home, crane.home])  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(("t", "message"), [
+    ([0.0, 1.0, 1.0], "t must increase strictly, got 1.0 s then 1.0 s (samples 1 and 2)"),
+    ([0.0, math.nan, 2.0], "t must be finite, got nan at index 1"),
+    ([0.0], "a trajectory needs at least 2 samples in a 1-D t, got shape (1,)"),
+])
+def test_a_trajectory_checks_its_samples(crane: robocrane.Crane, t: list, message: str) -> None:
+    q = np.repeat(crane.home[None], len(t), axis=0)
+    with pytest.raises(InvalidInputError) as err:
+        Trajectory(np.array(t), q, q * 0, q * 0, crane)
+    assert str(err.value) == message
