@@ -4,9 +4,11 @@
 ``rate_hz`` (50 Hz by default), rest to rest. The steps (docs/motion.md has the derivation and the
 measurements behind the choices):
 
-1. The path ``q(s)`` through the waypoints is a shape-preserving piecewise cubic (scipy's PCHIP, one per
-   joint), so each joint moves monotonically between two waypoints and never leaves the range they span:
-   no overshoot of a joint limit, and the path stays in the joint-space box of each segment. The path
+1. The path ``q(s)`` follows the straight joint-space line between two waypoints and rounds each corner
+   within the first and last ``blend`` share of the segments (0.25 by default): a shape-preserving piecewise
+   cubic (scipy's PCHIP, one per joint) through the waypoints and the points that cut each segment into
+   ``ceil(1 / blend)`` equal pieces, exactly linear between collinear points. Each joint moves monotonically
+   between two waypoints and never leaves the range they span: no overshoot of a joint limit. The path
    parameter ``s`` [s] is the time each segment takes at its slowest joint's top speed.
 2. toppra (time-optimal path parameterization by reachability analysis) finds the largest path speed
    ``sd(s)`` at grid points ``s_i`` within ``|q'(s) sd| <= v`` and ``|q'(s) sdd + q''(s) sd^2| <= a``;
@@ -34,12 +36,16 @@ from robocrane.errors import BackendUnavailableError, InvalidInputError
 if TYPE_CHECKING:  # pragma: no cover
     from robocrane.kinematics.crane import Crane
 
-__all__ = ["RATE_HZ", "GRID_STEP_S", "Trajectory", "time_parametrize"]
+__all__ = ["BLEND", "GRID_STEP_S", "RATE_HZ", "Trajectory", "time_parametrize"]
 
 #: Default sample rate of a trajectory [Hz]: 50 Hz, the cycle of a crane's proportional-valve controller.
 RATE_HZ = 50.0
+#: Default share of each segment where the path may round a corner (docs/motion.md: the measured trade-off).
+BLEND = 0.25
 #: Largest spacing of toppra's grid along the path [s of path at top speed] (docs/motion.md: its measurement).
-GRID_STEP_S = 0.05
+GRID_STEP_S = 0.1
+#: Fewest grid intervals between two knots of the path.
+GRID_PER_PIECE = 8
 #: A sample may exceed a limit by this relative amount (float rounding of the time stretch).
 LIMIT_TOLERANCE = 1e-12
 #: Rounds of stretching the timing until every output sample is within the limits.
@@ -102,7 +108,7 @@ class Trajectory:
         return v, a
 
 
-def time_parametrize(crane: Crane, path_q: Any, *, rate_hz: float = RATE_HZ,
+def time_parametrize(crane: Crane, path_q: Any, *, rate_hz: float = RATE_HZ, blend: float = BLEND,
                      grid_step: float = GRID_STEP_S) -> Trajectory:
     """The time-optimal rest-to-rest timing of the joint path through ``path_q`` within the crane's limits.
 
@@ -111,6 +117,8 @@ def time_parametrize(crane: Crane, path_q: Any, *, rate_hz: float = RATE_HZ,
         path_q: Joint waypoints ``(N, 7)`` [rad, m], N >= 2, within the joint limits; consecutive repeats
             are dropped.
         rate_hz: Sample rate of the answer [Hz] (the last sample is the end of the motion).
+        blend: The share of each segment, at either end, where the path may leave the straight joint-space
+            line between two waypoints to round the corner (in (0, 1]; 1: a cubic through the waypoints only).
         grid_step: Largest spacing of toppra's grid [s of path at top speed].
 
     Returns:
@@ -118,7 +126,8 @@ def time_parametrize(crane: Crane, path_q: Any, *, rate_hz: float = RATE_HZ,
 
     Raises:
         InvalidInputError: On NaN or infinite waypoints, fewer than 2 distinct waypoints, a waypoint outside
-            the joint limits (:class:`~robocrane.errors.JointLimitError`), or a non-positive rate or grid step.
+            the joint limits (:class:`~robocrane.errors.JointLimitError`), a non-positive rate or grid step,
+            or a blend outside (0, 1].
         BackendUnavailableError: Without toppra (``pip install "robocrane[motion]"``).
     """
     from robocrane.kinematics.crane import Crane
@@ -127,7 +136,11 @@ def time_parametrize(crane: Crane, path_q: Any, *, rate_hz: float = RATE_HZ,
         raise InvalidInputError(f"crane must be a robocrane.Crane, got {crane!r}")
     rate = _positive(rate_hz, "rate_hz", "Hz")
     step = _positive(grid_step, "grid_step", "s")
-    q = _waypoints(crane, path_q)
+    share = check_real(blend, "blend")
+    if not 0.0 < share <= 1.0:
+        raise InvalidInputError(f"blend must be in (0, 1], the share of a segment where corners are rounded, "
+                                f"got {blend!r}")
+    q = _subdivided(_waypoints(crane, path_q), math.ceil(1.0 / share - 1e-9))
     v, a = crane.velocity_limits, crane.acceleration_limits
     knots = np.concatenate([[0.0], np.cumsum(np.max(np.abs(np.diff(q, axis=0)) / v, axis=1))])
     from scipy.interpolate import PchipInterpolator
@@ -224,8 +237,10 @@ class _PathForToppra:
 
 
 def _grid(knots: FloatArray, step: float) -> FloatArray:
-    """Every knot, a point just before each inner knot, and points at most ``step`` apart."""
-    pieces = [np.linspace(knots[i], knots[i + 1], max(2, math.ceil((knots[i + 1] - knots[i]) / step) + 1))[:-1]
+    """Every knot, a point just before each inner knot, and points at most ``step`` apart, GRID_PER_PIECE at least
+    between two knots (the corners' pieces are short and curved)."""
+    pieces = [np.linspace(knots[i], knots[i + 1],
+                          max(GRID_PER_PIECE, math.ceil((knots[i + 1] - knots[i]) / step)) + 1)[:-1]
               for i in range(len(knots) - 1)]
     seg = np.diff(knots)
     before = knots[1:-1] - 1e-4 * np.minimum(seg[:-1], seg[1:])  # q'' of PCHIP jumps at a knot: check both sides
@@ -248,6 +263,14 @@ def _waypoints(crane: Crane, path_q: Any) -> FloatArray:
         raise InvalidInputError(f"path_q needs at least 2 distinct waypoints to move through, got {len(q)} "
                                 f"(of {int(moving.size)} rows)")
     return q
+
+
+def _subdivided(q: FloatArray, parts: int) -> FloatArray:
+    """Each segment cut into ``parts`` equal pieces: PCHIP is exactly linear between collinear points, so the
+    corners are rounded only in each segment's first and last piece."""
+    share = np.arange(parts) / parts
+    pieces = [q[i] + share[:, None] * (q[i + 1] - q[i]) for i in range(len(q) - 1)]
+    return np.concatenate([*pieces, q[-1:]])
 
 
 def _positive(value: Any, what: str, unit: str) -> float:

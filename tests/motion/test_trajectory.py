@@ -35,16 +35,19 @@ def test_a_single_joint_move_is_the_hand_computed_trapezoid(crane: robocrane.Cra
     start = crane.home.copy()
     end = start.copy()
     end[joint] += distance
-    traj = time_parametrize(crane, [start, end])
     v, a = crane.velocity_limits[joint], crane.acceleration_limits[joint]
-    duration, speed = _trapezoid(abs(distance), v, a, traj.t)
-    assert traj.duration == pytest.approx(duration, rel=1e-6)
-    assert by_hand == pytest.approx(duration, rel=1e-12)
-    np.testing.assert_allclose(np.abs(traj.qd[:, joint]), speed, rtol=0, atol=1e-6 * v)
-    others = [k for k in range(7) if k != joint]
-    assert np.all(traj.q[:, others] == start[others]) and np.all(traj.qd[:, others] == 0.0)
-    np.testing.assert_allclose(traj.q[[0, -1]], [start, end], atol=1e-12)
-    assert traj.time_scale == 1.0
+    # toppra solves on a grid: where the switch from accelerating to cruising falls between two grid points the
+    # answer is a little slower there; the error shrinks with the grid (default 0.1 s of path, then 0.01 s)
+    for grid_step, duration_tol, speed_tol in ((0.1, 5e-4, 2e-2), (0.01, 2e-5, 2e-3)):
+        traj = time_parametrize(crane, [start, end], grid_step=grid_step)
+        duration, speed = _trapezoid(abs(distance), v, a, traj.t)
+        assert by_hand == pytest.approx(duration, rel=1e-12)
+        assert duration <= traj.duration <= duration * (1 + duration_tol)
+        np.testing.assert_allclose(np.abs(traj.qd[:, joint]), speed, rtol=0, atol=speed_tol * v)
+        others = [k for k in range(7) if k != joint]
+        assert np.all(traj.q[:, others] == start[others]) and np.all(traj.qd[:, others] == 0.0)
+        np.testing.assert_allclose(traj.q[[0, -1]], [start, end], atol=1e-12)
+        assert traj.time_scale == 1.0
 
 
 def _check_limits(crane: robocrane.Crane, traj: Trajectory) -> None:
@@ -102,7 +105,7 @@ def test_repeated_waypoints_are_dropped(crane: robocrane.Crane) -> None:
     end = crane.home.copy()
     end[0] += 90 * DEG
     traj = time_parametrize(crane, [crane.home, crane.home, end, end])
-    assert traj.duration == pytest.approx(9.5, rel=1e-6)
+    assert traj.duration == time_parametrize(crane, [crane.home, end]).duration == pytest.approx(9.5, rel=1e-4)
 
 
 def test_the_trajectory_is_read_only(crane: robocrane.Crane) -> None:
@@ -138,6 +141,8 @@ def test_a_waypoint_outside_the_limits_names_the_joint(crane: robocrane.Crane) -
 
 
 @pytest.mark.parametrize(("option", "value", "message"), [
+    ("blend", 0.0, "blend must be in (0, 1], the share of a segment where corners are rounded, got 0.0"),
+    ("blend", 1.5, "blend must be in (0, 1], the share of a segment where corners are rounded, got 1.5"),
     ("rate_hz", 0.0, "rate_hz must be a positive number of Hz, got 0.0"),
     ("rate_hz", math.nan, "rate_hz must be finite, a real number (Python or numpy), got nan"),
     ("grid_step", -0.1, "grid_step must be a positive number of s, got -0.1"),
@@ -169,3 +174,28 @@ def test_a_trajectory_checks_its_samples(crane: robocrane.Crane, t: list, messag
     with pytest.raises(InvalidInputError) as err:
         Trajectory(np.array(t), q, q * 0, q * 0, crane)
     assert str(err.value) == message
+
+
+def test_the_path_leaves_the_joint_lines_only_near_the_corners(crane: robocrane.Crane) -> None:
+    # Three waypoints, a corner in the middle: every sample between the first and the last `blend` share of a
+    # segment lies on the straight joint-space line between its waypoints.
+    a = crane.home.copy()
+    b = a.copy()
+    b[0] += 60 * DEG
+    b[4] += 1.0
+    c = b.copy()
+    c[1] -= 20 * DEG
+    c[4] -= 0.5
+    for blend in (0.125, 0.25):
+        traj = time_parametrize(crane, [a, b, c], blend=blend)
+        for start, end in ((a, b), (b, c)):
+            change = end - start
+            moving = change != 0
+            share = (traj.q[:, moving] - start[moving]) / change[moving]  # 0 at start, 1 at end, per joint
+            inside = np.all((share > blend) & (share < 1 - blend), axis=1)
+            assert inside.sum() > 10
+            np.testing.assert_allclose(share[inside], share[inside][:, :1].repeat(moving.sum(), axis=1), atol=1e-9)
+        _check_limits(crane, traj)
+    # rounding the corner over the whole segment is faster, over a quarter of it closer to the lines
+    durations = [time_parametrize(crane, [a, b, c], blend=x).duration for x in (1.0, 0.25)]
+    assert durations[0] < durations[1]
