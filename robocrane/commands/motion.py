@@ -26,7 +26,7 @@ from robocrane.commands.csv_text import number_lines, read_columns
 from robocrane.errors import InvalidInputError
 from robocrane.kinematics.crane import Crane
 from robocrane.motion import Trajectory, swing, time_parametrize, utilization
-from robocrane.motion.trajectory import RATE_HZ
+from robocrane.motion.trajectory import BLEND, RATE_HZ
 
 __all__ = ["PATH_COLUMNS", "TRAJECTORY_COLUMNS", "read_path_csv", "read_trajectory_csv", "register",
            "write_trajectory_csv"]
@@ -126,13 +126,17 @@ def write_trajectory_csv(path: Path, traj: Trajectory) -> None:
               help="Where to write the trajectory (t, q1..q7, qd1..qd7). Default: stdout.")
 @click.option("--rate", "rate_hz", type=float, default=RATE_HZ, show_default=True, metavar="HZ",
               help="Sample rate of the trajectory [Hz].")
+@click.option("--blend", type=float, default=BLEND, show_default=True, metavar="SHARE",
+              help="Share of each segment, at either end, where the path may round a corner (1: anywhere).")
 @json_option
 @crane_option
-def trajectory(path_csv: Path, output: Path | None, rate_hz: float, as_json: bool, crane: Crane) -> None:
+def trajectory(path_csv: Path, output: Path | None, rate_hz: float, blend: float, as_json: bool,
+               crane: Crane) -> None:
     """Time a joint path: the fastest rest-to-rest motion through its waypoints within the joint limits.
 
-    PATH.csv holds the waypoints, columns q1..q7 in SI units ([rad], [m]). The motion stays within the
-    crane's velocity and acceleration limits (robocrane info) at every sample; the CSV written has the
+    PATH.csv holds the waypoints, columns q1..q7 in SI units ([rad], [m]). The path is the straight
+    joint-space line between two waypoints, its corners rounded within --blend of each segment; the motion
+    stays within the crane's velocity and acceleration limits (robocrane info) at every sample; the CSV has the
     columns t, q1..q7, qd1..qd7 ([s], [rad], [m], [rad/s], [m/s]). A summary goes to stdout (to stderr when
     the CSV does). Exit 2 on bad input: NaN, unknown columns, joints outside their limits, fewer than 2
     distinct waypoints.
@@ -147,7 +151,7 @@ def trajectory(path_csv: Path, output: Path | None, rate_hz: float, as_json: boo
     if as_json and to_stdout:
         raise click.UsageError("--json needs -o/--output (the trajectory CSV would share stdout)")
     path_q = read_path_csv(path_csv)
-    traj = time_parametrize(crane, path_q, rate_hz=rate_hz)
+    traj = time_parametrize(crane, path_q, rate_hz=rate_hz, blend=blend)
     write_trajectory_csv(Path("-") if to_stdout else Path(output or "-"), traj)
     v_ratio, a_ratio = traj.limit_ratios()
     summary = {"waypoints": len(path_q), "duration_s": traj.duration, "samples": len(traj.t), "rate_hz": rate_hz,
