@@ -33,6 +33,8 @@ ANY, UP, DOWN = 0, 1, 2
 ACOS_TOL = 1e-12
 #: Keys of "min-extension" within this of the least [m^2] are ties, broken by the distance to the start luff.
 TIE_M2 = 1e-9
+#: Slack of :func:`within_reach` [m], far above rounding: it only skips searches that cannot succeed.
+REACH_TOL_M = 1e-9
 #: Joint-limit tolerance of the re-check of any answer ([rad] or [m]): overshoots up to this are rounding
 #: and clipped onto the limit, larger ones make the answer a failure.
 LIMIT_TOL = 1e-9
@@ -144,6 +146,18 @@ def clear(g, p_r: float, p_z: float, c: float, s: float) -> bool:
 
 
 @njit(cache=True)
+def within_reach(g, rho: float) -> bool:
+    """Whether a planar target ``rho`` [m] from the pivot passes the triangle inequality of the booms.
+
+    The knuckle is l3 from the pivot and the tip D in [d_min, d_max] from the knuckle, so no luff reaches a
+    target outside ``[max(d_min - l3, l3 - d_max, 0), l3 + d_max]`` (with REACH_TOL_M of slack): a cheap
+    exact refusal before the breakpoint search.
+    """
+    k = as_geometry(g)
+    return max(k.d_min - k.l3, k.l3 - k.d_max) - REACH_TOL_M <= rho <= k.l3 + k.d_max + REACH_TOL_M
+
+
+@njit(cache=True)
 def n_breakpoint_pairs(k) -> int:
     """How many pairs :func:`breakpoint_pair` has: window ends, the two extension circles, fold and outer lines."""
     return 3 + k.n_fold_breaks + k.n_outer_breaks
@@ -197,6 +211,8 @@ def reachable_planar(g, p_r: float, p_z: float) -> bool:
     """The exact planar workspace test: some breakpoint is feasible."""
     k = as_geometry(g)
     rho = math.sqrt(p_r * p_r + p_z * p_z)  # (inf past 1e154 m: out of reach, as it is)
+    if not within_reach(k, rho):
+        return False
     gamma = math.atan2(p_z, p_r)
     for j in range(n_breakpoint_pairs(k)):
         exists, t_a, c_a, s_a, t_b, c_b, s_b = breakpoint_pair(k, p_r, p_z, rho, gamma, j)
@@ -217,6 +233,8 @@ def nearest_luff(g, p_r: float, p_z: float, t2_0: float, c0: float, s0: float):
     if clear(k, p_r, p_z, c0, s0):
         return True, t2_0, c0, s0
     rho = math.sqrt(p_r * p_r + p_z * p_z)  # (inf past 1e154 m: out of reach, as it is)
+    if not within_reach(k, rho):
+        return False, 0.0, 1.0, 0.0
     gamma = math.atan2(p_z, p_r)
     best, best_t, best_c, best_s = math.inf, 0.0, 1.0, 0.0
     for j in range(n_breakpoint_pairs(k)):
@@ -244,6 +262,8 @@ def min_extension_luff(g, p_r: float, p_z: float, t2_0: float):
     """
     k = as_geometry(g)
     rho = math.sqrt(p_r * p_r + p_z * p_z)  # (inf past 1e154 m: out of reach, as it is)
+    if not within_reach(k, rho):
+        return False, 0.0, 1.0, 0.0
     base = p_r * p_r + p_z * p_z + k.l3sq
     least = math.inf
     gamma = math.atan2(p_z, p_r)

@@ -132,42 +132,6 @@ def _extremal_points(lim: Planar) -> list[tuple[float, float]]:
     return out
 
 
-def nearest_on_curves(curves: Curves, r: FloatArray, z: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Nearest point of the curves to each ``(r, z)`` ``(N,)`` [m]: ``(R, Z, distance)``."""
-    best_d = np.full(r.shape, np.inf)
-    best_r, best_z = np.zeros(r.shape), np.zeros(r.shape)
-    if curves.radii.size:
-        dr = r[:, None] - curves.centers[:, 0]
-        dz = z[:, None] - curves.centers[:, 1]
-        theta = np.arctan2(dr, dz)
-        rel = np.mod(theta - curves.starts, TAU)
-        after = rel - curves.sweeps  # > 0 when the projection misses the arc
-        to_end = np.where(after > TAU - rel, curves.starts, curves.starts + curves.sweeps)
-        angle = np.where(after <= 0.0, theta, to_end)
-        _keep(best_d, best_r, best_z, curves.centers[:, 0] + curves.radii * np.sin(angle),
-              curves.centers[:, 1] + curves.radii * np.cos(angle), r, z)
-    if curves.seg_starts.size:
-        d = curves.seg_ends - curves.seg_starts
-        length2 = np.maximum((d * d).sum(axis=1), 1e-300)
-        t = ((r[:, None] - curves.seg_starts[:, 0]) * d[:, 0] + (z[:, None] - curves.seg_starts[:, 1]) * d[:, 1])
-        t = np.clip(t / length2, 0.0, 1.0)
-        _keep(best_d, best_r, best_z, curves.seg_starts[:, 0] + t * d[:, 0], curves.seg_starts[:, 1] + t * d[:, 1],
-              r, z)
-    return best_r, best_z, best_d
-
-
-def _keep(best_d: FloatArray, best_r: FloatArray, best_z: FloatArray, cand_r: FloatArray, cand_z: FloatArray,
-          r: FloatArray, z: FloatArray) -> None:
-    dist = np.hypot(cand_r - r[:, None], cand_z - z[:, None])
-    idx = np.argmin(dist, axis=1)
-    rows = np.arange(r.shape[0])
-    d = dist[rows, idx]
-    better = d < best_d
-    best_d[better] = d[better]
-    best_r[better] = cand_r[rows, idx][better]
-    best_z[better] = cand_z[rows, idx][better]
-
-
 # -- boundary polylines (for plots) ------------------------------------------------------------
 def boundary_polylines(lim: Planar, step_m: float = 0.05) -> list[FloatArray]:
     """The boundary of the reachable (signed R, Z) region as chained polylines ``(M, 2)`` [m].
@@ -209,7 +173,7 @@ def boundary_pieces(lim: Planar) -> list[Piece]:
 
 
 def pieces_as_curves(pieces: list[Piece]) -> Curves:
-    """Boundary pieces as :class:`Curves` (sub-arcs and sub-segments), for :func:`nearest_on_curves`."""
+    """Boundary pieces as :class:`Curves` (sub-arcs and sub-segments), for the nearest-point search."""
     arcs, segs = [], []
     for (kind, g), a, b in pieces:
         if kind == "arc":

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
+from typing import overload
 
 import numpy as np
 
@@ -70,6 +72,55 @@ class IKResult:
         return self.success
 
 
+class Reasons(Sequence[str]):
+    """The reasons of a batch, one per row (empty where solved): the failures' sentences worded when first read.
+
+    Wording a failure is Python string work of several microseconds, more than the compiled solve of a
+    target; a caller that reads only ``success`` and ``position_error`` does not pay for it. Compares equal to
+    any sequence of the same strings (a tuple, a list).
+    """
+
+    def __init__(self, size: int, word: Callable[[], dict[int, str]] | None = None) -> None:
+        """``size`` rows; ``word()`` returns the sentence of each failed row by row index (called once)."""
+        self._size = size
+        self._word = word
+        self._texts: tuple[str, ...] | None = None if word is not None else ("",) * size
+
+    def texts(self) -> tuple[str, ...]:
+        """Every row's reason, as a tuple (worded on the first call)."""
+        if self._texts is None:
+            listed = [""] * self._size
+            for row, text in self._word().items():  # type: ignore[misc]
+                listed[row] = text
+            self._texts, self._word = tuple(listed), None
+        return self._texts
+
+    @overload
+    def __getitem__(self, index: int) -> str: ...
+
+    @overload
+    def __getitem__(self, index: slice) -> tuple[str, ...]: ...
+
+    def __getitem__(self, index: int | slice) -> str | tuple[str, ...]:
+        return self.texts()[index]
+
+    def __len__(self) -> int:
+        return self._size
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self.texts())
+
+    def __eq__(self, other: object) -> bool:
+        if isinstance(other, Sequence) and not isinstance(other, str):
+            return self.texts() == tuple(other)
+        return NotImplemented
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def __repr__(self) -> str:
+        return f"Reasons({self.texts()!r})"
+
+
 @dataclass(frozen=True)
 class IKBatchResult:
     """Results of :meth:`Crane.ik_batch`, as arrays.
@@ -78,14 +129,14 @@ class IKBatchResult:
         q: ``(N, 7)`` configurations (failed rows as :class:`IKResult` ``q`` on failure).
         success: ``(N,)`` booleans.
         position_error: ``(N,)`` distances [m].
-        reasons: ``N`` strings, empty where solved.
+        reasons: ``N`` strings, empty where solved (a :class:`Reasons` from the closed form: worded when read).
         method: Backend name.
     """
 
     q: FloatArray
     success: np.ndarray
     position_error: FloatArray
-    reasons: tuple[str, ...]
+    reasons: Sequence[str]
     method: str
 
     def __len__(self) -> int:

@@ -9,7 +9,6 @@ boundary curves of :mod:`robocrane.kinematics.envelope`, in closed form (docs/ik
 from __future__ import annotations
 
 import functools
-import math
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -20,12 +19,6 @@ from robocrane.kinematics.geometry import reach_limits as geometry_reach_limits
 
 if TYPE_CHECKING:  # pragma: no cover
     from robocrane.kinematics.crane import Crane
-
-#: Points farther than this from the inner-boom pivot [m] are searched for their nearest reachable point at this
-#: distance on their ray from the pivot: the answer moves by less than reach^2 / FAR_M (4e-10 m for the COPMA 510),
-#: while a search at the full distance loses it past about 1e14 m (|p - q|^2 swamps the differences of candidates).
-FAR_M = 1e12
-
 
 def reachable(crane: Crane, points: Any) -> np.ndarray:
     """Exact workspace test of boom-tip points [m]: ``(..., 3) -> (...)`` booleans.
@@ -80,66 +73,17 @@ def nearest_reachable(crane: Crane, point: Any) -> FloatArray:
 
 
 def nearest_many(crane: Crane, pts: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Nearest reachable points of ``(N, 3)`` points and their distances [m] (0 where reachable)."""
-    l1 = crane.l1
-    out = pts.copy()
-    dist = np.zeros(pts.shape[0])
-    far = np.flatnonzero(~reachable_points(crane.geometry, pts))
-    if far.size:
-        query = pts[far]
-        rel = query - (0.0, 0.0, l1)
-        scale = np.abs(rel).max(axis=1)  # (norms of rel / scale stay finite for any finite point)
-        big = np.flatnonzero(scale > FAR_M)
-        if big.size:
-            unit = rel[big] / scale[big, None]
-            unit /= norms(unit)[:, None]
-            query = query.copy()
-            query[big] = unit * FAR_M
-            query[big, 2] += l1
-        out[far], dist[far] = nearest_outside(crane, query)
-        if big.size:
-            rows = far[big]
-            diff = pts[rows] - out[rows]
-            size = np.abs(diff).max(axis=1)
-            with np.errstate(over="ignore"):  # a distance beyond the largest float is inf
-                dist[rows] = size * norms(diff / size[:, None])
-    return out, dist
+    """Nearest reachable points of ``(N, 3)`` finite points and their distances [m] (0 where reachable).
 
-
-def norms(v: FloatArray) -> FloatArray:
-    """Euclidean norms of the rows of ``(N, 3)`` without overflow of the squares."""
-    out: FloatArray = np.hypot(np.hypot(v[:, 0], v[:, 1]), v[:, 2])
-    return out
-
-
-def nearest_outside(crane: Crane, pts: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """The nearest reachable points of ``(N, 3)`` unreachable points (within FAR_M of the pivot), and distances.
-
-    The nearest point lies in one of the vertical half-planes through the point's azimuth, its opposite,
-    or a slew limit (the distance to a rotated point grows with the slew difference).
+    Compiled: :func:`robocrane.kinematics.nearest_point.nearest` of each row.
     """
-    from robocrane.kinematics.closed_form import slew_sides_many
+    from robocrane.kinematics.nearest_point import nearest_many as nearest_rows
 
-    curves = boundary_curves(crane)
-    x, y, z = pts[:, 0], pts[:, 1], pts[:, 2]
-    alpha = np.arctan2(y, x)
-    front = np.empty(pts.shape[0], dtype=np.bool_)
-    back = np.empty(pts.shape[0], dtype=np.bool_)
-    slew_sides_many(crane.geometry, np.ascontiguousarray(pts), front, back)
-    t1_lo, t1_hi = crane.limits.lower[0], crane.limits.upper[0]
-    best = np.full(pts.shape[0], np.inf)
-    out = np.zeros_like(pts)
-    for merid, usable in ((alpha, front), (alpha + math.pi, back), (np.full_like(x, t1_lo), None),
-                          (np.full_like(x, t1_hi), None)):
-        c, s = np.cos(merid), np.sin(merid)
-        r_near, z_near, d_plane = envelope.nearest_on_curves(curves, x * c + y * s, z)
-        d = np.hypot(d_plane, x * s - y * c)
-        if usable is not None:
-            d[~usable] = np.inf
-        better = d < best
-        best[better] = d[better]
-        out[better] = np.stack((r_near * c, r_near * s, z_near), axis=1)[better]
-    return out, best
+    arcs, segs = curve_tables_of(crane.geometry.tobytes())
+    out = np.empty((pts.shape[0], 3))
+    dist = np.empty(pts.shape[0])
+    nearest_rows(crane.geometry, arcs, segs, np.ascontiguousarray(pts, dtype=np.float64), out, dist)
+    return out, dist
 
 
 def boundary_curves(crane: Crane) -> envelope.Curves:
@@ -157,6 +101,14 @@ def curves_of(geometry_bytes: bytes) -> envelope.Curves:
     if planar.outer_phis:  # with an outer-boom window not every candidate curve is reachable
         return envelope.pieces_as_curves(envelope.boundary_pieces(planar))
     return envelope.boundary_curves(planar)
+
+
+@functools.lru_cache(maxsize=32)
+def curve_tables_of(geometry_bytes: bytes) -> tuple[FloatArray, FloatArray]:
+    """The boundary curves of a geometry value (given as its bytes) as the compiled search's tables (memoized)."""
+    from robocrane.kinematics.nearest_point import curve_tables
+
+    return curve_tables(curves_of(geometry_bytes))
 
 
 def unreachable_reason(crane: Crane, point: Any) -> str:

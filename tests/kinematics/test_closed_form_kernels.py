@@ -108,3 +108,13 @@ def test_uncompiled_kernels_run_under_disabled_jit() -> None:
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120)
     assert done.returncode == 0, done.stderr
     assert done.stdout.split() == ["True", "[True,", "False]", "10.866593"]
+
+
+def test_within_reach_is_the_triangle_inequality_of_the_booms() -> None:
+    # COPMA 510 by hand: l3 = 5.6 m, D in [3.2, 13.6] m, so the tip is 0 (5.6 - 5.6 with D = 5.6) to 19.2 m from
+    # the pivot; a telescope range that starts beyond l3 keeps the tip at least d_min - l3 away.
+    g = robocrane.copma510().geometry
+    assert cf.within_reach(g, 19.2) and cf.within_reach(g, 0.0)
+    assert not cf.within_reach(g, 19.2 + 1e-6) and not cf.within_reach(g, math.inf)
+    assert not cf.reachable_planar(g, 19.2 + 1e-6, 0.0) and cf.reachable_planar(g, 19.2 * math.cos(0.1),
+                                                                               -19.2 * math.sin(0.1))

@@ -1,4 +1,4 @@
-"""Tests for robocrane/kinematics/envelope.py: boundary curves and nearest points against hand geometry.
+"""Tests for robocrane/kinematics/envelope.py: boundary curves against hand geometry.
 
 The COPMA 510 in the (signed R, Z) plane (angles measured from +Z towards +R, as the module does): the
 luff pivot is O = (0, l1) = (0, 3) m, the knuckle K(t2) = (l3 cos t2, l1 - l3 sin t2) with l3 = 5.6 m,
@@ -63,45 +63,6 @@ def test_extension_arcs_about_the_knuckle_at_the_luff_limits(lim: envelope.Plana
         s, c = math.sin(t2 + a), math.cos(t2 + a)
         want = np.array([kr + DMIN * s, kz + DMIN * c, kr + DMAX * s, kz + DMAX * c])
         assert np.min(np.max(np.abs(segs - want), axis=1)) < 1e-9
-
-
-@pytest.mark.parametrize("t2_deg", [-70.0, -30.0, 0.0, 5.0])
-def test_point_beyond_max_reach_projects_onto_the_far_arc(lim: envelope.Planar, t2_deg: float) -> None:
-    t2 = math.radians(t2_deg)
-    u = np.array([math.cos(t2), -math.sin(t2)])  # the in-line boom direction from O
-    far = np.array([0.0, L1]) + 25.0 * u
-    r, z, dist = envelope.nearest_on_curves(envelope.boundary_curves(lim), far[:1], far[1:])
-    want = np.array([0.0, L1]) + (L3 + DMAX) * u
-    np.testing.assert_allclose([r[0], z[0]], want, atol=1e-9)
-    assert dist[0] == pytest.approx(25.0 - (L3 + DMAX), abs=1e-9)
-
-
-def test_nearest_on_a_hand_made_arc_and_segment() -> None:
-    # A quarter circle of radius 1 about the origin from +Z (0 deg) to +R (90 deg), and a segment (0,-3)-(2,-3).
-    curves = envelope.Curves(np.array([[0.0, 0.0]]), np.array([1.0]), np.array([0.0]),
-                             np.array([0.5 * math.pi]), np.array([[0.0, -3.0]]), np.array([[2.0, -3.0]]))
-    r = np.array([2.0, -1.0, 1.0, -0.5, 1.0, 3.0])
-    z = np.array([2.0, 1.0, -1.0, -1.0, -2.6, -3.5])
-    got_r, got_z, dist = envelope.nearest_on_curves(curves, r, z)
-    h = math.sqrt(0.5)
-    want = np.array([
-        [h, h],      # inside the sweep: radial projection
-        [0.0, 1.0],  # at -45 deg: before the start, the start end
-        [1.0, 0.0],  # at 135 deg: past the end, the far end
-        [1.0, 0.0],  # at 206.6 deg: nearer the far end (1.80 m) than the start (2.06 m)
-        [1.0, -3.0],  # above the segment: its foot
-        [2.0, -3.0],  # past the segment's end: the end
-    ])
-    np.testing.assert_allclose(np.column_stack([got_r, got_z]), want, atol=1e-12)
-    np.testing.assert_allclose(dist, np.hypot(want[:, 0] - r, want[:, 1] - z), atol=1e-12)
-    assert dist[3] == pytest.approx(math.hypot(1.5, 1.0), abs=1e-12)
-
-
-def test_empty_curves_give_infinite_distance() -> None:
-    empty = envelope.Curves(np.zeros((0, 2)), np.zeros(0), np.zeros(0), np.zeros(0), np.zeros((0, 2)),
-                            np.zeros((0, 2)))
-    _, _, dist = envelope.nearest_on_curves(empty, np.array([1.0]), np.array([1.0]))
-    assert dist[0] == math.inf
 
 
 def test_wrap_scalar() -> None:

@@ -7,8 +7,9 @@ import dataclasses
 import numpy as np
 import pytest
 
+import robocrane
 from robocrane.errors import InvalidInputError
-from robocrane.kinematics.result import IKBatchResult, IKBranch, IKResult, read_only
+from robocrane.kinematics.result import IKBatchResult, IKBranch, IKResult, Reasons, read_only
 
 Q = [0.1, -0.2, 0.3, 3.2, 0.0, 0.5, 0.0]
 
@@ -131,3 +132,27 @@ def test_branch_q_read_only_copy() -> None:
     with pytest.raises(InvalidInputError, match="IKBranch q must be numeric"):
         IKBranch(q="abc", side="front", slew_turns=0, knuckle="up", extension=3.7, reachable=True,
                  within_limits=True, position_error=0.0)
+
+
+def test_reasons_are_worded_once_when_first_read() -> None:
+    calls = []
+
+    def word() -> dict[int, str]:
+        calls.append(1)
+        return {1: "too far"}
+
+    reasons = Reasons(3, word)
+    assert len(reasons) == 3 and calls == []  # the length needs no wording
+    assert reasons[1] == "too far" and reasons[0] == "" and calls == [1]
+    assert list(reasons) == ["", "too far", ""] and reasons[1:] == ("too far", "") and calls == [1]
+    assert reasons == ("", "too far", "") and reasons == ["", "too far", ""] and reasons != ("", "", "")
+    assert reasons != "x" and Reasons(2) == ("", "")
+
+
+def test_a_batch_reads_its_reasons_after_the_caller_changes_its_arrays() -> None:
+    crane = robocrane.copma510()
+    batch = crane.ik_batch([[30.0, 0.0, 5.0], [6.0, 2.0, 8.0]])
+    single = crane.ik([30.0, 0.0, 5.0])
+    if batch.q.flags.writeable:  # the words do not depend on later changes of the arrays
+        batch.q[...] = 0.0
+    assert batch.reasons == (single.reason, "")

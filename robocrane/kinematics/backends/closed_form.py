@@ -28,7 +28,7 @@ from robocrane._checks import FloatArray
 from robocrane.errors import InvalidInputError
 from robocrane.kinematics import closed_form as cf
 from robocrane.kinematics.explain import KNUCKLE_CODES, POLICY_CODES, policy_reasons, verdict_reason
-from robocrane.kinematics.result import IKBatchResult, IKResult
+from robocrane.kinematics.result import IKBatchResult, IKResult, Reasons
 
 if TYPE_CHECKING:  # pragma: no cover
     from robocrane.kinematics.crane import Crane
@@ -143,21 +143,26 @@ class ClosedFormBackend:
         error = np.empty(n)
         cf.solve_many(crane.geometry, np.ascontiguousarray(points), q0, *codes(parsed), q, solved, verdict, error)
         success = solved & (verdict == 0) & (error <= tol)
-        reasons: tuple[str, ...] = ("",) * n
         failed = np.flatnonzero(~success)
-        if failed.size:
-            listed = list(reasons)
-            unsolved = failed[~solved[failed]]
-            if unsolved.size:
-                rows = q[unsolved]
-                texts, error[unsolved] = unsolved_answers(crane, points[unsolved], np.asarray(q0)[unsolved], rows,
-                                                          parsed)
-                q[unsolved] = rows
-                for i, text in zip(unsolved.tolist(), texts, strict=True):
-                    listed[i] = text
-            for i in failed[solved[failed]].tolist():
-                listed[i] = verdict_reason(crane, int(verdict[i]), q[i], float(error[i]), tol, self.name)
-            reasons = tuple(listed)
+        unsolved = failed[~solved[failed]]
+        off = failed[solved[failed]]  # solved, but the re-check refused the answer
+        nearest: tuple[FloatArray, FloatArray] | None = None
+        if unsolved.size:
+            targets, starts, rows = points[unsolved], np.asarray(q0)[unsolved], q[unsolved]
+            nearest, error[unsolved], outside = unsolved_configurations(crane, targets, starts, rows, parsed)
+            q[unsolved] = rows
+        wrong = (verdict[off].tolist(), q[off], error[off].tolist())
+
+        def word() -> dict[int, str]:
+            texts: dict[int, str] = {}
+            if nearest is not None:
+                texts.update(zip(unsolved.tolist(), unsolved_reasons(crane, targets, starts, parsed, nearest, outside),
+                                 strict=True))
+            for i, v, row, e in zip(off.tolist(), *wrong, strict=True):
+                texts[i] = verdict_reason(crane, v, row, e, tol, self.name)
+            return texts
+
+        reasons = Reasons(n, word if failed.size else None)
         return IKBatchResult(q=q, success=success, position_error=error, reasons=reasons, method=self.name)
 
 
@@ -165,15 +170,31 @@ def unsolved_answers(crane: Crane, targets: FloatArray, starts: FloatArray, out:
                      options: Options) -> tuple[list[str], FloatArray]:
     """The answers of targets the policy cannot reach: their reasons, and ``out`` (N, 7) with their distances [m].
 
-    ``out`` receives :func:`nearest_configuration`'s configurations; the nearest reachable points are computed
-    once for both.
+    ``out`` receives :func:`nearest_configuration`'s configurations (:func:`unsolved_configurations`).
+    """
+    nearest, errors, outside = unsolved_configurations(crane, targets, starts, out, options)
+    return unsolved_reasons(crane, targets, starts, options, nearest, outside), errors
+
+
+def unsolved_configurations(crane: Crane, targets: FloatArray, starts: FloatArray, out: FloatArray,
+                            options: Options) -> tuple[tuple[FloatArray, FloatArray], FloatArray, np.ndarray]:
+    """For targets the policy cannot reach: ``out`` (N, 7) := :func:`nearest_configuration`'s configurations.
+
+    Returns the targets' nearest reachable points and distances (computed once, for the reasons too), the
+    distances [m] from each answer's boom tip to its target, and which targets lie outside the workspace.
     """
     from robocrane.kinematics.workspace import nearest_many
 
     nearest = nearest_many(crane, targets)
-    reasons = policy_reasons(crane, targets, starts, *options[:3], nearest=nearest)
     errors, outside = nearest_configuration(crane, targets, starts, out, options, nearest[0])
-    return [text + REACHED if away else text for text, away in zip(reasons, outside.tolist(), strict=True)], errors
+    return nearest, errors, outside
+
+
+def unsolved_reasons(crane: Crane, targets: FloatArray, starts: FloatArray, options: Options,
+                     nearest: tuple[FloatArray, FloatArray], outside: np.ndarray) -> list[str]:
+    """The sentences of targets the policy cannot reach (:func:`unsolved_configurations` gave ``nearest``)."""
+    reasons = policy_reasons(crane, targets, starts, *options[:3], nearest=nearest)
+    return [text + REACHED if away else text for text, away in zip(reasons, outside.tolist(), strict=True)]
 
 
 def nearest_configuration(crane: Crane, targets: FloatArray, starts: FloatArray, out: FloatArray,
