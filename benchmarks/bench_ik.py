@@ -265,7 +265,8 @@ def batch_rows(crane: robocrane.Crane, n: int, seed: int, repeat: int) -> list[R
     rows = [batch_row(crane, n, seed, repeat)]
     configs = crane.random_configurations(n, rng)
     crane.position(configs[:10])
-    fk_times, far_times = [], []
+    tuple(crane.ik_batch(far[:2]).reasons)  # warm-up: the first call loads the compiled kernels
+    fk_times, far_times, worded_times = [], [], []
     for _ in range(repeat):
         start = time.perf_counter()
         crane.position(configs)
@@ -273,11 +274,18 @@ def batch_rows(crane: robocrane.Crane, n: int, seed: int, repeat: int) -> list[R
         start = time.perf_counter()
         result = crane.ik_batch(far)
         far_times.append(time.perf_counter() - start)
-    assert not result.success.any()
+        start = time.perf_counter()
+        worded = crane.ik_batch(far)
+        texts = tuple(worded.reasons)
+        worded_times.append(time.perf_counter() - start)
+    assert not result.success.any() and all(texts)
     fk = statistics.median(fk_times) / n * 1e6
     rows.append(Row("robocrane Crane.position, batched", None, fk, None, f"{1.0 / fk:.2f} M configurations/s on {n:,}"))
     rows.append(Row("robocrane closed-form, batched, unreachable", 0.0, statistics.median(far_times) / len(far) * 1e6,
-                    None, f"{len(far):,} targets 25-35 m from the origin (nearest configuration and reason each)"))
+                    None, f"{len(far):,} targets 25-35 m from the origin (nearest configuration each)"))
+    rows.append(Row("robocrane closed-form, batched, unreachable, reasons read", 0.0,
+                    statistics.median(worded_times) / len(far) * 1e6, None,
+                    "the same, and every reason sentence worded (they are worded when first read)"))
     return rows
 
 
@@ -393,6 +401,10 @@ def verdicts(rows: Sequence[Row], duel: tuple[list[float], list[float]] | None =
             ratio = far.median_us / batch.median_us
             out.append(f"- an unreachable target costs <= 3x a reachable one: {far.median_us:.2f} us / "
                        f"{batch.median_us:.2f} us = {ratio:.1f}x, {ok(ratio <= 3.0)}")
+        worded = by_name.get("robocrane closed-form, batched, unreachable, reasons read")
+        if worded and worded.median_us:
+            share = worded.median_us / batch.median_us
+            out.append(f"- (with its reason read: {worded.median_us:.2f} us = {share:.1f}x)")
     for method in ("qp", "pinocchio", "placo"):
         row = by_name.get(f"robocrane {method}")
         if row and row.success is not None:
