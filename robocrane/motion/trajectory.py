@@ -13,12 +13,12 @@ measurements behind the choices):
 2. toppra (time-optimal path parameterization by reachability analysis) finds the largest path speed
    ``sd(s)`` at grid points ``s_i`` within ``|q'(s) sd| <= v`` and ``|q'(s) sdd + q''(s) sd^2| <= a``;
    between grid points the path acceleration ``sdd`` is constant, so ``s(t)`` is piecewise quadratic.
-   The grid holds every waypoint, a point just before it (PCHIP's ``q''`` jumps there), and points at most
-   ``grid_step`` [s] of path apart.
+   The grid holds every knot of the path, a point just before each (PCHIP's ``q''`` jumps there), at least
+   ``GRID_PER_PIECE`` intervals between two knots and points at most ``grid_step`` [s] of path apart.
 3. The grid only checks the limits at its points. The timing is then stretched uniformly by the least
    factor ``k >= 1`` that brings every sample within the limits (velocities scale by ``1/k``,
    accelerations by ``1/k^2``): every sample of the answer is within the limits to float rounding
-   (relative 1e-12); the stretch is reported as :attr:`Trajectory.time_scale` (at most 1.023 on the lift paths
+   (relative 1e-12); the stretch is reported as :attr:`Trajectory.time_scale` (at most 1.015 on the lift paths
    of docs/motion.md).
 """
 
