@@ -12,6 +12,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 SCRIPTS = {
     "ablation.py": "The ablation of docs/benchmarks.md",
+    "chart_radii.py": "The radii the cases' lifts use against the load chart",
     "compare_sb3.py": "stable-baselines3 PPO on the lifting environment.",
     "train_shipped.py": "Regenerate the shipped lifting policies.",
 }
