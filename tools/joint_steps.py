@@ -1,10 +1,9 @@
 """How far the crane's joints move per environment step, along the scripted planner's lifts.
 
-The environment checks the crane's pose at every step, not the motion between two poses, and its IK
-(docs/env.md, "The load") may change branch between steps: the slew flips by about 180 deg when the
-hook passes the slew axis or the boom goes over the top, and the load-aware stage may pick another luff.
-This prints, per case, the median and the 99th percentile of the largest slew/luff/fold change per step
-[deg] and the share of steps above 20 deg, over seeded scripted-planner episodes.
+Each step is a motion of ``step_time`` (docs/env.md, "One step"): no joint may move more than its velocity
+limit times ``step_time``. This prints, per case, the median and the largest slew/luff/fold change per step
+[deg], and the median and the largest share of its one-step reach that the busiest joint of a step uses
+(1.0: a joint at its velocity limit for the whole step), over seeded scripted-planner episodes.
 
     python tools/joint_steps.py                 # 100 episodes per case
 """
@@ -19,21 +18,25 @@ import numpy as np
 from robocrane.env import CraneLiftEnv, ScriptedPlanner
 
 
-def joint_steps(case: int, episodes: int) -> np.ndarray:
-    """Largest |change| of slew, luff and fold per step [deg] over ``episodes`` scripted episodes."""
+def joint_steps(case: int, episodes: int) -> tuple[np.ndarray, np.ndarray]:
+    """Per step of ``episodes`` scripted episodes: the largest |change| of slew, luff and fold [deg], and the
+    largest share of its one-step reach any joint uses."""
     env = CraneLiftEnv(case=case)
+    reach = env.world.velocity_limits * env.step_time
     planner = ScriptedPlanner(env)
-    out = []
+    angles, shares = [], []
     for seed in range(episodes):
         obs, info = env.reset(seed=seed)
         q = info["q"]
         while True:
             obs, _, terminated, truncated, info = env.step(planner(obs))
-            out.append(float(np.degrees(np.abs(info["q"][:3] - q[:3]).max())))
+            change = np.abs(info["q"] - q)
+            angles.append(float(np.degrees(change[:3].max())))
+            shares.append(float((change / reach).max()))
             q = info["q"]
             if terminated or truncated:
                 break
-    return np.array(out)
+    return np.array(angles), np.array(shares)
 
 
 def main(argv: Sequence[str] | None = None) -> None:
@@ -42,12 +45,12 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--cases", type=int, nargs="+", default=[1, 2, 3, 4])
     parser.add_argument("--episodes", type=int, default=100)
     args = parser.parse_args(argv)
-    print("| case | steps | median [deg] | p99 [deg] | steps above 20 deg |")
-    print("|---|---:|---:|---:|---:|")
+    print("| case | steps | median [deg] | largest [deg] | median share of reach | largest share of reach |")
+    print("|---|---:|---:|---:|---:|---:|")
     for case in args.cases:
-        steps = joint_steps(case, args.episodes)
-        print(f"| {case} | {len(steps)} | {np.median(steps):.1f} | {np.percentile(steps, 99):.1f} | "
-              f"{100 * np.mean(steps > 20.0):.1f} % |")
+        angles, shares = joint_steps(case, args.episodes)
+        print(f"| {case} | {len(angles)} | {np.median(angles):.1f} | {angles.max():.1f} | {np.median(shares):.2f} | "
+              f"{shares.max():.2f} |")
 
 
 if __name__ == "__main__":

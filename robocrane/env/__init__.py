@@ -2,7 +2,7 @@
 
 Needs the ``env`` extra (``pip install "robocrane[env]"``, gymnasium); ``import robocrane`` does not load it.
 
-- :class:`CraneLiftEnv`: one environment, a :class:`gymnasium.Env` registered as ``robocrane/CraneLift-v1``.
+- :class:`CraneLiftEnv`: one environment, a :class:`gymnasium.Env` registered as ``robocrane/CraneLift-v2``.
 - :func:`make_vec`: a native :class:`gymnasium.vector.VectorEnv` of N environments stepped as arrays.
 - :class:`RewardParams`: p1..p7 of Table 3 and the reading of CR2.
 - :func:`builtin_site`, :func:`load_site`: the sites of cases 1-4 and user site files.
@@ -51,7 +51,7 @@ __all__ = [
 ]
 
 #: The gymnasium id of :class:`CraneLiftEnv`.
-ENV_ID = "robocrane/CraneLift-v1"
+ENV_ID = "robocrane/CraneLift-v2"
 
 if ENV_ID not in _gymnasium.registry:
     _gymnasium.register(id=ENV_ID, entry_point="robocrane.env.crane_env:CraneLiftEnv",

@@ -5,8 +5,10 @@ The crane stands at one setup position of a case-study site (section 5.1) and ca
 three containers from its pick-up zone to a target over a slot of the building under construction; the
 other two containers, the building, the site's obstacles, the crane's carrier and booms, and the ground
 are obstacles. Each action moves the hook (``rope_length`` under the boom tip); the crane executes it
-through its own closed-form IK, choosing among the configurations of the tip one whose booms clear the
-load when there is one (:mod:`robocrane.env.load_ik`).
+as a motion: from its configuration to the one its closed-form IK gives for the new hook (choosing among
+the configurations of the tip one whose booms clear the load when there is one, :mod:`robocrane.env.load_ik`)
+along the straight line of joint space, each joint moving at most its velocity limit times ``step_time``,
+the whole motion collision-checked (:mod:`robocrane.env.sweep`).
 
 ## Action space
 ``Box(-1, 1, (3,), float32)``: the hook's displacement in site x, y, z in units of ``step_size`` [m].
@@ -29,7 +31,9 @@ obstacles, the crane's carrier, the ground and the crane's counted booms), 0 at 
 
 ## Rewards
 Table 3 (:class:`~robocrane.env.rewards.RewardParams`): CR1 + CR2 + CR3 every step, plus DR4 on reaching
-the target, DR5 on a collision, DR6 on a move out of the working space, DR7 at the step limit.
+the target, DR5 on a collision anywhere along the step's motion, DR6 on a move out of the working space
+(out of the working box, out of reach, beyond one step's joint motion, or beyond the load chart's radius
+for the load), DR7 at the step limit.
 
 ## Episode end
 ``terminated``: the target reached (``info["is_success"]``), a collision, or a working-space exit.
@@ -41,12 +45,12 @@ A scenario drawn with ``self.np_random`` from the site's pool of scenarios the s
 (``scenario`` is the only option; other keys are refused). A refused reset or step changes nothing.
 
 ## Info
-``is_success``, ``q`` (the crane's joint configuration, 7 values [rad, m]: every step is a command
-the crane can execute), ``collision``, ``out_of_workspace``, ``clearance`` [m], ``distance`` [m]
+``is_success``, ``q`` (the crane's joint configuration, 7 values [rad, m]; consecutive values differ by
+at most ``crane.velocity_limits * step_time``), ``collision``, ``out_of_workspace``, ``clearance`` [m], ``distance`` [m]
 (hook to target), ``setup`` (setup id).
 
 ## Version
-``robocrane/CraneLift-v1``.
+``robocrane/CraneLift-v2`` (v1 took poses, not motions: checkpoints trained on it are refused).
 """
 
 from __future__ import annotations
@@ -64,7 +68,17 @@ from robocrane.env.pool import pool_index, scenario_pool
 from robocrane.env.rewards import RewardParams
 from robocrane.env.scenarios import ScenarioSet, from_scenario
 from robocrane.env.sites import LiftSite
-from robocrane.env.step import DRAW_BLOCK, OBS_SIZE, OUTCOME, STATE, LiftDynamics, observe, pack, step
+from robocrane.env.step import (
+    DRAW_BLOCK,
+    OBS_SIZE,
+    OUTCOME,
+    STATE,
+    STEP_TIME_S,
+    LiftDynamics,
+    observe,
+    pack,
+    step,
+)
 from robocrane.env.world import records
 from robocrane.errors import InvalidInputError
 
@@ -90,6 +104,8 @@ class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
         rewards: Reward magnitudes (Table 3).
         max_steps: Step limit (DR7).
         step_size: Hook displacement per unit action, per axis [m].
+        step_time: Duration of one step [s]: each joint moves at most its velocity limit times this
+            (``crane.velocity_limits * step_time``) per step (docs/env.md, "One step").
         goal_tolerance: Hook-target distance that counts as arrival [m].
         rope_length: Boom tip to hook [m] (hoist rope, hook block and rigging).
         booms: Booms that count as obstacles: "all" (default), "inner" or "none" (docs/env.md).
@@ -102,13 +118,14 @@ class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def __init__(self, case: int = 1, crane: Any = None, site: LiftSite | None = None,
                  rewards: RewardParams | None = None, max_steps: int = 200, step_size: float = 1.0,
-                 goal_tolerance: float = 0.5, rope_length: float = 5.0, booms: str = "all",
+                 step_time: float = STEP_TIME_S, goal_tolerance: float = 0.5, rope_length: float = 5.0, booms: str = "all",
                  pool_size: int = 2048, pool_seed: int = 0, render_mode: str | None = None) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise InvalidInputError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.render_mode = render_mode
         self.world = build_world(case, crane, site, rope_length, booms)
-        self.dynamics = LiftDynamics(step_size=step_size, max_steps=max_steps, goal_tolerance=goal_tolerance,
+        self.dynamics = LiftDynamics(step_size=step_size, step_time=step_time, max_steps=max_steps,
+                                     goal_tolerance=goal_tolerance,
                                      rewards=rewards if rewards is not None else RewardParams())
         self.pool, self.pool_stats = scenario_pool(self.world, self.dynamics, pool_size, pool_seed)
         self._packed = pack(self.world, self.pool)
@@ -139,6 +156,11 @@ class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
     d0 = _field("d0", float, "The hook-target distance at the start [m].")
     clear = _field("clear", float, "The container's clearance [m] (0 at contact).")
     setup_row = _field("setup", int, "The row of the episode's setup in ``world.setups``.")
+
+    @property
+    def step_time(self) -> float:
+        """Duration of one step [s]: no joint moves more than its velocity limit times this in a step."""
+        return self.dynamics.step_time
 
     @property
     def start(self) -> tuple[float, ...]:

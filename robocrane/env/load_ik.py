@@ -43,7 +43,7 @@ from robocrane.kinematics.closed_form import (
     unpack,
 )
 
-__all__ = ["candidate_order", "move", "moves"]
+__all__ = ["candidate_order", "move", "moves", "roomiest", "roomiest_many", "within"]
 
 
 @njit(cache=True)
@@ -67,24 +67,39 @@ def candidate_order(grid, n, t2_0, order):
 
 
 @njit(cache=True)
-def move(k, world, setup, hx, hy, hz, q0, out, work):
+def within(q0, q, reach):
+    """Whether every joint of ``q`` (7,) is within ``reach`` (7,) of ``q0`` ([rad, m]; inf: no bound)."""
+    for j in range(7):
+        if not abs(q[j] - q0[j]) <= reach[j]:
+            return False
+    return True
+
+
+@njit(cache=True)
+def move(k, world, setup, hx, hy, hz, q0, reach, out, work):
     """Configuration for the hook at (hx, hy, hz) [m, site] from ``q0`` (7,), written into ``out`` (7,).
 
     ``k`` is the crane's geometry as the kinematics kernels read it (``closed_form.unpack(crane.geometry)``),
-    ``work`` scratch space of at least ``world.n_grid + 7`` floats.
+    ``reach`` (7,) the largest change of each joint [rad, m] the move may make (the joint's velocity limit
+    times the step time; inf for none), ``work`` scratch space of at least ``world.n_grid + 7`` floats.
+    A stage-1 answer beyond ``reach`` (a slew flip, say) is replaced by the first stage-2 candidate within
+    it whose booms clear the load; stage-2 candidates beyond it are skipped.
 
     Returns:
-        ``(ok, boom_distance)``: ``ok`` False when the crane cannot reach the tip within its limits (the
-        distance is then inf, ``out`` unspecified); the distance [m] from the counted booms of ``out`` to the
-        container, 0 when they meet it (no clear configuration found).
+        ``(ok, boom_distance)``: ``ok`` False when the crane cannot reach the tip within its limits and
+        ``reach`` (the distance is then inf, ``out`` unspecified); the distance [m] from the counted booms
+        of ``out`` to the container, 0 when they meet it (no clear configuration found).
     """
     w = world[0]
     x, y, z = tip_in_crane(setup, w.rope_length, hx, hy, hz)
     if not solve(k, x, y, z, q0, NEAREST, 0.0, ANY, SEQUENTIAL, out):
         return False, math.inf
     dist = boom_distance(k, world, setup, out, hx, hy, hz)
-    if dist > 0.0 or not w.clear_booms:
+    in_reach = within(q0, out, reach)
+    if in_reach and (dist >= w.boom_margin or not w.clear_booms):
         return True, dist
+    if not w.clear_booms:
+        return False, math.inf
     t1 = out[0]
     p_r = x * math.cos(t1) + y * math.sin(t1)  # the tip's signed radius along the stage-1 slew
     p_z = z - k.l1
@@ -100,28 +115,83 @@ def move(k, world, setup, hx, hy, hz, q0, out, work):
             if slew_c != slew_c:
                 break
             radius = -p_r
+        if not abs(slew_c - q0[0]) <= reach[0]:
+            continue
         for i in range(n):
             t2 = w.luff_grid[int(order[i])]
+            if not abs(t2 - q0[1]) <= reach[1]:
+                break  # the grid goes on away from the current luff
             if not feasible(k, radius, p_z, t2):
                 continue
             cand[0] = slew_c
             cand[1], cand[2], ext = complete(k, radius, p_z, t2)
             telescope(k, ext, SEQUENTIAL, cand)
+            if not within(q0, cand, reach):
+                continue
             d = boom_distance(k, world, setup, cand, hx, hy, hz)
-            if d > 0.0:
+            if d >= w.boom_margin:
                 out[:] = cand
                 return True, d
-    return True, 0.0
+    if in_reach:  # the stage-1 answer stands (a collision when its booms meet the load)
+        return True, dist
+    return False, math.inf
 
 
 @njit(cache=True)
-def moves(g, world, setups, rows, hook, q0, q_out, ok_out, dist_out):
+def moves(g, world, setups, rows, hook, q0, reach, q_out, ok_out, dist_out):
     """:func:`move` of rows ``i``: the crane's geometry ``g`` (``crane.geometry``), setup rows ``rows (N,)``, hooks
-    ``(N, 3)``, starts ``(N, 7)``; rows that fail keep q0."""
+    ``(N, 3)``, starts ``(N, 7)``, the joints' reach ``(7,)``; rows that fail keep q0."""
     k = unpack(g)
     work = np.empty(7 + world[0].n_grid)
     for i in range(hook.shape[0]):
-        ok, dist = move(k, world, setups[rows[i]], hook[i, 0], hook[i, 1], hook[i, 2], q0[i], q_out[i], work)
+        ok, dist = move(k, world, setups[rows[i]], hook[i, 0], hook[i, 1], hook[i, 2], q0[i], reach, q_out[i],
+                        work)
         if not ok:
             q_out[i] = q0[i]
+        ok_out[i], dist_out[i] = ok, dist
+
+
+@njit(cache=True)
+def roomiest(k, world, setup, hx, hy, hz, out, cand):
+    """The configuration for the hook at (hx, hy, hz) [m, site] whose booms are farthest from the load, into ``out``.
+
+    The candidates are those of the second stage of :func:`move` (both sides of the slew axis, every luff of
+    the grid, completed in closed form), the slew of each side taken nearest 0; ties go to the first (the
+    front side, the lower luff). ``cand`` is scratch space (7,).
+
+    Returns:
+        ``(ok, boom_distance)``: ``ok`` False when no configuration reaches the tip within the limits.
+    """
+    w = world[0]
+    x, y, z = tip_in_crane(setup, w.rope_length, hx, hy, hz)
+    radius = math.sqrt(x * x + y * y)
+    alpha = math.atan2(y, x)
+    p_z = z - k.l1
+    best = -math.inf
+    for side in range(2):
+        slew_c = slew(k, alpha + side * math.pi, 0.0)
+        if slew_c != slew_c:
+            continue
+        p_r = radius if side == 0 else -radius
+        for i in range(w.n_grid):
+            t2 = w.luff_grid[i]
+            if not feasible(k, p_r, p_z, t2):
+                continue
+            cand[0] = slew_c
+            cand[1], cand[2], ext = complete(k, p_r, p_z, t2)
+            telescope(k, ext, SEQUENTIAL, cand)
+            d = boom_distance(k, world, setup, cand, hx, hy, hz)
+            if d > best:
+                best = d
+                out[:] = cand
+    return best > -math.inf, best
+
+
+@njit(cache=True)
+def roomiest_many(g, world, setups, rows, hook, q_out, ok_out, dist_out):
+    """:func:`roomiest` of rows ``i``: setup rows ``rows (N,)``, hooks ``(N, 3)``."""
+    k = unpack(g)
+    cand = np.empty(7)
+    for i in range(hook.shape[0]):
+        ok, dist = roomiest(k, world, setups[rows[i]], hook[i, 0], hook[i, 1], hook[i, 2], q_out[i], cand)
         ok_out[i], dist_out[i] = ok, dist

@@ -89,14 +89,15 @@ def _fingerprint(world: LiftWorld, dynamics: LiftDynamics, size: int, seed: int)
     h = hashlib.sha256()
     site, crane = world.site, world.crane
     for arr in (site.box_lo, site.box_hi, site.container_size, site.workspace_lo, site.workspace_hi,
-                crane.limits.lower, crane.limits.upper, np.asarray(crane.home)):
+                crane.limits.lower, crane.limits.upper, np.asarray(crane.home), world.velocity_limits):
         h.update(np.ascontiguousarray(arr, dtype=np.float64).tobytes())
     for s in site.setups:
         h.update(repr((s.id, s.base, s.carrier_lo.tolist(), s.carrier_hi.tolist(), s.pickup_lo.tolist(),
                        s.pickup_hi.tolist(), s.slots.tolist())).encode())
     h.update(repr((site.name, site.case_setups, site.start_clearance, site.target_clearance, site.target_jitter,
                    site.min_target_clearance, site.obstacle_distance, crane.l1, crane.l3, world.rope_length,
-                   world.boom_half_width, world.booms, world.clear_booms, dynamics.step_size, dynamics.max_steps,
+                   world.boom_half_width, world.booms, world.clear_booms, world.max_radius, dynamics.step_size,
+                   dynamics.step_time, dynamics.max_steps,
                    dynamics.goal_tolerance,
                    size, seed, crane.spec.outer_boom_window)).encode())
     return h.hexdigest()

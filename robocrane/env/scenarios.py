@@ -15,7 +15,7 @@ import numpy as np
 
 from robocrane._checks import holds_text
 from robocrane.env.distances import FloatArray, box_distances
-from robocrane.env.load_ik import moves
+from robocrane.env.load_ik import moves, roomiest_many
 from robocrane.env.world import MIN_START_DISTANCE, LiftWorld, clearances
 from robocrane.errors import InvalidInputError
 
@@ -110,7 +110,7 @@ def from_scenario(world: LiftWorld, scenario: Scenario) -> ScenarioSet:
         if not world.in_workspace(point):
             raise InvalidInputError(f"{what} {point.tolist()} m lies outside the site's workspace, "
                                     f"from {world.site.workspace_lo.tolist()} to {world.site.workspace_hi.tolist()} m")
-    q, ok, _ = move_from_home(world, np.array([k]), start[None])
+    q, ok, _ = roomiest_poses(world, np.array([k]), start[None])
     if not bool(ok[0]):
         raise InvalidInputError(f"the crane at setup {scenario.setup} cannot reach the start hook position "
                                 f"{start.tolist()} m")
@@ -124,7 +124,9 @@ def sample_scenarios(world: LiftWorld, rng: np.random.Generator, n: int, tries: 
     nearest to the crane's slew axis) to each other container and to the nearest static obstacle within
     the site's ``obstacle_distance`` range, and the other two clear of everything by the range's low end;
     the target inside the workspace, its container at least ``min_target_clearance`` from everything; the
-    start and the target reachable from the crane's home configuration, with the booms clear at the start.
+    start and the target reachable, the booms at least ``world.boom_margin`` from the load at the start, and
+    both within the load chart's radius for the load (``world.max_radius``). The crane starts in the
+    configuration of the start whose booms are farthest from the load (:func:`roomiest_poses`).
     The containers and the target are each drawn up to ``tries`` times (rejection sampling: the first
     draw that meets the rules is kept, so the result is uniform over the allowed set).
     """
@@ -139,21 +141,35 @@ def sample_scenarios(world: LiftWorld, rng: np.random.Generator, n: int, tries: 
     target = np.where(ok[:, None], target, start)  # keep the arrays finite
     ok &= world.in_workspace(start) & world.in_workspace(target)
     ok &= np.linalg.norm(target - start, axis=1) >= 2.0 * MIN_START_DISTANCE
-    q_start, ok_start, boom_start = move_from_home(world, k, start)
+    q_start, ok_start, boom_start = roomiest_poses(world, k, start)
     _, ok_end, _ = move_from_home(world, k, target)
     ok &= ok_start & ok_end
-    ok &= boom_start > 0.0
+    ok &= boom_start >= world.boom_margin
+    axis = world.setups["slew_axis"][k]
+    for hook in (start, target):  # the load chart's radius for the load (DR6 beyond)
+        ok &= np.hypot(hook[:, 0] - axis[:, 0], hook[:, 1] - axis[:, 1]) <= world.max_radius
     rows = np.flatnonzero(ok)
     return ScenarioSet(k[rows], start[rows], target[rows], others[rows], q_start[rows], np.full(len(rows), -1))
 
 
+def roomiest_poses(world: LiftWorld, k: np.ndarray, hook: FloatArray) -> tuple[FloatArray, np.ndarray, FloatArray]:
+    """The configurations of hooks ``(n, 3)`` whose booms are farthest from the load
+    (:func:`robocrane.env.load_ik.roomiest_many`): ``(q (n, 7), ok (n,), boom distance (n,) [m])``."""
+    n = len(hook)
+    q, ok, dist = np.empty((n, 7)), np.empty(n, dtype=np.bool_), np.empty(n)
+    roomiest_many(world.geometry, world.params, world.setups, np.ascontiguousarray(k, dtype=np.int64),
+                  np.ascontiguousarray(hook, dtype=np.float64), q, ok, dist)
+    return q, ok, dist
+
+
 def move_from_home(world: LiftWorld, k: np.ndarray, hook: FloatArray) -> tuple[FloatArray, np.ndarray, FloatArray]:
-    """The load-aware IK (:func:`robocrane.env.load_ik.moves`) of hooks ``(n, 3)`` from the crane's home."""
+    """The load-aware IK (:func:`robocrane.env.load_ik.moves`) of hooks ``(n, 3)`` from the crane's home, with no
+    bound on the joints' change."""
     n = len(hook)
     home = np.broadcast_to(np.asarray(world.crane.home, dtype=np.float64), (n, 7)).copy()
     q, ok, dist = np.empty((n, 7)), np.empty(n, dtype=np.bool_), np.empty(n)
     moves(world.geometry, world.params, world.setups, np.ascontiguousarray(k, dtype=np.int64),
-          np.ascontiguousarray(hook, dtype=np.float64), home, q, ok, dist)
+          np.ascontiguousarray(hook, dtype=np.float64), home, np.full(7, np.inf), q, ok, dist)
     return q, ok, dist
 
 

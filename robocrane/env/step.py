@@ -6,13 +6,17 @@ clearance, the joints, and the other two containers as boxes grown by the carrie
 pool is an array of the same records at their start (:func:`pack`), so starting an episode is one row copy.
 
 :func:`step` advances every row by one action, for every environment: clip the action to [-1, 1], move the
-hook by ``action * step_size`` [m per axis]; a hook outside the site's working box or a boom tip the crane's
-IK cannot reach from the current configuration within the joint limits is a working-space exit (DR6) and the
-hook stays where it was; otherwise the crane moves (:func:`robocrane.env.load_ik.move`), and the container's
-clearance (lidar) and the booms' distance decide a collision (DR5); a hook within ``goal_tolerance`` of the
-target without collision is a success (DR4); ``max_steps`` steps without an end truncate the episode (DR7).
-Given a pool, rows that ended on the previous step are reset instead (gymnasium's next-step autoreset): the
-row draws its scenario from its block of uniform draws, its action is ignored, its reward is 0.
+hook by ``action * step_size`` [m per axis]; a hook outside the site's working box, a boom tip the crane's
+IK cannot reach within the joint limits, or one it can reach only by moving some joint more than its
+velocity limit times ``step_time`` (the joints' reach per step) is a working-space exit (DR6) and the hook
+stays where it was; otherwise the crane moves from its configuration to the IK's
+(:func:`robocrane.env.load_ik.move`) along the straight joint-space line, and the swept check of that motion
+(:func:`robocrane.env.sweep.sweep`) decides: the container's clearance or the booms' distance reaching 0
+anywhere on the way is a collision (DR5, the crane stops at the contact), the hook's radius passing the load
+chart's radius for the load is a move the crane cannot make (DR6, refused); a hook within ``goal_tolerance``
+of the target without collision is a success (DR4); ``max_steps`` steps without an end truncate the
+episode (DR7). Given a pool, rows that ended on the previous step are reset instead (gymnasium's next-step
+autoreset): the row draws its scenario from its block of uniform draws, its action is ignored, its reward is 0.
 """
 
 from __future__ import annotations
@@ -27,18 +31,24 @@ from robocrane.env.distances import FloatArray
 from robocrane.env.load_ik import move
 from robocrane.env.rewards import RewardParams, step_reward
 from robocrane.env.scenarios import ScenarioSet
+from robocrane.env.sweep import COLLISION, OVERLOAD, hook_of, sweep
 from robocrane.env.world import MIN_START_DISTANCE, LiftWorld, boom_distances, clearance, clearances, records
 from robocrane.errors import InvalidInputError
 from robocrane.kinematics.closed_form import unpack
 
-__all__ = ["DRAW_BLOCK", "DYNAMICS", "OBS_SIZE", "OUTCOME", "STATE", "LiftBatch", "LiftDynamics", "observe",
-           "pack", "step"]
+__all__ = ["DRAW_BLOCK", "DYNAMICS", "OBS_SIZE", "OUTCOME", "STATE", "STEP_TIME_S", "LiftBatch", "LiftDynamics",
+           "observe", "pack", "step"]
 
 #: Length of the observation: the paper's 14 states.
 OBS_SIZE = 14
 
 #: Uniform draws per environment and refill (the vector env's scenario draws, taken in blocks).
 DRAW_BLOCK = 64
+
+#: The default duration of one step [s] (docs/env.md, "One step"): at the COPMA 510's joint speeds, 96 % of
+#: the scripted planner's steps of 1 m per axis fit in it; the telescopes, 0.25 m/s each and extended one
+#: after the other, set it.
+STEP_TIME_S = 4.0
 
 STATE = np.dtype([
     ("setup", np.int64), ("steps", np.int64), ("draw", np.int64), ("done", np.bool_),
@@ -55,7 +65,8 @@ OUTCOME = np.dtype([("reward", np.float64), ("terminated", np.float64), ("trunca
                     ("clear", np.float64), ("distance", np.float64), ("hook", np.float64, 3),
                     ("q", np.float64, 7)], align=True)
 
-DYNAMICS = np.dtype([("step_size", np.float64), ("max_steps", np.int64), ("goal_tolerance", np.float64),
+DYNAMICS = np.dtype([("step_size", np.float64), ("step_time", np.float64), ("max_steps", np.int64),
+                     ("goal_tolerance", np.float64),
                      ("p1", np.float64), ("p2", np.float64), ("p3", np.float64), ("p4", np.float64),
                      ("p5", np.float64), ("p6", np.float64), ("p7", np.float64), ("cosine", np.bool_)], align=True)
 
@@ -67,22 +78,25 @@ class LiftDynamics:
     Attributes:
         step_size: Hook displacement for an action of 1, per axis [m] (the paper's policy moved about
             0.75 m per axis per step with actions below 1).
+        step_time: Duration of one step [s]: each joint moves at most its velocity limit times this per
+            step (docs/env.md, "One step").
         max_steps: Step limit of an episode (DR7 and truncation).
         goal_tolerance: Hook-target distance that counts as reaching the target [m].
         rewards: The reward magnitudes of Table 3.
     """
 
     step_size: float = 1.0
+    step_time: float = STEP_TIME_S
     max_steps: int = 200
     goal_tolerance: float = 0.5
     rewards: RewardParams = field(default_factory=RewardParams)
 
     def __post_init__(self) -> None:
-        for name in ("step_size", "goal_tolerance"):
+        for name, unit in (("step_size", "metres"), ("step_time", "seconds"), ("goal_tolerance", "metres")):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
                     or value <= 0:
-                raise InvalidInputError(f"{name} must be a positive number of metres, got {value!r}")
+                raise InvalidInputError(f"{name} must be a positive number of {unit}, got {value!r}")
             object.__setattr__(self, name, float(value))
         if isinstance(self.max_steps, bool) or not isinstance(self.max_steps, (int, np.integer)) \
                 or self.max_steps < 1:
@@ -96,7 +110,7 @@ class LiftDynamics:
         """These settings as a read-only :data:`DYNAMICS` record, shape (1,) (the step kernel's argument)."""
         r = self.rewards
         out = records(DYNAMICS, 1)
-        out[0] = (self.step_size, self.max_steps, self.goal_tolerance, r.p1, r.p2, r.p3, r.p4, r.p5, r.p6, r.p7,
+        out[0] = (self.step_size, self.step_time, self.max_steps, self.goal_tolerance, r.p1, r.p2, r.p3, r.p4, r.p5, r.p6, r.p7,
                   r.cr2 == "cosine")
         out.flags.writeable = False
         return out
@@ -132,7 +146,7 @@ def pack(world: LiftWorld, scenarios: ScenarioSet) -> np.ndarray:
 
 
 @njit(cache=True)
-def _step_one(k, world, setup, dyn, s, action, o, q_new, work):
+def _step_one(k, world, setup, dyn, s, action, o, reach, q_new, q_at, work):
     """One environment's step: updates the state record ``s``, writes the outcome record ``o``."""
     w, p = world[0], dyn[0]
     nx = s.hook[0] + min(max(action[0], -1.0), 1.0) * p.step_size
@@ -141,15 +155,22 @@ def _step_one(k, world, setup, dyn, s, action, o, q_new, work):
     s.steps += 1
     moved = (w.ws_lo[0] <= nx <= w.ws_hi[0] and w.ws_lo[1] <= ny <= w.ws_hi[1]
              and w.ws_lo[2] <= nz <= w.ws_hi[2])
-    boom_dist = math.inf
     if moved:
-        moved, boom_dist = move(k, world, setup, nx, ny, nz, s.q, q_new, work)
+        moved, _ = move(k, world, setup, nx, ny, nz, s.q, reach, q_new, work)
     collision = False
-    if moved:  # a refused move leaves hook, crane and clearance as they were
-        s.hook[0], s.hook[1], s.hook[2] = nx, ny, nz
-        s.q[:] = q_new
-        s.clear = min(clearance(world, setup, s.others_lo, s.others_hi, nx, ny, nz), boom_dist)
-        collision = s.clear <= 0.0
+    if moved:  # the motion q -> q_new, checked all along (robocrane.env.sweep)
+        event, clear, _ = sweep(k, world, setup, s.others_lo, s.others_hi, s.q, q_new, s.clear, q_at)
+        if event == OVERLOAD:  # refused: hook, crane and clearance stay as they were
+            moved = False
+        elif event == COLLISION:  # the crane stops at the contact
+            s.hook[0], s.hook[1], s.hook[2] = hook_of(k, world, setup, q_at)
+            s.q[:] = q_at
+            s.clear = 0.0
+            collision = True
+        else:
+            s.hook[0], s.hook[1], s.hook[2] = nx, ny, nz
+            s.q[:] = q_new
+            s.clear = clear
     d_prev = s.d
     dx, dy, dz = s.target[0] - s.hook[0], s.target[1] - s.hook[1], s.target[2] - s.hook[2]
     d = math.sqrt(dx * dx + dy * dy + dz * dz)
@@ -205,7 +226,9 @@ def step(g, world, setups, dyn, state, actions, pool, draws, outcome, obs):
         if not (math.isfinite(actions[i, 0]) and math.isfinite(actions[i, 1]) and math.isfinite(actions[i, 2])):
             return -1 - i
     k = unpack(g)
-    q_new = np.empty(7)
+    q_new, q_at, reach = np.empty(7), np.empty(7), np.empty(7)
+    for j in range(7):
+        reach[j] = world[0].velocity[j] * dyn[0].step_time
     work = np.empty(7 + world[0].n_grid)
     spent = 0
     size = pool.shape[0]
@@ -218,7 +241,7 @@ def step(g, world, setups, dyn, state, actions, pool, draws, outcome, obs):
             spent += s.draw >= DRAW_BLOCK
             o.reward = o.terminated = o.truncated = o.success = o.collision = o.exit = 0.0
         else:
-            _step_one(k, world, setups[s.setup], dyn, s, actions[i], o, q_new, work)
+            _step_one(k, world, setups[s.setup], dyn, s, actions[i], o, reach, q_new, q_at, work)
         o.clear, o.distance = s.clear, s.d
         o.hook[:] = s.hook
         o.q[:] = s.q

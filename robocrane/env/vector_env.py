@@ -36,7 +36,7 @@ from robocrane.env.pool import scenario_pool
 from robocrane.env.rewards import RewardParams
 from robocrane.env.scenarios import ScenarioSet
 from robocrane.env.sites import LiftSite
-from robocrane.env.step import DRAW_BLOCK, OBS_SIZE, OUTCOME, STATE, LiftDynamics, pack, step
+from robocrane.env.step import DRAW_BLOCK, OBS_SIZE, OUTCOME, STATE, STEP_TIME_S, LiftDynamics, pack, step
 from robocrane.env.world import records
 from robocrane.errors import InvalidInputError
 
@@ -54,6 +54,8 @@ class CraneLiftVectorEnv(VectorEnv):
         rewards: Reward magnitudes (Table 3).
         max_steps: Step limit (DR7).
         step_size: Hook displacement per unit action, per axis [m].
+        step_time: Duration of one step [s]: each joint moves at most its velocity limit times this
+            (``crane.velocity_limits * step_time``) per step (docs/env.md, "One step").
         goal_tolerance: Hook-target distance that counts as arrival [m].
         rope_length: Boom tip to hook [m] (hoist rope, hook block and rigging).
         booms: Booms that count as obstacles: "all" (default), "inner" or "none" (docs/env.md).
@@ -65,13 +67,14 @@ class CraneLiftVectorEnv(VectorEnv):
 
     def __init__(self, num_envs: int, case: int = 1, crane: Any = None, site: LiftSite | None = None,
                  rewards: RewardParams | None = None, max_steps: int = 200, step_size: float = 1.0,
-                 goal_tolerance: float = 0.5, rope_length: float = 5.0, booms: str = "all",
+                 step_time: float = STEP_TIME_S, goal_tolerance: float = 0.5, rope_length: float = 5.0, booms: str = "all",
                  pool_size: int = 2048, pool_seed: int = 0) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise InvalidInputError(f"num_envs must be a positive integer, got {num_envs!r}")
         self.num_envs = int(num_envs)
         self.world = build_world(case, crane, site, rope_length, booms)
-        self.dynamics = LiftDynamics(step_size=step_size, max_steps=max_steps, goal_tolerance=goal_tolerance,
+        self.dynamics = LiftDynamics(step_size=step_size, step_time=step_time, max_steps=max_steps,
+                                     goal_tolerance=goal_tolerance,
                                      rewards=rewards if rewards is not None else RewardParams())
         self._pool, self.pool_stats = scenario_pool(self.world, self.dynamics, pool_size, pool_seed)
         self.single_observation_space = observation_space(self.world)
@@ -91,6 +94,11 @@ class CraneLiftVectorEnv(VectorEnv):
         self._all = np.ones(self.num_envs, dtype=bool)
         self.render_mode = None
         self.first_seed: int | None = None  # used by the first reset() without a seed (set by make_vec)
+
+    @property
+    def step_time(self) -> float:
+        """Duration of one step [s]: no joint moves more than its velocity limit times this in a step."""
+        return self.dynamics.step_time
 
     @property
     def pool(self) -> ScenarioSet:

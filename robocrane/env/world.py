@@ -38,7 +38,7 @@ from robocrane.kinematics.closed_form import unpack
 if TYPE_CHECKING:  # pragma: no cover
     from robocrane.kinematics.crane import Crane
 
-__all__ = ["BOOM_MODES", "CONTACT_TOL", "LUFF_GRID_STEP_DEG", "MIN_START_DISTANCE", "WORLD", "LiftWorld",
+__all__ = ["BOOM_MARGIN_M", "BOOM_MODES", "CONTACT_TOL", "LUFF_GRID_STEP_DEG", "MIN_START_DISTANCE", "WORLD", "LiftWorld",
            "boom_distance", "boom_distances", "box_clearance", "clearance", "clearances", "luff_grid", "records",
            "setup_dtype", "tip_in_crane"]
 
@@ -52,6 +52,10 @@ CONTACT_TOL = 1e-9
 #: Values of ``LiftWorld(booms=...)``, in the order of their codes in ``WORLD.booms``.
 BOOM_MODES = ("none", "inner", "all")
 
+#: The booms' distance to the load [m] below which the load-aware IK looks for another luff (its second
+#: stage), so that the motion between two poses, not only the poses, keeps the booms off the load.
+BOOM_MARGIN_M = 0.5
+
 #: Spacing of the candidate luff angles of the load-aware IK's second stage [deg].
 LUFF_GRID_STEP_DEG = 5.0
 
@@ -64,6 +68,9 @@ WORLD = np.dtype([
     ("tip_height", np.float64),  # the boom tip above the grown container's top face [m]
     ("ws_lo", np.float64, 3), ("ws_hi", np.float64, 3), ("obs_center", np.float64, 3),
     ("obs_inv_scale", np.float64, 3), ("n_grid", np.int64), ("luff_grid", np.float64, _MAX_GRID),
+    ("velocity", np.float64, 7),  # the crane's joint velocity limits [rad/s, m/s]
+    ("max_radius", np.float64),  # the load chart's radius for the load's mass [m] (DR6 beyond)
+    ("boom_margin", np.float64),  # the booms' distance to the load the load-aware IK keeps when it can [m]
 ], align=True)
 
 
@@ -109,15 +116,23 @@ class LiftWorld:
             load when a configuration allows it (:mod:`robocrane.env.load_ik`).
         clear_booms: Whether the IK looks for a configuration whose booms clear the load when the
             crane's "nearest" one does not (the second stage of :mod:`robocrane.env.load_ik`).
+        load_mass: Mass of the carried container [kg] (None: the site's ``container_mass``); the load
+            chart's radius for it (``crane.load_chart.max_radius``) bounds the hook's radius (DR6).
     """
 
     def __init__(self, site: LiftSite, crane: Crane, *, rope_length: float = 5.0, boom_half_width: float = 0.3,
-                 lidar_range: float = 6.0, booms: str = "all", clear_booms: bool = True) -> None:
+                 lidar_range: float = 6.0, booms: str = "all", clear_booms: bool = True,
+                 load_mass: float | None = None, boom_margin: float = BOOM_MARGIN_M) -> None:
         for name, value in (("rope_length", rope_length), ("boom_half_width", boom_half_width),
                             ("lidar_range", lidar_range)):
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
                     or value <= 0:
                 raise InvalidInputError(f"{name} must be a positive number of metres, got {value!r}")
+        if load_mass is None:
+            load_mass = float(site.container_mass)
+        elif isinstance(load_mass, bool) or not isinstance(load_mass, (int, float)) or not math.isfinite(load_mass) \
+                or load_mass < 0:
+            raise InvalidInputError(f"load_mass must be a non-negative number of kilograms, got {load_mass!r}")
         if booms not in BOOM_MODES:
             raise InvalidInputError(f"booms must be one of 'inner', 'all', 'none', got {booms!r}")
         if boom_half_width >= rope_length:
@@ -132,10 +147,18 @@ class LiftWorld:
         self.lidar_range = float(lidar_range)
         self.booms = booms
         self.clear_booms = bool(clear_booms)
+        self.boom_margin = float(boom_margin)
         self.size = site.container_size.copy()
         self.half = self.size / 2.0
         self.height = float(self.size[2])
         self.setup_ids = tuple(s.id for s in site.setups)
+        #: mass of the carried container [kg]
+        self.load_mass = float(load_mass)
+        #: the load chart's radius for the load [m]: a hook farther from the slew axis is outside the working
+        #: space (DR6)
+        self.max_radius = float(crane.load_chart.max_radius(self.load_mass))
+        #: the crane's joint velocity limits (7,) [rad/s, m/s]
+        self.velocity_limits = np.array(crane.velocity_limits, dtype=np.float64)
         #: candidate luffs [rad] of the load-aware IK's second stage
         self.luff_grid = luff_grid(float(crane.limits.lower[1]), float(crane.limits.upper[1]))
         if len(self.luff_grid) > _MAX_GRID:  # pragma: no cover (a luff range over 1000 deg)
@@ -157,6 +180,8 @@ class LiftWorld:
         p["obs_center"], p["obs_inv_scale"] = site.obs_center, 1.0 / site.obs_scale
         p["n_grid"] = len(self.luff_grid)
         p["luff_grid"][0, :len(self.luff_grid)] = self.luff_grid
+        p["velocity"], p["max_radius"] = self.velocity_limits, self.max_radius
+        p["boom_margin"] = self.boom_margin
         p.flags.writeable = False
         return p
 

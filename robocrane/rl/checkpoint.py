@@ -22,11 +22,12 @@ import torch
 from robocrane._checks import check_path
 from robocrane._files import output_file
 from robocrane.errors import InvalidInputError, ModelFileError
-from robocrane.rl.config import PPOConfig
+from robocrane.rl.config import PRESETS, PPOConfig
 from robocrane.rl.networks import ActorCritic, Policy
 from robocrane.rl.normalization import ObsNormalizer
 
-__all__ = ["FORMAT", "FORMAT_VERSION", "Checkpoint", "load_checkpoint", "load_policy", "save_checkpoint"]
+__all__ = ["FORMAT", "FORMAT_VERSION", "Checkpoint", "load_checkpoint", "load_policy", "retrain_command",
+           "save_checkpoint"]
 
 #: Tag stored in every checkpoint.
 FORMAT = "robocrane-ppo-checkpoint"
@@ -170,10 +171,30 @@ def load_checkpoint(
             if str(env.get(key)) != str(expected_env.get(key)):
                 raise ModelFileError(
                     f"checkpoint {str(source)!r} was trained on environment {key} {env.get(key)!r}, "
-                    f"this robocrane has {expected_env.get(key)!r}; retrain it with `robocrane train`"
+                    f"this robocrane has {expected_env.get(key)!r}; retrain it with `{retrain_command(meta)}`"
                 )
     policy = Policy(model, config, normalizer, meta={**meta, "env": env})
     return Checkpoint(policy, env, meta, payload.get("trainer"))
+
+
+def retrain_command(meta: dict[str, Any]) -> str:
+    """The ``robocrane train`` command that retrains a checkpoint with provenance ``meta`` (case, steps, preset,
+    seed where recorded) on the installed environment."""
+    case = meta.get("case")
+    parts = ["robocrane train"]
+    if isinstance(case, int) and not isinstance(case, bool):
+        parts.append(f"--case {case}")
+    steps = meta.get("global_step")
+    if isinstance(steps, int) and not isinstance(steps, bool) and steps > 0:
+        parts.append(f"--steps {steps}")
+    preset = meta.get("preset")
+    if isinstance(preset, str) and preset in PRESETS:
+        parts.append(f"--preset {preset}")
+    seed = meta.get("seed")
+    if isinstance(seed, int) and not isinstance(seed, bool) and seed >= 0:
+        parts.append(f"--seed {seed}")
+    parts.append(f"-o runs/case{case}" if isinstance(case, int) and not isinstance(case, bool) else "-o runs/retrained")
+    return " ".join(parts)
 
 
 def load_policy(path: str | os.PathLike[str], expected_env: dict[str, Any] | None = None) -> Policy:

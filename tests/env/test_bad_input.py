@@ -148,7 +148,7 @@ def test_integer_and_float32_actions_step_as_float64(pair: tuple[CraneLiftEnv, C
 
 
 def test_gym_make_refuses_text_actions() -> None:
-    env = gym.make("robocrane/CraneLift-v1", case=1, pool_size=32)
+    env = gym.make("robocrane/CraneLift-v2", case=1, pool_size=32)
     env.reset(seed=0)
     env.step(np.zeros(3, dtype=np.float32))  # past the passive checker's first step
     _refused(lambda: env.step(np.array(["a", "b", "c"])), "action")

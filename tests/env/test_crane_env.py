@@ -68,9 +68,10 @@ def test_lidar_sees_the_nearest_other_container() -> None:
 
 
 def test_lidar_sees_the_booms(env: CraneLiftEnv, coal_segment_box_distance) -> None:
-    # The same start with both booms counted: the nearest object is now the crane's own boom. Its distance
-    # is computed here from the joint values in info, the closed-form FK and coal.
-    _, info = env.reset(options={"scenario": Scenario(1, (4.0, -14.0, 7.5), TARGET, OTHERS)})
+    # A start 4.5 m higher with both booms counted: the nearest object is now the crane's own boom (the
+    # containers and the ground are farther than 4 m). Its distance is computed here from the joint values in
+    # info, the closed-form FK and coal.
+    _, info = env.reset(options={"scenario": Scenario(1, (4.0, -14.0, 12.0), TARGET, OTHERS)})
     w, q = env.world, info["q"]
     base = w.site.setups[0].base
     pivot = base.site_from_crane(np.array([0.0, 0.0, w.crane.l1]))
@@ -80,7 +81,7 @@ def test_lidar_sees_the_booms(env: CraneLiftEnv, coal_segment_box_distance) -> N
     lo = np.array(env.hook) - [*w.half[:2], w.size[2]] - r
     hi = np.array(env.hook) + [*w.half[:2], 0.0] + r
     best = min(coal_segment_box_distance(pivot, knuckle, lo, hi), coal_segment_box_distance(knuckle, tip, lo, hi))
-    assert 0.0 < best < math.hypot(2.5, 1.5)
+    assert 0.0 < best < 4.0
     assert env.clear == pytest.approx(best, abs=1e-6)
     assert env.observation()[13] == pytest.approx(best / 6.0, abs=1e-6)
 

@@ -40,15 +40,18 @@ def _draws(world: LiftWorld, rng: np.random.Generator, n: int) -> tuple[np.ndarr
     return k, hooks, q0
 
 
-def run_moves(world: LiftWorld, k: np.ndarray, hooks: np.ndarray, q0: np.ndarray,
-              kernel=moves) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+NO_BOUND = np.full(7, np.inf)
+
+
+def run_moves(world: LiftWorld, k: np.ndarray, hooks: np.ndarray, q0: np.ndarray, kernel=moves,
+              reach: np.ndarray = NO_BOUND) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The batched kernel: ``(q, ok, dist)`` for rows of setups, hooks and starts."""
     n = len(hooks)
     q, ok, dist = np.empty((n, 7)), np.empty(n, dtype=np.bool_), np.empty(n)
     if kernel is moves:
-        kernel(world.geometry, world.params, world.setups, k, hooks, q0, q, ok, dist)
+        kernel(world.geometry, world.params, world.setups, k, hooks, q0, reach, q, ok, dist)
     else:  # uncompiled: the records as recarrays
-        kernel(rec(world.geometry), rec(world.params), rec(world.setups), k, hooks, q0, q, ok, dist)
+        kernel(rec(world.geometry), rec(world.params), rec(world.setups), k, hooks, q0, reach, q, ok, dist)
     return q, ok, dist
 
 
@@ -90,7 +93,7 @@ def test_answers_reach_the_tip_within_limits_and_clear_the_booms(world: LiftWorl
     q, ok, dist = run_moves(world, k, hooks, q0)
     hit = ok & (dist <= 0.0)
     nearest_q, nearest_ok = nearest(world, tips, q0)
-    nearest_hit = (booms(world, k, nearest_q, hooks) <= 0.0) & nearest_ok
+    nearest_hit = (booms(world, k, nearest_q, hooks) < world.boom_margin) & nearest_ok
     assert np.array_equal(ok, nearest_ok)  # stage 2 changes configurations, never reachability
     assert nearest_hit.sum() > 100 and (nearest_hit & ~hit).sum() > 50  # the fallback is exercised and helps
     crane = world.crane
@@ -99,7 +102,7 @@ def test_answers_reach_the_tip_within_limits_and_clear_the_booms(world: LiftWorl
     # the returned distance is that of the returned configuration (the boom distance is pinned to coal elsewhere)
     np.testing.assert_array_equal(dist[ok], booms(world, k, q, hooks)[ok])
     assert np.all(np.isinf(dist[~ok])) and np.array_equal(q[~ok], q0[~ok])
-    keep = ok & ~nearest_hit  # where "nearest" was already clear, its answer stands
+    keep = ok & ~nearest_hit  # where "nearest" was already clear by the margin, its answer stands
     np.testing.assert_allclose(q[keep], nearest_q[keep], rtol=0, atol=1e-12)
 
 
@@ -116,7 +119,8 @@ def test_batched_loop_equals_the_scalar_kernel_compiled_and_not(world: LiftWorld
     for i in range(n):
         for kernel, records in ((move, lambda a: a), (uncompiled(move), rec)):
             out = np.empty(7)
-            got = kernel(geometry, records(world.params), records(world.setups)[0], *hooks[i], q0[i], out, work)
+            got = kernel(geometry, records(world.params), records(world.setups)[0], *hooks[i], q0[i], NO_BOUND, out,
+                         work)
             assert got == (ok[i], dist[i])
             if ok[i]:
                 np.testing.assert_array_equal(out, q[i])
@@ -137,7 +141,7 @@ def test_lifting_straight_up_beside_the_crane_keeps_the_booms_clear(world: LiftW
         near_q, _ = nearest(world, tip, q)
         nearest_hits += bool(booms(world, k, near_q, hook)[0] <= 0.0)
         q_next, ok, dist = run_moves(world, k, hook, q)
-        assert ok[0] and dist[0] > 0.0, z
+        assert ok[0] and dist[0] >= world.boom_margin, z
         np.testing.assert_allclose(crane.position(q_next[0]), tip[0], atol=1e-9)
         q = q_next
     assert nearest_hits > 0  # the situation does need the second stage
@@ -175,18 +179,20 @@ def _candidate(crane, slew: float, p_r: float, p_z: float, t2: float) -> np.ndar
     return np.array([slew, t2, min(max(t3, lo[2]), hi[2]), *tele])
 
 
-def _reference(world: LiftWorld, k: np.ndarray, hooks: np.ndarray, tips: np.ndarray,
-               q0: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _reference(world: LiftWorld, k: np.ndarray, hooks: np.ndarray, tips: np.ndarray, q0: np.ndarray,
+               reach: np.ndarray = NO_BOUND) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The rule of the module docstring, exhaustively and independently: the crane's own solver for stage 1, then
-    every candidate in order (stable sort by the luff distance; same side, then over the top) from the booms'
-    geometry, each judged by its exact boom distance."""
+    (when its booms come within the margin of the load, or it leaves ``reach``) every candidate in order (stable
+    sort by the luff distance; same side, then over the top) from the booms' geometry, the first within
+    ``reach`` whose exact boom distance is at least the margin; else stage 1 stands if within ``reach``."""
     crane = world.crane
     q, ok = nearest(world, tips, q0)
     dist = booms(world, k, q, hooks)
     dist[~ok] = np.inf
+    inside = np.all(np.abs(q - q0) <= reach, axis=1)
     lo, hi = crane.limits.lower, crane.limits.upper
     grid = np.asarray(world.luff_grid)
-    for i in np.flatnonzero(dist <= 0.0):
+    for i in np.flatnonzero(ok & ((dist < world.boom_margin) | ~inside)):
         t2_0 = min(max(q0[i, 1], lo[1]), hi[1])
         luffs = grid[np.argsort(np.abs(grid - t2_0), kind="stable")]
         t1 = q[i, 0]
@@ -196,12 +202,15 @@ def _reference(world: LiftWorld, k: np.ndarray, hooks: np.ndarray, tips: np.ndar
         sides = [(t1, p_r)] + ([(min(others, key=lambda a: abs(a - start)), -p_r)] if others else [])
         cands = [c for slew, radius in sides for t2 in luffs
                  if (c := _candidate(crane, slew, radius, p_z, t2)) is not None]
+        found = False
         for cand in cands:
             np.testing.assert_allclose(crane.position(cand), tips[i], atol=1e-9)  # the geometry is right
             d = booms(world, k[i:i + 1], cand[None], hooks[i:i + 1])[0]
-            if d > 0.0:
-                q[i], dist[i] = cand, d
+            if np.all(np.abs(cand - q0[i]) <= reach) and d >= world.boom_margin:
+                q[i], dist[i], found = cand, d, True
                 break
+        if not found and not inside[i]:
+            ok[i], dist[i], q[i] = False, np.inf, q0[i]
     return q, ok, dist
 
 
@@ -215,8 +224,9 @@ def _changed_world(joint: int, lower: float, upper: float) -> LiftWorld:
     return LiftWorld(builtin_site(1), Crane(dataclasses.replace(spec, lower=lo, upper=hi)))
 
 
-@pytest.mark.parametrize("case", ["default", "inner", "narrow-slew", "wide-fold", "outer-window"])
+@pytest.mark.parametrize("case", ["default", "inner", "narrow-slew", "wide-fold", "outer-window", "one-step"])
 def test_moves_match_the_exhaustive_reference(case: str, rng: np.random.Generator) -> None:
+    reach = NO_BOUND
     if case == "narrow-slew":  # +-115 deg: some over-the-top slews are out of the window
         world = _changed_world(0, -2.0, 2.0)
     elif case == "wide-fold":  # a fold window over 180 deg: either fold line suffices
@@ -226,11 +236,16 @@ def test_moves_match_the_exhaustive_reference(case: str, rng: np.random.Generato
     else:
         world = LiftWorld(builtin_site(1), robocrane.copma510(), booms="inner" if case == "inner" else "all")
     k, hooks, q0 = _draws(world, rng, 400)
+    if case == "one-step":  # one step's joint reach (4 s at the crane's speeds), starts near the hooks' poses
+        reach = world.velocity_limits * 4.0
+        q0, _ = nearest(world, world.tips_in_crane(k, hooks + rng.uniform(-1.0, 1.0, hooks.shape)), q0)
     tips = world.tips_in_crane(k, hooks)
-    want_q, want_ok, want_dist = _reference(world, k, hooks, tips, q0)
+    want_q, want_ok, want_dist = _reference(world, k, hooks, tips, q0, reach)
     nearest_q, _ = nearest(world, tips, q0)
     assert (np.any(np.abs(want_q - nearest_q) > 1e-9, axis=1) & want_ok).sum() > 20
-    q, ok, dist = run_moves(world, k, hooks, q0)
+    if case == "one-step":  # the bound refuses some moves and is kept by every answer
+        assert 5 < (~want_ok).sum() and np.all(np.abs(want_q - q0)[want_ok] <= reach)
+    q, ok, dist = run_moves(world, k, hooks, q0, reach=reach)
     np.testing.assert_array_equal(ok, want_ok)
     np.testing.assert_allclose(q, want_q, rtol=0, atol=1e-9)
     np.testing.assert_allclose(dist[ok], want_dist[ok], rtol=0, atol=1e-9)

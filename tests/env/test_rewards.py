@@ -149,7 +149,7 @@ def test_reward_kernel_equals_the_uncompiled_function(rng: np.random.Generator) 
 
 def test_the_step_ends_an_episode_for_one_reason_at_most() -> None:
     # the end flags exclude each other: each row gets one of p4..p7 at most
-    envs = make_vec(3, 64, seed=3, max_steps=20)
+    envs = make_vec(3, 64, seed=3, max_steps=20, pool_size=256)
     envs.reset()
     counts = np.zeros(4, dtype=int)
     for action in np.random.default_rng(3).uniform(-1, 1, (150, 64, 3)):

@@ -139,7 +139,7 @@ def test_seeding() -> None:
 
 
 def test_gymnasium_make_vec_entry_point() -> None:
-    envs = gym.make_vec("robocrane/CraneLift-v1", num_envs=2, vectorization_mode="vector_entry_point", case=1)
+    envs = gym.make_vec("robocrane/CraneLift-v2", num_envs=2, vectorization_mode="vector_entry_point", case=1)
     obs, _ = envs.reset(seed=0)
     assert obs.shape == (2, 14)
 
@@ -165,3 +165,22 @@ def test_held_out_pool() -> None:
     swapped = make_vec(1, 4, seed=0)
     swapped.pool, swapped.pool_stats = scenario_pool(swapped.world, swapped.dynamics, len(swapped.pool), seed=7)
     np.testing.assert_array_equal(swapped.reset()[0], held.reset(seed=0)[0])  # assigning a pool repacks it
+
+
+def test_no_joint_moves_more_than_its_velocity_limit_in_a_step() -> None:
+    # issue 15: 10,048 random steps of 64 environments of case 2 (the wall): between two consecutive steps of
+    # one episode no joint moves more than its velocity limit times step_time; some move close to it
+    envs = make_vec(2, 64, seed=7)
+    reach = envs.world.velocity_limits * envs.step_time
+    _, info = envs.reset()
+    q = info["q"]
+    rng = np.random.default_rng(8)
+    ended = np.zeros(64, dtype=bool)
+    largest = np.zeros(7)
+    for _ in range(157):
+        _, _, terminated, truncated, info = envs.step(rng.uniform(-1, 1, (64, 3)))
+        moved = np.abs(info["q"] - q)[~ended]  # a row that ended on the previous step was reset instead
+        assert np.all(moved <= reach)
+        largest = np.maximum(largest, moved.max(axis=0))
+        q, ended = info["q"], terminated | truncated
+    assert np.all(largest[:4] > 0.5 * reach[:4])

@@ -1,0 +1,119 @@
+"""The swept check of one step's motion: conservative advancement along the joint-space line between two poses.
+
+A step moves the crane from ``q0`` to ``q1`` along the straight line of joint space,
+``q(s) = q0 + s (q1 - q0)`` for ``s`` in [0, 1] (every joint starts and stops together; the line stays
+inside the joint limits and the outer-boom window, which are boxes and half-planes of joint space). The
+check walks that line and evaluates, at each checked configuration, what the pose check of the step
+evaluates: the container's clearance to the ground, the setup's static boxes and the other containers
+(:func:`robocrane.env.world.clearance`), the counted booms' distance to the container
+(:func:`robocrane.env.world.boom_distance`), and the margin of the hook's radius to the load chart's radius
+for the load's mass (``world.max_radius``, DR6).
+
+**How far anything moves.** Along the line no point of the booms, the hook or the load moves faster, per
+unit of ``s``, than :func:`point_speed`, ``|dq1| (l3 + D) + |dq2| (l3 + D) + |dq3| D + |dD|`` [m] (``D`` the
+larger total extension of the two ends, ``dD`` its change): the slew turns every point about the slew
+axis at a radius of at most ``l3 + D``, the luff every point about the pivot at most ``l3 + D`` away, the
+fold the outer boom's points about the knuckle at most ``D`` away, and the telescopes push the tip by
+``dD``; the container hangs from the hook without turning (the load rotator holds its yaw), so each of
+its points moves as the tip does. So the container's clearance and the radius margin change by at most
+``point_speed * ds`` and the booms' distance to the container (both move) by at most twice that.
+
+**Conservative advancement.** From a checked configuration with clearance ``c`` (and booms' distance ``b``,
+radius margin ``m``) the next is ``ds = max(min(c, b / 2, m), RESOLUTION_M) / point_speed`` further: a
+motion shorter than the clearance cannot collide, so open space is crossed in one or two checks and the
+checks crowd only near an obstacle, where consecutive checked configurations are at most
+:data:`RESOLUTION_M` apart for every point. The end pose (``s = 1``) is always checked. The first event
+along the line decides: a clearance or booms' distance of 0 is a collision at that configuration (the
+crane stops there), a negative radius margin is a move the crane cannot make (the load-moment limiter
+refuses it: DR6).
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from robocrane.env.world import boom_distance, clearance
+
+__all__ = ["COLLISION", "FREE", "OVERLOAD", "RESOLUTION_M", "hook_of", "point_speed", "sweep", "tip_radius"]
+
+#: Largest distance [m] any point of the booms, the hook or the load travels between two checked
+#: configurations near an obstacle: below the thinnest obstacle of the sites (case 2's wall, 0.3 m).
+RESOLUTION_M = 0.1
+
+#: Outcomes of :func:`sweep`.
+FREE, COLLISION, OVERLOAD = 0, 1, 2
+
+
+@njit(cache=True)
+def point_speed(k, q0, q1):
+    """Bound [m per unit of ``s``] on the speed of every point of the booms, hook and load along ``q0 -> q1``.
+
+    ``k`` is the crane's geometry (``closed_form.unpack(crane.geometry)``).
+    """
+    d0 = q0[3] + q0[4] + q0[5] + q0[6]
+    d1 = q1[3] + q1[4] + q1[5] + q1[6]
+    reach = k.l3 + max(d0, d1)
+    return (abs(q1[0] - q0[0]) + abs(q1[1] - q0[1])) * reach + abs(q1[2] - q0[2]) * max(d0, d1) + abs(d1 - d0)
+
+
+@njit(cache=True)
+def tip_radius(k, q):
+    """The boom tip's (and the hook's) horizontal distance [m] from the slew axis for configuration ``q``."""
+    phi = q[1] + q[2]
+    ext = q[3] + q[4] + q[5] + q[6]
+    return abs(k.l3 * math.cos(q[1]) + ext * math.sin(phi))
+
+
+@njit(cache=True)
+def hook_of(k, world, setup, q):
+    """The hook (site frame [m]) of configuration ``q``: ``rope_length`` under the boom tip of the setup's crane."""
+    phi = q[1] + q[2]
+    ext = q[3] + q[4] + q[5] + q[6]
+    radial = k.l3 * math.cos(q[1]) + ext * math.sin(phi)
+    xc, yc = math.cos(q[0]) * radial, math.sin(q[0]) * radial
+    z = k.l1 - k.l3 * math.sin(q[1]) + ext * math.cos(phi)
+    return (setup.slew_axis[0] + setup.cos_h * xc - setup.sin_h * yc,
+            setup.slew_axis[1] + setup.sin_h * xc + setup.cos_h * yc, z - world[0].rope_length)
+
+
+@njit(cache=True)
+def sweep(k, world, setup, others_lo, others_hi, q0, q1, clear0, q_at):
+    """Check the motion ``q0 -> q1`` (7,) by conservative advancement (module docstring).
+
+    ``clear0`` is the clearance of ``q0`` as the step recorded it (the least of the container's clearance
+    and the booms' distance, [m]); ``q_at`` (7,) receives the last checked configuration.
+
+    Returns:
+        ``(outcome, clearance, checks)``: :data:`FREE` (``q_at`` is ``q1``), :data:`COLLISION` (``q_at`` is
+        the configuration in contact) or :data:`OVERLOAD` (``q_at`` is where the radius passed the chart's);
+        the least of the container's clearance and the booms' distance at ``q_at`` [m]; the number of
+        configurations checked.
+    """
+    w = world[0]
+    speed = point_speed(k, q0, q1)
+    margin = w.max_radius - tip_radius(k, q0)
+    gap = min(0.5 * clear0, margin)
+    s = 0.0
+    checks = 0
+    while True:
+        if speed > 0.0:
+            s = min(1.0, s + max(gap, RESOLUTION_M) / speed)
+        else:
+            s = 1.0
+        for j in range(7):
+            q_at[j] = q1[j] if s >= 1.0 else q0[j] + s * (q1[j] - q0[j])
+        hx, hy, hz = hook_of(k, world, setup, q_at)
+        c_load = clearance(world, setup, others_lo, others_hi, hx, hy, hz)
+        c_boom = boom_distance(k, world, setup, q_at, hx, hy, hz)
+        margin = w.max_radius - tip_radius(k, q_at)
+        checks += 1
+        c = min(c_load, c_boom)
+        if c <= 0.0:
+            return COLLISION, 0.0, checks
+        if margin < 0.0:
+            return OVERLOAD, c, checks
+        if s >= 1.0:
+            return FREE, c, checks
+        gap = min(c_load, 0.5 * c_boom, margin)
