@@ -139,7 +139,7 @@ def test_lifting_straight_up_beside_the_crane_keeps_the_booms_clear(world: LiftW
         hook = np.array([[bx, by - 7.0, z]])
         tip = world.tips_in_crane(k, hook)
         near_q, _ = nearest(world, tip, q)
-        nearest_hits += bool(booms(world, k, near_q, hook)[0] <= 0.0)
+        nearest_hits += bool(booms(world, k, near_q, hook)[0] < world.boom_margin)
         q_next, ok, dist = run_moves(world, k, hook, q)
         assert ok[0] and dist[0] >= world.boom_margin, z
         np.testing.assert_allclose(crane.position(q_next[0]), tip[0], atol=1e-9)
