@@ -48,6 +48,7 @@ def check_command(case: int | None, seed: int, steps: int, as_json: bool) -> Non
     In Python: gymnasium.utils.env_checker.check_env(robocrane.env.CraneLiftEnv(case=2))
     """
     _require_gymnasium("check")
+    from robocrane.env import ENV_ID
     from robocrane.env.check import check_case
 
     rows = [check_case(c, seed=seed, steps=steps) for c in ([case] if case else [1, 2, 3, 4])]
@@ -59,7 +60,7 @@ def check_command(case: int | None, seed: int, steps: int, as_json: bool) -> Non
             table.add_row(str(r["case"]), "passed" if r["passed"] else "FAILED", str(len(r["warnings"])),
                           str(r["steps"]), str(r["episodes"]), f"{r['return']:.2f}",
                           f"{r['pool_size']}/{r['pool_drawn']}")
-        print_table(table, "robocrane/CraneLift-v1 (steps, episodes and return of the seeded random rollout; "
+        print_table(table, f"{ENV_ID} (steps, episodes and return of the seeded random rollout; "
                            "scenario pool: kept of drawn)")
     failed = [r for r in rows if not r["passed"]]
     for r in failed:

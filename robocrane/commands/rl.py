@@ -216,10 +216,9 @@ def lift_command(case: int, seed: int, checkpoint: Path | None, image: Path | No
     """Run the policy on one scenario and print the hook path and joint configurations step by step.
 
     The pick-up position is given by the scenario (no detection). Each row is one step of the
-    environment: the hook position after the policy's move and a joint configuration that holds the
-    hook there, solved for that position alone. Rows are not yet a motion the crane can execute:
-    between two rows the joints may jump (steps 4 to 5 of --case 2 --seed 3 slew 193.6 degrees
-    while the hook moves 0.9 m).
+    environment (4 s): the hook position after the policy's move and the joint configuration the
+    crane moved to, along a joint-space line checked for collisions all along, each joint within
+    its velocity limit (docs/env.md, "One step").
 
     \b
     Example:   robocrane lift --case 2 --seed 3 -o lift.png

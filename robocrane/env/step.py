@@ -31,8 +31,8 @@ from robocrane.env.distances import FloatArray
 from robocrane.env.load_ik import move
 from robocrane.env.rewards import RewardParams, step_reward
 from robocrane.env.scenarios import ScenarioSet
-from robocrane.env.sweep import COLLISION, OVERLOAD, hook_of, sweep
-from robocrane.env.world import MIN_START_DISTANCE, LiftWorld, boom_distances, clearance, clearances, records
+from robocrane.env.sweep import COLLISION, OVERLOAD, gaps_many, hook_of, sweep
+from robocrane.env.world import MIN_START_DISTANCE, LiftWorld, records
 from robocrane.errors import InvalidInputError
 from robocrane.kinematics.closed_form import unpack
 
@@ -53,7 +53,7 @@ STEP_TIME_S = 4.0
 STATE = np.dtype([
     ("setup", np.int64), ("steps", np.int64), ("draw", np.int64), ("done", np.bool_),
     ("hook", np.float64, 3), ("target", np.float64, 3), ("v_tdm", np.float64, 3), ("d0", np.float64),
-    ("d", np.float64), ("clear", np.float64), ("q", np.float64, 7),
+    ("d", np.float64), ("clear", np.float64), ("gaps", np.float64, 3), ("q", np.float64, 7),
     ("others_lo", np.float64, (2, 3)), ("others_hi", np.float64, (2, 3)),
 ], align=True)
 
@@ -136,17 +136,15 @@ def pack(world: LiftWorld, scenarios: ScenarioSet) -> np.ndarray:
     out["q"] = scenarios.q_start
     out["others_lo"], out["others_hi"] = scenarios.others - world.size, scenarios.others + world.size
     k = np.ascontiguousarray(scenarios.setup_row, dtype=np.int64)
-    hook = np.ascontiguousarray(scenarios.start)
-    clear = clearances(world.params, world.setups, k, np.ascontiguousarray(out["others_lo"]),
-                       np.ascontiguousarray(out["others_hi"]), hook, True, np.empty(n))
-    booms = boom_distances(world.geometry, world.params, world.setups, k, np.ascontiguousarray(scenarios.q_start),
-                           hook, np.empty(n))
-    out["clear"] = np.minimum(clear, booms)
+    gaps = gaps_many(world.geometry, world.params, world.setups, k, np.ascontiguousarray(scenarios.q_start),
+                     np.ascontiguousarray(out["others_lo"]), np.ascontiguousarray(out["others_hi"]), np.empty((n, 3)))
+    out["gaps"] = gaps
+    out["clear"] = gaps.min(axis=1)
     return out
 
 
 @njit(cache=True)
-def _step_one(k, world, setup, dyn, s, action, o, reach, q_new, q_at, work):
+def _step_one(k, world, setup, dyn, s, action, o, reach, q_new, q_at, gaps, work):
     """One environment's step: updates the state record ``s``, writes the outcome record ``o``."""
     w, p = world[0], dyn[0]
     nx = s.hook[0] + min(max(action[0], -1.0), 1.0) * p.step_size
@@ -159,18 +157,19 @@ def _step_one(k, world, setup, dyn, s, action, o, reach, q_new, q_at, work):
         moved, _ = move(k, world, setup, nx, ny, nz, s.q, reach, q_new, work)
     collision = False
     if moved:  # the motion q -> q_new, checked all along (robocrane.env.sweep)
-        event, clear, _ = sweep(k, world, setup, s.others_lo, s.others_hi, s.q, q_new, s.clear, q_at)
-        if event == OVERLOAD:  # refused: hook, crane and clearance stay as they were
+        gaps[:] = s.gaps
+        event, _ = sweep(k, world, setup, s.others_lo, s.others_hi, s.q, q_new, gaps, q_at)
+        if event == OVERLOAD:  # refused: hook, crane and clearances stay as they were
             moved = False
-        elif event == COLLISION:  # the crane stops at the contact
-            s.hook[0], s.hook[1], s.hook[2] = hook_of(k, world, setup, q_at)
-            s.q[:] = q_at
-            s.clear = 0.0
-            collision = True
         else:
-            s.hook[0], s.hook[1], s.hook[2] = nx, ny, nz
-            s.q[:] = q_new
-            s.clear = clear
+            if event == COLLISION:  # the crane stops at the contact
+                s.hook[0], s.hook[1], s.hook[2] = hook_of(k, world, setup, q_at)
+                collision = True
+            else:
+                s.hook[0], s.hook[1], s.hook[2] = nx, ny, nz
+            s.q[:] = q_at
+            s.gaps[:] = gaps
+            s.clear = min(gaps[0], gaps[1], gaps[2])
     d_prev = s.d
     dx, dy, dz = s.target[0] - s.hook[0], s.target[1] - s.hook[1], s.target[2] - s.hook[2]
     d = math.sqrt(dx * dx + dy * dy + dz * dz)
@@ -226,7 +225,7 @@ def step(g, world, setups, dyn, state, actions, pool, draws, outcome, obs):
         if not (math.isfinite(actions[i, 0]) and math.isfinite(actions[i, 1]) and math.isfinite(actions[i, 2])):
             return -1 - i
     k = unpack(g)
-    q_new, q_at, reach = np.empty(7), np.empty(7), np.empty(7)
+    q_new, q_at, reach, gaps = np.empty(7), np.empty(7), np.empty(7), np.empty(3)
     for j in range(7):
         reach[j] = world[0].velocity[j] * dyn[0].step_time
     work = np.empty(7 + world[0].n_grid)
@@ -241,7 +240,7 @@ def step(g, world, setups, dyn, state, actions, pool, draws, outcome, obs):
             spent += s.draw >= DRAW_BLOCK
             o.reward = o.terminated = o.truncated = o.success = o.collision = o.exit = 0.0
         else:
-            _step_one(k, world, setups[s.setup], dyn, s, actions[i], o, reach, q_new, q_at, work)
+            _step_one(k, world, setups[s.setup], dyn, s, actions[i], o, reach, q_new, q_at, gaps, work)
         o.clear, o.distance = s.clear, s.d
         o.hook[:] = s.hook
         o.q[:] = s.q

@@ -9,23 +9,26 @@ evaluates: the container's clearance to the ground, the setup's static boxes and
 (:func:`robocrane.env.world.boom_distance`), and the margin of the hook's radius to the load chart's radius
 for the load's mass (``world.max_radius``, DR6).
 
-**How far anything moves.** Along the line no point of the booms, the hook or the load moves faster, per
-unit of ``s``, than :func:`point_speed`, ``|dq1| (l3 + D) + |dq2| (l3 + D) + |dq3| D + |dD|`` [m] (``D`` the
-larger total extension of the two ends, ``dD`` its change): the slew turns every point about the slew
-axis at a radius of at most ``l3 + D``, the luff every point about the pivot at most ``l3 + D`` away, the
-fold the outer boom's points about the knuckle at most ``D`` away, and the telescopes push the tip by
-``dD``; the container hangs from the hook without turning (the load rotator holds its yaw), so each of
-its points moves as the tip does. So the container's clearance and the radius margin change by at most
-``point_speed * ds`` and the booms' distance to the container (both move) by at most twice that.
+**How far anything moves.** Along the line, per unit of ``s``, no point of the booms, the hook or the load
+moves faster than :func:`point_speed`, ``v = (|dq1| + |dq2|) (l3 + D) + |dq3| D + |dD|`` [m] (``D`` the larger
+total extension of the two ends, ``dD`` its change): the slew turns every point about the slew axis at a
+radius of at most ``l3 + D``, the luff every point about the pivot at most ``l3 + D`` away, the fold the
+outer boom's points about the knuckle at most ``D`` away, and the telescopes push the tip by ``dD``; the
+container hangs from the hook without turning (the load rotator holds its yaw), so each of its points
+moves as the tip does. So the container's clearance and the radius margin change by at most ``v ds``.
+The booms' distances to the container are measured from the hook, which moves too: relative to it a
+point of the outer boom (``u D`` from the tip, along the boom) moves at most ``|dD| + D (|dq1| + |dq2| +
+|dq3|)`` (the boom turns about the tip), a point of the inner boom at most ``v + l3 (|dq1| + |dq2|)``
+(:func:`relative_speeds`).
 
-**Conservative advancement.** From a checked configuration with clearance ``c`` (and booms' distance ``b``,
-radius margin ``m``) the next is ``ds = max(min(c, b / 2, m), RESOLUTION_M) / point_speed`` further: a
-motion shorter than the clearance cannot collide, so open space is crossed in one or two checks and the
-checks crowd only near an obstacle, where consecutive checked configurations are at most
-:data:`RESOLUTION_M` apart for every point. The end pose (``s = 1``) is always checked. The first event
-along the line decides: a clearance or booms' distance of 0 is a collision at that configuration (the
-crane stops there), a negative radius margin is a move the crane cannot make (the load-moment limiter
-refuses it: DR6).
+**Conservative advancement.** From a checked configuration with container clearance ``c``, inner and outer
+boom distances ``b_i``, ``b_o`` and radius margin ``m``, the next is ``ds = max(min(c / v, b_i / v_i, b_o / v_o,
+m / v), RESOLUTION_M / v)`` further: a motion shorter than the clearance cannot collide, so open space is
+crossed in one or two checks and the checks crowd only near an obstacle, where consecutive checked
+configurations are at most :data:`RESOLUTION_M` apart for every point. The end pose (``s = 1``) is always
+checked. The first event along the line decides: a clearance or a boom distance of 0 is a collision at
+that configuration (the crane stops there), a negative radius margin is a move the crane cannot make (the
+load-moment limiter refuses it: DR6).
 """
 
 from __future__ import annotations
@@ -34,9 +37,11 @@ import math
 
 from numba import njit
 
-from robocrane.env.world import boom_distance, clearance
+from robocrane.env.world import boom_gaps, clearance
+from robocrane.kinematics.closed_form import unpack
 
-__all__ = ["COLLISION", "FREE", "OVERLOAD", "RESOLUTION_M", "hook_of", "point_speed", "sweep", "tip_radius"]
+__all__ = ["COLLISION", "FREE", "OVERLOAD", "RESOLUTION_M", "gaps_many", "gaps_of", "hook_of", "point_speed",
+           "relative_speeds", "sweep", "tip_radius"]
 
 #: Largest distance [m] any point of the booms, the hook or the load travels between two checked
 #: configurations near an obstacle: below the thinnest obstacle of the sites (case 2's wall, 0.3 m).
@@ -54,8 +59,22 @@ def point_speed(k, q0, q1):
     """
     d0 = q0[3] + q0[4] + q0[5] + q0[6]
     d1 = q1[3] + q1[4] + q1[5] + q1[6]
-    reach = k.l3 + max(d0, d1)
-    return (abs(q1[0] - q0[0]) + abs(q1[1] - q0[1])) * reach + abs(q1[2] - q0[2]) * max(d0, d1) + abs(d1 - d0)
+    ext = max(d0, d1)
+    return (abs(q1[0] - q0[0]) + abs(q1[1] - q0[1])) * (k.l3 + ext) + abs(q1[2] - q0[2]) * ext + abs(d1 - d0)
+
+
+@njit(cache=True)
+def relative_speeds(k, q0, q1):
+    """Bounds [m per unit of ``s``] on the speed, relative to the hook, of the inner and of the outer boom's points.
+
+    Returns:
+        ``(inner, outer)``: ``point_speed + l3 (|dq1| + |dq2|)`` and ``|dD| + D (|dq1| + |dq2| + |dq3|)``.
+    """
+    d0 = q0[3] + q0[4] + q0[5] + q0[6]
+    d1 = q1[3] + q1[4] + q1[5] + q1[6]
+    turn = abs(q1[0] - q0[0]) + abs(q1[1] - q0[1])
+    return (point_speed(k, q0, q1) + k.l3 * turn,
+            abs(d1 - d0) + max(d0, d1) * (turn + abs(q1[2] - q0[2])))
 
 
 @njit(cache=True)
@@ -79,41 +98,58 @@ def hook_of(k, world, setup, q):
 
 
 @njit(cache=True)
-def sweep(k, world, setup, others_lo, others_hi, q0, q1, clear0, q_at):
+def gaps_of(k, world, setup, others_lo, others_hi, q, gaps):
+    """The container's clearance and the inner and outer boom distances of configuration ``q`` into ``gaps`` (3,)."""
+    hx, hy, hz = hook_of(k, world, setup, q)
+    gaps[0] = clearance(world, setup, others_lo, others_hi, hx, hy, hz)
+    gaps[1], gaps[2] = boom_gaps(k, world, setup, q, hx, hy, hz)
+
+
+@njit(cache=True)
+def sweep(k, world, setup, others_lo, others_hi, q0, q1, gaps, q_at):
     """Check the motion ``q0 -> q1`` (7,) by conservative advancement (module docstring).
 
-    ``clear0`` is the clearance of ``q0`` as the step recorded it (the least of the container's clearance
-    and the booms' distance, [m]); ``q_at`` (7,) receives the last checked configuration.
+    ``gaps`` (3,) holds the container's clearance and the inner and outer boom distances of ``q0`` [m] (as
+    the previous step left them, :func:`gaps_of`) and receives those of the last checked configuration,
+    ``q_at`` (7,).
 
     Returns:
-        ``(outcome, clearance, checks)``: :data:`FREE` (``q_at`` is ``q1``), :data:`COLLISION` (``q_at`` is
-        the configuration in contact) or :data:`OVERLOAD` (``q_at`` is where the radius passed the chart's);
-        the least of the container's clearance and the booms' distance at ``q_at`` [m]; the number of
-        configurations checked.
+        ``(outcome, checks)``: :data:`FREE` (``q_at`` is ``q1``), :data:`COLLISION` (``q_at`` is the
+        configuration in contact) or :data:`OVERLOAD` (``q_at`` is where the radius passed the chart's); the
+        number of configurations checked.
     """
     w = world[0]
     speed = point_speed(k, q0, q1)
+    inner_speed, outer_speed = relative_speeds(k, q0, q1)
     margin = w.max_radius - tip_radius(k, q0)
-    gap = min(0.5 * clear0, margin)
     s = 0.0
     checks = 0
     while True:
         if speed > 0.0:
-            s = min(1.0, s + max(gap, RESOLUTION_M) / speed)
+            ds = min(gaps[0] / speed, gaps[1] / inner_speed, margin / speed)
+            if outer_speed > 0.0:
+                ds = min(ds, gaps[2] / outer_speed)
+            s = min(1.0, s + max(ds, RESOLUTION_M / speed))
         else:
             s = 1.0
         for j in range(7):
             q_at[j] = q1[j] if s >= 1.0 else q0[j] + s * (q1[j] - q0[j])
-        hx, hy, hz = hook_of(k, world, setup, q_at)
-        c_load = clearance(world, setup, others_lo, others_hi, hx, hy, hz)
-        c_boom = boom_distance(k, world, setup, q_at, hx, hy, hz)
+        gaps_of(k, world, setup, others_lo, others_hi, q_at, gaps)
         margin = w.max_radius - tip_radius(k, q_at)
         checks += 1
-        c = min(c_load, c_boom)
-        if c <= 0.0:
-            return COLLISION, 0.0, checks
+        if gaps[0] <= 0.0 or gaps[1] <= 0.0 or gaps[2] <= 0.0:
+            return COLLISION, checks
         if margin < 0.0:
-            return OVERLOAD, c, checks
+            return OVERLOAD, checks
         if s >= 1.0:
-            return FREE, c, checks
-        gap = min(c_load, 0.5 * c_boom, margin)
+            return FREE, checks
+
+
+@njit(cache=True)
+def gaps_many(g, world, setups, rows, q, others_lo, others_hi, out):
+    """:func:`gaps_of` of rows ``i``: setup rows ``rows (N,)``, configurations ``(N, 7)``, the other containers
+    ``(N, 2, 3)``, into ``out (N, 3)``."""
+    k = unpack(g)
+    for i in range(q.shape[0]):
+        gaps_of(k, world, setups[rows[i]], others_lo[i], others_hi[i], q[i], out[i])
+    return out

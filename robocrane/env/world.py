@@ -38,9 +38,9 @@ from robocrane.kinematics.closed_form import unpack
 if TYPE_CHECKING:  # pragma: no cover
     from robocrane.kinematics.crane import Crane
 
-__all__ = ["BOOM_MARGIN_M", "BOOM_MODES", "CONTACT_TOL", "LUFF_GRID_STEP_DEG", "MIN_START_DISTANCE", "WORLD", "LiftWorld",
-           "boom_distance", "boom_distances", "box_clearance", "clearance", "clearances", "luff_grid", "records",
-           "setup_dtype", "tip_in_crane"]
+__all__ = ["BOOM_MARGIN_M", "BOOM_MODES", "CONTACT_TOL", "LUFF_GRID_STEP_DEG", "MIN_START_DISTANCE", "WORLD",
+           "LiftWorld", "boom_distance", "boom_distances", "boom_gaps", "box_clearance", "clearance", "clearances",
+           "luff_grid", "records", "setup_dtype", "tip_in_crane"]
 
 #: Smallest start-to-target distance of a scenario [m]; it bounds the distance ratio (state 5).
 MIN_START_DISTANCE = 1.0
@@ -257,28 +257,41 @@ def clearance(world, setup, others_lo, others_hi, hx, hy, hz):
 
 
 @njit(cache=True)
-def boom_distance(k, world, setup, q, hx, hy, hz):
-    """Distance [m] from the counted booms of configuration ``q`` to the container under the hook (inf: none).
+def boom_gaps(k, world, setup, q, hx, hy, hz):
+    """Distances [m] of the inner and of the outer boom of configuration ``q`` to the container under the hook.
 
     ``k`` is the crane's geometry as the kinematics kernels read it (``closed_form.unpack(crane.geometry)``).
 
     Relative to the hook: the inner boom from the pivot to the knuckle by :func:`segment_box_distance`
     against the container grown by the booms' half width, the outer boom (from the tip, right above that
-    box's top face, to the knuckle) by :func:`overhead_segment_box_distance`; 0 up to :data:`CONTACT_TOL`.
+    box's top face, to the knuckle) by :func:`overhead_segment_box_distance`; each 0 up to
+    :data:`CONTACT_TOL`, inf for a boom that is not counted.
+
+    Returns:
+        ``(inner, outer)`` [m].
     """
     w = world[0]
     if w.booms == 0:
-        return math.inf
+        return math.inf, math.inf
     l1, l3 = k.l1, k.l3
     slew = q[0] + setup.heading  # the booms' direction in the site frame [rad]
     radial = math.cos(q[1]) * l3
     sx, sy, sz = setup.slew_axis[0] - hx, setup.slew_axis[1] - hy, l1 - hz  # the pivot
     kx, ky, kz = math.cos(slew) * radial, math.sin(slew) * radial, math.sin(q[1]) * -l3  # pivot -> knuckle
-    best = segment_box_distance(sx, sy, sz, kx, ky, kz, w.boom_lo, w.boom_hi)
+    inner = segment_box_distance(sx, sy, sz, kx, ky, kz, w.boom_lo, w.boom_hi)
+    outer = math.inf
     if w.booms == 2:
-        best = min(best, overhead_segment_box_distance(sx + kx, sy + ky, sz + kz - w.rope_length, w.boom_hi[0],
-                                                       w.boom_hi[1], w.tip_height))
-    return best if best > CONTACT_TOL else 0.0
+        outer = overhead_segment_box_distance(sx + kx, sy + ky, sz + kz - w.rope_length, w.boom_hi[0],
+                                              w.boom_hi[1], w.tip_height)
+    return (inner if inner > CONTACT_TOL else 0.0), (outer if outer > CONTACT_TOL else 0.0)
+
+
+@njit(cache=True)
+def boom_distance(k, world, setup, q, hx, hy, hz):
+    """Distance [m] from the counted booms of configuration ``q`` to the container under the hook (inf: none):
+    the lesser of :func:`boom_gaps`, 0 up to :data:`CONTACT_TOL`."""
+    inner, outer = boom_gaps(k, world, setup, q, hx, hy, hz)
+    return min(inner, outer)
 
 
 @njit(cache=True)

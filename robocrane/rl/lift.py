@@ -1,7 +1,8 @@
 """One lift with a trained policy: the step-by-step joint commands, and a drawing of the episode.
 
 Detection-free: the scenario (from ``reset(seed=...)``) gives the pick-up position; the policy then
-moves the hook step by step and every step is a joint configuration the crane reached through its IK.
+moves the hook step by step, and every step is a motion of the crane within its joint speeds
+(``CraneLiftEnv``, ``robocrane/CraneLift-v2``).
 """
 
 from __future__ import annotations

@@ -12,7 +12,18 @@ import pytest
 from robocrane.env import builtin_site
 from robocrane.env.step import LiftBatch, LiftDynamics, pack
 from robocrane.env.scenarios import ScenarioSet
-from robocrane.env.sweep import COLLISION, FREE, OVERLOAD, RESOLUTION_M, hook_of, point_speed, sweep, tip_radius
+from robocrane.env.sweep import (
+    COLLISION,
+    FREE,
+    OVERLOAD,
+    RESOLUTION_M,
+    gaps_of,
+    hook_of,
+    point_speed,
+    relative_speeds,
+    sweep,
+    tip_radius,
+)
 from robocrane.env.world import LiftWorld, boom_distance, clearance, records, setup_dtype
 from robocrane.kinematics.closed_form import unpack
 from robocrane.kinematics.crane import copma510
@@ -45,19 +56,23 @@ def test_frames_used_as_reference_are_pivot_knuckle_and_tip() -> None:
 
 def test_point_speed_bounds_every_point_of_booms_and_hook() -> None:
     # dense samples of the DH chain's frames along random joint-space lines: no point moves faster per unit
-    # of s than the bound, and the bound is not loose by more than a small factor on some line
+    # of s than the bound, no boom point faster relative to the hook than its boom's bound, and the bounds
+    # are not loose by more than a small factor on some line
     rng = np.random.default_rng(3)
     q0s, q1s = _random_q(rng, 60), _random_q(rng, 60)
     q1s[30:] = q0s[30:] + (q1s[30:] - q0s[30:]) * 0.05  # short moves too
     s = np.linspace(0.0, 1.0, 401)
-    tightest = 0.0
+    tightest = np.zeros(3)
     for q0, q1 in zip(q0s, q1s, strict=True):
-        bound = point_speed(K, q0, q1)
-        pts = np.stack([_points(q0 + t * (q1 - q0), 5.0) for t in s])
-        speed = np.linalg.norm(np.diff(pts, axis=0), axis=2).max() / (s[1] - s[0])
-        assert speed <= bound * (1 + 1e-9)
-        tightest = max(tightest, speed / bound)
-    assert tightest > 0.5
+        bounds = np.array([point_speed(K, q0, q1), *relative_speeds(K, q0, q1)])
+        pts = np.stack([_points(q0 + t * (q1 - q0), 5.0) for t in s])  # (s, 43, 3): inner, outer, hook
+        rel = pts[:, :42] - pts[:, 42:]
+        speeds = np.array([np.linalg.norm(np.diff(pts, axis=0), axis=2).max(),
+                           np.linalg.norm(np.diff(rel[:, :21], axis=0), axis=2).max(),
+                           np.linalg.norm(np.diff(rel[:, 21:], axis=0), axis=2).max()]) / (s[1] - s[0])
+        assert np.all(speeds <= bounds * (1 + 1e-9))
+        tightest = np.maximum(tightest, speeds / bounds)
+    assert np.all(tightest > 0.5)
 
 
 def test_hook_and_radius_match_the_crane_fk() -> None:
@@ -111,9 +126,9 @@ def test_sweep_finds_every_contact_dense_sampling_finds() -> None:
         lo, hi = scen.others[i] - world.size, scen.others[i] + world.size
         q0 = scen.q_start[i]
         q1 = np.clip(q0 + reach * rng.uniform(-1, 1, 7), CRANE.limits.lower, CRANE.limits.upper)
-        h0 = hook_of(K, world.params, setup, q0)
-        clear0 = min(clearance(world.params, setup, lo, hi, *h0), boom_distance(K, world.params, setup, q0, *h0))
-        event, _, checks = sweep(K, world.params, setup, lo, hi, q0, q1, clear0, q_at)
+        gaps = np.empty(3)
+        gaps_of(K, world.params, setup, lo, hi, q0, gaps)
+        event, checks = sweep(K, world.params, setup, lo, hi, q0, q1, gaps, q_at)
         outcomes[event] += 1
         contact, margin, s = _dense(world, setup, lo, hi, q0, q1)
         speed = point_speed(K, q0, q1)
@@ -171,18 +186,18 @@ def test_thin_wall_between_two_poses_is_a_collision() -> None:
         h = hook_of(K, world.params, setup, q)
         assert clearance(world.params, setup, lo, hi, *h) > 0.5
     # ... and the motion between them passes through it
-    h0 = hook_of(K, world.params, setup, q0)
-    clear0 = min(clearance(world.params, setup, lo, hi, *h0), boom_distance(K, world.params, setup, q0, *h0))
-    q_at = np.empty(7)
-    event, clear, checks = sweep(K, world.params, setup, lo, hi, q0, q1, clear0, q_at)
-    assert event == COLLISION and clear == 0.0
+    gaps0 = np.empty(3)
+    gaps_of(K, world.params, setup, lo, hi, q0, gaps0)
+    q_at, gaps = np.empty(7), gaps0.copy()
+    event, checks = sweep(K, world.params, setup, lo, hi, q0, q1, gaps, q_at)
+    assert event == COLLISION and gaps[0] == 0.0
     h = hook_of(K, world.params, setup, q_at)
     assert clearance(world.params, setup, lo, hi, *h) == 0.0
     # away from obstacles the checks are few (conservative advancement): the same motion with the wall moved
     # 30 m up takes a tenth of the checks that sampling every RESOLUTION_M of travel would
     world.setups["box_lo"][:, -1, 2] += 30.0
     world.setups["box_hi"][:, -1, 2] += 30.0
-    free_event, _, free_checks = sweep(K, world.params, setup, lo, hi, q0, q1, clear0, q_at)
+    free_event, free_checks = sweep(K, world.params, setup, lo, hi, q0, q1, gaps0.copy(), q_at)
     assert free_event == FREE and 10 * free_checks < point_speed(K, q0, q1) / RESOLUTION_M
 
 
