@@ -118,8 +118,8 @@ class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def __init__(self, case: int = 1, crane: Any = None, site: LiftSite | None = None,
                  rewards: RewardParams | None = None, max_steps: int = 200, step_size: float = 1.0,
-                 step_time: float = STEP_TIME_S, goal_tolerance: float = 0.5, rope_length: float = 5.0, booms: str = "all",
-                 pool_size: int = 2048, pool_seed: int = 0, render_mode: str | None = None) -> None:
+                 step_time: float = STEP_TIME_S, goal_tolerance: float = 0.5, rope_length: float = 5.0,
+                 booms: str = "all", pool_size: int = 2048, pool_seed: int = 0, render_mode: str | None = None) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise InvalidInputError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.render_mode = render_mode

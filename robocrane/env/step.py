@@ -110,8 +110,8 @@ class LiftDynamics:
         """These settings as a read-only :data:`DYNAMICS` record, shape (1,) (the step kernel's argument)."""
         r = self.rewards
         out = records(DYNAMICS, 1)
-        out[0] = (self.step_size, self.step_time, self.max_steps, self.goal_tolerance, r.p1, r.p2, r.p3, r.p4, r.p5, r.p6, r.p7,
-                  r.cr2 == "cosine")
+        out[0] = (self.step_size, self.step_time, self.max_steps, self.goal_tolerance, r.p1, r.p2, r.p3, r.p4, r.p5,
+                  r.p6, r.p7, r.cr2 == "cosine")
         out.flags.writeable = False
         return out
 

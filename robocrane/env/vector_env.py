@@ -67,8 +67,8 @@ class CraneLiftVectorEnv(VectorEnv):
 
     def __init__(self, num_envs: int, case: int = 1, crane: Any = None, site: LiftSite | None = None,
                  rewards: RewardParams | None = None, max_steps: int = 200, step_size: float = 1.0,
-                 step_time: float = STEP_TIME_S, goal_tolerance: float = 0.5, rope_length: float = 5.0, booms: str = "all",
-                 pool_size: int = 2048, pool_seed: int = 0) -> None:
+                 step_time: float = STEP_TIME_S, goal_tolerance: float = 0.5, rope_length: float = 5.0,
+                 booms: str = "all", pool_size: int = 2048, pool_seed: int = 0) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise InvalidInputError(f"num_envs must be a positive integer, got {num_envs!r}")
         self.num_envs = int(num_envs)

@@ -64,7 +64,7 @@ def save_checkpoint(
     Args:
         path: Target file (``.pt``); parent folders are created.
         policy: The policy to save.
-        env: Environment identity, e.g. ``{"id": "robocrane/CraneLift-v1", "version": "1"}``.
+        env: Environment identity, e.g. ``{"id": "robocrane/CraneLift-v2", "version": "2"}``.
         meta: Plain-data provenance (str, int, float, bool, lists, dicts).
         trainer: A :meth:`PPOTrainer.state_dict` to resume from, or ``None`` for a policy only.
 

@@ -41,10 +41,11 @@ def _make_vec(case: int, num_envs: int, seed: int) -> VectorEnv:
 
 
 def env_identity() -> dict[str, Any]:
-    """The environment id and version stored in checkpoints: ``robocrane/CraneLift-v1`` -> version "0".
+    """The environment id and version stored in checkpoints: ``robocrane/CraneLift-v2`` -> version "2".
 
     The env layer bumps the id's version whenever its behaviour changes (docs/STYLE: bump
-    ``CraneLift-v1``), so a policy trained on another version is refused rather than silently misused.
+    ``CraneLift-v2``), so a policy trained on another version is refused, with the command that retrains it,
+    rather than silently misused.
     """
     import robocrane.env as env_module
 

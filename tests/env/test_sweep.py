@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from robocrane.env import builtin_site
-from robocrane.env.step import LiftBatch, LiftDynamics, pack
 from robocrane.env.scenarios import ScenarioSet
+from robocrane.env.step import LiftBatch, LiftDynamics, pack
 from robocrane.env.sweep import (
     COLLISION,
     FREE,
@@ -83,7 +83,8 @@ def test_hook_and_radius_match_the_crane_fk() -> None:
         for q in _random_q(rng, 20):
             tip = CRANE.position(q)
             c, s = math.cos(setup["heading"]), math.sin(setup["heading"])
-            expected = (setup["slew_axis"][0] + c * tip[0] - s * tip[1], setup["slew_axis"][1] + s * tip[0] + c * tip[1],
+            axis = setup["slew_axis"]
+            expected = (axis[0] + c * tip[0] - s * tip[1], axis[1] + s * tip[0] + c * tip[1],
                         tip[2] - world.rope_length)
             np.testing.assert_allclose(hook_of(K, world.params, setup, q), expected, atol=1e-9)
             assert tip_radius(K, q) == pytest.approx(math.hypot(tip[0], tip[1]), abs=1e-9)

@@ -90,8 +90,26 @@ def test_inconsistent_weights(tmp_path, saved):
         load_checkpoint(tmp_path / "bad.pt")
 
 
+def test_a_v1_checkpoint_is_refused_with_the_command_that_retrains_it(tmp_path, policy):
+    # issue 15: CraneLift-v2 made each step a motion; a policy trained on v1 poses is refused, and the message
+    # gives the command that retrains it on the installed environment
+    from robocrane.rl.runs import env_identity
+
+    assert env_identity() == {"id": "robocrane/CraneLift-v2", "version": "2"}
+    path = save_checkpoint(tmp_path / "v1.pt", policy, {"id": "robocrane/CraneLift-v1", "version": "1"},
+                           meta={"case": 3, "seed": 1, "preset": "default", "global_step": 500_000})
+    with pytest.raises(ModelFileError, match=r"trained on environment id 'robocrane/CraneLift-v1', this robocrane has "
+                                             r"'robocrane/CraneLift-v2'; retrain it with `robocrane train --case 3 "
+                                             r"--steps 500000 --preset default --seed 1 -o runs/case3`"):
+        load_checkpoint(path, expected_env=env_identity())
+    bare = save_checkpoint(tmp_path / "bare.pt", policy, {"id": "robocrane/CraneLift-v1", "version": "1"}, meta={})
+    with pytest.raises(ModelFileError, match=r"retrain it with `robocrane train -o runs/retrained`"):
+        load_checkpoint(bare, expected_env=env_identity())
+
+
 def test_mismatched_environment_and_sizes(saved):
-    with pytest.raises(ModelFileError, match="trained on environment version '1', this robocrane has '2'"):
+    with pytest.raises(ModelFileError, match="trained on environment version '1', this robocrane has '2'; retrain it "
+                                             "with `robocrane train --case 2 --seed 7 -o runs/case2`"):
         load_checkpoint(saved, expected_env={**ENV, "version": "2"})
     with pytest.raises(ModelFileError, match="takes observations of length 14, the environment has 12"):
         load_checkpoint(saved, obs_dim=12)
