@@ -211,18 +211,25 @@ def evaluate_command(case: int | None, all_cases: bool, checkpoint: Path | None,
               help="Policy file. Default: the shipped policy of the case.")
 @click.option("-o", "--out", "image", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="Draw the lift (top and side view) to this image (.png, .svg or .pdf).")
+@click.option("--trajectory", "trajectory_csv", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              metavar="CSV", help="Write the lift timed within the joint speeds and accelerations (columns t, "
+                                  "q1..q7, qd1..qd7; SI units) to this file.")
 @json_option
-def lift_command(case: int, seed: int, checkpoint: Path | None, image: Path | None, as_json: bool) -> None:
+def lift_command(case: int, seed: int, checkpoint: Path | None, image: Path | None, trajectory_csv: Path | None,
+                 as_json: bool) -> None:
     """Run the policy on one scenario and print the hook path and joint configurations step by step.
 
     The pick-up position is given by the scenario (no detection). Each row is one step of the
     environment (4 s): the hook position after the policy's move and the joint configuration the
     crane moved to, along a joint-space line checked for collisions all along, each joint within
-    its velocity limit (docs/env.md, "One step").
+    its velocity limit (docs/env.md, "One step"). --trajectory and --json also time the lift
+    rest to rest within the joint speeds and accelerations (robocrane.motion, needs the motion
+    extra) and report its duration, the load's largest swing and the load chart's largest
+    utilization.
 
     \b
-    Example:   robocrane lift --case 2 --seed 3 -o lift.png
-    In Python: robocrane.rl.lift.run_lift(policy, case=2, seed=3)
+    Example:   robocrane lift --case 2 --seed 3 -o lift.png --trajectory traj.csv
+    In Python: robocrane.rl.lift.run_lift(policy, case=2, seed=3, timed=True)
     """
     _require_torch("lift")
     from robocrane.rl.checkpoint import load_policy
@@ -233,7 +240,11 @@ def lift_command(case: int, seed: int, checkpoint: Path | None, image: Path | No
     policy = shipped_policy(case) if checkpoint is None else load_policy(checkpoint, expected_env=env_identity())
     if checkpoint is not None:
         _warn_case_mismatch(policy, checkpoint, (case,))
-    trajectory = run_lift(policy, case, seed, image)
+    trajectory = run_lift(policy, case, seed, image, timed=as_json or trajectory_csv is not None)
+    if trajectory_csv is not None and trajectory.timing is not None:
+        from robocrane.commands.motion import write_trajectory_csv
+
+        write_trajectory_csv(trajectory_csv, trajectory.timing)  # type: ignore[arg-type]
     if as_json:
         print_json(trajectory.to_dict())
         return
@@ -245,6 +256,10 @@ def lift_command(case: int, seed: int, checkpoint: Path | None, image: Path | No
         table.add_row(str(i), *cells)
     outcome = "reached the target" if trajectory.success else f"failed: {trajectory.outcome}"
     note = f"; drawing: {image}" if image is not None else ""
+    if trajectory.timing is not None:
+        timing = trajectory.timing
+        note += (f"; timed: {timing.duration_s:.1f} s, swing up to {timing.max_swing_deg:.1f} deg, utilization up to "
+                 f"{timing.max_utilization:.2f}; trajectory: {trajectory_csv}")
     print_table(table, f"Case {case}, scenario seed {seed}: {len(trajectory.steps)} steps, {outcome}{note}")
 
 

@@ -15,7 +15,7 @@ import numpy as np
 
 from robocrane.rl.networks import Policy
 
-__all__ = ["LiftTrajectory", "run_lift"]
+__all__ = ["LiftTiming", "LiftTrajectory", "run_lift", "time_lift"]
 
 
 @dataclass
@@ -37,9 +37,20 @@ class LiftTrajectory:
     success: bool = False
     outcome: str = "running"
     """"success", "collision", "working_space" or "timeout"."""
+    timing: LiftTiming | None = None
+    """The timed joint trajectory of the lift (:func:`time_lift`), when asked for."""
+
+    def path_q(self) -> np.ndarray:
+        """The crane's configurations: the start, then one per step where the crane moved, ``(n, 7)`` [rad, m]."""
+        rows = [self.q_start] + [step["q"] for step in self.steps]
+        q = np.asarray(rows, dtype=np.float64)
+        keep = np.concatenate([[True], np.any(q[1:] != q[:-1], axis=1)])  # a refused last step repeats its row
+        out: np.ndarray = q[keep]
+        return out
 
     def to_dict(self) -> dict[str, Any]:
-        """Plain data for ``--json`` (the full trajectory of configurations)."""
+        """Plain data for ``--json`` (the full trajectory of configurations; the timed one when there is one)."""
+        timed = {} if self.timing is None else self.timing.to_dict()
         return {
             "case": self.case,
             "seed": self.seed,
@@ -50,10 +61,58 @@ class LiftTrajectory:
             "success": self.success,
             "outcome": self.outcome,
             "steps": self.steps,
+            **timed,
         }
 
 
-def run_lift(policy: Policy, case: int, seed: int, image: str | os.PathLike[str] | None = None) -> LiftTrajectory:
+@dataclass
+class LiftTiming:
+    """A lift's configurations timed within the crane's joint speeds and accelerations, and what the load does."""
+
+    t: np.ndarray
+    """Sample times ``(n,)`` [s] from 0."""
+    q: np.ndarray
+    """Configurations ``(n, 7)`` [rad, m]."""
+    qd: np.ndarray
+    """Joint velocities ``(n, 7)`` [rad/s, m/s]."""
+    max_swing_deg: float
+    """The largest swing angle of the load from the vertical under the boom tip [deg] (:func:`robocrane.motion.swing`)."""
+    max_utilization: float
+    """The largest load / rated capacity along the trajectory (:func:`robocrane.motion.utilization`)."""
+
+    @property
+    def duration_s(self) -> float:
+        """The trajectory's duration [s]."""
+        return float(self.t[-1])
+
+    def to_dict(self) -> dict[str, Any]:
+        """``duration_s``, ``max_swing_deg``, ``max_utilization`` and ``trajectory: {t, q}`` for ``--json``."""
+        return {"duration_s": self.duration_s, "max_swing_deg": self.max_swing_deg,
+                "max_utilization": self.max_utilization, "trajectory": {"t": self.t.tolist(), "q": self.q.tolist()}}
+
+
+def time_lift(lift: LiftTrajectory, crane: Any, pendulum_m: float, mass_kg: float) -> LiftTiming:
+    """Time the lift's configurations (:func:`robocrane.motion.time_parametrize`, rest to rest), with the load's
+    swing for a pendulum of ``pendulum_m`` [m] (boom tip to the load's centre of mass) and the load chart's
+    utilization for ``mass_kg`` [kg] along it. A lift whose crane never moved is one sample at t = 0.
+
+    Raises:
+        BackendUnavailableError: Without toppra (``pip install "robocrane[motion]"``).
+    """
+    from robocrane.motion import swing, time_parametrize, utilization
+
+    path = lift.path_q()
+    if len(path) < 2:
+        load = float(np.max(utilization(crane, path, mass_kg)))
+        return LiftTiming(np.zeros(1), path, np.zeros((1, 7)), 0.0, load)
+    traj = time_parametrize(crane, path)
+    peak = float(np.degrees(swing(traj, pendulum_m).peak))
+    load = float(np.max(utilization(crane, traj.q, mass_kg)))
+    return LiftTiming(np.asarray(traj.t), np.asarray(traj.q), np.asarray(traj.qd), peak, load)
+
+
+def run_lift(policy: Policy, case: int, seed: int, image: str | os.PathLike[str] | None = None,
+             timed: bool = False) -> LiftTrajectory:
     """Run the deterministic policy on the scenario ``reset(seed=seed)`` of ``case``.
 
     Args:
@@ -61,6 +120,8 @@ def run_lift(policy: Policy, case: int, seed: int, image: str | os.PathLike[str]
         case: Case study 1-4.
         seed: Picks the scenario.
         image: If given, the episode's drawing (top and side view) is saved there.
+        timed: Also time the lift (:func:`time_lift`: the load as a pendulum from the boom tip to the
+            container's centre, the site's container mass), into ``timing``.
 
     Returns:
         The trajectory.
@@ -86,6 +147,9 @@ def run_lift(policy: Policy, case: int, seed: int, image: str | os.PathLike[str]
             break
     lift.success = bool(info["is_success"])
     lift.outcome = _outcome(info, terminated)
+    if timed:
+        world = env.world
+        lift.timing = time_lift(lift, world.crane, world.rope_length + world.half[2], world.load_mass)
     if image is not None:
         from robocrane.env.render import save_episode
 

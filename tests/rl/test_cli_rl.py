@@ -7,6 +7,7 @@ import re
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 torch = pytest.importorskip("torch")
@@ -125,16 +126,39 @@ def test_evaluate_and_lift_warn_when_the_checkpoint_is_of_another_case_issue_14(
 
 def test_lift_help_says_what_a_row_is_and_its_columns_line_up_issue_14():
     help_text = " ".join(invoke("lift", "--help").output.split())
-    assert "Each row is one step of" in help_text and "not yet a motion the crane can execute" in help_text
+    assert "Each row is one step of the environment (4 s)" in help_text and "within its velocity limit" in help_text
     table = invoke("lift", "--case", "2", "--seed", "3")
     assert table.exit_code == 0
     body = [line for line in table.stdout.splitlines()[4:] if line.strip()]
-    assert len(body) >= 12
+    assert len(body) >= 8
     # Every number of every row ends at the same column as the number above it.
     ends = [[m.end() for m in re.finditer(r"-?\d+\.\d+", line)] for line in body]
     assert all(row == ends[0] for row in ends), table.stdout
-    slews = [float(line.split()[4]) for line in body]
-    assert abs(slews[4] - slews[3]) == pytest.approx(193.6, abs=0.05)  # the jump the help names
+
+
+def test_lift_is_a_motion_within_the_joint_speeds_and_times_it_issue_15(tmp_path):
+    # issue 15: on CraneLift-v1, steps 4 to 5 of this lift slewed 193.6 deg; now no step moves a joint more
+    # than its velocity limit times the 4 s step, and --trajectory / --json time the lift within the speeds
+    import robocrane
+
+    crane = robocrane.copma510()
+    out = tmp_path / "traj.csv"
+    result = invoke("lift", "--case", "2", "--seed", "3", "--json", "--trajectory", str(out))
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.output)
+    q = np.array([data["q_start"]] + [step["q"] for step in data["steps"]])
+    assert np.all(np.abs(np.diff(q, axis=0)) <= crane.velocity_limits * 4.0)
+    assert list(data)[-4:] == ["duration_s", "max_swing_deg", "max_utilization", "trajectory"]
+    t, qt = np.array(data["trajectory"]["t"]), np.array(data["trajectory"]["q"])
+    assert t[0] == 0.0 and t[-1] == pytest.approx(data["duration_s"]) and qt.shape == (len(t), 7)
+    np.testing.assert_allclose(qt[0], q[0], atol=1e-12)
+    np.testing.assert_allclose(qt[-1], q[-1], atol=1e-12)
+    assert 0.0 < data["max_swing_deg"] < 90.0 and 0.0 < data["max_utilization"] <= 1.0
+    rows = out.read_text().splitlines()
+    assert rows[0] == "t," + ",".join(f"q{i}" for i in range(1, 8)) + "," + ",".join(f"qd{i}" for i in range(1, 8))
+    table = np.array([[float(v) for v in row.split(",")] for row in rows[1:]])
+    np.testing.assert_allclose(table[:, 0], t, rtol=0, atol=1e-12)
+    assert np.all(np.abs(table[:, 8:]) <= crane.velocity_limits * (1 + 1e-9))
 
 
 def test_train_rejects_bad_overrides():
