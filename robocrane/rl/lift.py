@@ -76,7 +76,7 @@ class LiftTiming:
     qd: np.ndarray
     """Joint velocities ``(n, 7)`` [rad/s, m/s]."""
     max_swing_deg: float
-    """The largest swing angle of the load from the vertical under the boom tip [deg] (:func:`robocrane.motion.swing`)."""
+    """The largest swing of the load from the vertical under the boom tip [deg] (:func:`robocrane.motion.swing`)."""
     max_utilization: float
     """The largest load / rated capacity along the trajectory (:func:`robocrane.motion.utilization`)."""
 
