@@ -30,7 +30,7 @@ import math
 import numpy as np
 from numba import njit
 
-from robocrane.env.world import boom_distance, tip_in_crane
+from robocrane.env.world import boom_distance, boom_gaps, tip_in_crane
 from robocrane.kinematics.closed_form import (
     ANY,
     NEAREST,
@@ -86,20 +86,21 @@ def move(k, world, setup, hx, hy, hz, q0, reach, out, work):
     it whose booms clear the load; stage-2 candidates beyond it are skipped.
 
     Returns:
-        ``(ok, boom_distance)``: ``ok`` False when the crane cannot reach the tip within its limits and
-        ``reach`` (the distance is then inf, ``out`` unspecified); the distance [m] from the counted booms
-        of ``out`` to the container, 0 when they meet it (no clear configuration found).
+        ``(ok, inner, outer)``: ``ok`` False when the crane cannot reach the tip within its limits and
+        ``reach`` (the distances are then inf, ``out`` unspecified); the distances [m] from the inner and the
+        outer boom of ``out`` to the container (:func:`~robocrane.env.world.boom_gaps`), 0 for a boom that
+        meets it (no clear configuration found).
     """
     w = world[0]
     x, y, z = tip_in_crane(setup, w.rope_length, hx, hy, hz)
     if not solve(k, x, y, z, q0, NEAREST, 0.0, ANY, SEQUENTIAL, out):
-        return False, math.inf
-    dist = boom_distance(k, world, setup, out, hx, hy, hz)
+        return False, math.inf, math.inf
+    inner, outer = boom_gaps(k, world, setup, out, hx, hy, hz)
     in_reach = within(q0, out, reach)
-    if in_reach and (dist >= w.boom_margin or not w.clear_booms):
-        return True, dist
+    if in_reach and (min(inner, outer) >= w.boom_margin or not w.clear_booms):
+        return True, inner, outer
     if not w.clear_booms:
-        return False, math.inf
+        return False, math.inf, math.inf
     t1 = out[0]
     p_r = x * math.cos(t1) + y * math.sin(t1)  # the tip's signed radius along the stage-1 slew
     p_z = z - k.l1
@@ -128,13 +129,13 @@ def move(k, world, setup, hx, hy, hz, q0, reach, out, work):
             telescope(k, ext, SEQUENTIAL, cand)
             if not within(q0, cand, reach):
                 continue
-            d = boom_distance(k, world, setup, cand, hx, hy, hz)
-            if d >= w.boom_margin:
+            c_inner, c_outer = boom_gaps(k, world, setup, cand, hx, hy, hz)
+            if min(c_inner, c_outer) >= w.boom_margin:
                 out[:] = cand
-                return True, d
+                return True, c_inner, c_outer
     if in_reach:  # the stage-1 answer stands (a collision when its booms meet the load)
-        return True, dist
-    return False, math.inf
+        return True, inner, outer
+    return False, math.inf, math.inf
 
 
 @njit(cache=True)
@@ -144,11 +145,11 @@ def moves(g, world, setups, rows, hook, q0, reach, q_out, ok_out, dist_out):
     k = unpack(g)
     work = np.empty(7 + world[0].n_grid)
     for i in range(hook.shape[0]):
-        ok, dist = move(k, world, setups[rows[i]], hook[i, 0], hook[i, 1], hook[i, 2], q0[i], reach, q_out[i],
-                        work)
+        ok, inner, outer = move(k, world, setups[rows[i]], hook[i, 0], hook[i, 1], hook[i, 2], q0[i], reach,
+                                q_out[i], work)
         if not ok:
             q_out[i] = q0[i]
-        ok_out[i], dist_out[i] = ok, dist
+        ok_out[i], dist_out[i] = ok, min(inner, outer)
 
 
 @njit(cache=True)

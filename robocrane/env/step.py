@@ -153,12 +153,14 @@ def _step_one(k, world, setup, dyn, s, action, o, reach, q_new, q_at, gaps, work
     s.steps += 1
     moved = (w.ws_lo[0] <= nx <= w.ws_hi[0] and w.ws_lo[1] <= ny <= w.ws_hi[1]
              and w.ws_lo[2] <= nz <= w.ws_hi[2])
+    inner = outer = math.inf
     if moved:
-        moved, _ = move(k, world, setup, nx, ny, nz, s.q, reach, q_new, work)
+        moved, inner, outer = move(k, world, setup, nx, ny, nz, s.q, reach, q_new, work)
     collision = False
     if moved:  # the motion q -> q_new, checked all along (robocrane.env.sweep)
         gaps[:] = s.gaps
-        event, _ = sweep(k, world, setup, s.others_lo, s.others_hi, s.q, q_new, gaps, q_at)
+        event, _ = sweep(k, world, setup, s.others_lo, s.others_hi, s.q, q_new, (nx, ny, nz, inner, outer), gaps,
+                         q_at)
         if event == OVERLOAD:  # refused: hook, crane and clearances stay as they were
             moved = False
         else:

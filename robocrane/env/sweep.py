@@ -40,8 +40,8 @@ from numba import njit
 from robocrane.env.world import boom_gaps, clearance
 from robocrane.kinematics.closed_form import unpack
 
-__all__ = ["COLLISION", "FREE", "OVERLOAD", "RESOLUTION_M", "gaps_many", "gaps_of", "hook_of", "point_speed",
-           "relative_speeds", "sweep", "tip_radius"]
+__all__ = ["COLLISION", "FREE", "OVERLOAD", "RESOLUTION_M", "gaps_many", "gaps_of", "hook_and_radius", "hook_of",
+           "point_speed", "relative_speeds", "sweep", "tip_radius"]
 
 #: Largest distance [m] any point of the booms, the hook or the load travels between two checked
 #: configurations near an obstacle: below the thinnest obstacle of the sites (case 2's wall, 0.3 m).
@@ -86,15 +86,22 @@ def tip_radius(k, q):
 
 
 @njit(cache=True)
-def hook_of(k, world, setup, q):
-    """The hook (site frame [m]) of configuration ``q``: ``rope_length`` under the boom tip of the setup's crane."""
+def hook_and_radius(k, world, setup, q):
+    """The hook (site frame [m]) of configuration ``q`` and its radius [m] (:func:`hook_of`, :func:`tip_radius`)."""
     phi = q[1] + q[2]
     ext = q[3] + q[4] + q[5] + q[6]
     radial = k.l3 * math.cos(q[1]) + ext * math.sin(phi)
     xc, yc = math.cos(q[0]) * radial, math.sin(q[0]) * radial
     z = k.l1 - k.l3 * math.sin(q[1]) + ext * math.cos(phi)
     return (setup.slew_axis[0] + setup.cos_h * xc - setup.sin_h * yc,
-            setup.slew_axis[1] + setup.sin_h * xc + setup.cos_h * yc, z - world[0].rope_length)
+            setup.slew_axis[1] + setup.sin_h * xc + setup.cos_h * yc, z - world[0].rope_length, abs(radial))
+
+
+@njit(cache=True)
+def hook_of(k, world, setup, q):
+    """The hook (site frame [m]) of configuration ``q``: ``rope_length`` under the boom tip of the setup's crane."""
+    hx, hy, hz, _ = hook_and_radius(k, world, setup, q)
+    return hx, hy, hz
 
 
 @njit(cache=True)
@@ -106,12 +113,13 @@ def gaps_of(k, world, setup, others_lo, others_hi, q, gaps):
 
 
 @njit(cache=True)
-def sweep(k, world, setup, others_lo, others_hi, q0, q1, gaps, q_at):
+def sweep(k, world, setup, others_lo, others_hi, q0, q1, end, gaps, q_at):
     """Check the motion ``q0 -> q1`` (7,) by conservative advancement (module docstring).
 
-    ``gaps`` (3,) holds the container's clearance and the inner and outer boom distances of ``q0`` [m] (as
-    the previous step left them, :func:`gaps_of`) and receives those of the last checked configuration,
-    ``q_at`` (7,).
+    ``end`` is ``(hx, hy, hz, inner, outer)``: the hook of ``q1`` (site frame [m]) and its booms' distances
+    (:func:`~robocrane.env.world.boom_gaps`), which the step's IK has computed already. ``gaps`` (3,) holds
+    the container's clearance and the inner and outer boom distances of ``q0`` [m] (as the previous step
+    left them, :func:`gaps_of`) and receives those of the last checked configuration, ``q_at`` (7,).
 
     Returns:
         ``(outcome, checks)``: :data:`FREE` (``q_at`` is ``q1``), :data:`COLLISION` (``q_at`` is the
@@ -132,10 +140,18 @@ def sweep(k, world, setup, others_lo, others_hi, q0, q1, gaps, q_at):
             s = min(1.0, s + max(ds, RESOLUTION_M / speed))
         else:
             s = 1.0
-        for j in range(7):
-            q_at[j] = q1[j] if s >= 1.0 else q0[j] + s * (q1[j] - q0[j])
-        gaps_of(k, world, setup, others_lo, others_hi, q_at, gaps)
-        margin = w.max_radius - tip_radius(k, q_at)
+        if s >= 1.0:
+            q_at[:] = q1
+            hx, hy, hz = end[0], end[1], end[2]
+            gaps[1], gaps[2] = end[3], end[4]
+            radius = math.hypot(hx - setup.slew_axis[0], hy - setup.slew_axis[1])
+        else:
+            for j in range(7):
+                q_at[j] = q0[j] + s * (q1[j] - q0[j])
+            hx, hy, hz, radius = hook_and_radius(k, world, setup, q_at)
+            gaps[1], gaps[2] = boom_gaps(k, world, setup, q_at, hx, hy, hz)
+        gaps[0] = clearance(world, setup, others_lo, others_hi, hx, hy, hz)
+        margin = w.max_radius - radius
         checks += 1
         if gaps[0] <= 0.0 or gaps[1] <= 0.0 or gaps[2] <= 0.0:
             return COLLISION, checks

@@ -121,7 +121,7 @@ def test_batched_loop_equals_the_scalar_kernel_compiled_and_not(world: LiftWorld
             out = np.empty(7)
             got = kernel(geometry, records(world.params), records(world.setups)[0], *hooks[i], q0[i], NO_BOUND, out,
                          work)
-            assert got == (ok[i], dist[i])
+            assert (got[0], min(got[1], got[2])) == (ok[i], dist[i])
             if ok[i]:
                 np.testing.assert_array_equal(out, q[i])
 

@@ -24,7 +24,7 @@ from robocrane.env.sweep import (
     sweep,
     tip_radius,
 )
-from robocrane.env.world import LiftWorld, boom_distance, clearance, records, setup_dtype
+from robocrane.env.world import LiftWorld, boom_distance, boom_gaps, clearance, records, setup_dtype
 from robocrane.kinematics.closed_form import unpack
 from robocrane.kinematics.crane import copma510
 
@@ -90,6 +90,12 @@ def test_hook_and_radius_match_the_crane_fk() -> None:
             assert tip_radius(K, q) == pytest.approx(math.hypot(tip[0], tip[1]), abs=1e-9)
 
 
+def _end(world: LiftWorld, setup: np.ndarray, q1: np.ndarray) -> tuple[float, ...]:
+    """The ``end`` argument of :func:`sweep`: the hook of ``q1`` and its booms' distances."""
+    h = hook_of(K, world.params, setup, q1)
+    return (*h, *boom_gaps(K, world.params, setup, q1, *h))
+
+
 def _far_others() -> tuple[np.ndarray, np.ndarray]:
     lo = np.full((2, 3), -1000.0)
     return lo, lo + 1.0
@@ -129,7 +135,7 @@ def test_sweep_finds_every_contact_dense_sampling_finds() -> None:
         q1 = np.clip(q0 + reach * rng.uniform(-1, 1, 7), CRANE.limits.lower, CRANE.limits.upper)
         gaps = np.empty(3)
         gaps_of(K, world.params, setup, lo, hi, q0, gaps)
-        event, checks = sweep(K, world.params, setup, lo, hi, q0, q1, gaps, q_at)
+        event, checks = sweep(K, world.params, setup, lo, hi, q0, q1, _end(world, setup, q1), gaps, q_at)
         outcomes[event] += 1
         contact, margin, s = _dense(world, setup, lo, hi, q0, q1)
         speed = point_speed(K, q0, q1)
@@ -190,7 +196,7 @@ def test_thin_wall_between_two_poses_is_a_collision() -> None:
     gaps0 = np.empty(3)
     gaps_of(K, world.params, setup, lo, hi, q0, gaps0)
     q_at, gaps = np.empty(7), gaps0.copy()
-    event, checks = sweep(K, world.params, setup, lo, hi, q0, q1, gaps, q_at)
+    event, checks = sweep(K, world.params, setup, lo, hi, q0, q1, _end(world, setup, q1), gaps, q_at)
     assert event == COLLISION and gaps[0] == 0.0
     h = hook_of(K, world.params, setup, q_at)
     assert clearance(world.params, setup, lo, hi, *h) == 0.0
@@ -198,7 +204,7 @@ def test_thin_wall_between_two_poses_is_a_collision() -> None:
     # 30 m up takes a tenth of the checks that sampling every RESOLUTION_M of travel would
     world.setups["box_lo"][:, -1, 2] += 30.0
     world.setups["box_hi"][:, -1, 2] += 30.0
-    free_event, free_checks = sweep(K, world.params, setup, lo, hi, q0, q1, gaps0.copy(), q_at)
+    free_event, free_checks = sweep(K, world.params, setup, lo, hi, q0, q1, _end(world, setup, q1), gaps0.copy(), q_at)
     assert free_event == FREE and 10 * free_checks < point_speed(K, q0, q1) / RESOLUTION_M
 
 
