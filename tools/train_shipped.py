@@ -21,12 +21,12 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-#: What the shipped policies are trained with: steps and seed per case. On CraneLift-v0 (inner boom only)
-#: 500k steps sufficed (1M for case 4). On v1 (both booms, load-aware IK) the final held-out success of the
-#: 2M-step seed-0 runs was 1.00 / 0.89 / 0.99 / 0.98 for cases 1-4; case 2 was then trained for 1M steps
-#: (seed 0: 1.00) and case 4 with seed 1 (2M: 0.99). These two choices were made looking at the held-out
-#: set, which is why docs/benchmarks.md also reports 1,000 other held-out scenarios.
-SHIPPED_STEPS = {1: 2_000_000, 2: 1_000_000, 3: 2_000_000, 4: 2_000_000}
+#: What the shipped policies are trained with: steps and seed per case. On CraneLift-v2 (each step a motion
+#: within the joint speeds, checked all along) the shipped files are: case 1 the 501,760-step checkpoint of a
+#: 2,000,000-step run stopped for time (its learning rate decays over 2M steps), cases 2-4 the final policies of
+#: runs of 500,000 / 400,000 / 400,000 steps (`--steps`); held-out success 0.72 / 0.83 / 0.75 / 0.69, below the
+#: 0.99 rule (docs/rl.md). A 2M-step run of case 4 (seed 1) stood at 0.65-0.68 from 400k to 500k steps.
+SHIPPED_STEPS = {1: 2_000_000, 2: 500_000, 3: 400_000, 4: 400_000}
 SHIPPED_SEEDS = {1: 0, 2: 0, 3: 0, 4: 1}
 SHIPPED_PRESET = "default"
 

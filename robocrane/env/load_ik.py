@@ -6,21 +6,25 @@ hanging ``rope_length`` under the tip. A crane operator would lower or raise the
 the planar problem is redundant (three joints, two coordinates), and the other configurations of the
 same tip can keep both booms clear of the load.
 
-So each move (:func:`move`) is solved in two stages:
+So each move (:func:`move`) is solved in two stages, within one step's reach (each joint's largest change,
+its velocity limit times the step time):
 
 1. the crane's "nearest" closed form from the current configuration (``closed_form.solve`` with policy
    NEAREST, sequential telescoping);
-2. only when that configuration's booms meet the carried container (their exact distance to it,
-   :func:`~robocrane.env.world.boom_distance`, is 0) and the world clears booms: the luff angles of the
-   world's grid (:data:`~robocrane.env.world.LUFF_GRID_STEP_DEG` over the luff range, both ends included)
-   in order of their distance to the current luff (ties: the lower angle first), first all on the same
-   side of the slew axis with the stage-1 slew, then all over the top (the slew ``t1 + pi`` nearest the
-   current slew, when the slew window has it); each is checked by ``closed_form.feasible``, completed by
-   ``closed_form.complete`` and ``telescope`` (sequential), and the first whose booms clear the load
-   (exact distance > 0) is taken. When none does, the stage-1 answer stands and the step is a collision.
+2. only when that configuration's booms come within ``world.boom_margin`` of the carried container (their
+   exact distances to it, :func:`~robocrane.env.world.boom_gaps`) or it lies beyond the reach (a slew flip,
+   say), and the world clears booms: the luff angles of the world's grid
+   (:data:`~robocrane.env.world.LUFF_GRID_STEP_DEG` over the luff range, both ends included) in order of
+   their distance to the current luff (ties: the lower angle first), first all on the same side of the
+   slew axis with the stage-1 slew, then all over the top (the slew ``t1 + pi`` nearest the current slew,
+   when the slew window has it); each is checked by ``closed_form.feasible``, completed by
+   ``closed_form.complete`` and ``telescope`` (sequential), and the first within the reach whose booms are
+   at least the margin from the load is taken. When none is, the stage-1 answer stands if it lies within
+   the reach (a collision if its booms meet the load), and the move fails if it does not.
 
-Both stages return the booms' distance to the load for the configuration they chose: the environment's
-lidar and collision test use it, so the booms are measured once per step.
+Both stages return the booms' distances to the load for the configuration they chose: the environment's
+swept check, lidar and collision test use them, so the booms of the end pose are measured once per step.
+:func:`roomiest` (the scenarios' start pose) takes the candidate whose booms are farthest from the load.
 """
 
 from __future__ import annotations
