@@ -2,7 +2,8 @@
 
 Needs the env and rl extras (`pip install "robocrane[env,rl]"`). Prints how each episode ended, its length,
 the hook's closest approach of an obstacle (the lidar's clearance, the crane's own booms included) and the
-largest joint step the crane made, and draws the scripted episode to lift_episode.png.
+largest joint step the crane made (each step is a motion of 4 s: at most 48 deg of slew, 24 of luff, 40 of
+fold), and draws the scripted episode to lift_episode.png.
 
     python examples/lift_episode.py
 """
