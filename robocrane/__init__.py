@@ -3,9 +3,12 @@
 The public API, re-exported here (``import robocrane`` loads numpy and nothing heavier):
 
 - the Craig-DH core: :class:`DHLink`, :class:`DHChain`, :class:`JointLimits`, :func:`craig_from_standard`;
-- the crane: :func:`copma510`, :class:`Crane` (closed-form FK, ``ik``/``ik_batch``/``ik_all``, ``reachable``);
+- the crane: :func:`copma510`, :class:`Crane` (closed-form FK, ``ik``/``ik_batch``/``ik_all``, ``reachable``,
+  ``velocity_limits``, ``acceleration_limits``) and its :class:`LoadChart` (``crane.load_chart``);
 - IK results: :class:`IKResult`, :class:`IKBatchResult`, :class:`IKBranch`;
 - localization: :class:`Camera`, :class:`BasePose`, :class:`Site`, :func:`plan_pick`;
+- timed motion (:mod:`robocrane.motion`; toppra, ``pip install "robocrane[motion]"``): :func:`time_parametrize`
+  -> :class:`Trajectory`, :func:`swing` -> :class:`Swing`;
 - the error hierarchy rooted at :class:`RobocraneError`.
 
 The optional layers are subpackages: ``robocrane.env`` (``pip install "robocrane[env]"``) and
@@ -31,8 +34,10 @@ from robocrane.errors import (
     UnknownBackendError,
 )
 from robocrane.kinematics import Crane, copma510
+from robocrane.kinematics.load_chart import LoadChart
 from robocrane.kinematics.result import IKBatchResult, IKBranch, IKResult
 from robocrane.localization import BasePose, Camera, PickPlan, Site, bbox_center, plan_pick
+from robocrane.motion import Swing, Trajectory, swing, time_parametrize
 
 __version__ = "0.1.0"
 
@@ -50,15 +55,20 @@ __all__ = [
     "InvalidInputError",
     "JointLimitError",
     "JointLimits",
+    "LoadChart",
     "ModelFileError",
     "PickPlan",
     "RobocraneError",
     "Site",
     "StandardDHRow",
+    "Swing",
+    "Trajectory",
     "UnknownBackendError",
     "__version__",
     "bbox_center",
     "copma510",
     "craig_from_standard",
     "plan_pick",
+    "swing",
+    "time_parametrize",
 ]

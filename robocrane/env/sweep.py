@@ -1,0 +1,171 @@
+"""The swept check of one step's motion: conservative advancement along the joint-space line between two poses.
+
+A step moves the crane from ``q0`` to ``q1`` along the straight line of joint space,
+``q(s) = q0 + s (q1 - q0)`` for ``s`` in [0, 1] (every joint starts and stops together; the line stays
+inside the joint limits and the outer-boom window, which are boxes and half-planes of joint space). The
+check walks that line and evaluates, at each checked configuration, what the pose check of the step
+evaluates: the container's clearance to the ground, the setup's static boxes and the other containers
+(:func:`robocrane.env.world.clearance`), the counted booms' distance to the container
+(:func:`robocrane.env.world.boom_distance`), and the margin of the hook's radius to the load chart's radius
+for the load's mass (``world.max_radius``, DR6).
+
+**How far anything moves.** Along the line, per unit of ``s``, no point of the booms, the hook or the load
+moves faster than :func:`point_speed`, ``v = (|dq1| + |dq2|) (l3 + D) + |dq3| D + |dD|`` [m] (``D`` the larger
+total extension of the two ends, ``dD`` its change): the slew turns every point about the slew axis at a
+radius of at most ``l3 + D``, the luff every point about the pivot at most ``l3 + D`` away, the fold the
+outer boom's points about the knuckle at most ``D`` away, and the telescopes push the tip by ``dD``; the
+container hangs from the hook without turning (the load rotator holds its yaw), so each of its points
+moves as the tip does. So the container's clearance and the radius margin change by at most ``v ds``.
+The booms' distances to the container are measured from the hook, which moves too: relative to it a
+point of the outer boom (``u D`` from the tip, along the boom) moves at most ``|dD| + D (|dq1| + |dq2| +
+|dq3|)`` (the boom turns about the tip), a point of the inner boom at most ``v + l3 (|dq1| + |dq2|)``
+(:func:`relative_speeds`).
+
+**Conservative advancement.** From a checked configuration with container clearance ``c``, inner and outer
+boom distances ``b_i``, ``b_o`` and radius margin ``m``, the next is ``ds = max(min(c / v, b_i / v_i, b_o / v_o,
+m / v), RESOLUTION_M / v)`` further: a motion shorter than the clearance cannot collide, so open space is
+crossed in one or two checks and the checks crowd only near an obstacle, where consecutive checked
+configurations are at most :data:`RESOLUTION_M` apart for every point. The end pose (``s = 1``) is always
+checked. The first event along the line decides: a clearance or a boom distance of 0 is a collision at
+that configuration (the crane stops there), a negative radius margin is a move the crane cannot make (the
+load-moment limiter refuses it: DR6).
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from robocrane.env.world import boom_gaps, clearance
+from robocrane.kinematics.closed_form import unpack
+
+__all__ = ["COLLISION", "FREE", "OVERLOAD", "RESOLUTION_M", "gaps_many", "gaps_of", "hook_and_radius", "hook_of",
+           "point_speed", "relative_speeds", "sweep", "tip_radius"]
+
+#: Largest distance [m] any point of the booms, the hook or the load travels between two checked
+#: configurations near an obstacle: below the thinnest obstacle of the sites (case 2's wall, 0.3 m).
+RESOLUTION_M = 0.1
+
+#: Outcomes of :func:`sweep`.
+FREE, COLLISION, OVERLOAD = 0, 1, 2
+
+
+@njit(cache=True)
+def point_speed(k, q0, q1):
+    """Bound [m per unit of ``s``] on the speed of every point of the booms, hook and load along ``q0 -> q1``.
+
+    ``k`` is the crane's geometry (``closed_form.unpack(crane.geometry)``).
+    """
+    d0 = q0[3] + q0[4] + q0[5] + q0[6]
+    d1 = q1[3] + q1[4] + q1[5] + q1[6]
+    ext = max(d0, d1)
+    return (abs(q1[0] - q0[0]) + abs(q1[1] - q0[1])) * (k.l3 + ext) + abs(q1[2] - q0[2]) * ext + abs(d1 - d0)
+
+
+@njit(cache=True)
+def relative_speeds(k, q0, q1):
+    """Bounds [m per unit of ``s``] on the speed, relative to the hook, of the inner and of the outer boom's points.
+
+    Returns:
+        ``(inner, outer)``: ``point_speed + l3 (|dq1| + |dq2|)`` and ``|dD| + D (|dq1| + |dq2| + |dq3|)``.
+    """
+    d0 = q0[3] + q0[4] + q0[5] + q0[6]
+    d1 = q1[3] + q1[4] + q1[5] + q1[6]
+    turn = abs(q1[0] - q0[0]) + abs(q1[1] - q0[1])
+    return (point_speed(k, q0, q1) + k.l3 * turn,
+            abs(d1 - d0) + max(d0, d1) * (turn + abs(q1[2] - q0[2])))
+
+
+@njit(cache=True)
+def tip_radius(k, q):
+    """The boom tip's (and the hook's) horizontal distance [m] from the slew axis for configuration ``q``."""
+    phi = q[1] + q[2]
+    ext = q[3] + q[4] + q[5] + q[6]
+    return abs(k.l3 * math.cos(q[1]) + ext * math.sin(phi))
+
+
+@njit(cache=True)
+def hook_and_radius(k, world, setup, q):
+    """The hook (site frame [m]) of configuration ``q`` and its radius [m] (:func:`hook_of`, :func:`tip_radius`)."""
+    phi = q[1] + q[2]
+    ext = q[3] + q[4] + q[5] + q[6]
+    radial = k.l3 * math.cos(q[1]) + ext * math.sin(phi)
+    xc, yc = math.cos(q[0]) * radial, math.sin(q[0]) * radial
+    z = k.l1 - k.l3 * math.sin(q[1]) + ext * math.cos(phi)
+    return (setup.slew_axis[0] + setup.cos_h * xc - setup.sin_h * yc,
+            setup.slew_axis[1] + setup.sin_h * xc + setup.cos_h * yc, z - world[0].rope_length, abs(radial))
+
+
+@njit(cache=True)
+def hook_of(k, world, setup, q):
+    """The hook (site frame [m]) of configuration ``q``: ``rope_length`` under the boom tip of the setup's crane."""
+    hx, hy, hz, _ = hook_and_radius(k, world, setup, q)
+    return hx, hy, hz
+
+
+@njit(cache=True)
+def gaps_of(k, world, setup, others_lo, others_hi, q, gaps):
+    """The container's clearance and the inner and outer boom distances of configuration ``q`` into ``gaps`` (3,)."""
+    hx, hy, hz = hook_of(k, world, setup, q)
+    gaps[0] = clearance(world, setup, others_lo, others_hi, hx, hy, hz)
+    gaps[1], gaps[2] = boom_gaps(k, world, setup, q, hx, hy, hz)
+
+
+@njit(cache=True)
+def sweep(k, world, setup, others_lo, others_hi, q0, q1, end, gaps, q_at):
+    """Check the motion ``q0 -> q1`` (7,) by conservative advancement (module docstring).
+
+    ``end`` is ``(hx, hy, hz, inner, outer)``: the hook of ``q1`` (site frame [m]) and its booms' distances
+    (:func:`~robocrane.env.world.boom_gaps`), which the step's IK has computed already. ``gaps`` (3,) holds
+    the container's clearance and the inner and outer boom distances of ``q0`` [m] (as the previous step
+    left them, :func:`gaps_of`) and receives those of the last checked configuration, ``q_at`` (7,).
+
+    Returns:
+        ``(outcome, checks)``: :data:`FREE` (``q_at`` is ``q1``), :data:`COLLISION` (``q_at`` is the
+        configuration in contact) or :data:`OVERLOAD` (``q_at`` is where the radius passed the chart's); the
+        number of configurations checked.
+    """
+    w = world[0]
+    speed = point_speed(k, q0, q1)
+    inner_speed, outer_speed = relative_speeds(k, q0, q1)
+    margin = w.max_radius - tip_radius(k, q0)
+    s = 0.0
+    checks = 0
+    while True:
+        if speed > 0.0:
+            ds = min(gaps[0] / speed, gaps[1] / inner_speed, margin / speed)
+            if outer_speed > 0.0:
+                ds = min(ds, gaps[2] / outer_speed)
+            s = min(1.0, s + max(ds, RESOLUTION_M / speed))
+        else:
+            s = 1.0
+        if s >= 1.0:
+            q_at[:] = q1
+            hx, hy, hz = end[0], end[1], end[2]
+            gaps[1], gaps[2] = end[3], end[4]
+            radius = math.hypot(hx - setup.slew_axis[0], hy - setup.slew_axis[1])
+        else:
+            for j in range(7):
+                q_at[j] = q0[j] + s * (q1[j] - q0[j])
+            hx, hy, hz, radius = hook_and_radius(k, world, setup, q_at)
+            gaps[1], gaps[2] = boom_gaps(k, world, setup, q_at, hx, hy, hz)
+        gaps[0] = clearance(world, setup, others_lo, others_hi, hx, hy, hz)
+        margin = w.max_radius - radius
+        checks += 1
+        if gaps[0] <= 0.0 or gaps[1] <= 0.0 or gaps[2] <= 0.0:
+            return COLLISION, checks
+        if margin < 0.0:
+            return OVERLOAD, checks
+        if s >= 1.0:
+            return FREE, checks
+
+
+@njit(cache=True)
+def gaps_many(g, world, setups, rows, q, others_lo, others_hi, out):
+    """:func:`gaps_of` of rows ``i``: setup rows ``rows (N,)``, configurations ``(N, 7)``, the other containers
+    ``(N, 2, 3)``, into ``out (N, 3)``."""
+    k = unpack(g)
+    for i in range(q.shape[0]):
+        gaps_of(k, world, setups[rows[i]], others_lo[i], others_hi[i], q[i], out[i])
+    return out
