@@ -348,7 +348,14 @@ def _interrupt(args: list[str], cwd: Path, ready: Any, target: str = "-", pause:
     deadline = time.monotonic() + ready_within_s
     while not ready(marker):
         assert process.poll() is None, process.communicate()[0]
-        assert time.monotonic() < deadline, "the command never reached the phase"
+        if time.monotonic() >= deadline:  # stop it as a user would (a sweep then stops its Ray instance), then fail
+            process.send_signal(signal.SIGINT)
+            try:
+                process.communicate(timeout=60)
+            except subprocess.TimeoutExpired:
+                process.kill()
+                process.communicate()
+            raise AssertionError("the command never reached the phase")
         time.sleep(0.01)
     time.sleep(settle_s)
     process.send_signal(signal.SIGINT)
