@@ -1,0 +1,193 @@
+"""Renders of a zone camera's view with pyrender (headless OpenGL through Mesa's EGL), with exact boxes.
+
+:func:`render` draws a :class:`~robocrane.vision.scene.Scene` as the setup's camera sees it: the
+containers (corrugated, coloured, rusty), the building, the crane's carrier, material stacks, the
+ground and the sky, under a randomized sun (:mod:`robocrane.vision.randomization`). The rendering
+camera is the site camera with a small random jitter; the same jittered :class:`~robocrane.localization.Camera`
+(equation 7) gives the boxes, so the boxes are exact for the picture. pyrender's camera takes the
+intrinsics fx, fy, cx, cy with pixel (u, v) covering ``[0, width] x [0, height]``, the convention of
+docs/localization.md; ``tests/vision/test_render.py`` checks the drawn silhouettes against the boxes.
+
+Headless rendering needs ``PYOPENGL_PLATFORM=egl`` before OpenGL loads: this module sets it when it is
+unset (``osmesa`` works too where Debian's libosmesa6 and a PyOpenGL that knows it are installed).
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from robocrane._checks import FloatArray
+from robocrane.errors import BackendUnavailableError, InvalidInputError
+from robocrane.localization import Camera, Site
+from robocrane.vision.randomization import Appearance, draw_appearance, jitter_camera, texture
+from robocrane.vision.scene import Scene, container_boxes
+
+__all__ = ["Render", "render"]
+
+#: The ground plane is a square of this half side around the camera [m].
+GROUND_HALF = 300.0
+
+
+@dataclass(frozen=True, eq=False)
+class Render:
+    """One rendered picture and its truth.
+
+    Attributes:
+        image: ``(height, width, 3)`` uint8 RGB.
+        boxes: Boxes ``(k, 4)`` [x1, y1, x2, y2] px of the containers in view.
+        indices: Which of the scene's containers each box is, ``(k,)``.
+        camera: The (jittered) camera that took the picture.
+        appearance: The drawn light, sky and noise.
+    """
+
+    image: np.ndarray
+    boxes: FloatArray
+    indices: np.ndarray
+    camera: Camera
+    appearance: Appearance
+
+
+def _pyrender() -> Any:
+    os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+    try:
+        import pyrender
+    except ImportError as exc:  # pragma: no cover - the extra is installed in CI
+        raise BackendUnavailableError('rendering needs pyrender: pip install "robocrane[vision]"') from exc
+    return pyrender
+
+
+_RENDERERS: dict[tuple[int, int], Any] = {}
+
+
+def _renderer(width: int, height: int) -> Any:
+    pyrender = _pyrender()
+    key = (width, height)
+    if key not in _RENDERERS:
+        try:
+            _RENDERERS[key] = pyrender.OffscreenRenderer(width, height)
+        except Exception as exc:  # EGL or OSMesa missing: one clear line
+            raise BackendUnavailableError(
+                f"cannot open a headless OpenGL context ({type(exc).__name__}: {exc}); install Debian's "
+                "libegl1 libegl-mesa0 libgl1-mesa-dri (or set PYOPENGL_PLATFORM=osmesa with libosmesa6)") from exc
+    return _RENDERERS[key]
+
+
+def _cuboid(center: FloatArray, yaw: float, size: FloatArray, repeat: tuple[float, float] = (1.0, 1.0)
+            ) -> tuple[FloatArray, FloatArray, FloatArray, np.ndarray]:
+    """Positions, normals, texture coordinates (24 each) and triangles (12) of a box turned by ``yaw`` about z."""
+    half = np.asarray(size, dtype=np.float64) / 2
+    positions, normals, uvs, faces = [], [], [], []
+    for axis in range(3):
+        u_axis, v_axis = ((1, 2) if axis == 0 else (0, 2)) if axis != 2 else (0, 1)
+        for sign in (-1.0, 1.0):
+            start = len(positions)
+            for du, dv in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
+                p = np.zeros(3)
+                p[axis], p[u_axis], p[v_axis] = sign * half[axis], du * half[u_axis], dv * half[v_axis]
+                positions.append(p)
+                n = np.zeros(3)
+                n[axis] = sign
+                normals.append(n)
+                uvs.append([(du + 1) / 2 * repeat[0], (dv + 1) / 2 * repeat[1]])
+            faces += [[start, start + 1, start + 2], [start, start + 2, start + 3]]
+    c, s = np.cos(yaw), np.sin(yaw)
+    rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    pos = np.array(positions) @ rot.T + center
+    return pos, np.array(normals) @ rot.T, np.array(uvs), np.array(faces, dtype=np.uint32)
+
+
+def _mesh(pyrender: Any, parts: list[tuple[FloatArray, FloatArray, FloatArray, np.ndarray]], image: np.ndarray,
+          rng: np.random.Generator) -> Any:
+    material = pyrender.MetallicRoughnessMaterial(
+        baseColorTexture=pyrender.Texture(source=image, source_channels="RGB"), baseColorFactor=[1.0, 1.0, 1.0, 1.0],
+        metallicFactor=0.0, roughnessFactor=float(rng.uniform(0.5, 1.0)), doubleSided=True)
+    primitives = [pyrender.Primitive(positions=p, normals=n, texcoord_0=uv, indices=f, material=material)
+                  for p, n, uv, f in parts]
+    return pyrender.Mesh(primitives)
+
+
+def _opengl_pose(camera: Camera) -> FloatArray:
+    """Camera-to-world in OpenGL's convention (y up, looking along -z) from the vision convention (y down, +z)."""
+    pose: FloatArray = camera.camera2world() @ np.diag([1.0, -1.0, -1.0, 1.0])
+    return pose
+
+
+def render(site: Site, setup_id: int, scene: Scene, seed: int, *, lighting: str = "train",
+           jitter: bool = True) -> Render:
+    """Draw the view of setup ``setup_id``'s camera of ``scene``, randomized by ``seed``.
+
+    Args:
+        site: A localization site (its setups carry the cameras), e.g. ``Site.from_file("examples/site.toml")``.
+        setup_id: Whose camera takes the picture.
+        scene: What stands there (:func:`robocrane.vision.sample_scene`).
+        seed: Fixes the light, colours, textures, noise and camera jitter.
+        lighting: "train" or "test": the lighting set of :data:`robocrane.vision.randomization.LIGHTING`.
+        jitter: Turn and move the camera within ``CAMERA_JITTER`` (False: the site file's camera exactly).
+
+    Returns:
+        The picture, the boxes of the containers in view and the camera that took it.
+
+    Raises:
+        InvalidInputError: For an unknown setup, a camera without an image size or with skew.
+        BackendUnavailableError: Without pyrender or a headless OpenGL.
+    """
+    if not isinstance(scene, Scene):
+        raise InvalidInputError(f"scene must be a robocrane.vision.Scene, got {scene!r}")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise InvalidInputError(f"seed must be a whole number >= 0, got {seed!r}")
+    base_camera = site.setup(setup_id).camera
+    if base_camera.image_size is None:
+        raise InvalidInputError(f"the camera of setup {setup_id} has no image size (width, height): it cannot render")
+    if base_camera.K[0, 1] != 0.0:
+        raise InvalidInputError(f"the camera of setup {setup_id} has skew {base_camera.K[0, 1]}; the renderer "
+                                "needs skew 0")
+    rng = np.random.default_rng(int(seed))
+    appearance = draw_appearance(rng, lighting)
+    camera = jitter_camera(base_camera, rng) if jitter else base_camera
+    width, height = camera.image_size or (0, 0)
+    pyrender = _pyrender()
+    view = pyrender.Scene(bg_color=[0.0, 0.0, 0.0, 0.0], ambient_light=[appearance.ambient] * 3)
+    ground_z = site.setup(setup_id).zone.z
+    centre = np.array([camera.position[0], camera.position[1], ground_z - GROUND_HALF / 1e6])
+    ground = _cuboid(centre - [0.0, 0.0, 0.05], 0.0, np.array([2 * GROUND_HALF, 2 * GROUND_HALF, 0.1]), (60.0, 60.0))
+    view.add(_mesh(pyrender, [ground], texture(rng, "ground"), rng))
+    for c, yaw in zip(scene.centers, scene.yaws, strict=True):
+        view.add(_mesh(pyrender, [_cuboid(c, float(yaw), scene.size)], texture(rng, "container"), rng))
+    for lo, hi, kind in zip(scene.box_lo, scene.box_hi, scene.box_kinds, strict=True):
+        tex_kind = kind if kind in ("building", "stack", "carrier") else "stack"
+        repeat = (max(1.0, (hi[0] - lo[0]) / 6.0), max(1.0, (hi[2] - lo[2]) / 3.0)) if kind == "building" else (1, 1)
+        view.add(_mesh(pyrender, [_cuboid((lo + hi) / 2, 0.0, hi - lo, repeat)], texture(rng, tex_kind), rng))
+    K = camera.K
+    view.add(pyrender.IntrinsicsCamera(K[0, 0], K[1, 1], K[0, 2], K[1, 2], znear=0.5, zfar=4 * GROUND_HALF),
+             pose=_opengl_pose(camera))
+    sun = np.eye(4)
+    z_axis = -appearance.sun_direction  # the light shines along its -z
+    x_axis = np.cross([0.0, 0.0, 1.0], z_axis)
+    x_axis = x_axis / np.linalg.norm(x_axis) if np.linalg.norm(x_axis) > 1e-9 else np.array([1.0, 0.0, 0.0])
+    sun[:3, :3] = np.column_stack([x_axis, np.cross(z_axis, x_axis), z_axis])
+    view.add(pyrender.DirectionalLight(color=appearance.sun_color, intensity=appearance.sun_intensity), pose=sun)
+    color, depth = _renderer(width, height).render(view)  # no shadow pass: pyrender 0.1.45 uses np.infty there
+    image = _finish(np.asarray(color), np.asarray(depth), appearance, rng)
+    boxes, visible = container_boxes(camera, scene)
+    indices = np.flatnonzero(visible)
+    return Render(image=image, boxes=boxes[indices], indices=indices, camera=camera, appearance=appearance)
+
+
+def _finish(color: np.ndarray, depth: np.ndarray, appearance: Appearance, rng: np.random.Generator) -> np.ndarray:
+    """Sky behind the scene, gamma, blur and noise."""
+    height = color.shape[0]
+    rows = np.linspace(0.0, 1.0, height)[:, None, None]
+    sky = (1 - rows) * appearance.sky_top + rows * appearance.sky_horizon
+    image = np.where((depth <= 0)[..., None], sky * 255.0, color.astype(np.float64))
+    image = 255.0 * (image / 255.0) ** (1.0 / appearance.gamma)
+    if appearance.blur_px > 0.05:
+        from scipy.ndimage import gaussian_filter
+
+        image = gaussian_filter(image, sigma=(appearance.blur_px, appearance.blur_px, 0.0))
+    image = image + rng.normal(0.0, appearance.noise_sigma, size=image.shape)
+    out: np.ndarray = np.clip(np.rint(image), 0, 255).astype(np.uint8)
+    return out
