@@ -24,6 +24,7 @@ from robocrane.commands import kinematics as kinematics_commands
 from robocrane.commands import localization as localization_commands
 from robocrane.commands import rl as rl_commands
 from robocrane.commands import view as view_commands
+from robocrane.commands import vision as vision_commands
 from robocrane.errors import InvalidInputError, ModelFileError, RobocraneError
 
 #: Exit codes shared by every command (the table in docs/conventions.md).
@@ -93,7 +94,8 @@ def cli() -> None:
     """Kinematics, IK, localization and lifting-path planning for robotized cranes."""
 
 
-for module in (kinematics_commands, ik_commands, localization_commands, env_commands, rl_commands, view_commands):
+for module in (kinematics_commands, ik_commands, localization_commands, env_commands, rl_commands, view_commands,
+               vision_commands):
     module.register(cli)
 
 

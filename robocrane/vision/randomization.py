@@ -22,10 +22,11 @@ from robocrane.localization import Camera
 
 __all__ = ["CAMERA_JITTER", "LIGHTING", "NOISE", "Appearance", "draw_appearance", "jitter_camera", "texture"]
 
-#: Sun elevation [deg], sun intensity (pyrender's directional light) and ambient light level, per lighting set.
+#: Sun elevation [deg], sunlight and ambient light (a lit face shows ``texture * (ambient + sun * cos(incidence))``),
+#: per lighting set.
 LIGHTING = {
-    "train": {"elevation_deg": (30.0, 80.0), "intensity": (2.0, 5.0), "ambient": (0.25, 0.5)},
-    "test": {"elevation_deg": (12.0, 28.0), "intensity": (5.5, 7.0), "ambient": (0.1, 0.2)},
+    "train": {"elevation_deg": (30.0, 80.0), "sun": (0.45, 0.85), "ambient": (0.25, 0.5)},
+    "test": {"elevation_deg": (12.0, 28.0), "sun": (0.9, 1.1), "ambient": (0.1, 0.2)},
 }
 #: Camera jitter: the rendering camera turns by at most this angle [deg] and moves by at most this distance
 #: [m] per axis from the site file's camera (a pole that sways, a calibration a little off).
@@ -40,7 +41,7 @@ class Appearance:
 
     Attributes:
         sun_direction: Unit vector from the sun towards the ground (site frame).
-        sun_intensity: Directional light intensity.
+        sun: Sunlight level (a face facing the sun gets ``ambient + sun``).
         sun_color: RGB of the sunlight, each in [0.85, 1].
         ambient: Ambient light level.
         sky_top: RGB in [0, 1] of the sky at the top of the image.
@@ -51,7 +52,7 @@ class Appearance:
     """
 
     sun_direction: FloatArray
-    sun_intensity: float
+    sun: float
     sun_color: FloatArray
     ambient: float
     sky_top: FloatArray
@@ -77,7 +78,7 @@ def draw_appearance(rng: np.random.Generator, lighting: str = "train") -> Appear
     top = np.array(colorsys.hsv_to_rgb(rng.uniform(0.55, 0.63), rng.uniform(0.05, 0.6), rng.uniform(0.55, 0.95)))
     horizon = np.clip(top + rng.uniform(0.1, 0.3), 0.0, 1.0)
     return Appearance(
-        sun_direction=direction, sun_intensity=float(rng.uniform(*bounds["intensity"])),
+        sun_direction=direction, sun=float(rng.uniform(*bounds["sun"])),
         sun_color=rng.uniform(0.85, 1.0, size=3), ambient=float(rng.uniform(*bounds["ambient"])),
         sky_top=top, sky_horizon=horizon, noise_sigma=float(rng.uniform(*NOISE["sigma"])),
         blur_px=float(rng.uniform(*NOISE["blur_px"])), gamma=float(rng.uniform(*NOISE["gamma"])))

@@ -100,13 +100,20 @@ def _cuboid(center: FloatArray, yaw: float, size: FloatArray, repeat: tuple[floa
     return pos, np.array(normals) @ rot.T, np.array(uvs), np.array(faces, dtype=np.uint32)
 
 
-def _mesh(pyrender: Any, parts: list[tuple[FloatArray, FloatArray, FloatArray, np.ndarray]], image: np.ndarray,
-          rng: np.random.Generator) -> Any:
-    material = pyrender.MetallicRoughnessMaterial(
-        baseColorTexture=pyrender.Texture(source=image, source_channels="RGB"), baseColorFactor=[1.0, 1.0, 1.0, 1.0],
-        metallicFactor=0.0, roughnessFactor=float(rng.uniform(0.5, 1.0)), doubleSided=True)
-    primitives = [pyrender.Primitive(positions=p, normals=n, texcoord_0=uv, indices=f, material=material)
-                  for p, n, uv, f in parts]
+def _mesh(pyrender: Any, part: tuple[FloatArray, FloatArray, FloatArray, np.ndarray], image: np.ndarray,
+          appearance: Appearance) -> Any:
+    """One box as six flat-shaded faces sharing a texture, each lit by Lambert's law (ambient + sun * cos)."""
+    positions, normals, uvs, faces = part
+    tex = pyrender.Texture(source=image, source_channels="RGB")
+    primitives = []
+    for face in range(6):
+        rows = slice(4 * face, 4 * face + 4)
+        cosine = max(0.0, float(-normals[4 * face] @ appearance.sun_direction))
+        light = np.clip((appearance.ambient + appearance.sun * cosine) * appearance.sun_color, 0.0, 1.0)
+        material = pyrender.MetallicRoughnessMaterial(baseColorTexture=tex, baseColorFactor=[*light.tolist(), 1.0],
+                                                      metallicFactor=0.0, roughnessFactor=1.0, doubleSided=True)
+        primitives.append(pyrender.Primitive(positions=positions[rows], normals=normals[rows], texcoord_0=uvs[rows],
+                                             indices=faces[2 * face:2 * face + 2] - 4 * face, material=material))
     return pyrender.Mesh(primitives)
 
 
@@ -150,27 +157,21 @@ def render(site: Site, setup_id: int, scene: Scene, seed: int, *, lighting: str 
     camera = jitter_camera(base_camera, rng) if jitter else base_camera
     width, height = camera.image_size or (0, 0)
     pyrender = _pyrender()
-    view = pyrender.Scene(bg_color=[0.0, 0.0, 0.0, 0.0], ambient_light=[appearance.ambient] * 3)
+    view = pyrender.Scene(bg_color=[0.0, 0.0, 0.0, 0.0])
     ground_z = site.setup(setup_id).zone.z
     centre = np.array([camera.position[0], camera.position[1], ground_z - GROUND_HALF / 1e6])
     ground = _cuboid(centre - [0.0, 0.0, 0.05], 0.0, np.array([2 * GROUND_HALF, 2 * GROUND_HALF, 0.1]), (60.0, 60.0))
-    view.add(_mesh(pyrender, [ground], texture(rng, "ground"), rng))
+    view.add(_mesh(pyrender, ground, texture(rng, "ground"), appearance))
     for c, yaw in zip(scene.centers, scene.yaws, strict=True):
-        view.add(_mesh(pyrender, [_cuboid(c, float(yaw), scene.size)], texture(rng, "container"), rng))
+        view.add(_mesh(pyrender, _cuboid(c, float(yaw), scene.size), texture(rng, "container"), appearance))
     for lo, hi, kind in zip(scene.box_lo, scene.box_hi, scene.box_kinds, strict=True):
         tex_kind = kind if kind in ("building", "stack", "carrier") else "stack"
         repeat = (max(1.0, (hi[0] - lo[0]) / 6.0), max(1.0, (hi[2] - lo[2]) / 3.0)) if kind == "building" else (1, 1)
-        view.add(_mesh(pyrender, [_cuboid((lo + hi) / 2, 0.0, hi - lo, repeat)], texture(rng, tex_kind), rng))
+        view.add(_mesh(pyrender, _cuboid((lo + hi) / 2, 0.0, hi - lo, repeat), texture(rng, tex_kind), appearance))
     K = camera.K
     view.add(pyrender.IntrinsicsCamera(K[0, 0], K[1, 1], K[0, 2], K[1, 2], znear=0.5, zfar=4 * GROUND_HALF),
              pose=_opengl_pose(camera))
-    sun = np.eye(4)
-    z_axis = -appearance.sun_direction  # the light shines along its -z
-    x_axis = np.cross([0.0, 0.0, 1.0], z_axis)
-    x_axis = x_axis / np.linalg.norm(x_axis) if np.linalg.norm(x_axis) > 1e-9 else np.array([1.0, 0.0, 0.0])
-    sun[:3, :3] = np.column_stack([x_axis, np.cross(z_axis, x_axis), z_axis])
-    view.add(pyrender.DirectionalLight(color=appearance.sun_color, intensity=appearance.sun_intensity), pose=sun)
-    color, depth = _renderer(width, height).render(view)  # no shadow pass: pyrender 0.1.45 uses np.infty there
+    color, depth = _renderer(width, height).render(view, flags=pyrender.RenderFlags.FLAT)
     image = _finish(np.asarray(color), np.asarray(depth), appearance, rng)
     boxes, visible = container_boxes(camera, scene)
     indices = np.flatnonzero(visible)
@@ -178,16 +179,17 @@ def render(site: Site, setup_id: int, scene: Scene, seed: int, *, lighting: str 
 
 
 def _finish(color: np.ndarray, depth: np.ndarray, appearance: Appearance, rng: np.random.Generator) -> np.ndarray:
-    """Sky behind the scene, gamma, blur and noise."""
+    """Sky behind the scene, gamma, blur and noise (float32: the picture is 8 bits in the end)."""
     height = color.shape[0]
-    rows = np.linspace(0.0, 1.0, height)[:, None, None]
-    sky = (1 - rows) * appearance.sky_top + rows * appearance.sky_horizon
-    image = np.where((depth <= 0)[..., None], sky * 255.0, color.astype(np.float64))
-    image = 255.0 * (image / 255.0) ** (1.0 / appearance.gamma)
+    rows = np.linspace(0.0, 1.0, height, dtype=np.float32)[:, None, None]
+    sky = ((1 - rows) * appearance.sky_top.astype(np.float32) + rows * appearance.sky_horizon.astype(np.float32))
+    image = np.where((depth <= 0)[..., None], sky * np.float32(255.0), color.astype(np.float32))
+    lut = (255.0 * (np.arange(256) / 255.0) ** (1.0 / appearance.gamma)).astype(np.float32)
+    image = lut[np.clip(image, 0, 255).astype(np.uint8)]
     if appearance.blur_px > 0.05:
         from scipy.ndimage import gaussian_filter
 
         image = gaussian_filter(image, sigma=(appearance.blur_px, appearance.blur_px, 0.0))
-    image = image + rng.normal(0.0, appearance.noise_sigma, size=image.shape)
+    image += appearance.noise_sigma * rng.standard_normal(size=image.shape, dtype=np.float32)
     out: np.ndarray = np.clip(np.rint(image), 0, 255).astype(np.uint8)
     return out

@@ -18,7 +18,7 @@ import numpy as np
 
 from robocrane._checks import FloatArray, check_vector
 from robocrane.errors import InvalidInputError
-from robocrane.localization import Camera, Site
+from robocrane.localization import Camera, PickupZone, Site
 
 __all__ = ["CONTAINER_SIZE", "Scene", "container_boxes", "container_corners", "sample_scene", "structure_boxes"]
 
@@ -147,12 +147,31 @@ def _footprints_apart(c1: FloatArray, yaw1: float, c2: FloatArray, yaw2: float, 
     return False
 
 
+def _place(zone: PickupZone, half: FloatArray, n: int, rng: np.random.Generator) -> tuple[list[FloatArray],
+                                                                                     list[float]]:
+    """Up to ``n`` containers placed one after the other, each drawn up to 50 times until it is clear of the others."""
+    centers: list[FloatArray] = []
+    yaws: list[float] = []
+    for _ in range(n):
+        for _try in range(50):
+            c = np.array([rng.uniform(zone.x_min, zone.x_max), rng.uniform(zone.y_min, zone.y_max), zone.z + half[2]])
+            yaw = float(rng.uniform(0.0, math.pi))
+            if all(_footprints_apart(c, yaw, o, oy, half, CONTAINER_GAP) for o, oy in zip(centers, yaws, strict=True)):
+                centers.append(c)
+                yaws.append(yaw)
+                break
+        else:
+            break
+    return centers, yaws
+
+
 def sample_scene(site: Site, setup_id: int, rng: np.random.Generator, n_containers: int = 3,
                  n_stacks: int | None = None, size: tuple[float, float, float] = CONTAINER_SIZE) -> Scene:
     """Draw a scene of a setup's zone: ``n_containers`` containers and a few material stacks.
 
     Container centres are uniform over the pick-up zone and yaws uniform in [0, pi); a container is
-    redrawn (up to 200 times) until its footprint is ``CONTAINER_GAP`` clear of the others. Stacks
+    redrawn (up to 50 times) until its footprint is ``CONTAINER_GAP`` clear of the others, and
+    a layout with no room left is drawn again (up to 100 times). Stacks
     (timber or steel, 1-4 m long, 0.4-1.6 m high) stand on the ground around the zone, clear of the containers.
 
     Raises:
@@ -164,19 +183,13 @@ def sample_scene(site: Site, setup_id: int, rng: np.random.Generator, n_containe
     zone = setup.zone
     dims = np.array(size, dtype=np.float64)
     half = dims / 2
-    centers: list[FloatArray] = []
-    yaws: list[float] = []
-    for _ in range(n_containers):
-        for _try in range(200):
-            c = np.array([rng.uniform(zone.x_min, zone.x_max), rng.uniform(zone.y_min, zone.y_max), zone.z + half[2]])
-            yaw = float(rng.uniform(0.0, math.pi))
-            if all(_footprints_apart(c, yaw, o, oy, half, CONTAINER_GAP) for o, oy in zip(centers, yaws, strict=True)):
-                centers.append(c)
-                yaws.append(yaw)
-                break
-        else:
-            raise InvalidInputError(f"cannot place {n_containers} containers {CONTAINER_GAP} m apart in the zone of "
-                                    f"setup {setup_id}")
+    for _attempt in range(100):  # a layout that leaves no room for the next container is drawn again
+        centers, yaws = _place(zone, half, n_containers, rng)
+        if len(centers) == n_containers:
+            break
+    else:
+        raise InvalidInputError(f"cannot place {n_containers} containers {CONTAINER_GAP} m apart in the zone of "
+                                f"setup {setup_id}")
     lo, hi, kinds = structure_boxes(site, setup_id)
     lo_list, hi_list, kind_list = list(lo), list(hi), list(kinds)
     count = int(rng.integers(0, 5)) if n_stacks is None else n_stacks
