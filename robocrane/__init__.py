@@ -27,6 +27,7 @@ from robocrane.errors import (
     InvalidInputError,
     JointLimitError,
     ModelFileError,
+    NoContainerFoundError,
     RobocraneError,
     UnknownBackendError,
 )
@@ -51,6 +52,7 @@ __all__ = [
     "JointLimitError",
     "JointLimits",
     "ModelFileError",
+    "NoContainerFoundError",
     "PickPlan",
     "RobocraneError",
     "Site",

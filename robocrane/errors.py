@@ -15,6 +15,7 @@ __all__ = [
     "BackendUnavailableError",
     "IKFailedError",
     "ModelFileError",
+    "NoContainerFoundError",
 ]
 
 
@@ -54,6 +55,10 @@ class BackendUnavailableError(RobocraneError, ImportError):
 
 class ModelFileError(RobocraneError, ValueError):
     """A crane, site, camera or URDF file is missing, malformed or inconsistent."""
+
+
+class NoContainerFoundError(RobocraneError):
+    """The detector found no container in an image (``robocrane pick --image`` exits 1 with it)."""
 
 
 class IKFailedError(RobocraneError):

@@ -52,44 +52,79 @@ def _number_callback(ctx: click.Context, param: click.Parameter, value: str | No
 @click.option("--site", "site_path", required=True, type=click.Path(dir_okay=False, path_type=Path), metavar="FILE",
               help="Site file (TOML) with the setup positions, pick-up zones and cameras.")
 @click.option("--setup", "setup_id", required=True, type=int, metavar="N", help="Setup position the crane stands at.")
-@click.option("--bbox", nargs=4, required=True, metavar="X1 Y1 X2 Y2", callback=numbers_callback,
+@click.option("--bbox", nargs=4, default=None, metavar="X1 Y1 X2 Y2", callback=numbers_callback,
               help="Detection box in that setup's camera image, top-left and bottom-right corners [px].")
-@click.option("--z", "z", required=True, type=str, metavar="Z", callback=_number_callback,
-              help="Lidar height of the box centre's point, e.g. the container top [m, site frame].")
+@click.option("--z", "z", default=None, type=str, metavar="Z", callback=_number_callback,
+              help="With --bbox: lidar height of the box centre's point, e.g. the container top [m, site frame].")
+@click.option("--image", "image", type=click.Path(dir_okay=False, path_type=Path), default=None, metavar="FILE",
+              help="Instead of --bbox and --z: the setup camera's picture; the detector finds the containers and "
+                   "the nearest to the crane is picked (needs robocrane[vision]).")
+@click.option("--weights", type=click.Path(dir_okay=False, path_type=Path), default=None, metavar="FILE",
+              help="With --image: detector weights (default: the shipped ones).")
 @click.option("--clearance", default="2.0", show_default=True, type=str, metavar="M",
               callback=_number_callback,
-              help="Height of the hook's approach point above that point [m].")
+              help="Height of the hook's approach point above that point (with --image: above the container's "
+                   "top) [m].")
 @click.option("--from", "q_from", nargs=7, default=None, metavar="T1 T2 T3 D4 D5 D6 D7", callback=numbers_callback,
               help="Current configuration: the command stays close to it [deg, m]. Default: home.")
 @radians_option
 @click.option("--method", type=click.Choice(list(BACKENDS)), default="closed-form", show_default=True,
               help="IK backend.")
 @json_option
-def pick(site_path: Path, setup_id: int, bbox: tuple[float, ...], z: float, clearance: float,
-         q_from: tuple[float, ...] | None, radians: bool, method: str, as_json: bool) -> None:
-    """Detection box to joint command: localize the container, approach it from above, solve the IK.
+def pick(site_path: Path, setup_id: int, bbox: tuple[float, ...] | None, z: float | None, image: Path | None,
+         weights: Path | None, clearance: float, q_from: tuple[float, ...] | None, radians: bool, method: str,
+         as_json: bool) -> None:
+    """Detection box (or camera picture) to joint command: localize the container, approach it from above, solve
+    the IK.
 
-    The box centre's pixel ray meets the plane at the lidar height Z (equation 7), the hook's
-    approach point is CLEARANCE above it, and the IK puts the boom tip there from the setup's base
-    pose. Exit 0 with the joint command, 1 when the point is out of reach from that setup (the
-    setups that can reach it are named), 2 on bad input. --json prints SI units ([rad], [m]).
+    With --bbox: the box centre's pixel ray meets the plane at the lidar height Z (equation 7), the
+    hook's approach point is CLEARANCE above it, and the IK puts the boom tip there from the setup's
+    base pose. With --image: the detector finds the containers, each is placed on the zone's ground
+    from its box, the one nearest to the crane's slew axis is picked (the command says which and why)
+    and the hook approaches CLEARANCE above its top. Exit 0 with the joint command, 1 when the point is
+    out of reach from that setup (the setups that can reach it are named) or no container is found,
+    2 on bad input. --json prints SI units ([rad], [m]).
 
     \b
     Example:   robocrane pick --site examples/site.toml --setup 3 --bbox 600 300 700 420 --z 2.6
+               robocrane pick --site examples/vision_site.toml --setup 3 --image view.png
     In Python: robocrane.localization.plan_pick(Site.from_file(path), 3, bbox, z=2.6, q0=q)
+               robocrane.vision.pick_from_image(Site.from_file(path), 3, image)
     """
+    if image is None and (bbox is None or z is None):
+        raise click.UsageError("give --bbox and --z, or --image")
+    if image is not None and (bbox is not None or z is not None):
+        raise click.UsageError("--image finds the box and the height itself: give either --image or --bbox and --z")
     site = Site.from_file(site_path)
     q0 = None if q_from is None else q_si(site.crane, q_from, radians)
-    with compile_notice():
-        plan = plan_pick(site, setup_id, bbox, z, clearance=clearance, q0=q0, method=method)
+    extra: dict[str, object] = {}
+    if image is not None:
+        from robocrane.vision.detector import load_detector, read_image
+        from robocrane.vision.pick import pick_from_image
+
+        picture = read_image(image)
+        detector = load_detector(weights)
+        with compile_notice():
+            found = pick_from_image(site, setup_id, picture, detector, clearance=clearance, q0=q0, method=method)
+        plan = found.plan
+        extra = {"detections": [{"bbox": d.bbox, "score": d.score, "center_site": loc.center, "yaw": loc.yaw,
+                                 "radial": float(r)} for d, loc, r in zip(found.detections, found.located,
+                                                                         found.radial, strict=True)],
+                 "chosen": found.chosen, "why": found.why}
+    else:
+        assert bbox is not None and z is not None  # checked above
+        with compile_notice():
+            plan = plan_pick(site, setup_id, bbox, z, clearance=clearance, q0=q0, method=method)
     if as_json:
         print_json({"success": plan.success, "setup": plan.setup_id, "bbox": plan.bbox, "pixel": plan.pixel,
                     "point_site": plan.point_site, "approach_site": plan.approach_site,
                     "target_crane": plan.target_crane, "joint_names": list(site.crane.joint_names), "q": plan.q,
                     "tip_site": plan.tip_site, "position_error": plan.ik.position_error, "method": plan.ik.method,
                     "in_zone": plan.in_zone, "reason": plan.reason, "reachable_setups": list(plan.reachable_setups),
-                    "nearest_crane": plan.nearest_crane, "nearest_site": plan.nearest_site})
+                    "nearest_crane": plan.nearest_crane, "nearest_site": plan.nearest_site, **extra})
     else:
+        if extra:
+            click.echo(f"{found.why}.")
         _print_plan(site.crane, plan)
     if not plan.in_zone:
         click.echo(f"Note: the localized point lies outside the pick-up zone of setup {plan.setup_id}.", err=True)

@@ -27,9 +27,11 @@ def register(group: click.Group) -> None:
 @click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Data set seed.")
 @click.option("--lighting", type=click.Choice(["train", "test"]), default="train", show_default=True,
               help="Lighting set: test lighting lies outside every training range (docs/vision.md).")
+@click.option("--scale", type=click.FloatRange(0.05, 1.0), default=1.0, show_default=True,
+              help="Picture size relative to the camera's (0.5: half the width and height, 4x faster).")
 @click.option("-o", "--output", required=True, type=click.Path(file_okay=False, path_type=Path), metavar="DIR",
               help="Output folder: DIR/images/*.png and DIR/annotations.json (COCO).")
-def render_dataset_command(site_path: Path, n: int, seed: int, lighting: str, output: Path) -> None:
+def render_dataset_command(site_path: Path, n: int, seed: int, lighting: str, scale: float, output: Path) -> None:
     """Render a synthetic data set of the zone cameras' views with exact container boxes (COCO).
 
     Each image shows 0-3 containers in a setup's pick-up zone with the building, the crane's carrier and
@@ -49,7 +51,7 @@ def render_dataset_command(site_path: Path, n: int, seed: int, lighting: str, ou
         if done % step == 0 or done == n:
             click.echo(f"  {done}/{n} images", err=True)
 
-    path = render_dataset(site, n, seed, output, lighting=lighting, progress=progress)
+    path = render_dataset(site, n, seed, output, lighting=lighting, scale=scale, progress=progress)
     click.echo(f"Wrote {n} images to {output / 'images'} and {path}")
 
 

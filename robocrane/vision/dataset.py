@@ -31,12 +31,15 @@ __all__ = ["CONTAINER_COUNTS", "coco_record", "render_dataset"]
 
 #: Probability of 0, 1, 2 and 3 containers in an image.
 CONTAINER_COUNTS = (0.05, 0.15, 0.2, 0.6)
+#: ``annotations.json`` is rewritten (atomically) after every this many images: an interrupted run leaves a
+#: data set of the images done, the same as a run asked for that many.
+CHECKPOINT_EVERY = 100
 #: The one category.
 CATEGORY = {"id": 1, "name": "container", "supercategory": "object"}
 
 
 def render_dataset(site: Site, n: int, seed: int, out_dir: str | os.PathLike[str], *, lighting: str = "train",
-                   progress: Callable[[int], None] | None = None) -> Path:
+                   scale: float = 1.0, progress: Callable[[int], None] | None = None) -> Path:
     """Render ``n`` images of ``site``'s zone cameras to ``out_dir`` and write their COCO annotations.
 
     Args:
@@ -45,10 +48,12 @@ def render_dataset(site: Site, n: int, seed: int, out_dir: str | os.PathLike[str
         seed: Data set seed.
         out_dir: Output folder (created); ``images/`` and ``annotations.json`` go in it.
         lighting: The lighting set ("train" or "test", see :mod:`robocrane.vision.randomization`).
+        scale: Picture size relative to the camera's (0.5 renders four times faster: the training set
+            of docs/vision.md; the detector resizes every picture to its input width anyway).
         progress: Called with the number of images done after each image.
 
     Returns:
-        The path of ``annotations.json`` (written last, atomically).
+        The path of ``annotations.json`` (rewritten atomically every ``CHECKPOINT_EVERY`` images and at the end).
 
     Raises:
         InvalidInputError: On a bad count or seed.
@@ -69,19 +74,26 @@ def render_dataset(site: Site, n: int, seed: int, out_dir: str | os.PathLike[str
         count = int(rng.choice(len(CONTAINER_COUNTS), p=CONTAINER_COUNTS))
         scene = sample_scene(site, setup_id, rng, n_containers=count)
         render_seed = int(rng.integers(2**31))
-        picture = render(site, setup_id, scene, render_seed, lighting=lighting)
+        picture = render(site, setup_id, scene, render_seed, lighting=lighting, scale=scale)
         name = f"{i:06d}.png"
         with output_file(images_dir / name, "the image", make_parents=True) as tmp:
             Image.fromarray(picture.image).save(tmp, format="PNG")
         height, width = picture.image.shape[:2]
         images.append({"id": i + 1, "file_name": name, "width": width, "height": height, "setup": setup_id,
-                       "seed": render_seed, "lighting": lighting,
+                       "seed": render_seed, "lighting": lighting, "scale": scale,
                        "containers": [{"center": c.tolist(), "yaw": float(y)}
                                       for c, y in zip(scene.centers, scene.yaws, strict=True)]})
         for box, index in zip(picture.boxes, picture.indices, strict=True):
             annotations.append(coco_record(len(annotations) + 1, i + 1, box, int(index)))
         if progress is not None:
             progress(i + 1)
+        if (i + 1) % CHECKPOINT_EVERY == 0 and i + 1 < n:
+            _write_coco(site, seed, lighting, images, annotations, root)
+    return _write_coco(site, seed, lighting, images, annotations, root)
+
+
+def _write_coco(site: Site, seed: int, lighting: str, images: list[dict[str, Any]],
+                annotations: list[dict[str, Any]], root: Path) -> Path:
     coco = {"info": {"description": f"robocrane renders of site {site.name!r}, seed {seed}, lighting {lighting}",
                      "container_size": list(CONTAINER_SIZE)},
             "images": images, "annotations": annotations, "categories": [CATEGORY]}

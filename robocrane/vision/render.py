@@ -42,6 +42,7 @@ class Render:
         indices: Which of the scene's containers each box is, ``(k,)``.
         camera: The (jittered) camera that took the picture.
         appearance: The drawn light, sky and noise.
+        depth: ``(height, width)`` float32 depth of each pixel along the optical axis [m], 0 for the sky.
     """
 
     image: np.ndarray
@@ -49,6 +50,7 @@ class Render:
     indices: np.ndarray
     camera: Camera
     appearance: Appearance
+    depth: np.ndarray
 
 
 def _pyrender() -> Any:
@@ -124,7 +126,7 @@ def _opengl_pose(camera: Camera) -> FloatArray:
 
 
 def render(site: Site, setup_id: int, scene: Scene, seed: int, *, lighting: str = "train",
-           jitter: bool = True) -> Render:
+           jitter: bool = True, scale: float = 1.0) -> Render:
     """Draw the view of setup ``setup_id``'s camera of ``scene``, randomized by ``seed``.
 
     Args:
@@ -134,6 +136,8 @@ def render(site: Site, setup_id: int, scene: Scene, seed: int, *, lighting: str 
         seed: Fixes the light, colours, textures, noise and camera jitter.
         lighting: "train" or "test": the lighting set of :data:`robocrane.vision.randomization.LIGHTING`.
         jitter: Turn and move the camera within ``CAMERA_JITTER`` (False: the site file's camera exactly).
+        scale: Draw the picture this many times the camera's size (0.5: half the width and height; the
+            intrinsics scaled with it, ``K' = diag(scale, scale, 1) K``, so the boxes scale too).
 
     Returns:
         The picture, the boxes of the containers in view and the camera that took it.
@@ -152,15 +156,22 @@ def render(site: Site, setup_id: int, scene: Scene, seed: int, *, lighting: str 
     if base_camera.K[0, 1] != 0.0:
         raise InvalidInputError(f"the camera of setup {setup_id} has skew {base_camera.K[0, 1]}; the renderer "
                                 "needs skew 0")
+    if isinstance(scale, bool) or not isinstance(scale, (int, float)) or not 0.05 <= scale <= 1.0:
+        raise InvalidInputError(f"scale must be a number in [0.05, 1], got {scale!r}")
     rng = np.random.default_rng(int(seed))
     appearance = draw_appearance(rng, lighting)
     camera = jitter_camera(base_camera, rng) if jitter else base_camera
+    if scale != 1.0:
+        size = base_camera.image_size or (0, 0)
+        camera = Camera(np.diag([scale, scale, 1.0]) @ camera.K, camera.R, camera.t,
+                        (max(1, round(size[0] * scale)), max(1, round(size[1] * scale))))
     width, height = camera.image_size or (0, 0)
     pyrender = _pyrender()
     view = pyrender.Scene(bg_color=[0.0, 0.0, 0.0, 0.0])
     ground_z = site.setup(setup_id).zone.z
-    centre = np.array([camera.position[0], camera.position[1], ground_z - GROUND_HALF / 1e6])
-    ground = _cuboid(centre - [0.0, 0.0, 0.05], 0.0, np.array([2 * GROUND_HALF, 2 * GROUND_HALF, 0.1]), (60.0, 60.0))
+    # A 0.1 m slab whose top lies 1 mm under the zone's ground: the containers' bottoms do not flicker through it.
+    centre = np.array([camera.position[0], camera.position[1], ground_z - 0.001 - 0.05])
+    ground = _cuboid(centre, 0.0, np.array([2 * GROUND_HALF, 2 * GROUND_HALF, 0.1]), (60.0, 60.0))
     view.add(_mesh(pyrender, ground, texture(rng, "ground"), appearance))
     for c, yaw in zip(scene.centers, scene.yaws, strict=True):
         view.add(_mesh(pyrender, _cuboid(c, float(yaw), scene.size), texture(rng, "container"), appearance))
@@ -175,7 +186,8 @@ def render(site: Site, setup_id: int, scene: Scene, seed: int, *, lighting: str 
     image = _finish(np.asarray(color), np.asarray(depth), appearance, rng)
     boxes, visible = container_boxes(camera, scene)
     indices = np.flatnonzero(visible)
-    return Render(image=image, boxes=boxes[indices], indices=indices, camera=camera, appearance=appearance)
+    return Render(image=image, boxes=boxes[indices], indices=indices, camera=camera, appearance=appearance,
+                  depth=np.asarray(depth, dtype=np.float32))
 
 
 def _finish(color: np.ndarray, depth: np.ndarray, appearance: Appearance, rng: np.random.Generator) -> np.ndarray:

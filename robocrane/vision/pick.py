@@ -1,0 +1,98 @@
+"""The whole pipeline from a zone camera's picture to the crane's joint command (section 3.3 with Action Strategy 1).
+
+:func:`pick_from_image` detects the containers (:mod:`robocrane.vision.detector`), places each on the
+zone's ground from its box (:func:`robocrane.vision.locate.locate_container`, equation 7 with the
+container's known size), picks the one nearest to the crane's slew axis (as the lifting environment
+lifts the nearest of its three containers, :mod:`robocrane.env.scenarios`), and hands its centre to
+:func:`robocrane.localization.plan_pick`: the hook approaches ``clearance`` metres above the container's top.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from robocrane._checks import FloatArray, is_real
+from robocrane.errors import InvalidInputError, NoContainerFoundError
+from robocrane.localization import PickPlan, Site, plan_pick
+from robocrane.localization.pick import DEFAULT_CLEARANCE
+from robocrane.vision.detector import Detection, Detector, check_image, load_detector
+from robocrane.vision.locate import Located, locate_container
+from robocrane.vision.scene import CONTAINER_SIZE
+
+__all__ = ["ImagePick", "pick_from_image"]
+
+
+@dataclass(frozen=True)
+class ImagePick:
+    """The outcome of :func:`pick_from_image`.
+
+    Attributes:
+        detections: The detector's boxes, best score first.
+        located: Each detection placed on the ground (same order).
+        radial: Each container's horizontal distance from the crane's slew axis [m].
+        chosen: Index of the picked container in ``detections``.
+        plan: The pick plan of the chosen container (its ``point_site`` is the container's centre, its
+            ``pixel`` that centre's image, and ``bbox`` that pixel as a zero-size box).
+        clearance: Height of the hook's approach point above the container's top [m].
+    """
+
+    detections: tuple[Detection, ...]
+    located: tuple[Located, ...]
+    radial: FloatArray
+    chosen: int
+    plan: PickPlan
+    clearance: float
+
+    @property
+    def why(self) -> str:
+        """Which container was picked, and why."""
+        others = [f"{r:.2f}" for i, r in enumerate(self.radial.tolist()) if i != self.chosen]
+        rest = f" (the other{'s' if len(others) > 1 else ''}: {', '.join(others)} m)" if others else ""
+        n = len(self.detections)
+        return (f"picked container {self.chosen + 1} of {n} found: the nearest to the crane's slew axis, "
+                f"{self.radial[self.chosen]:.2f} m{rest}, as the lifting environment lifts the nearest")
+
+
+def pick_from_image(site: Site, setup_id: int, image: Any, detector: Detector | None = None,
+                    clearance: float = DEFAULT_CLEARANCE, q0: Any = None, *, method: str = "closed-form",
+                    size: Any = CONTAINER_SIZE, min_score: float | None = None) -> ImagePick:
+    """Detect, localize and plan the pick of the container nearest to the crane in a zone camera's picture.
+
+    Args:
+        site: The site; the picture is taken by the camera of setup ``setup_id``.
+        setup_id: Where the crane stands.
+        image: ``(height, width, 3)`` uint8 RGB picture of that setup's camera.
+        detector: The detector (the shipped one when None).
+        clearance: Height of the hook's approach point above the container's top [m].
+        q0: The crane's current configuration [rad, m].
+        method: IK backend.
+        size: Container length, width, height [m].
+        min_score: Smallest detection score kept (the detector's threshold when None).
+
+    Raises:
+        NoContainerFoundError: If the detector finds no container.
+        InvalidInputError: On a malformed image, an unknown setup or a bad clearance.
+    """
+    setup = site.setup(setup_id)
+    if not is_real(clearance) or not math.isfinite(clearance) or clearance < 0:
+        raise InvalidInputError(f"clearance must be a non-negative number of metres, got {clearance!r}")
+    picture = check_image(image)
+    detector = detector or load_detector()
+    found = tuple(detector.detect(picture, min_score=min_score))
+    if not found:
+        raise NoContainerFoundError(f"no container found in the picture of setup {setup_id}'s camera")
+    height = float(np.asarray(size, dtype=np.float64)[2])
+    located = tuple(locate_container(setup.camera, d.bbox, setup.zone.z, size, zone=setup.zone) for d in found)
+    axis = np.array([setup.base.x, setup.base.y])
+    radial = np.array([float(np.hypot(*(loc.center[:2] - axis))) for loc in located])
+    chosen = int(np.argmin(radial))
+    centre = located[chosen].center
+    u, v = setup.camera.project(centre)
+    plan = plan_pick(site, setup_id, (u, v, u, v), float(centre[2]), clearance=float(clearance) + height / 2, q0=q0,
+                     method=method)
+    return ImagePick(detections=found, located=located, radial=radial, chosen=chosen, plan=plan,
+                     clearance=float(clearance))
