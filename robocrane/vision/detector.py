@@ -103,7 +103,7 @@ def preprocess(image: np.ndarray, input_width: int) -> tuple[np.ndarray, float]:
     height, width = image.shape[:2]
     scale = input_width / width
     new_h = max(1, round(height * scale))
-    small = np.asarray(Image.fromarray(image).resize((input_width, new_h), Image.BILINEAR), dtype=np.float32)
+    small = np.asarray(Image.fromarray(image).resize((input_width, new_h), Image.Resampling.BILINEAR), dtype=np.float32)
     pad_h, pad_w = -(-new_h // 32) * 32, -(-input_width // 32) * 32
     out = np.zeros((3, pad_h, pad_w), dtype=np.float32)
     out[:, :new_h, :input_width] = small.transpose(2, 0, 1) / 255.0 - 0.5

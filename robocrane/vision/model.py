@@ -56,8 +56,9 @@ class ContainerNet(nn.Module):
         self.head = _conv(w, w)
         self.heat = nn.Conv2d(w, 1, 1)
         self.dist = nn.Conv2d(w, 4, 1)
-        nn.init.constant_(self.heat.bias, -4.6)  # sigmoid = 0.01: the focal loss starts from "nothing here"
-        nn.init.constant_(self.dist.bias, 1.5)
+        with torch.no_grad():  # sigmoid(-4.6) = 0.01: the focal loss starts from "nothing here"
+            self.heat.bias.fill_(-4.6)  # type: ignore[union-attr]
+            self.dist.bias.fill_(1.5)  # type: ignore[union-attr]
 
     def forward(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """The heat logits and the log distances."""

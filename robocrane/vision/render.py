@@ -82,7 +82,10 @@ def _cuboid(center: FloatArray, yaw: float, size: FloatArray, repeat: tuple[floa
             ) -> tuple[FloatArray, FloatArray, FloatArray, np.ndarray]:
     """Positions, normals, texture coordinates (24 each) and triangles (12) of a box turned by ``yaw`` about z."""
     half = np.asarray(size, dtype=np.float64) / 2
-    positions, normals, uvs, faces = [], [], [], []
+    positions: list[FloatArray] = []
+    normals: list[FloatArray] = []
+    uvs: list[list[float]] = []
+    faces: list[list[int]] = []
     for axis in range(3):
         u_axis, v_axis = ((1, 2) if axis == 0 else (0, 2)) if axis != 2 else (0, 1)
         for sign in (-1.0, 1.0):

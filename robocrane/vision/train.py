@@ -177,7 +177,8 @@ def train(data_dir: str | Path, config: TrainConfig, output: str | Path, log: An
             contrast = torch.from_numpy(rng.uniform(0.7, 1.3, (len(rows), 1, 1, 1)).astype(np.float32))
             mean = x.mean(dim=(1, 2, 3), keepdim=True)
             x = ((x - mean) * contrast + mean) * gain * colour
-            x = x + torch.from_numpy(rng.uniform(0, 0.03, (len(rows), 1, 1, 1)).astype(np.float32)) * torch.randn_like(x)
+            sigma = torch.from_numpy(rng.uniform(0, 0.03, (len(rows), 1, 1, 1)).astype(np.float32))
+            x = x + sigma * torch.randn_like(x)
             x = x.clamp(0, 1) - 0.5
             for group in opt.param_groups:
                 group["lr"] = lr_at(step)
