@@ -192,8 +192,8 @@ def train(data_dir: str | Path, config: TrainConfig, output: str | Path, log: An
             running += loss.item()
             step += 1
             if log is not None and step % 20 == 0:
-                log(f"epoch {epoch + 1} step {step}/{total} loss {float(loss):.4f} (heat {float(loss_heat):.4f} "
-                    f"dist {float(loss_dist):.4f}) lr {lr_at(step):.2e} {time.perf_counter() - start:.0f} s")
+                log(f"epoch {epoch + 1} step {step}/{total} loss {loss.item():.4f} (heat {loss_heat.item():.4f} "
+                    f"dist {loss_dist.item():.4f}) lr {lr_at(step):.2e} {time.perf_counter() - start:.0f} s")
         record["losses"].append(running / steps_per_epoch)
         record["seconds"] = time.perf_counter() - start
         record["epochs_done"] = epoch + 1
