@@ -7,13 +7,15 @@
 - :func:`locate_container`: a container's place on the ground from its box;
 - :func:`pick_from_image`: picture -> detections -> the nearest container -> :class:`~robocrane.localization.PickPlan`.
 
-Names load on first use (PEP 562), so ``import robocrane.vision`` imports neither torch nor pyrender.
+``import robocrane.vision`` loads numpy and scipy only: pyrender and torch load on first use.
 """
 
-from __future__ import annotations
-
-import importlib
-from typing import Any
+from robocrane.vision.dataset import render_dataset
+from robocrane.vision.detector import Detection, Detector, load_detector, read_image
+from robocrane.vision.locate import Located, locate_container
+from robocrane.vision.pick import ImagePick, pick_from_image
+from robocrane.vision.render import Render, render
+from robocrane.vision.scene import CONTAINER_SIZE, Scene, container_boxes, sample_scene
 
 __all__ = [
     "CONTAINER_SIZE",
@@ -32,16 +34,3 @@ __all__ = [
     "render_dataset",
     "sample_scene",
 ]
-
-_LAZY = {
-    "CONTAINER_SIZE": "scene", "Scene": "scene", "container_boxes": "scene", "sample_scene": "scene",
-    "Render": "render", "render": "render", "render_dataset": "dataset",
-    "Detection": "detector", "Detector": "detector", "load_detector": "detector", "read_image": "detector",
-    "Located": "locate", "locate_container": "locate", "ImagePick": "pick", "pick_from_image": "pick",
-}
-
-
-def __getattr__(name: str) -> Any:
-    if name in _LAZY:
-        return getattr(importlib.import_module(f"robocrane.vision.{_LAZY[name]}"), name)
-    raise AttributeError(f"module 'robocrane.vision' has no attribute {name!r}")
