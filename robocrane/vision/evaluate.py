@@ -42,9 +42,9 @@ def _iou(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return out
 
 
-def _summary(values: list[float]) -> dict[str, float]:
+def _summary(values: list[float]) -> dict[str, float | None]:
     if not values:
-        return {"median": float("nan"), "p90": float("nan"), "max": float("nan"), "count": 0}
+        return {"median": None, "p90": None, "max": None, "count": 0}
     arr = np.array(values)
     return {"median": float(np.median(arr)), "p90": float(np.percentile(arr, 90)), "max": float(arr.max()),
             "count": len(values)}

@@ -1,11 +1,12 @@
 """Train the container detector from scratch on a rendered data set (CPU, a few threads).
 
-    python -m robocrane.vision.train --data DIR --epochs 12 --seed 0 -o robocrane/vision/weights/detector.pt
+    python -m robocrane.vision.train --data DIR --epochs 16 --seed 0 -o robocrane/vision/weights/detector.pt
 
 ``DIR`` is a folder written by ``robocrane render-dataset``. The images are resized once to the
 network's input (:func:`robocrane.vision.detector.preprocess`) and their targets computed once
-(:func:`targets`); each step takes a batch with random horizontal flips and photometric jitter
-(brightness, contrast, colour gains, noise). AdamW with a linear warm-up and a cosine decay. With
+(:func:`targets`); each step takes a batch of random crops (``crop`` px wide, the full height: the cost of a
+step falls with the crop while the pixels keep their scale), with random horizontal flips and photometric
+jitter (brightness, contrast, colour gains, noise). AdamW with a linear warm-up and a cosine decay. With
 the same data, seed and thread count the weights are the same (``tests/vision/test_train.py``).
 The weights file is written atomically after every epoch.
 """
@@ -33,7 +34,11 @@ __all__ = ["TrainConfig", "load_training_set", "targets", "train"]
 #: Default network input width [px] (a 1280 x 720 image becomes 384 x 216, padded to 384 x 224).
 INPUT_WIDTH = 384
 #: Default channel width of the network.
-NET_WIDTH = 24
+NET_WIDTH = 16
+#: Default width of the training crops [input px] (a multiple of 32).
+CROP = 224
+#: Most boxes per image.
+MAX_BOXES = 8
 
 
 class TrainConfig:
@@ -50,21 +55,24 @@ class TrainConfig:
         width: Network channel width.
         input_width: Network input width [px].
         threshold: Score threshold stored with the weights.
+        crop: Width of the random crops trained on [input px], a multiple of 32 (0: whole images). The
+            regression of a box the crop cuts is not trained (its far edges are out of sight).
     """
 
-    def __init__(self, epochs: int = 12, batch: int = 16, lr: float = 3e-3, weight_decay: float = 1e-4,
+    def __init__(self, epochs: int = 16, batch: int = 16, lr: float = 3e-3, weight_decay: float = 1e-4,
                  warmup: int = 100, seed: int = 0, threads: int = 2, width: int = NET_WIDTH,
-                 input_width: int = INPUT_WIDTH, threshold: float = 0.3) -> None:
+                 input_width: int = INPUT_WIDTH, threshold: float = 0.3, crop: int = CROP) -> None:
         self.epochs, self.batch, self.lr, self.weight_decay, self.warmup = epochs, batch, lr, weight_decay, warmup
         self.seed, self.threads, self.width, self.input_width, self.threshold = (seed, threads, width, input_width,
                                                                                  threshold)
+        self.crop = crop
 
     def as_dict(self) -> dict[str, Any]:
         """The settings as a JSON-ready dict."""
         return dict(vars(self))
 
 
-def targets(boxes: np.ndarray, grid_h: int, grid_w: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def targets(boxes: np.ndarray, grid_h: int, grid_w: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The training targets of one image's boxes ``(k, 4)`` [input px] on a ``grid_h x grid_w`` stride-4 grid.
 
     Returns:
@@ -72,13 +80,14 @@ def targets(boxes: np.ndarray, grid_h: int, grid_w: int) -> tuple[np.ndarray, np
         exactly 1 at the cell holding the centre; ``dist (4, grid_h, grid_w)``: log distances / ``DIST_UNIT``
         from each cell centre to the box edges (left, top, right, bottom); ``weight (grid_h, grid_w)``: the
         bump's value where it is at least 0.3 and the cell centre lies inside the box, 0 elsewhere (the cell
-        belongs to the box whose bump is highest there).
+        belongs to the box whose bump is highest there); ``owner (grid_h, grid_w)``: that box's index (-1: none).
     """
+    owner = np.full((grid_h, grid_w), -1, dtype=np.int16)
     heat = np.zeros((grid_h, grid_w), dtype=np.float32)
     dist = np.zeros((4, grid_h, grid_w), dtype=np.float32)
     weight = np.zeros((grid_h, grid_w), dtype=np.float32)
     cy, cx = (np.arange(grid_h, dtype=np.float64) + 0.5) * STRIDE, (np.arange(grid_w, dtype=np.float64) + 0.5) * STRIDE
-    for x1, y1, x2, y2 in np.asarray(boxes, dtype=np.float64).reshape(-1, 4):
+    for k, (x1, y1, x2, y2) in enumerate(np.asarray(boxes, dtype=np.float64).reshape(-1, 4)):
         centre_x, centre_y = (x1 + x2) / 2 / STRIDE - 0.5, (y1 + y2) / 2 / STRIDE - 0.5
         sx, sy = max(0.7, (x2 - x1) / STRIDE / 16), max(0.7, (y2 - y1) / STRIDE / 16)
         bump = np.exp(-((np.arange(grid_w) - centre_x)[None, :] ** 2 / (2 * sx**2)
@@ -89,8 +98,9 @@ def targets(boxes: np.ndarray, grid_h: int, grid_w: int) -> tuple[np.ndarray, np
         d = np.stack(np.broadcast_arrays(cx[None, :] - x1, cy[:, None] - y1, x2 - cx[None, :], y2 - cy[:, None]))
         inside = np.all(d > 0.5, axis=0) & (bump >= 0.3) & (bump > weight)
         weight = np.where(inside, bump, weight)
+        owner[inside] = k
         dist[:, inside] = np.log(d[:, inside] / DIST_UNIT).astype(np.float32)
-    return heat, dist, weight
+    return heat, dist, weight, owner
 
 
 def load_training_set(data_dir: str | Path, input_width: int) -> dict[str, np.ndarray]:
@@ -110,17 +120,21 @@ def load_training_set(data_dir: str | Path, input_width: int) -> dict[str, np.nd
             by_image[ann["image_id"]].append([x, y, x + w, y + h])
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise ModelFileError(f"{str(root / 'annotations.json')!r} is not a robocrane data set: {exc}") from exc
-    inputs, heats, dists, weights = [], [], [], []
+    inputs, heats, dists, weights, owners, extents = [], [], [], [], [], []
     for im in images:
         x, scale = preprocess(read_image(root / "images" / im["file_name"]), input_width)
         inputs.append(np.clip(np.rint((x + 0.5) * 255.0), 0, 255).astype(np.uint8))
-        heat, dist, weight = targets(np.array(by_image[im["id"]]).reshape(-1, 4) * scale,
-                                     x.shape[1] // STRIDE, x.shape[2] // STRIDE)
+        boxes = np.array(by_image[im["id"]]).reshape(-1, 4) * scale
+        heat, dist, weight, owner = targets(boxes, x.shape[1] // STRIDE, x.shape[2] // STRIDE)
         heats.append(heat)
         dists.append(dist)
         weights.append(weight)
+        owners.append(owner)
+        span = np.full((MAX_BOXES, 2), np.nan)
+        span[:len(boxes)] = boxes[:MAX_BOXES, [0, 2]]
+        extents.append(span)
     return {"inputs": np.stack(inputs), "heat": np.stack(heats), "dist": np.stack(dists),
-            "weight": np.stack(weights)}
+            "weight": np.stack(weights), "owner": np.stack(owners), "x_extent": np.stack(extents)}
 
 
 def focal_loss(logits: Any, target: Any) -> Any:
@@ -148,6 +162,10 @@ def train(data_dir: str | Path, config: TrainConfig, output: str | Path, log: An
     data = load_training_set(data_dir, config.input_width)
     n = len(data["inputs"])
     inputs, heat, dist, weight = (torch.from_numpy(data[k]) for k in ("inputs", "heat", "dist", "weight"))
+    full_w = inputs.shape[-1]
+    crop = full_w if config.crop <= 0 or config.crop >= full_w else config.crop
+    if crop % 32:
+        raise InvalidInputError(f"crop must be a multiple of 32 px, got {config.crop}")
     net = ContainerNet(config.width)
     opt = torch.optim.AdamW(net.parameters(), lr=config.lr, weight_decay=config.weight_decay)
     steps_per_epoch = max(1, n // config.batch)
@@ -166,8 +184,19 @@ def train(data_dir: str | Path, config: TrainConfig, output: str | Path, log: An
         running = 0.0
         for b in range(steps_per_epoch):
             rows = torch.from_numpy(order[b * config.batch:(b + 1) * config.batch])
-            x = inputs[rows].float() / 255.0
-            h, d, w = heat[rows].clone(), dist[rows].clone(), weight[rows].clone()
+            offsets = rng.integers(0, (full_w - crop) // STRIDE + 1, size=len(rows)) * STRIDE
+            x = torch.stack([inputs[r, :, :, o:o + crop] for r, o in zip(rows.tolist(), offsets, strict=True)])
+            x = x.float() / 255.0
+            cells = [slice(o // STRIDE, (o + crop) // STRIDE) for o in offsets]
+            h = torch.stack([heat[r, :, c] for r, c in zip(rows.tolist(), cells, strict=True)])
+            d = torch.stack([dist[r, :, :, c] for r, c in zip(rows.tolist(), cells, strict=True)])
+            w = torch.stack([weight[r, :, c] for r, c in zip(rows.tolist(), cells, strict=True)])
+            for i, (r, o) in enumerate(zip(rows.tolist(), offsets, strict=True)):
+                span = data["x_extent"][r]
+                cut = np.flatnonzero((span[:, 0] < o - 0.5) | (span[:, 1] > o + crop + 0.5))
+                if len(cut):
+                    mask = np.isin(data["owner"][r][:, cells[i]], cut)
+                    w[i][torch.from_numpy(mask)] = 0.0
             flip = torch.from_numpy(rng.random(len(rows)) < 0.5)
             x[flip] = x[flip].flip(-1)
             h[flip], w[flip] = h[flip].flip(-1), w[flip].flip(-1)
@@ -210,14 +239,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--data", required=True, help="data set folder (robocrane render-dataset -o DIR)")
     parser.add_argument("-o", "--output", required=True, help="weights file to write")
     defaults = TrainConfig()
-    for name in ("epochs", "batch", "seed", "threads", "width", "input_width"):
+    for name in ("epochs", "batch", "seed", "threads", "width", "input_width", "crop"):
         parser.add_argument("--" + name.replace("_", "-"), type=int, default=getattr(defaults, name))
     for name in ("lr", "weight_decay", "threshold"):
         parser.add_argument("--" + name.replace("_", "-"), type=float, default=getattr(defaults, name))
     args = parser.parse_args(argv)
     config = TrainConfig(epochs=args.epochs, batch=args.batch, lr=args.lr, weight_decay=args.weight_decay,
                          seed=args.seed, threads=args.threads, width=args.width, input_width=args.input_width,
-                         threshold=args.threshold)
+                         threshold=args.threshold, crop=args.crop)
     try:
         if min(config.epochs, config.batch, config.threads, config.width) < 1:
             raise InvalidInputError("epochs, batch, threads and width must be at least 1")

@@ -22,12 +22,12 @@ SITE = Path(__file__).resolve().parents[2] / "examples" / "vision_site.toml"
 
 def test_targets_by_hand() -> None:
     # A box from (10, 6) to (50, 30) px: centre (30, 18) px = cell (7, 4) on the stride-4 grid (centres at 4 i + 2).
-    heat, dist, weight = targets(np.array([[10.0, 6.0, 50.0, 30.0]]), 12, 16)
+    heat, dist, weight, owner = targets(np.array([[10.0, 6.0, 50.0, 30.0]]), 12, 16)
     assert heat[4, 7] == 1.0 and heat.max() == 1.0
     # Cell (7, 4) has its centre at (30, 18): 20 px to the left and right edges, 12 px to the top and bottom.
     assert dist[:, 4, 7].tolist() == pytest.approx([math.log(20 / DIST_UNIT), math.log(12 / DIST_UNIT),
                                                     math.log(20 / DIST_UNIT), math.log(12 / DIST_UNIT)])
-    assert weight[4, 7] == 1.0
+    assert weight[4, 7] == 1.0 and owner[4, 7] == 0 and owner[0, 0] == -1
     # sigma = max(0.7, 40 / 4 / 16 = 0.625) = 0.7 cells in x: the next cell has exp(-1 / (2 * 0.49)).
     assert heat[4, 8] == pytest.approx(math.exp(-1 / (2 * 0.49)), rel=1e-6)
     assert weight[0, 0] == 0.0 and heat[0, 0] < 1e-6
@@ -41,13 +41,13 @@ def tiny_set(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def test_training_is_reproducible_for_a_seed(tiny_set: Path, tmp_path: Path) -> None:
-    config = TrainConfig(epochs=1, batch=2, width=8, input_width=160, warmup=1, threads=1, seed=3)
+    config = TrainConfig(epochs=1, batch=2, width=8, input_width=160, warmup=1, threads=1, seed=3, crop=96)
     train(tiny_set, config, tmp_path / "a.pt")
     train(tiny_set, config, tmp_path / "b.pt")
     a, b = (torch.load(tmp_path / f"{k}.pt", weights_only=True)["state_dict"] for k in "ab")
     assert a.keys() == b.keys()
     assert all(torch.equal(a[k], b[k]) for k in a)
-    c = TrainConfig(epochs=1, batch=2, width=8, input_width=160, warmup=1, threads=1, seed=4)
+    c = TrainConfig(epochs=1, batch=2, width=8, input_width=160, warmup=1, threads=1, seed=4, crop=96)
     train(tiny_set, c, tmp_path / "c.pt")
     other = torch.load(tmp_path / "c.pt", weights_only=True)["state_dict"]
     assert not all(torch.equal(a[k], other[k]) for k in a)
