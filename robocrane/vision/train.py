@@ -1,6 +1,6 @@
 """Train the container detector from scratch on a rendered data set (CPU, a few threads).
 
-    python -m robocrane.vision.train --data DIR --epochs 16 --seed 0 -o robocrane/vision/weights/detector.pt
+    python -m robocrane.vision.train --data DIR --epochs 9 --seed 0 --threads 1 -o robocrane/vision/weights/detector.pt
 
 ``DIR`` is a folder written by ``robocrane render-dataset``. The images are resized once to the
 network's input (:func:`robocrane.vision.detector.preprocess`) and their targets computed once
@@ -51,7 +51,8 @@ class TrainConfig:
         weight_decay: AdamW's weight decay.
         warmup: Steps of the linear warm-up.
         seed: Seeds torch and numpy.
-        threads: torch threads (the machine is shared: 1 or 2).
+        threads: torch threads. 1 by default: on the shared machine a second thread spins at every barrier
+            (a step measured 0.38 s of CPU on one thread and 1.36 s on two, under load).
         width: Network channel width.
         input_width: Network input width [px].
         threshold: Score threshold stored with the weights.
@@ -59,8 +60,8 @@ class TrainConfig:
             regression of a box the crop cuts is not trained (its far edges are out of sight).
     """
 
-    def __init__(self, epochs: int = 16, batch: int = 16, lr: float = 3e-3, weight_decay: float = 1e-4,
-                 warmup: int = 100, seed: int = 0, threads: int = 2, width: int = NET_WIDTH,
+    def __init__(self, epochs: int = 9, batch: int = 16, lr: float = 3e-3, weight_decay: float = 1e-4,
+                 warmup: int = 100, seed: int = 0, threads: int = 1, width: int = NET_WIDTH,
                  input_width: int = INPUT_WIDTH, threshold: float = 0.3, crop: int = CROP) -> None:
         self.epochs, self.batch, self.lr, self.weight_decay, self.warmup = epochs, batch, lr, weight_decay, warmup
         self.seed, self.threads, self.width, self.input_width, self.threshold = (seed, threads, width, input_width,
