@@ -42,7 +42,7 @@ def main() -> None:
         label = f"{d.score:.2f}" + ("  picked: nearest to the crane" if i == found.chosen else "")
         draw.rectangle([x1, y1 - 16, x1 + 7 * len(label) + 6, y1], fill=(255, 230, 0))
         draw.text((x1 + 3, y1 - 14), label, fill=(0, 0, 0))
-    image.save(args.output)
+    image.convert("P", palette=Image.Palette.ADAPTIVE, colors=256).save(args.output, optimize=True)  # a small file
     print(f"wrote {args.output}: {len(picture.boxes)} true boxes, {len(found.detections)} detected; {found.why}")
 
 

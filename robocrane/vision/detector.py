@@ -118,13 +118,17 @@ class Detector:
         input_width: Width of the network input [px].
         threshold: Default smallest score of a kept box.
         meta: What the weights file says about its training.
+        flip: Also run the mirrored picture and average the two outputs (test-time flip: the boxes' noise
+            falls, the time doubles).
     """
 
-    def __init__(self, net: Any, input_width: int, threshold: float, meta: dict[str, Any] | None = None) -> None:
+    def __init__(self, net: Any, input_width: int, threshold: float, meta: dict[str, Any] | None = None,
+                 flip: bool = True) -> None:
         self.net = net.eval()
         self.input_width = int(input_width)
         self.threshold = float(threshold)
         self.meta = dict(meta or {})
+        self.flip = bool(flip)
 
     def detect(self, image: Any, min_score: float | None = None) -> list[Detection]:
         """The containers in ``image`` (``(height, width, 3)`` uint8 RGB), best first.
@@ -141,7 +145,13 @@ class Detector:
             raise InvalidInputError(f"min_score must be in [0, 1], got {min_score!r}")
         x, scale = preprocess(arr, self.input_width)
         with torch.inference_mode():
-            heat, dist = self.net(torch.from_numpy(x)[None])
+            batch = torch.from_numpy(x)[None]
+            if self.flip:  # the mirrored picture too: the maps of both, averaged, halve the regression's noise
+                batch = torch.cat([batch, batch.flip(-1)])
+            heat, dist = self.net(batch)
+            if self.flip:
+                heat = (heat[:1] + heat[1:].flip(-1)) / 2
+                dist = (dist[:1] + dist[1:].flip(-1)[:, [2, 1, 0, 3]]) / 2
             boxes, scores = decode(heat[0], dist[0], threshold)
         height, width = arr.shape[:2]
         out = boxes.numpy().astype(np.float64) / scale

@@ -92,7 +92,7 @@ def nms(boxes: torch.Tensor, scores: torch.Tensor, iou: float) -> torch.Tensor:
 
 
 def decode(heat: torch.Tensor, dist: torch.Tensor, threshold: float, max_boxes: int = 20,
-           nms_iou: float = 0.6) -> tuple[torch.Tensor, torch.Tensor]:
+           nms_iou: float = 0.6, radius: int = 1) -> tuple[torch.Tensor, torch.Tensor]:
     """Boxes ``(k, 4)`` [input px] and scores ``(k,)`` of one image's maps ``heat (1, h, w)``, ``dist (4, h, w)``.
 
     Args:
@@ -101,6 +101,7 @@ def decode(heat: torch.Tensor, dist: torch.Tensor, threshold: float, max_boxes: 
         threshold: Smallest peak score kept.
         max_boxes: Most peaks considered.
         nms_iou: Boxes overlapping a better one by more than this IoU are dropped.
+        radius: A box is the heat-weighted mean of the boxes of the ``(2 radius + 1)^2`` cells around its peak.
     """
     score = torch.sigmoid(heat[0])
     h, w = score.shape
@@ -116,7 +117,7 @@ def decode(heat: torch.Tensor, dist: torch.Tensor, threshold: float, max_boxes: 
     cell_boxes = torch.stack([cx - d[0], cy - d[1], cx + d[2], cy + d[3]])  # (4, h, w)
     boxes, scores = [], []
     for y, x in zip(ys.tolist(), xs.tolist(), strict=True):
-        y0, y1, x0, x1 = max(y - 1, 0), min(y + 2, h), max(x - 1, 0), min(x + 2, w)
+        y0, y1, x0, x1 = max(y - radius, 0), min(y + radius + 1, h), max(x - radius, 0), min(x + radius + 1, w)
         weight = score[y0:y1, x0:x1]
         boxes.append((cell_boxes[:, y0:y1, x0:x1] * weight).sum(dim=(1, 2)) / weight.sum())
         scores.append(score[y, x])

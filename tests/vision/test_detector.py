@@ -55,7 +55,7 @@ def test_shipped_weights_are_small_and_load() -> None:
     path = shipped_weights_path()
     assert path.is_file() and path.stat().st_size <= 20 * 1024 * 1024
     detector = load_detector()
-    assert detector.input_width == 384 and 0 < detector.threshold < 1
+    assert detector.input_width == 512 and 0 < detector.threshold < 1 and detector.flip
 
 
 def test_detects_the_containers_of_a_fresh_render(view: tuple[Path, np.ndarray]) -> None:
