@@ -1,6 +1,6 @@
 """Train the container detector from scratch on a rendered data set (CPU, a few threads).
 
-    python -m robocrane.vision.train --data DIR --epochs 9 --seed 0 --threads 1 -o robocrane/vision/weights/detector.pt
+    python -m robocrane.vision.train --data DIR --seed 0 -o robocrane/vision/weights/detector.pt
 
 ``DIR`` is a folder written by ``robocrane render-dataset``. The images are resized once to the
 network's input (:func:`robocrane.vision.detector.preprocess`) and their targets computed once
@@ -31,12 +31,12 @@ from robocrane.vision.model import DIST_UNIT, STRIDE, ContainerNet
 
 __all__ = ["TrainConfig", "load_training_set", "targets", "train"]
 
-#: Default network input width [px] (a 1280 x 720 image becomes 384 x 216, padded to 384 x 224).
-INPUT_WIDTH = 384
+#: Default network input width [px] (a 1280 x 720 image becomes 512 x 288).
+INPUT_WIDTH = 512
 #: Default channel width of the network.
 NET_WIDTH = 16
 #: Default width of the training crops [input px] (a multiple of 32).
-CROP = 224
+CROP = 256
 #: Most boxes per image.
 MAX_BOXES = 8
 
@@ -55,14 +55,15 @@ class TrainConfig:
             (a step measured 0.38 s of CPU on one thread and 1.36 s on two, under load).
         width: Network channel width.
         input_width: Network input width [px].
-        threshold: Score threshold stored with the weights.
+        threshold: Score threshold stored with the weights (0.4: of 0.3-0.5, the fewest false and missed boxes
+            on the first 250 training images of the shipped weights).
         crop: Width of the random crops trained on [input px], a multiple of 32 (0: whole images). The
             regression of a box the crop cuts is not trained (its far edges are out of sight).
     """
 
-    def __init__(self, epochs: int = 9, batch: int = 16, lr: float = 3e-3, weight_decay: float = 1e-4,
+    def __init__(self, epochs: int = 11, batch: int = 16, lr: float = 3e-3, weight_decay: float = 1e-4,
                  warmup: int = 100, seed: int = 0, threads: int = 1, width: int = NET_WIDTH,
-                 input_width: int = INPUT_WIDTH, threshold: float = 0.3, crop: int = CROP) -> None:
+                 input_width: int = INPUT_WIDTH, threshold: float = 0.4, crop: int = CROP) -> None:
         self.epochs, self.batch, self.lr, self.weight_decay, self.warmup = epochs, batch, lr, weight_decay, warmup
         self.seed, self.threads, self.width, self.input_width, self.threshold = (seed, threads, width, input_width,
                                                                                  threshold)
