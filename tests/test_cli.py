@@ -31,7 +31,7 @@ ROOT = Path(__file__).resolve().parents[1]
 #: Exit codes of docs/conventions.md.
 DONE, BAD_INPUT, INTERRUPTED, CLOSED_PIPE = 0, 2, 130, 141
 #: Options an example may take a long time with, and the small values the tests use instead.
-QUICK = {"--steps": "512", "--episodes": "2"}
+QUICK = {"--steps": "512", "--episodes": "2", "--n": "2", "--scale": "0.25"}
 #: Extra options that keep a command's example quick (a training update of 512 steps, 2 held-out scenarios).
 QUICK_EXTRA = {("train",): ["--set", "num_envs=8", "--set", "num_steps=64", "--eval-every", "0",
                             "--eval-episodes", "2"],
@@ -118,6 +118,18 @@ def inputs(tmp_path_factory: pytest.TempPathFactory) -> Path:
         import torch  # noqa: F401
     except ImportError:
         return folder
+    try:  # the vision examples read a picture of setup 3's camera (robocrane detect view.png, pick --image)
+        import numpy as np
+
+        from robocrane.localization import Site
+        from robocrane.vision import render, sample_scene
+        site = Site.from_file(ROOT / "examples" / "vision_site.toml")
+        picture = render(site, 3, sample_scene(site, 3, np.random.default_rng(3)), 3).image
+        from PIL import Image
+
+        Image.fromarray(picture).save(folder / "view.png")
+    except ImportError:
+        pass
     run = folder / "runs" / "ppo-s0"
     code, _, err = _run(["train", "--case", "1", "--steps", "512", *QUICK_EXTRA[("train",)], "-o", str(run)],
                         folder / "train.out")
