@@ -30,6 +30,7 @@ from robocrane.errors import (
     InvalidInputError,
     JointLimitError,
     ModelFileError,
+    NoContainerFoundError,
     RobocraneError,
     UnknownBackendError,
 )
@@ -57,6 +58,7 @@ __all__ = [
     "JointLimits",
     "LoadChart",
     "ModelFileError",
+    "NoContainerFoundError",
     "PickPlan",
     "RobocraneError",
     "Site",

@@ -26,6 +26,7 @@ from robocrane.commands import motion as motion_commands
 from robocrane.commands import rl as rl_commands
 from robocrane.commands import sweep as sweep_commands
 from robocrane.commands import view as view_commands
+from robocrane.commands import vision as vision_commands
 from robocrane.errors import InvalidInputError, ModelFileError, RobocraneError
 
 #: Exit codes shared by every command (the table in docs/conventions.md).
@@ -96,7 +97,7 @@ def cli() -> None:
 
 
 for module in (kinematics_commands, ik_commands, localization_commands, motion_commands, env_commands, rl_commands,
-               sweep_commands, view_commands):
+               sweep_commands, view_commands, vision_commands):
     module.register(cli)
 
 
