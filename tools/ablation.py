@@ -17,14 +17,13 @@ held-out success per seed and their median, the training time to get there, and 
 from __future__ import annotations
 
 import argparse
-import sys
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
 from robocrane.rl.history import format_steps, median_steps
 from robocrane.rl.overrides import format_overrides
-from robocrane.rl.sweep import SweepCounts, read_summary, run_sweep
+from robocrane.rl.sweep import progress_printer, read_summary, run_sweep
 from robocrane.rl.sweep_file import load_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -90,19 +89,6 @@ def _order(name: str) -> tuple[int, str]:
 def _fmt_time(seconds: float | None) -> str:
     return "-" if seconds is None else f"{seconds:.0f}"
 
-
-def progress_printer() -> Callable[[SweepCounts], None]:
-    """A progress callback printing one line on stderr whenever the counts change."""
-    last = [""]
-
-    def show(counts: SweepCounts) -> None:
-        line = (f"{counts.done + counts.failed}/{counts.total} ended: {counts.done} done, {counts.running} running, "
-                f"{counts.failed} failed")
-        if line != last[0]:
-            print(line, file=sys.stderr, flush=True)
-            last[0] = line
-
-    return show
 
 
 def main(argv: Sequence[str] | None = None) -> None:

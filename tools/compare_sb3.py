@@ -24,9 +24,8 @@ one extra step per episode), so the step counts slightly favour SB3.
 from __future__ import annotations
 
 import argparse
-import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -34,7 +33,7 @@ import numpy as np
 
 from robocrane._files import make_folder
 from robocrane.rl.history import format_steps, median_steps, write_json
-from robocrane.rl.sweep import SweepCounts, evals_summary, read_summary, run_sweep
+from robocrane.rl.sweep import evals_summary, progress_printer, read_summary, run_sweep
 from robocrane.rl.sweep_file import SweepTask, load_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -131,19 +130,6 @@ def summary(out: Path, threshold_label: str = "97%") -> str:
         lines.append(f"| {case} | {setting} | {per_seed} | {format_steps(median_steps(reached))} | {final} |")
     return "\n".join(lines)
 
-
-def progress_printer() -> Callable[[SweepCounts], None]:
-    """A progress callback printing one line on stderr whenever the counts change."""
-    last = [""]
-
-    def show(counts: SweepCounts) -> None:
-        line = (f"{counts.done + counts.failed}/{counts.total} ended: {counts.done} done, {counts.running} running, "
-                f"{counts.failed} failed")
-        if line != last[0]:
-            print(line, file=sys.stderr, flush=True)
-            last[0] = line
-
-    return show
 
 
 def main(argv: Sequence[str] | None = None) -> None:

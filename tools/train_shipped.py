@@ -16,13 +16,12 @@ and not shipped.
 from __future__ import annotations
 
 import argparse
-import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from robocrane.rl.sweep import SweepCounts, read_summary, run_sweep
+from robocrane.rl.sweep import progress_printer, read_summary, run_sweep
 from robocrane.rl.sweep_file import load_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -53,19 +52,6 @@ def ship(entry: dict[str, Any], work: Path, min_success: float, write: bool) -> 
         row["shipped"] = str(target)
     return row
 
-
-def progress_printer() -> Callable[[SweepCounts], None]:
-    """A progress callback printing one line on stderr whenever the counts change."""
-    last = [""]
-
-    def show(counts: SweepCounts) -> None:
-        line = (f"{counts.done + counts.failed}/{counts.total} ended: {counts.done} done, {counts.running} running, "
-                f"{counts.failed} failed")
-        if line != last[0]:
-            print(line, file=sys.stderr, flush=True)
-            last[0] = line
-
-    return show
 
 
 def main(argv: Sequence[str] | None = None) -> None:

@@ -16,6 +16,7 @@ import logging
 import math
 import os
 import socket
+import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -26,7 +27,8 @@ from robocrane._files import make_folder, output_file
 from robocrane.errors import BackendUnavailableError, ModelFileError, RobocraneError
 from robocrane.rl.sweep_file import Sweep, SweepTask
 
-__all__ = ["SUMMARY_NAME", "SweepCounts", "SweepResult", "evals_summary", "read_summary", "run_sweep", "train_task"]
+__all__ = ["SUMMARY_NAME", "SweepCounts", "SweepResult", "evals_summary", "progress_printer", "read_summary",
+           "run_sweep", "train_task"]
 
 #: The summary file inside a sweep's folder.
 SUMMARY_NAME = "summary.json"
@@ -55,6 +57,23 @@ class SweepCounts:
     """Tasks a Ray worker has started and not yet finished."""
     failed: int
     """Tasks that ended with an error."""
+
+
+def progress_printer() -> Callable[[SweepCounts], None]:
+    """A progress callback for :func:`run_sweep` printing one plain line on stderr whenever the counts change.
+
+    For scripts and logs; ``robocrane sweep`` shows a live bar instead.
+    """
+    last = [""]
+
+    def show(counts: SweepCounts) -> None:
+        line = (f"{counts.done + counts.failed}/{counts.total} ended: {counts.done} done, {counts.running} running, "
+                f"{counts.failed} failed")
+        if line != last[0]:
+            print(line, file=sys.stderr, flush=True)
+            last[0] = line
+
+    return show
 
 
 @dataclass(frozen=True)
