@@ -60,7 +60,7 @@ def main() -> None:
     from robocrane.rl.history import read_run
 
     timed(runs, "_make_vec", "training env (scenario pool)")
-    timed(runs, "heldout_vec", "held-out env (scenario pool)")
+    timed(runs, "pool_vec", "validation env (scenario pool)")
     timed(torch.optim.Adam, "__init__", "Adam() (imports torch._dynamo)")
     timed(ppo.PPOTrainer, "_rollout", "rollouts")
     timed(ppo.PPOTrainer, "_optimize", "updates")

@@ -39,7 +39,8 @@ def main() -> None:
     print("scripted planner:", run(env, ScriptedPlanner(env), seed=11))
     save_episode(env, "lift_episode.png")
     policy = shipped_policy(3)
-    print("shipped PPO policy:", run(env, policy.act, seed=11))
+    policy_env = CraneLiftEnv(case=3, observation=policy.config.observation)  # the states the policy was trained on
+    print("shipped PPO policy:", run(policy_env, policy.act, seed=11))
 
 
 if __name__ == "__main__":

@@ -81,21 +81,23 @@ def sb3_task(task: SweepTask, run_dir: Path) -> dict[str, Any]:
     from stable_baselines3.common.env_util import make_vec_env
 
     from robocrane.env import CraneLiftEnv
-    from robocrane.rl.evaluation import HELDOUT_SEED, evaluate_vector, heldout_vec
+    from robocrane.rl.config import PPOConfig
+    from robocrane.rl.evaluation import evaluate_vector, pool_vec
 
     case, seed, eval_every = task.case, task.seed, task.eval_every or task.steps
     torch.set_num_threads(1)
     n_envs, kwargs = _settings(task.preset)
-    venv = make_vec_env(lambda: CraneLiftEnv(case=case), n_envs=n_envs, seed=seed)
+    observation = PPOConfig.default().observation  # the states robocrane's default preset is trained on
+    venv = make_vec_env(lambda: CraneLiftEnv(case=case, observation=observation), n_envs=n_envs, seed=seed)
     model = PPO("MlpPolicy", venv, seed=seed, device="cpu", verbose=0, **kwargs)
-    eval_envs = heldout_vec(case, task.eval_episodes, HELDOUT_SEED)
+    eval_envs = pool_vec(case, task.eval_episodes, "validation", observation)
     evals: list[dict[str, Any]] = []
     clock = {"train": 0.0, "cpu": 0.0, "t": time.perf_counter(), "c": time.process_time()}
 
     def record(num_timesteps: int) -> None:
         clock["train"] += time.perf_counter() - clock["t"]
         clock["cpu"] += time.process_time() - clock["c"]
-        result = evaluate_vector(SB3Policy(model), eval_envs, HELDOUT_SEED, case=case)
+        result = evaluate_vector(SB3Policy(model), eval_envs, None, case=case)
         evals.append({"global_step": num_timesteps, "train_time_s": clock["train"], "train_cpu_s": clock["cpu"],
                       **result.to_dict()})
         clock["t"], clock["c"] = time.perf_counter(), time.process_time()

@@ -1,16 +1,17 @@
-"""Regenerate the shipped policies ``robocrane/rl/policies/case{1..4}.pt``.
+"""Regenerate the shipped policies ``robocrane/rl/policies/case{1..4}.pt`` and check the 0.99 rule over seeds.
 
     python tools/train_shipped.py                      # all four cases (the sweep on a local Ray instance)
     python tools/train_shipped.py --cases 2            # ship case 2 only (the sweep still runs what is left)
     python tools/train_shipped.py --summary-only       # the table of the finished runs, nothing shipped
 
-The runs are the sweep ``tools/sweeps/shipped.toml`` (the default preset; the steps and seed of each case are
-written there, with why), run on Ray by :func:`robocrane.rl.sweep.run_sweep` into ``--work`` (one CPU and one
-torch thread per run; a rerun skips the finished runs; ``robocrane sweep tools/sweeps/shipped.toml -o
-runs/shipped`` runs the same). The *final* policy of each run is shipped (no pick of the best checkpoint, so
-the held-out figures below are not selected on), stripped of the trainer state (a few tens of kB), with the
-held-out evaluation it reached stored in its metadata. A case that ends below ``--min-success`` is reported
-and not shipped.
+The runs are the sweep ``tools/sweeps/shipped.toml`` (the default preset, one budget per case, three training
+seeds), run on Ray by :func:`robocrane.rl.sweep.run_sweep` into ``--work`` (one CPU and one torch thread per
+run; a rerun skips the finished runs; ``robocrane sweep tools/sweeps/shipped.toml -o runs/shipped`` runs the
+same). Each run's *final* policy is evaluated on the 1,000 scenarios of the validation pool and of the test
+pool (docs/rl.md, "Three pools"). Per case the seed with the best validation success is shipped (a choice
+made on the validation pool only), stripped of the trainer state (a few tens of kB), with both evaluations in
+its metadata; the table prints every seed's test figures, which decide the 0.99 rule (every seed at least
+``--min-success``). A case whose chosen seed ends below ``--min-success`` on validation is not shipped.
 """
 
 from __future__ import annotations
@@ -26,32 +27,38 @@ from robocrane.rl.sweep_file import load_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
 SWEEP = ROOT / "tools" / "sweeps" / "shipped.toml"
-HEADER = ("| case | steps | train time [s] | held-out success | xi_ac [m] | collision | working space | timeout "
-          "| shipped |\n|---|---|---|---|---|---|---|---|---|")
+HEADER = ("| case | seed | steps | train CPU [s] | validation | test success | xi_ac [m] | collision | working space "
+          "| timeout | shipped |\n|---|---|---|---|---|---|---|---|---|---|---|")
+#: Scenarios of each evaluation (the whole validation and test pool).
+EPISODES = 1000
 
 
-def ship(entry: dict[str, Any], work: Path, min_success: float, write: bool) -> dict[str, Any]:
-    """Evaluate a finished run's final policy on the 100 held-out scenarios; ship it if it reaches ``min_success``."""
-    from robocrane.rl.checkpoint import load_checkpoint, save_checkpoint
-    from robocrane.rl.evaluation import HELDOUT_SEED, evaluate
-    from robocrane.rl.runs import env_identity
+def evaluate_run(entry: dict[str, Any], work: Path) -> dict[str, Any]:
+    """A finished run's final policy on the validation and the test pool: the table row."""
+    from robocrane.rl.checkpoint import load_checkpoint
+    from robocrane.rl.evaluation import evaluate
 
     settings = entry["settings"]
     case = settings["case"]
     policy = load_checkpoint(work / entry["run_dir"] / "policy.pt").policy
-    result = evaluate(policy, case, episodes=100, seed=HELDOUT_SEED)
-    row = {"case": case, "steps": entry["global_step"], "train_time_s": round(entry["train_time_s"], 1),
-           **result.to_dict()}
-    if write and result.success >= min_success:
-        target = Path(str(resources.files("robocrane.rl"))) / "policies" / f"case{case}.pt"
-        meta = {"case": case, "seed": settings["seed"], "preset": settings["preset"],
-                "global_step": entry["global_step"],
-                "heldout": {k: row[k] for k in ("episodes", "success", "xi_ac", "collision", "working_space",
-                                                "timeout")}}
-        save_checkpoint(target, policy, env_identity(), meta)
-        row["shipped"] = str(target)
-    return row
+    validation = evaluate(policy, case, episodes=EPISODES, pool="validation")
+    test = evaluate(policy, case, episodes=EPISODES, pool="test")
+    return {"case": case, "seed": settings["seed"], "preset": settings["preset"], "steps": entry["global_step"],
+            "train_cpu_s": round(entry["train_cpu_s"], 1), "policy": policy, "validation": validation.to_dict(),
+            "test": test.to_dict()}
 
+
+def ship(row: dict[str, Any]) -> str:
+    """Write ``row``'s policy as the shipped policy of its case, with its evaluations in the metadata."""
+    from robocrane.rl.checkpoint import save_checkpoint
+    from robocrane.rl.runs import env_identity
+
+    keys = ("episodes", "success", "xi_ac", "collision", "working_space", "timeout")
+    target = Path(str(resources.files("robocrane.rl"))) / "policies" / f"case{row['case']}.pt"
+    meta = {"case": row["case"], "seed": row["seed"], "preset": row["preset"], "global_step": row["steps"],
+            "validation": {k: row["validation"][k] for k in keys}, "test": {k: row["test"][k] for k in keys}}
+    save_checkpoint(target, row["policy"], env_identity(), meta)
+    return str(target)
 
 
 def main(argv: Sequence[str] | None = None) -> None:
@@ -68,15 +75,26 @@ def main(argv: Sequence[str] | None = None) -> None:
     if not args.summary_only:
         run_sweep(load_sweep(args.sweep), args.work, address=args.address, num_cpus=args.cpus,
                   progress=progress_printer())
+    rows = [evaluate_run(entry, args.work) for entry in (read_summary(args.work) or {"tasks": []})["tasks"]
+            if entry["status"] == "finished" and entry["settings"]["case"] in args.cases]
     print(HEADER)
-    for entry in (read_summary(args.work) or {"tasks": []})["tasks"]:
-        if entry["status"] != "finished" or entry["settings"]["case"] not in args.cases:
-            continue
-        row = ship(entry, args.work, args.min_success, write=not args.summary_only)
-        shipped = "yes" if "shipped" in row else ("-" if args.summary_only else "NO (below --min-success)")
-        print(f"| {row['case']} | {row['steps']} | {row['train_time_s']} | {row['success']:.2f} | "
-              f"{row['xi_ac']:.2f} | {row['collision']:.2f} | {row['working_space']:.2f} | {row['timeout']:.2f} | "
-              f"{shipped} |", flush=True)
+    for case in sorted({row["case"] for row in rows}):
+        mine = [row for row in rows if row["case"] == case]
+        best = max(mine, key=lambda row: row["validation"]["success"])
+        ok = best["validation"]["success"] >= args.min_success
+        for row in mine:
+            shipped = "-"
+            if row is best:
+                shipped = "NO (below --min-success)" if not ok else ("chosen" if args.summary_only else "yes")
+                if ok and not args.summary_only:
+                    ship(row)
+            t = row["test"]
+            print(f"| {case} | {row['seed']} | {row['steps']} | {row['train_cpu_s']} | "
+                  f"{row['validation']['success']:.3f} | {t['success']:.3f} | {t['xi_ac']:.2f} | "
+                  f"{t['collision']:.3f} | {t['working_space']:.3f} | {t['timeout']:.3f} | {shipped} |", flush=True)
+        worst = min(row["test"]["success"] for row in mine)
+        print(f"case {case}: lowest test success over {len(mine)} seeds {worst:.3f} "
+              f"({'meets' if worst >= args.min_success else 'misses'} the {args.min_success} rule)", flush=True)
 
 
 if __name__ == "__main__":

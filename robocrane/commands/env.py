@@ -90,7 +90,6 @@ def render_command(case: int, seed: int, policy: str, checkpoint: Path | None, i
     from robocrane.env import CraneLiftEnv, ScriptedPlanner
     from robocrane.env.render import run_episode, save_episode
 
-    env = CraneLiftEnv(case=case)
     act: Any
     if checkpoint is not None:
         if importlib.util.find_spec("torch") is None:
@@ -98,12 +97,16 @@ def render_command(case: int, seed: int, policy: str, checkpoint: Path | None, i
         from robocrane.rl.checkpoint import load_policy
         from robocrane.rl.runs import env_identity
 
-        act = load_policy(checkpoint, expected_env=env_identity()).act
+        loaded = load_policy(checkpoint, expected_env=env_identity())
+        env = CraneLiftEnv(case=case, observation=loaded.config.observation)
+        act = loaded.act
         who = f"policy {checkpoint.name}"
     elif policy == "scripted":
+        env = CraneLiftEnv(case=case)
         act = ScriptedPlanner(env)
         who = "the scripted planner"
     else:
+        env = CraneLiftEnv(case=case)
         env.action_space.seed(seed)
         act = lambda obs: env.action_space.sample()  # noqa: E731
         who = "random actions"

@@ -144,30 +144,37 @@ def _warn_case_mismatch(policy: Any, checkpoint: Path, cases: tuple[int, ...]) -
 @click.option("--all", "all_cases", is_flag=True, help="Every case, 1 to 4 (the default).")
 @click.option("--checkpoint", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="Policy file (policy.pt / checkpoint.pt). Default: the shipped policy of each case.")
-@click.option("--episodes", type=click.IntRange(min=1), default=100, show_default=True, help="Scenarios per case.")
+@click.option("--pool", type=click.Choice(["test", "validation", "training"]), default="test", show_default=True,
+              help="Scenario pool: test (reported results), validation (every choice) or training (docs/rl.md).")
+@click.option("--episodes", type=click.IntRange(min=1), default=1000, show_default=True,
+              help="Scenarios per case: the pool's first ones (at most 1000 without --seed).")
 @click.option("--seed", type=click.IntRange(min=0), default=None,
-              help="Picks the scenario set (default: the held-out set used in docs/benchmarks.md).")
+              help="Draw --episodes scenarios from the pool with this seed instead (with repeats).")
 @json_option
-def evaluate_command(case: int | None, all_cases: bool, checkpoint: Path | None, episodes: int, seed: int | None,
-                     as_json: bool) -> None:
+def evaluate_command(case: int | None, all_cases: bool, checkpoint: Path | None, pool: str, episodes: int,
+                     seed: int | None, as_json: bool) -> None:
     """Evaluate lifting policies: Table 6 (success ratio, xi_ac) beside the paper's figures.
 
-    Runs the deterministic policy once on each of --episodes scenarios and reports the success
-    ratio, the action coordination ratio xi_ac (mean |action| per axis and step [m]) and why the
-    other episodes ended (collision, working space, timeout).
+    Runs the deterministic policy once on each of --episodes scenarios of the test pool (or
+    --pool) and reports the success ratio, the action coordination ratio xi_ac (mean |action| per
+    axis and step [m]) and why the other episodes ended (collision, working space, timeout).
 
     \b
-    Example:   robocrane evaluate --all --episodes 100 --json
-    In Python: robocrane.rl.evaluate(robocrane.rl.shipped_policy(1), case=1, episodes=100)
+    Example:   robocrane evaluate --all --episodes 1000 --json
+    In Python: robocrane.rl.evaluate(robocrane.rl.shipped_policy(1), case=1, episodes=1000, pool="test")
     """
     _require_torch("evaluate")
     from robocrane.rl.checkpoint import load_policy
-    from robocrane.rl.evaluation import HELDOUT_SEED, evaluate
+    from robocrane.rl.evaluation import evaluate
+    from robocrane.rl.pools import POOL_SCENARIOS
     from robocrane.rl.runs import env_identity
     from robocrane.rl.shipped import shipped_policy
 
     if case is not None and all_cases:
         raise click.BadParameter("give either --case or --all, not both", param_hint="--case")
+    if seed is None and episodes > POOL_SCENARIOS:
+        raise click.BadParameter(f"the {pool} pool has {POOL_SCENARIOS} scenarios; give --seed to draw more "
+                                 f"(with repeats)", param_hint="--episodes")
     cases = CASES if case is None else (case,)
     fixed = None if checkpoint is None else load_policy(checkpoint, expected_env=env_identity())
     if fixed is not None and checkpoint is not None:
@@ -175,7 +182,7 @@ def evaluate_command(case: int | None, all_cases: bool, checkpoint: Path | None,
     results = []
     for c in cases:
         policy = fixed if fixed is not None else shipped_policy(c)
-        results.append(evaluate(policy, c, episodes, HELDOUT_SEED if seed is None else seed))
+        results.append(evaluate(policy, c, episodes, pool, seed))
     if as_json:
         keys = ("case", "episodes", "success", "xi_ac", "collision", "working_space", "timeout")
         print_json({"cases": [{k: r.to_dict()[k] for k in keys} for r in results]})
@@ -186,7 +193,7 @@ def evaluate_command(case: int | None, all_cases: bool, checkpoint: Path | None,
         table.add_row(str(r.case), f"{r.success:.3f}", f"{paper_success:.2f}", f"{r.xi_ac:.3f}", f"{paper_xi:.2f}",
                       f"{r.collision:.3f}", f"{r.working_space:.3f}", f"{r.timeout:.3f}")
     source = "shipped policies" if checkpoint is None else str(checkpoint)
-    print_table(table, f"Table 6: {episodes} scenarios per case, {source}")
+    print_table(table, f"Table 6: {episodes} scenarios of the {pool} pool per case, {source}")
 
 
 # -- lift --------------------------------------------------------------------------------------

@@ -70,7 +70,6 @@ from robocrane.env.scenarios import ScenarioSet, from_scenario
 from robocrane.env.sites import LiftSite
 from robocrane.env.step import (
     DRAW_BLOCK,
-    OBS_SIZE,
     OUTCOME,
     STATE,
     STEP_TIME_S,
@@ -109,6 +108,8 @@ class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
         goal_tolerance: Hook-target distance that counts as arrival [m].
         rope_length: Boom tip to hook [m] (hoist rope, hook block and rigging).
         booms: Booms that count as obstacles: "all" (default), "inner" or "none" (docs/env.md).
+        observation: "paper" (default: the 14 states of section 3.4) or "crane" (those and eleven states of
+            the crane, 25 in all; docs/env.md, "Spaces").
         pool_size: Number of solvable scenarios drawn for the site.
         pool_seed: Seed of the pool (0 for training; another seed gives a held-out pool).
         render_mode: None or "rgb_array" (top and side view, needs matplotlib).
@@ -119,11 +120,12 @@ class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
     def __init__(self, case: int = 1, crane: Any = None, site: LiftSite | None = None,
                  rewards: RewardParams | None = None, max_steps: int = 200, step_size: float = 1.0,
                  step_time: float = STEP_TIME_S, goal_tolerance: float = 0.5, rope_length: float = 5.0,
-                 booms: str = "all", pool_size: int = 2048, pool_seed: int = 0, render_mode: str | None = None) -> None:
+                 booms: str = "all", observation: str = "paper", pool_size: int = 2048, pool_seed: int = 0,
+                 render_mode: str | None = None) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise InvalidInputError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.render_mode = render_mode
-        self.world = build_world(case, crane, site, rope_length, booms)
+        self.world = build_world(case, crane, site, rope_length, booms, observation)
         self.dynamics = LiftDynamics(step_size=step_size, step_time=step_time, max_steps=max_steps,
                                      goal_tolerance=goal_tolerance,
                                      rewards=rewards if rewards is not None else RewardParams())
@@ -138,7 +140,7 @@ class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
         self._action = np.zeros((1, 3))
         self._outcome = records(OUTCOME, 1)
         self._report = self._outcome.view(np.float64)  # the outcome as one flat row of floats
-        self._obs = np.zeros((1, OBS_SIZE), dtype=np.float32)
+        self._obs = np.zeros((1, self.world.obs_size), dtype=np.float32)
         self._no_pool = records(STATE, 0)
         self._no_draws = np.zeros((1, DRAW_BLOCK))
         self.scenario_set: ScenarioSet = self.pool.take(np.array([0]))
@@ -221,7 +223,7 @@ class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def observation(self) -> np.ndarray:
         """The current observation (the 14 states of the module docstring), float32."""
-        observe(self.world.params, self._state, self._obs)
+        observe(self.world.params, self.world.setups, self._state, self._obs)
         return self._obs[0].copy()
 
     # -- helpers -------------------------------------------------------------------------------

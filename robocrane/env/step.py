@@ -39,7 +39,7 @@ from robocrane.kinematics.closed_form import unpack
 __all__ = ["DRAW_BLOCK", "DYNAMICS", "OBS_SIZE", "OUTCOME", "STATE", "STEP_TIME_S", "LiftBatch", "LiftDynamics",
            "observe", "pack", "step"]
 
-#: Length of the observation: the paper's 14 states.
+#: Length of the paper's observation (its 14 states); ``world.obs_size`` is the observation's length.
 OBS_SIZE = 14
 
 #: Uniform draws per environment and refill (the vector env's scenario draws, taken in blocks).
@@ -192,8 +192,9 @@ def _step_one(k, world, setup, dyn, s, action, o, reach, q_new, q_at, gaps, work
 
 
 @njit(cache=True)
-def _observe_one(world, s, obs):
-    """The 14 states of one environment into ``obs`` (order in :mod:`robocrane.env.crane_env`)."""
+def _observe_one(world, setup, s, obs):
+    """The states of one environment into ``obs`` (order in docs/env.md, "Spaces"): the paper's 14, and with
+    ``world.n_obs`` 25 the crane's 11."""
     w = world[0]
     inv_d = 1.0 / s.d if s.d > 0.0 else 0.0
     for a in range(3):
@@ -203,18 +204,33 @@ def _observe_one(world, s, obs):
         obs[9 + a] = s.v_tdm[a]
     obs[12] = s.d / s.d0
     obs[13] = min(s.clear, w.lidar_range) / w.lidar_range
+    if w.n_obs > OBS_SIZE:
+        obs[14] = min(s.gaps[1], w.lidar_range) / w.lidar_range  # inner boom to the load
+        obs[15] = min(s.gaps[2], w.lidar_range) / w.lidar_range  # outer boom to the load
+        obs[16] = min(s.gaps[0], w.lidar_range) / w.lidar_range  # the container to everything else
+        obs[17] = 2.0 * (s.q[1] - w.joint_lo[1]) * w.joint_inv_span[1] - 1.0  # luff, -1 to 1 over its range
+        obs[18] = 2.0 * (s.q[2] - w.joint_lo[2]) * w.joint_inv_span[2] - 1.0  # fold
+        extension = s.q[3] + s.q[4] + s.q[5] + s.q[6]
+        obs[19] = 2.0 * (extension - w.ext_lo) * w.ext_inv_span - 1.0  # the telescopes' total extension
+        ax, ay = setup.slew_axis[0], setup.slew_axis[1]
+        obs[20] = (s.hook[0] - ax) * w.obs_inv_scale[0]  # the hook from the slew axis
+        obs[21] = (s.hook[1] - ay) * w.obs_inv_scale[1]
+        obs[22] = (s.target[0] - ax) * w.obs_inv_scale[0]  # the target from the slew axis
+        obs[23] = (s.target[1] - ay) * w.obs_inv_scale[1]
+        obs[24] = math.hypot(s.hook[0] - ax, s.hook[1] - ay) / w.max_radius  # the hook's radius over the chart's
 
 
 @njit(cache=True)
-def observe(world, state, obs):
-    """The observations of every row of ``state`` into ``obs`` ``(N, 14)`` float32."""
+def observe(world, setups, state, obs):
+    """The observations of every row of ``state`` into ``obs`` ``(N, world.n_obs)`` float32."""
     for i in range(state.shape[0]):
-        _observe_one(world, state[i], obs[i])
+        _observe_one(world, setups[state[i].setup], state[i], obs[i])
 
 
 @njit(cache=True)
 def step(g, world, setups, dyn, state, actions, pool, draws, outcome, obs):
-    """Advance every row of ``state`` ``(N,)`` by its action ``(N, 3)``; outcomes ``(N,)``, observations ``(N, 14)``.
+    """Advance every row of ``state`` ``(N,)`` by its action ``(N, 3)``; outcomes ``(N,)``, observations
+    ``(N, world.n_obs)``.
 
     With a non-empty ``pool`` (:func:`pack`), a row that ended on the previous step starts the pool row
     ``min(floor(u * K), K - 1)`` instead, ``u`` its next draw of ``draws`` ``(N, DRAW_BLOCK)``.
@@ -246,7 +262,7 @@ def step(g, world, setups, dyn, state, actions, pool, draws, outcome, obs):
         o.clear, o.distance = s.clear, s.d
         o.hook[:] = s.hook
         o.q[:] = s.q
-        _observe_one(world, s, obs[i])
+        _observe_one(world, setups[s.setup], s, obs[i])
     return spent
 
 
@@ -265,7 +281,7 @@ class LiftBatch:
         self._dyn = dynamics.record
         self.state = records(STATE, n)
         self.outcome = records(OUTCOME, n)
-        self.obs = np.zeros((n, OBS_SIZE), dtype=np.float32)
+        self.obs = np.zeros((n, world.obs_size), dtype=np.float32)
         self._no_pool = records(STATE, 0)
         self._no_draws = np.zeros((n, 1))
 

@@ -36,7 +36,7 @@ from robocrane.env.pool import scenario_pool
 from robocrane.env.rewards import RewardParams
 from robocrane.env.scenarios import ScenarioSet
 from robocrane.env.sites import LiftSite
-from robocrane.env.step import DRAW_BLOCK, OBS_SIZE, OUTCOME, STATE, STEP_TIME_S, LiftDynamics, pack, step
+from robocrane.env.step import DRAW_BLOCK, OUTCOME, STATE, STEP_TIME_S, LiftDynamics, observe, pack, step
 from robocrane.env.world import records
 from robocrane.errors import InvalidInputError
 
@@ -59,6 +59,8 @@ class CraneLiftVectorEnv(VectorEnv):
         goal_tolerance: Hook-target distance that counts as arrival [m].
         rope_length: Boom tip to hook [m] (hoist rope, hook block and rigging).
         booms: Booms that count as obstacles: "all" (default), "inner" or "none" (docs/env.md).
+        observation: "paper" (default: the 14 states of section 3.4) or "crane" (those and eleven states of
+            the crane, 25 in all; docs/env.md, "Spaces").
         pool_size: Number of solvable scenarios drawn for the site.
         pool_seed: Seed of the pool (0 for training; another seed gives a held-out pool).
     """
@@ -68,11 +70,11 @@ class CraneLiftVectorEnv(VectorEnv):
     def __init__(self, num_envs: int, case: int = 1, crane: Any = None, site: LiftSite | None = None,
                  rewards: RewardParams | None = None, max_steps: int = 200, step_size: float = 1.0,
                  step_time: float = STEP_TIME_S, goal_tolerance: float = 0.5, rope_length: float = 5.0,
-                 booms: str = "all", pool_size: int = 2048, pool_seed: int = 0) -> None:
+                 booms: str = "all", observation: str = "paper", pool_size: int = 2048, pool_seed: int = 0) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise InvalidInputError(f"num_envs must be a positive integer, got {num_envs!r}")
         self.num_envs = int(num_envs)
-        self.world = build_world(case, crane, site, rope_length, booms)
+        self.world = build_world(case, crane, site, rope_length, booms, observation)
         self.dynamics = LiftDynamics(step_size=step_size, step_time=step_time, max_steps=max_steps,
                                      goal_tolerance=goal_tolerance,
                                      rewards=rewards if rewards is not None else RewardParams())
@@ -86,7 +88,7 @@ class CraneLiftVectorEnv(VectorEnv):
         #: the state of every environment, :data:`robocrane.env.step.STATE` records ``(num_envs,)``
         self.state = records(STATE, self.num_envs)
         self._outcome = records(OUTCOME, self.num_envs)
-        self._obs = np.zeros((self.num_envs, OBS_SIZE), dtype=np.float32)
+        self._obs = np.zeros((self.num_envs, self.world.obs_size), dtype=np.float32)
         self._packed = pack(self.world, self._pool)
         self._rngs: list[np.random.Generator] = []
         self._draws = np.zeros((self.num_envs, DRAW_BLOCK))
@@ -112,9 +114,13 @@ class CraneLiftVectorEnv(VectorEnv):
 
     def reset(self, *, seed: int | list[int | None] | None = None,
               options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
-        """Reset every environment (seeds ``seed + i``, or one seed per environment in a list)."""
-        if options is not None and not (isinstance(options, Mapping) and not options):
-            raise InvalidInputError(f"the vector environment takes no reset options (None or {{}}), got {options!r}")
+        """Reset every environment (seeds ``seed + i``, or one seed per environment in a list).
+
+        ``options={"scenario": rows}``, ``rows`` a sequence of ``num_envs`` pool indices, starts environment
+        ``i`` at pool scenario ``rows[i]`` instead of a drawn one (an evaluation on given scenarios); later
+        resets draw as usual.
+        """
+        rows = self._scenario_rows(options)
         if seed is None and not self._rngs:
             seed = self.first_seed
         if seed is None:
@@ -136,9 +142,34 @@ class CraneLiftVectorEnv(VectorEnv):
         self.state["done"] = True
         observe_only = np.zeros((self.num_envs, 3))
         self._run(observe_only)
+        if rows is not None:
+            draws = self.state["draw"].copy()
+            self.state[:] = self._packed[rows]
+            self.state["draw"] = draws
+            self._outcome["q"], self._outcome["clear"], self._outcome["distance"] = \
+                self.state["q"], self.state["clear"], self.state["d"]
+            self._outcome["hook"] = self.state["hook"]
+            observe(self.world.params, self.world.setups, self.state, self._obs)
         self.state["done"] = False
         flags = np.zeros((3, self.num_envs), dtype=bool)  # success, collision, exit: three separate rows
         return self._obs.copy(), self._infos(flags[0], flags[1], flags[2])
+
+    def _scenario_rows(self, options: Any) -> np.ndarray | None:
+        """The pool rows of ``options["scenario"]`` (None without the option), checked; changes nothing."""
+        if options is None or (isinstance(options, Mapping) and not options):
+            return None
+        if not isinstance(options, Mapping) or set(options) != {"scenario"}:
+            raise InvalidInputError(f"the vector environment's only reset option is 'scenario' (a sequence of "
+                                    f"{self.num_envs} pool indices), got {options!r}")
+        try:
+            rows = np.asarray(options["scenario"])
+        except (TypeError, ValueError):  # pragma: no cover (numpy turns nearly anything into an array)
+            rows = np.zeros(0)
+        size = len(self._pool)
+        if rows.shape != (self.num_envs,) or rows.dtype.kind not in "iu" or rows.min() < 0 or rows.max() >= size:
+            raise InvalidInputError(f"options['scenario'] must be {self.num_envs} pool indices in [0, {size}), "
+                                    f"got {options['scenario']!r}")
+        return rows.astype(np.intp)
 
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         """Step every environment; those that ended on the previous step are reset instead."""

@@ -38,7 +38,8 @@ from robocrane.kinematics.closed_form import unpack
 if TYPE_CHECKING:  # pragma: no cover
     from robocrane.kinematics.crane import Crane
 
-__all__ = ["BOOM_MARGIN_M", "BOOM_MODES", "CONTACT_TOL", "LUFF_GRID_STEP_DEG", "MIN_START_DISTANCE", "WORLD",
+__all__ = ["BOOM_MARGIN_M", "BOOM_MODES", "CONTACT_TOL", "LUFF_GRID_STEP_DEG", "MIN_START_DISTANCE", "OBSERVATIONS",
+           "WORLD",
            "LiftWorld", "boom_distance", "boom_distances", "boom_gaps", "box_clearance", "clearance", "clearances",
            "luff_grid", "records", "setup_dtype", "tip_in_crane"]
 
@@ -56,6 +57,10 @@ BOOM_MODES = ("none", "inner", "all")
 #: stage), so that the motion between two poses, not only the poses, keeps the booms off the load.
 BOOM_MARGIN_M = 0.5
 
+#: Observation kinds and their lengths: the paper's 14 states, or those and eleven states of the crane
+#: (docs/env.md, "Spaces").
+OBSERVATIONS = {"paper": 14, "crane": 25}
+
 #: Spacing of the candidate luff angles of the load-aware IK's second stage [deg].
 LUFF_GRID_STEP_DEG = 5.0
 
@@ -71,6 +76,9 @@ WORLD = np.dtype([
     ("velocity", np.float64, 7),  # the crane's joint velocity limits [rad/s, m/s]
     ("max_radius", np.float64),  # the load chart's radius for the load's mass [m] (DR6 beyond)
     ("boom_margin", np.float64),  # the booms' distance to the load the load-aware IK keeps when it can [m]
+    ("n_obs", np.int64),  # the observation's length (OBSERVATIONS)
+    ("joint_lo", np.float64, 7), ("joint_inv_span", np.float64, 7),  # the joints' limits, for the "booms" states
+    ("ext_lo", np.float64), ("ext_inv_span", np.float64),  # the telescopes' total extension range [m]
 ], align=True)
 
 
@@ -118,11 +126,17 @@ class LiftWorld:
             crane's "nearest" one does not (the second stage of :mod:`robocrane.env.load_ik`).
         load_mass: Mass of the carried container [kg] (None: the site's ``container_mass``); the load
             chart's radius for it (``crane.load_chart.max_radius``) bounds the hook's radius (DR6).
+        boom_margin: The booms' distance to the load [m] that the load-aware IK keeps when it can.
+        observation: "paper" (the 14 states of section 3.4) or "crane" (those and eleven states of the
+            crane: the booms' distances to the load, the container's own clearance, luff, fold, extension,
+            the hook and the target from the slew axis, the hook's radius over the load chart's; docs/env.md,
+            "Spaces").
     """
 
     def __init__(self, site: LiftSite, crane: Crane, *, rope_length: float = 5.0, boom_half_width: float = 0.3,
                  lidar_range: float = 6.0, booms: str = "all", clear_booms: bool = True,
-                 load_mass: float | None = None, boom_margin: float = BOOM_MARGIN_M) -> None:
+                 load_mass: float | None = None, boom_margin: float = BOOM_MARGIN_M,
+                 observation: str = "paper") -> None:
         for name, value in (("rope_length", rope_length), ("boom_half_width", boom_half_width),
                             ("lidar_range", lidar_range)):
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
@@ -133,6 +147,8 @@ class LiftWorld:
         elif isinstance(load_mass, bool) or not isinstance(load_mass, (int, float)) or not math.isfinite(load_mass) \
                 or load_mass < 0:
             raise InvalidInputError(f"load_mass must be a non-negative number of kilograms, got {load_mass!r}")
+        if observation not in OBSERVATIONS:
+            raise InvalidInputError(f"observation must be 'paper' or 'crane', got {observation!r}")
         if booms not in BOOM_MODES:
             raise InvalidInputError(f"booms must be one of 'inner', 'all', 'none', got {booms!r}")
         if boom_half_width >= rope_length:
@@ -148,6 +164,10 @@ class LiftWorld:
         self.booms = booms
         self.clear_booms = bool(clear_booms)
         self.boom_margin = float(boom_margin)
+        #: the observation's kind ("paper": the 14 states of section 3.4; "crane": and the crane's eleven)
+        self.observation = observation
+        #: the observation's length
+        self.obs_size = OBSERVATIONS[observation]
         self.size = site.container_size.copy()
         self.half = self.size / 2.0
         self.height = float(self.size[2])
@@ -182,6 +202,13 @@ class LiftWorld:
         p["luff_grid"][0, :len(self.luff_grid)] = self.luff_grid
         p["velocity"], p["max_radius"] = self.velocity_limits, self.max_radius
         p["boom_margin"] = self.boom_margin
+        limits = self.crane.limits
+        lo, hi = np.asarray(limits.lower, dtype=np.float64), np.asarray(limits.upper, dtype=np.float64)
+        p["n_obs"], p["joint_lo"] = self.obs_size, lo
+        p["joint_inv_span"] = np.where(hi > lo, 1.0 / np.maximum(hi - lo, 1e-300), 0.0)
+        p["ext_lo"] = float(np.sum(lo[3:]))
+        span = float(np.sum(hi[3:] - lo[3:]))
+        p["ext_inv_span"] = 1.0 / span if span > 0.0 else 0.0
         p.flags.writeable = False
         return p
 

@@ -23,10 +23,13 @@ import numpy as np
 
 from robocrane.errors import InvalidInputError
 
-__all__ = ["ACTIVATIONS", "PRESETS", "PPOConfig"]
+__all__ = ["ACTIVATIONS", "OBSERVATION_KINDS", "PRESETS", "PPOConfig", "observation_of"]
 
 #: Activation names the networks understand.
 ACTIVATIONS = ("tanh", "relu")
+
+#: Observation kinds of the lifting env (``robocrane.env.world.OBSERVATIONS``, named here without importing it).
+OBSERVATION_KINDS = ("paper", "crane")
 
 
 #: Boolean switches of :class:`PPOConfig` (the PPO-I improvements and observation normalization).
@@ -82,6 +85,8 @@ class PPOConfig:
     """Normalize observations by running mean and std (not one of the paper's improvements)."""
     hidden: int = 64
     """Width of both hidden layers of the actor and the critic (Figure 4: 64)."""
+    observation: str = "paper"
+    """The lifting env's observation: "paper" (the 14 states of section 3.4) or "crane" (and 11 states of the crane)."""
     torch_threads: int = 1
     """Torch intra-op threads; 1 lets two seeds run side by side on two cores."""
 
@@ -99,6 +104,9 @@ class PPOConfig:
                 f"PPOConfig.num_minibatches ({self.num_minibatches}) exceeds the batch size "
                 f"num_envs * num_steps = {self.num_envs * self.num_steps}"
             )
+        if self.observation not in OBSERVATION_KINDS:
+            raise InvalidInputError(f"PPOConfig.observation must be one of {OBSERVATION_KINDS}, got "
+                                    f"{self.observation!r}")
         if self.activation not in ACTIVATIONS:
             raise InvalidInputError(f"PPOConfig.activation must be one of {ACTIVATIONS}, got {self.activation!r}")
         for name, low, high in (("gamma", 0.0, 1.0), ("gae_lambda", 0.0, 1.0)):
@@ -155,14 +163,16 @@ class PPOConfig:
 
     @classmethod
     def default(cls) -> PPOConfig:
-        """What trains best on robocrane's lifting environment: PPO-I with an initial std of e^-1 = 0.37.
+        """What trains best on robocrane's lifting environment: PPO-I observing the crane, initial std e^-0.5.
 
-        Measured (docs/rl.md): with std 1 the deterministic policy parks just outside the 0.5 m goal and
-        PPO-I stays below 80 % success for 500k steps; with log-std -1 it reaches 97 % in about 1-2 x 10^5
-        steps. ReLU instead of tanh is faster on case 1 but stalls at 94 % (collisions) in 2 of 6 seeds of
-        case 2, so the paper's tanh is kept.
+        Measured (docs/rl.md, "What trains best here"): on CraneLift-v2 the paper's 14 states do not say
+        where the crane stands or how its booms lie, and policies trained on them stall at 0.7-0.85; with the
+        crane's 11 states (``observation="crane"``) cases 3 and 4 reach 0.98-0.99. An initial std of e^-1
+        (0.37 m) left a seed of case 2 parked in front of the slew axis (a third of its episodes timed out);
+        e^-0.5 (0.61 m) explores past it. With std 1 the deterministic policy parks just outside the 0.5 m goal.
+        ReLU instead of tanh stalled in 2 of 6 seeds of case 2 (v0), so the paper's tanh is kept.
         """
-        return cls(init_log_std=-1.0)
+        return cls(init_log_std=-0.5, observation="crane")
 
     @classmethod
     def a2c(cls) -> PPOConfig:
@@ -230,3 +240,9 @@ PRESETS = {
     "ppo": PPOConfig.ppo,
     "a2c": PPOConfig.a2c,
 }
+
+
+def observation_of(actor: Any) -> str:
+    """The lifting env's observation ``actor`` acts on: its ``config.observation`` ("paper" or "crane"), or
+    "paper" for an actor without a config (an adapter around another library, a scripted actor)."""
+    return str(getattr(getattr(actor, "config", None), "observation", "paper"))

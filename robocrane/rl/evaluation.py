@@ -1,9 +1,9 @@
 """Deterministic evaluation: success ratio, the action coordination ratio xi_ac, failure breakdown.
 
-The scenario set is fixed by the seed: one vector environment with one sub-environment per
-episode, reset with ``seed`` (gymnasium gives sub-environment ``i`` seed ``seed + i``), and only
-each sub-environment's first episode counts. The same seed therefore gives the same scenarios to
-every policy, and another seed a fresh set.
+The scenarios come from one of three pools (:mod:`robocrane.rl.pools`: training, validation, test). An
+evaluation of ``episodes`` scenarios runs the pool's first ``episodes`` scenarios, one per sub-environment of
+one vector environment, and counts each sub-environment's first episode; with a ``seed`` it draws them from
+the pool instead (gymnasium's seed ``seed + i`` for sub-environment ``i``).
 
 The action coordination ratio is the paper's second equation numbered 11 (section 5.1),
 
@@ -22,10 +22,12 @@ import numpy as np
 from gymnasium.vector import VectorEnv
 
 from robocrane.errors import InvalidInputError
+from robocrane.rl.config import observation_of
 from robocrane.rl.episodes import autoreset_mode, ending_flag
 from robocrane.rl.networks import Policy
+from robocrane.rl.pools import EVAL_SEED, POOL_SCENARIOS, POOLS, TRAINING_SCENARIOS
 
-__all__ = ["HELDOUT_POOL_SEED", "HELDOUT_SEED", "EvalResult", "evaluate", "evaluate_vector", "heldout_vec"]
+__all__ = ["EvalResult", "evaluate", "evaluate_vector", "pool_vec"]
 
 
 class Actor(Protocol):
@@ -35,15 +37,6 @@ class Actor(Protocol):
         """Actions in [-1, 1], shape ``(n, act_dim)``, for observations of shape ``(n, obs_dim)``."""
         ...
 
-
-#: Seed of the held-out scenario set used by training's periodic evaluation and the docs' tables;
-#: far from the small training seeds, whose sub-environments use seeds ``seed + i``.
-HELDOUT_SEED = 1_000_000
-
-#: Seed of the scenario pool the held-out evaluation draws from. The lifting env draws every reset
-#: from a fixed pool of solvable scenarios (pool seed 0 in training); evaluating on a pool drawn
-#: with another seed keeps the evaluation scenarios out of the training pool.
-HELDOUT_POOL_SEED = 1
 
 #: Info keys that name why a terminated, unsuccessful episode ended.
 COLLISION_KEY = "collision"
@@ -84,14 +77,15 @@ def _unwrap_step_size(envs: VectorEnv) -> float:
 
 
 def evaluate_vector(
-    policy: Actor, envs: VectorEnv, seed: int, step_size: float | None = None, case: int | None = None
+    policy: Actor, envs: VectorEnv, seed: int | None = None, step_size: float | None = None, case: int | None = None
 ) -> EvalResult:
     """Run the deterministic policy for one episode in every sub-environment of ``envs``.
 
     Args:
         policy: The policy (its Gaussian mean is used).
         envs: A vector env; its ``num_envs`` is the number of scenarios.
-        seed: Reset seed, which fixes the scenario set.
+        seed: None: sub-environment ``i`` runs pool scenario ``i`` (the lifting env's
+            ``reset(options={"scenario": rows})``); else the reset seed, which draws the scenarios.
         step_size: Metres per unit action for xi_ac; default the env's ``dynamics.step_size``, else 1.
         case: Recorded in the result.
 
@@ -101,7 +95,10 @@ def evaluate_vector(
     n = envs.num_envs
     autoreset_mode(envs)  # finished sub-environments are ignored afterwards, in either autoreset mode
     step_m = _unwrap_step_size(envs) if step_size is None else float(step_size)
-    obs, _ = envs.reset(seed=seed)
+    if seed is None:
+        obs, _ = envs.reset(seed=EVAL_SEED, options={"scenario": np.arange(n)})
+    else:
+        obs, _ = envs.reset(seed=seed)
     running = np.ones(n, dtype=bool)
     abs_action_sum, steps = np.zeros(n), np.zeros(n, dtype=np.int64)
     outcome = np.full(n, "", dtype=object)
@@ -142,33 +139,46 @@ def _classify(success: bool, terminated: bool, collision: bool, working_space: b
     return "other"
 
 
-def heldout_vec(case: int, num_envs: int, seed: int, pool_seed: int = HELDOUT_POOL_SEED) -> VectorEnv:
-    """A lifting vector env of ``case`` whose resets draw from the held-out scenario pool.
+def pool_vec(case: int, num_envs: int, pool: str = "validation", observation: str = "paper") -> VectorEnv:
+    """A lifting vector env of ``case`` whose resets draw from scenario pool ``pool`` ("training", "validation"
+    or "test"; the training pool has 2,048 scenarios, the others :data:`POOL_SCENARIOS`), with the
+    observation ``observation`` ("paper" or "crane", a policy's ``config.observation``).
 
     Raises:
-        InvalidInputError: For an unknown case or a bad count.
+        InvalidInputError: For an unknown case or pool, or a bad count.
     """
     from robocrane.env import make_vec  # lazy: gymnasium and the site files load only here
 
-    envs: VectorEnv = make_vec(case, num_envs, seed, pool_seed=pool_seed)
+    if pool not in POOLS:
+        raise InvalidInputError(f"pool must be one of {', '.join(POOLS)}, got {pool!r}")
+    size = TRAINING_SCENARIOS if pool == "training" else POOL_SCENARIOS
+    envs: VectorEnv = make_vec(case, num_envs, EVAL_SEED, pool_seed=POOLS[pool], pool_size=size,
+                               observation=observation)
     return envs
 
 
-def evaluate(policy: Policy, case: int, episodes: int = 100, seed: int = HELDOUT_SEED) -> EvalResult:
-    """Evaluate ``policy`` on ``episodes`` held-out scenarios of case study ``case`` (Table 6).
+def evaluate(policy: Policy, case: int, episodes: int = POOL_SCENARIOS, pool: str = "test",
+             seed: int | None = None) -> EvalResult:
+    """Evaluate ``policy`` on ``episodes`` scenarios of case study ``case``'s ``pool`` (Table 6).
 
     Args:
         policy: The policy.
         case: Case study 1-4.
-        episodes: Number of scenarios (the paper: 100).
-        seed: Picks the scenarios from the held-out pool (default the set of docs/benchmarks.md).
+        episodes: Number of scenarios: the pool's first ``episodes`` (the paper: 100; at most
+            :data:`POOL_SCENARIOS` unless ``seed`` is given).
+        pool: "test" (default: the reported results), "validation" (every choice) or "training".
+        seed: None: the pool's first ``episodes`` scenarios; else the seed of ``episodes`` scenarios drawn
+            from the pool (a fresh set per seed, with repeats).
 
     Raises:
-        InvalidInputError: For a non-positive episode count or an unknown case.
+        InvalidInputError: For a non-positive or too large episode count, an unknown pool or case.
     """
     if not isinstance(episodes, int) or isinstance(episodes, bool) or episodes < 1:
         raise InvalidInputError(f"episodes must be a positive integer, got {episodes!r}")
-    envs = heldout_vec(case, episodes, seed)
+    if seed is None and episodes > POOL_SCENARIOS:
+        raise InvalidInputError(f"the {pool} pool has {POOL_SCENARIOS} scenarios, got episodes={episodes}; "
+                                f"give a seed to draw more (with repeats)")
+    envs = pool_vec(case, episodes, pool, observation_of(policy))
     try:
         return evaluate_vector(policy, envs, seed, case=case)
     finally:

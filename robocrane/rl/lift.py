@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from robocrane.rl.config import observation_of
 from robocrane.rl.networks import Policy
 
 __all__ = ["LiftTiming", "LiftTrajectory", "run_lift", "time_lift"]
@@ -128,7 +129,7 @@ def run_lift(policy: Policy, case: int, seed: int, image: str | os.PathLike[str]
     """
     from robocrane.env import CraneLiftEnv
 
-    env = CraneLiftEnv(case=case)
+    env = CraneLiftEnv(case=case, observation=observation_of(policy))
     obs, info = env.reset(seed=seed)
     step_m = float(env.dynamics.step_size)
     lift = LiftTrajectory(case, seed, int(info["setup"]), list(map(float, env.hook)), list(map(float, env.target)),

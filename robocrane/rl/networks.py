@@ -162,3 +162,4 @@ class Policy:
     def std(self) -> npt.NDArray[np.float64]:
         """Current action std per dimension (action units)."""
         return self.model.log_std.detach().exp().double().numpy()
+

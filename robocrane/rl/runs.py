@@ -21,8 +21,9 @@ from robocrane._files import make_folder
 from robocrane.errors import InvalidInputError, ModelFileError
 from robocrane.rl.checkpoint import load_checkpoint, save_checkpoint
 from robocrane.rl.config import PPOConfig
-from robocrane.rl.evaluation import HELDOUT_SEED, EvalResult, evaluate_vector, heldout_vec
+from robocrane.rl.evaluation import EvalResult, evaluate_vector, pool_vec
 from robocrane.rl.history import write_json
+from robocrane.rl.pools import EVAL_SEED
 from robocrane.rl.ppo import PPOTrainer, UpdateRecord, train
 
 __all__ = ["RunSettings", "RunSummary", "env_identity", "run_training"]
@@ -33,10 +34,10 @@ RUN_FILES = ("run.json", "history.json", "checkpoint.pt", "policy.pt")
 EnvFn = Callable[[int, int, int], VectorEnv]
 
 
-def _make_vec(case: int, num_envs: int, seed: int) -> VectorEnv:
+def _make_vec(case: int, num_envs: int, seed: int, observation: str = "paper") -> VectorEnv:
     import robocrane.env as env_module  # lazy: the env layer loads only when a run starts
 
-    envs: VectorEnv = env_module.make_vec(case, num_envs, seed)
+    envs: VectorEnv = env_module.make_vec(case, num_envs, seed, observation=observation)
     return envs
 
 
@@ -67,15 +68,15 @@ class RunSettings:
     preset: str = "default"
     """Name of the preset the config came from (recorded only)."""
     eval_every: int = 20_000
-    """Environment steps between held-out evaluations (0: only at the end)."""
+    """Environment steps between validation evaluations (0: only at the end)."""
     eval_episodes: int = 100
-    """Held-out scenarios per evaluation."""
-    eval_seed: int = HELDOUT_SEED
-    """Seed of the held-out scenario set."""
+    """Validation scenarios per evaluation: the validation pool's first ones (docs/rl.md, "Three pools")."""
+    eval_seed: int | None = None
+    """None: the validation pool's first ``eval_episodes`` scenarios; a seed draws them from it instead."""
     checkpoint_every: int = 100_000
     """Environment steps between checkpoints (and always at the end)."""
     stop_success: float | None = None
-    """Stop early once a held-out evaluation reaches this success ratio (None: never)."""
+    """Stop early once a validation evaluation reaches this success ratio (None: never)."""
 
 
 @dataclass
@@ -122,14 +123,19 @@ def run_training(
             with ``force``, or a folder holding a run without either.
         ModelFileError: An unreadable checkpoint when resuming.
     """
-    make = env_fn or _make_vec
+    make = env_fn or (lambda case, num_envs, seed: _make_vec(case, num_envs, seed, config.observation))
     identity = (
         env_id if env_id is not None else (env_identity() if env_fn is None else {"id": "custom", "version": "0"})
     )
     folder = None if out_dir is None else Path(out_dir)
     request = {"settings": settings.__dict__, "config": config.to_dict()}
     state, evals = _prepare(folder, request, resume, force)
-    eval_envs = (heldout_vec if env_fn is None else make)(settings.case, settings.eval_episodes, settings.eval_seed)
+    if env_fn is None:
+        eval_envs = pool_vec(settings.case, settings.eval_episodes, "validation", config.observation)
+        eval_seed = settings.eval_seed
+    else:  # a custom env draws its scenarios by seed
+        eval_seed = EVAL_SEED if settings.eval_seed is None else settings.eval_seed
+        eval_envs = make(settings.case, settings.eval_episodes, eval_seed)
     next_eval = _next_mark(state["global_step"] if state else 0, settings.eval_every)
     next_ckpt = _next_mark(state["global_step"] if state else 0, settings.checkpoint_every)
     meta = {"case": settings.case, "seed": settings.seed, "preset": settings.preset}
@@ -139,7 +145,7 @@ def run_training(
         done = trainer.global_step >= settings.steps
         entry = None
         if (settings.eval_every and trainer.global_step >= next_eval) or done:
-            result = evaluate_vector(trainer.policy, eval_envs, settings.eval_seed, case=settings.case)
+            result = evaluate_vector(trainer.policy, eval_envs, eval_seed, case=settings.case)
             entry = {"global_step": trainer.global_step, "train_time_s": trainer.train_time_s,
                      "train_cpu_s": trainer.train_cpu_s, **result.to_dict()}
             evals.append(entry)

@@ -86,10 +86,10 @@ class SweepResult:
 
 
 def evals_summary(evals: list[dict[str, Any]]) -> dict[str, Any]:
-    """The summary fields of a run's periodic held-out evaluations (``history.json``'s ``evals``).
+    """The summary fields of a run's periodic validation evaluations (``history.json``'s ``evals``).
 
-    Today's held-out set is the validation pool (every choice is made on it); ``test`` and ``test_success``
-    stay ``None`` until a separate test pool exists (docs/sweeps.md).
+    ``test`` and ``test_success`` are ``None`` here: :func:`train_task` fills them from the final policy's
+    evaluation on the test pool (docs/sweeps.md).
     """
     from robocrane.rl.history import steps_to_success
 
@@ -126,7 +126,14 @@ def train_task(task: SweepTask, run_dir: Path) -> dict[str, Any]:
                            eval_every=task.eval_every, eval_episodes=task.eval_episodes,
                            checkpoint_every=task.checkpoint_every, stop_success=task.stop_at)
     summary = run_training(settings, config, run_dir, force=True)
-    return {"config": config.to_dict(), "global_step": summary.global_step, **evals_summary(summary.evals)}
+    entry = {"config": config.to_dict(), "global_step": summary.global_step, **evals_summary(summary.evals)}
+    if task.test_episodes:  # the final policy on the test pool: reported, never chosen on
+        from robocrane.rl.checkpoint import load_policy
+        from robocrane.rl.evaluation import evaluate
+
+        test = evaluate(load_policy(run_dir / "policy.pt"), task.case, task.test_episodes, pool="test")
+        entry["test"], entry["test_success"] = test.to_dict(), test.success
+    return entry
 
 
 def read_summary(out_dir: str | os.PathLike[str]) -> dict[str, Any] | None:

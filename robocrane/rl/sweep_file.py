@@ -6,7 +6,8 @@ hold one value or a list of values; the tasks are their product (every combinati
 them: one text, a list of texts (applied together: one grid value), or a list of such lists (one grid value
 each). Several ``[[grid]]`` tables make one sweep of their union (a task named twice runs once). An optional
 ``[run]`` table sets what every task's run does besides training, as ``robocrane train``'s options:
-``eval_every``, ``eval_episodes``, ``checkpoint_every``, ``stop_at``. docs/sweeps.md has the format.
+``eval_every``, ``eval_episodes``, ``checkpoint_every``, ``stop_at``, and ``test_episodes`` (the final policy's
+evaluation on the test pool, 0 for none). docs/sweeps.md has the format.
 
 >>> sweep = parse_sweep('[grid]\\ncase = [1, 2]\\nseed = 0\\nsteps = 40000\\nset = [[], ["hidden=32"]]', "s.toml")
 >>> [task.id for task in sweep.tasks]
@@ -30,13 +31,15 @@ from robocrane._files import check_known_keys
 from robocrane.errors import InvalidInputError, ModelFileError
 from robocrane.rl.config import PRESETS
 from robocrane.rl.overrides import format_overrides, parse_overrides
+from robocrane.rl.pools import POOL_SCENARIOS
 
 __all__ = ["GRID_KEYS", "RUN_KEYS", "Sweep", "SweepTask", "load_sweep", "parse_sweep"]
 
 #: The keys of a ``[grid]`` table, in the order of a task's id.
 GRID_KEYS = ("case", "seed", "preset", "steps", "set")
 #: The keys of the ``[run]`` table and their defaults (``robocrane train``'s).
-RUN_KEYS = {"eval_every": 20_000, "eval_episodes": 100, "checkpoint_every": 100_000, "stop_at": None}
+RUN_KEYS = {"eval_every": 20_000, "eval_episodes": 100, "checkpoint_every": 100_000, "stop_at": None,
+            "test_episodes": 1000}
 #: Case studies of section 5.1.
 CASES = (1, 2, 3, 4)
 #: What an override's value may hold: a task's id names a folder, so no separators or spaces.
@@ -58,13 +61,15 @@ class SweepTask:
     overrides: tuple[str, ...] = ()
     """Canonical ``FIELD=VALUE`` overrides of the preset, sorted by field."""
     eval_every: int = 20_000
-    """Steps between held-out evaluations (0: only at the end)."""
+    """Steps between validation evaluations (0: only at the end)."""
     eval_episodes: int = 100
-    """Held-out scenarios per evaluation."""
+    """Validation scenarios per evaluation."""
     checkpoint_every: int = 100_000
     """Steps between checkpoints."""
     stop_at: float | None = None
     """Stop once an evaluation reaches this success ratio (None: never)."""
+    test_episodes: int = 1000
+    """Test-pool scenarios the final policy is evaluated on (0: none)."""
 
     @property
     def variant(self) -> str:
@@ -80,7 +85,8 @@ class SweepTask:
         """Everything the task was asked, as plain JSON values (what ``summary.json`` records)."""
         return {"case": self.case, "seed": self.seed, "preset": self.preset, "steps": self.steps,
                 "set": list(self.overrides), "eval_every": self.eval_every, "eval_episodes": self.eval_episodes,
-                "checkpoint_every": self.checkpoint_every, "stop_at": self.stop_at}
+                "checkpoint_every": self.checkpoint_every, "stop_at": self.stop_at,
+                "test_episodes": self.test_episodes}
 
 
 @dataclass(frozen=True)
@@ -198,10 +204,14 @@ def _run_settings(table: Any, where: str) -> dict[str, Any]:
         raise ModelFileError(f"{where}: must be a table of {', '.join(RUN_KEYS)}")
     check_known_keys(table, tuple(RUN_KEYS), where)
     run = {**RUN_KEYS, **table}
-    for key in ("eval_every", "eval_episodes", "checkpoint_every"):
-        low = 0 if key == "eval_every" else 1
+    for key in ("eval_every", "eval_episodes", "checkpoint_every", "test_episodes"):
+        low = 0 if key in ("eval_every", "test_episodes") else 1
         if not (_is_int(run[key]) and run[key] >= low):
             raise ModelFileError(f"{where}: {key} takes a whole number >= {low}, got {run[key]!r}")
+    for key in ("eval_episodes", "test_episodes"):
+        if run[key] > POOL_SCENARIOS:
+            raise ModelFileError(f"{where}: {key} takes at most {POOL_SCENARIOS} (the pool's scenarios), "
+                                 f"got {run[key]!r}")
     stop = run["stop_at"]
     if stop is not None and not (isinstance(stop, int | float) and not isinstance(stop, bool)
                                  and math.isfinite(stop) and 0 <= stop <= 1):

@@ -105,9 +105,10 @@ def record_lift(case: int, seed: int, policy: Any = "scripted", trajectory: Any 
         trajectory = read_trajectory(trajectory, crane)  # before the environment: a bad file fails fast
     if trajectory is not None and not isinstance(trajectory, JointTrajectory):
         raise InvalidInputError(f"trajectory must be a JointTrajectory or a CSV file path, got {trajectory!r}")
-    env = CraneLiftEnv(case=int(case), crane=crane, rope_length=rope_length)
+    loaded, source = (None, "trajectory") if trajectory is not None else _loaded(policy, int(case))
+    env = CraneLiftEnv(case=int(case), crane=crane, rope_length=rope_length, observation=_observation(loaded))
     site = builtin_site(int(case))
-    act, source = (None, "trajectory") if trajectory is not None else _policy(policy, env, int(case))
+    act = None if trajectory is not None else _act(loaded, env)
     obs, info = env.reset(seed=int(seed))
     scenario = env.scenario_set.scenario(0, env.world)
     setup = next(s for s in site.setups if s.id == int(info["setup"]))
@@ -176,24 +177,41 @@ def _episode(env: Any, act: Any, obs: Any, info: dict[str, Any]) -> tuple[FloatA
     return np.array(qs), np.array(hooks), outcome
 
 
-def _policy(policy: Any, env: Any, case: int) -> tuple[Any, str]:
+def _loaded(policy: Any, case: int) -> tuple[Any, str]:
+    """The policy (a robocrane Policy for "shipped" and files, "scripted", or the given object) and its name."""
     if isinstance(policy, str) and policy == "scripted":
-        from robocrane.env import ScriptedPlanner
-
-        return ScriptedPlanner(env), "scripted"
+        return "scripted", "scripted"
     if isinstance(policy, str) and policy == "shipped":
         from robocrane.rl import shipped_policy
 
-        return shipped_policy(case).act, "shipped"
+        return shipped_policy(case), "shipped"
     if isinstance(policy, (str, os.PathLike)):
         from robocrane.rl import load_policy
         from robocrane.rl.runs import env_identity
 
-        return load_policy(policy, expected_env=env_identity()).act, os.fspath(policy)
+        return load_policy(policy, expected_env=env_identity()), os.fspath(policy)
     if hasattr(policy, "act"):
-        return policy.act, "callable"
+        return policy, "callable"
     if callable(policy):
         return policy, "callable"
     raise InvalidInputError(f"policy must be 'scripted', 'shipped', a policy file, an object with act(obs) or a "
                             f"callable obs -> action, got {policy!r}")
+
+
+def _observation(loaded: Any) -> str:
+    """The observation a policy from :func:`_loaded` acts on (a robocrane Policy: what it was trained on)."""
+    if loaded is None or isinstance(loaded, str):
+        return "paper"
+    from robocrane.rl.config import observation_of
+
+    return observation_of(loaded)
+
+
+def _act(loaded: Any, env: Any) -> Any:
+    """``obs -> action`` of a policy from :func:`_loaded` in ``env``."""
+    if isinstance(loaded, str):  # "scripted"
+        from robocrane.env import ScriptedPlanner
+
+        return ScriptedPlanner(env)
+    return loaded.act if hasattr(loaded, "act") else loaded
 

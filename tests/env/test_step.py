@@ -82,3 +82,41 @@ def test_load_mass_is_checked() -> None:
     for bad in (-1.0, math.nan, "heavy", True):
         with pytest.raises(InvalidInputError, match="load_mass"):
             LiftWorld(builtin_site(1), CRANE, load_mass=bad)  # type: ignore[arg-type]
+
+
+def test_the_crane_observation_is_the_papers_14_states_and_11_of_the_crane() -> None:
+    # every state against its definition (docs/env.md, "Spaces"), from the site file's setups, the crane
+    # file's limits and the world's own boom distances, over random steps of 16 environments of case 2
+    paper = make_vec(2, 16, seed=3)
+    crane_obs = make_vec(2, 16, seed=3, observation="crane")
+    assert crane_obs.single_observation_space.shape == (25,) and paper.single_observation_space.shape == (14,)
+    site = builtin_site(2)
+    axes = {s.id: (s.base.x, s.base.y) for s in site.setups}
+    lo, hi = np.asarray(CRANE.limits.lower), np.asarray(CRANE.limits.upper)
+    max_radius = CRANE.load_chart.max_radius(site.container_mass)
+    rng = np.random.default_rng(0)
+    o14, _ = paper.reset(seed=3)
+    o25, info = crane_obs.reset(seed=3)
+    for _ in range(30):
+        np.testing.assert_array_equal(o25[:, :14], o14)  # the same episodes: the first 14 states agree exactly
+        q, setup, hook = info["q"], info["setup"], crane_obs.state["hook"]
+        for k in range(16):
+            ax, ay = axes[int(setup[k])]
+            gaps = crane_obs.state["gaps"][k]
+            want = [min(gaps[1], 6.0) / 6.0, min(gaps[2], 6.0) / 6.0, min(gaps[0], 6.0) / 6.0,
+                    2 * (q[k, 1] - lo[1]) / (hi[1] - lo[1]) - 1, 2 * (q[k, 2] - lo[2]) / (hi[2] - lo[2]) - 1,
+                    2 * (q[k, 3:].sum() - lo[3:].sum()) / (hi[3:] - lo[3:]).sum() - 1,
+                    (hook[k, 0] - ax) / site.obs_scale[0], (hook[k, 1] - ay) / site.obs_scale[1],
+                    (crane_obs.state["target"][k, 0] - ax) / site.obs_scale[0],
+                    (crane_obs.state["target"][k, 1] - ay) / site.obs_scale[1],
+                    math.hypot(hook[k, 0] - ax, hook[k, 1] - ay) / max_radius]
+            np.testing.assert_allclose(o25[k, 14:], want, rtol=0, atol=2e-6)
+            assert crane_obs.single_observation_space.contains(o25[k])
+        actions = rng.uniform(-1, 1, (16, 3)).astype(np.float32)
+        o14, *_ = paper.step(actions)
+        o25, _, _, _, info = crane_obs.step(actions)
+
+
+def test_an_unknown_observation_is_refused() -> None:
+    with pytest.raises(InvalidInputError, match="observation must be 'paper' or 'crane', got 'pixels'"):
+        CraneLiftEnv(case=1, observation="pixels")

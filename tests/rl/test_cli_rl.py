@@ -38,7 +38,7 @@ def test_evaluate_json_has_exactly_the_documented_fields():
 def test_evaluate_table_sits_beside_the_papers_figures():
     result = invoke("evaluate", "--case", "2", "--episodes", "5")
     assert result.exit_code == 0, result.output
-    assert result.output.startswith("Table 6: 5 scenarios per case, shipped policies\n")
+    assert result.output.startswith("Table 6: 5 scenarios of the test pool per case, shipped policies\n")
     row = next(line for line in result.output.splitlines() if line.strip().startswith("2 "))
     assert row.split()[2] == "0.97" and row.split()[4] == "0.74"  # the paper's case-2 success and xi_ac
 

@@ -27,9 +27,15 @@ def test_ppo_i_preset_is_the_papers_bundle():
     assert (cfg.hidden, cfg.num_envs * cfg.num_steps) == (64, cfg.batch_size)
 
 
-def test_default_preset_is_ppo_i_with_a_smaller_initial_std():
-    # The measured choice of docs/rl.md: only the initial log-std differs from the paper's bundle.
-    assert PPOConfig.default() == PPOConfig.ppo_i().replace(init_log_std=-1.0)
+def test_default_preset_is_ppo_i_observing_the_crane_with_a_smaller_initial_std():
+    # The measured choice of docs/rl.md: only the observation and the initial log-std differ from the paper's bundle.
+    assert PPOConfig.default() == PPOConfig.ppo_i().replace(init_log_std=-0.5, observation="crane")
+    assert PPOConfig.ppo_i().observation == PPOConfig.ppo().observation == "paper"
+
+
+def test_an_unknown_observation_is_refused():
+    with pytest.raises(InvalidInputError, match=r"PPOConfig.observation must be one of \('paper', 'crane'\)"):
+        PPOConfig.default().replace(observation="booms")
 
 
 def test_a2c_preset_is_one_gradient_step_per_short_rollout():

@@ -115,21 +115,50 @@ def test_xi_ac_of_a_zero_action_policy_is_zero(make_scripted_env):
     assert result.xi_ac == 0.0 and not math.isnan(result.mean_length)
 
 
-def test_evaluate_runs_the_held_out_scenarios_of_its_seed():
-    from robocrane.rl.evaluation import heldout_vec
+def test_evaluate_runs_the_pools_first_scenarios_in_order_or_draws_them_by_seed():
+    from robocrane.rl.evaluation import pool_vec
     from robocrane.rl.shipped import shipped_policy
 
     policy = shipped_policy(1)
-    one = evaluate(policy, case=1, episodes=1, seed=11)
+    one = evaluate(policy, case=1, episodes=1, pool="validation")
     assert one.episodes == 1 and one.case == 1
-    pair = evaluate(policy, case=1, episodes=2, seed=11)
-    assert pair == evaluate_vector(policy, heldout_vec(1, 2, 11), 11, case=1)
+    pair = evaluate(policy, case=1, episodes=2, pool="validation")
+    assert pair == evaluate_vector(policy, pool_vec(1, 2, "validation"), None, case=1)
+    envs = pool_vec(1, 2, "validation")
+    envs.reset(seed=5, options={"scenario": np.arange(2)})
+    assert np.array_equal(envs.state["target"], envs.pool.target[:2])  # in order: the pool's first two
+    drawn = evaluate(policy, case=1, episodes=2, pool="validation", seed=11)
+    assert drawn == evaluate_vector(policy, pool_vec(1, 2, "validation"), 11, case=1)
 
 
-def test_evaluate_defaults_to_the_papers_100_held_out_scenarios():
+def test_evaluate_defaults_to_the_1000_scenarios_of_the_test_pool():
     import inspect
 
-    from robocrane.rl.evaluation import HELDOUT_SEED
-
     parameters = inspect.signature(evaluate).parameters
-    assert (parameters["episodes"].default, parameters["seed"].default) == (100, HELDOUT_SEED)
+    assert (parameters["episodes"].default, parameters["pool"].default, parameters["seed"].default) == \
+        (1000, "test", None)
+
+
+def test_evaluate_refuses_more_episodes_than_the_pool_holds_and_unknown_pools():
+    from robocrane.rl.shipped import shipped_policy
+
+    with pytest.raises(InvalidInputError, match="the test pool has 1000 scenarios"):
+        evaluate(shipped_policy(1), case=1, episodes=1001)
+    with pytest.raises(InvalidInputError, match="pool must be one of training, validation, test"):
+        evaluate(shipped_policy(1), case=1, episodes=1, pool="held-out")
+
+
+@pytest.mark.parametrize("case", [1, 2, 3, 4])
+def test_the_three_pools_share_no_scenario(case):
+    from robocrane.rl.evaluation import pool_vec
+    from robocrane.rl.pools import POOL_SCENARIOS, POOLS, TRAINING_SCENARIOS
+
+    pools = {name: pool_vec(case, 1, name).pool for name in POOLS}
+    assert len(pools["training"]) == TRAINING_SCENARIOS
+    assert len(pools["validation"]) == len(pools["test"]) == POOL_SCENARIOS
+    rows = {name: {(int(p.setup_row[i]), *np.round(p.start[i], 9), *np.round(p.target[i], 9)) for i in range(len(p))}
+            for name, p in pools.items()}
+    assert all(len(r) == len(pools[name]) for name, r in rows.items())  # no repeats inside a pool
+    assert not rows["training"] & rows["validation"]
+    assert not rows["training"] & rows["test"]
+    assert not rows["validation"] & rows["test"]

@@ -31,7 +31,7 @@ from robocrane.rl.sweep_file import load_sweep  # noqa: E402
 TINY = 'steps = 64\nset = ["num_envs=2", "num_steps=16", "num_minibatches=2", "update_epochs=1"{extra}]\n'
 GOOD = "[[grid]]\ncase = 1\nseed = [0, 1]\n" + TINY.format(extra="")
 BAD = "[[grid]]\ncase = 1\nseed = 0\n" + TINY.format(extra=', "num_minibatches=64"')  # 64 > 32 transitions
-RUN = "[run]\neval_every = 16\neval_episodes = 4\n"
+RUN = "[run]\neval_every = 16\neval_episodes = 4\ntest_episodes = 3\n"
 GOOD_IDS = ["case1/default+num_envs=2+num_minibatches=2+num_steps=16+update_epochs=1/steps64/seed0",
             "case1/default+num_envs=2+num_minibatches=2+num_steps=16+update_epochs=1/steps64/seed1"]
 BAD_ID = "case1/default+num_envs=2+num_minibatches=64+num_steps=16+update_epochs=1/steps64/seed0"
@@ -75,7 +75,7 @@ def test_each_task_writes_todays_run_folder_and_its_summary_entry(swept):
         assert entry["settings"] == {"case": 1, "seed": seed, "preset": "default", "steps": 64,
                                      "set": ["num_envs=2", "num_minibatches=2", "num_steps=16", "update_epochs=1"],
                                      "eval_every": 16, "eval_episodes": 4, "checkpoint_every": 100_000,
-                                     "stop_at": None}
+                                     "stop_at": None, "test_episodes": 3}
         run = read_run(folder / entry["run_dir"])
         assert {p.name for p in (folder / task_id).iterdir()} == {"run.json", "history.json", "checkpoint.pt",
                                                                    "policy.pt"}
@@ -87,7 +87,12 @@ def test_each_task_writes_todays_run_folder_and_its_summary_entry(swept):
         assert entry["validation_success"] == run["evals"][-1]["success"]
         assert entry["best_validation_success"] == max(e["success"] for e in run["evals"])
         assert entry["steps_to_97"] == steps_to_success(run["evals"], 0.97)
-        assert entry["test"] is None and entry["test_success"] is None  # no test pool yet (docs/sweeps.md)
+        # the final policy on the test pool's first 3 scenarios: the same figures as evaluating it again
+        from robocrane.rl.checkpoint import load_policy
+        from robocrane.rl.evaluation import evaluate
+
+        again = evaluate(load_policy(folder / entry["run_dir"] / "policy.pt"), 1, 3, pool="test")
+        assert entry["test"] == again.to_dict() and entry["test_success"] == again.success
         assert entry["train_cpu_s"] == run["evals"][-1]["train_cpu_s"] > 0
         assert entry["wall_s"] > entry["train_time_s"] > 0 and entry["cpu_s"] > entry["train_cpu_s"]
 

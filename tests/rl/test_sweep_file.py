@@ -50,11 +50,13 @@ def test_several_grids_make_their_union_each_task_once():
 
 
 def test_the_run_table_sets_every_task():
-    text = "[grid]\nseed = [0, 1]\n[run]\neval_every = 0\neval_episodes = 8\ncheckpoint_every = 5\nstop_at = 1\n"
+    text = ("[grid]\nseed = [0, 1]\n[run]\neval_every = 0\neval_episodes = 8\ncheckpoint_every = 5\nstop_at = 1\n"
+            "test_episodes = 0\n")
     tasks = parse_sweep(text, "s.toml").tasks
     assert {(t.eval_every, t.eval_episodes, t.checkpoint_every, t.stop_at) for t in tasks} == {(0, 8, 5, 1.0)}
     assert tasks[0].settings() == {"case": 1, "seed": 0, "preset": "default", "steps": 300_000, "set": [],
-                                   "eval_every": 0, "eval_episodes": 8, "checkpoint_every": 5, "stop_at": 1.0}
+                                   "eval_every": 0, "eval_episodes": 8, "checkpoint_every": 5, "stop_at": 1.0,
+                                   "test_episodes": 0}
 
 
 def test_known_presets_are_the_callers_choice():
@@ -94,6 +96,8 @@ BAD_FILES = {
     "a bad stop_at": ("[grid]\n[run]\nstop_at = 1.5\n", "{f} [run]: stop_at takes a success ratio in [0, 1], "
                                                         "got 1.5"),
     "a negative eval_every": ("[grid]\n[run]\neval_every = -1\n", "{f} [run]: eval_every takes a whole number >= 0"),
+    "more test scenarios than the pool": ("[grid]\n[run]\ntest_episodes = 1001\n",
+                                          "{f} [run]: test_episodes takes at most 1000 (the pool's scenarios)"),
 }
 
 
