@@ -63,20 +63,21 @@ def _parse_overrides(items: tuple[str, ...]) -> dict[str, Any]:
 @click.option("--resume", is_flag=True, help="Continue the run in --out from its checkpoint.")
 @click.option("--force", is_flag=True, help="Replace the run in --out (its files are deleted first).")
 @click.option("--eval-every", type=click.IntRange(min=0), default=20_000, show_default=True,
-              help="Steps between evaluations on the fixed held-out scenario set (0: only at the end).")
-@click.option("--eval-episodes", type=click.IntRange(min=1), default=100, show_default=True,
-              help="Held-out scenarios per evaluation.")
+              help="Steps between evaluations on the validation pool (0: only at the end).")
+@click.option("--eval-episodes", type=click.IntRange(1, 1000), default=100, show_default=True,
+              help="Validation scenarios per evaluation (the pool's first ones, at most 1000).")
 @click.option("--checkpoint-every", type=click.IntRange(min=1), default=100_000, show_default=True,
               help="Steps between checkpoints (always one at the end).")
 @click.option("--stop-at", type=click.FloatRange(0, 1), default=None,
-              help="Stop once a held-out evaluation reaches this success ratio.")
+              help="Stop once a validation evaluation reaches this success ratio.")
 def train_command(case: int, steps: int, preset: str, overrides: tuple[str, ...], seed: int, out_dir: Path,
                   resume: bool, force: bool, eval_every: int, eval_episodes: int, checkpoint_every: int,
                   stop_at: float | None) -> None:
     """Train a lifting policy with PPO / PPO-I on one case.
 
     Shows a progress bar (steps/s, training success, return), evaluates the deterministic policy
-    on a fixed held-out scenario set every --eval-every steps, and writes checkpoints to --out;
+    on the validation pool's first --eval-episodes scenarios every --eval-every steps (docs/rl.md,
+    "Three pools"), and writes checkpoints to --out;
     --resume continues an interrupted run. A folder that holds a run is refused (exit 2) unless
     --resume or --force is given. Ctrl-C stops the run (exit 130); --resume continues it from its last
     checkpoint.
@@ -94,7 +95,7 @@ def train_command(case: int, steps: int, preset: str, overrides: tuple[str, ...]
     last: dict[str, Any] = {"held": "at the end" if eval_every == 0 else "-", "step": None}
     bar = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                    TextColumn("{task.fields[sps]:>6.0f} steps/s  train success {task.fields[success]}  "
-                              "return {task.fields[ret]:>7}  held-out {task.fields[held]}"),
+                              "return {task.fields[ret]:>7}  validation {task.fields[held]}"),
                    console=stderr_console(), transient=False)
     task = bar.add_task(f"case {case} {preset}", total=steps, sps=0.0, success="-", ret="-", held=last["held"])
 

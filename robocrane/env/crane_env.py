@@ -111,7 +111,7 @@ class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
         observation: "paper" (default: the 14 states of section 3.4) or "crane" (those and eleven states of
             the crane, 25 in all; docs/env.md, "Spaces").
         pool_size: Number of solvable scenarios drawn for the site.
-        pool_seed: Seed of the pool (0 for training; another seed gives a held-out pool).
+        pool_seed: Seed of the pool (0 for training; robocrane.rl.pools: 1 validation, 2 test).
         render_mode: None or "rgb_array" (top and side view, needs matplotlib).
     """
 

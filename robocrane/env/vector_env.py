@@ -62,7 +62,7 @@ class CraneLiftVectorEnv(VectorEnv):
         observation: "paper" (default: the 14 states of section 3.4) or "crane" (those and eleven states of
             the crane, 25 in all; docs/env.md, "Spaces").
         pool_size: Number of solvable scenarios drawn for the site.
-        pool_seed: Seed of the pool (0 for training; another seed gives a held-out pool).
+        pool_seed: Seed of the pool (0 for training; robocrane.rl.pools: 1 validation, 2 test).
     """
 
     metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
@@ -215,7 +215,7 @@ def make_vec(case: int = 1, num_envs: int = 8, seed: int | None = None, *, pool_
         num_envs: Number of environments.
         seed: When given, the first ``reset()`` without a seed uses seeds ``seed + i`` (as
             ``reset(seed=seed)``), and the action space is seeded with ``seed``.
-        pool_seed: Seed of the scenario pool (0 for training; another seed gives a held-out pool).
+        pool_seed: Seed of the scenario pool (0 for training; robocrane.rl.pools: 1 validation, 2 test).
         **kwargs: Further :class:`CraneLiftVectorEnv` arguments (``rewards``, ``max_steps``, ``step_size``, ...).
 
     Returns:

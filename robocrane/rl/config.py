@@ -32,8 +32,8 @@ ACTIVATIONS = ("tanh", "relu")
 OBSERVATION_KINDS = ("paper", "crane")
 
 
-#: Boolean switches of :class:`PPOConfig` (the PPO-I improvements and observation normalization).
-_FLAGS = ("anneal_lr", "norm_adv", "reward_scaling", "entropy_bonus", "grad_clip", "obs_norm")
+#: Boolean switches of :class:`PPOConfig` (the PPO-I improvements, observation normalization, the curriculum).
+_FLAGS = ("anneal_lr", "norm_adv", "reward_scaling", "entropy_bonus", "grad_clip", "obs_norm", "curriculum")
 _POSITIVE_INTS = ("num_envs", "num_steps", "num_minibatches", "update_epochs", "hidden", "torch_threads")
 #: Bound of |init_log_std|: e^10 is a std of 22,026 action units, far past any use (actions are clipped to [-1, 1]).
 MAX_ABS_LOG_STD = 10.0
@@ -87,6 +87,8 @@ class PPOConfig:
     """Width of both hidden layers of the actor and the critic (Figure 4: 64)."""
     observation: str = "paper"
     """The lifting env's observation: "paper" (the 14 states of section 3.4) or "crane" (and 11 states of the crane)."""
+    curriculum: bool = False
+    """Draw more training scenarios of the setups whose episodes fail (robocrane.rl.curriculum; lifting env only)."""
     torch_threads: int = 1
     """Torch intra-op threads; 1 lets two seeds run side by side on two cores."""
 

@@ -1,7 +1,7 @@
 """Reading training runs back (no torch): ``read_run``, ``steps_to_success`` and its summaries.
 
 A run folder (written by :func:`robocrane.rl.runs.run_training`) holds ``run.json`` (settings and
-config) and ``history.json`` (per-update records and the periodic held-out evaluations).
+config) and ``history.json`` (per-update records and the periodic validation evaluations).
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ def write_json(path: Path, data: Any) -> None:
 
 
 def steps_to_success(evals: list[dict[str, Any]], threshold: float = 0.97) -> int | None:
-    """Environment steps at the first held-out evaluation with ``success >= threshold`` (None if never)."""
+    """Environment steps at the first validation evaluation with ``success >= threshold`` (None if never)."""
     for entry in evals:
         if entry["success"] >= threshold:
             return int(entry["global_step"])

@@ -28,6 +28,7 @@ from gymnasium.vector import AutoresetMode, SyncVectorEnv, VectorEnv
 
 from robocrane.errors import InvalidInputError
 from robocrane.rl.config import PPOConfig
+from robocrane.rl.curriculum import SetupCurriculum
 from robocrane.rl.episodes import EpisodeTracker, autoreset_mode
 from robocrane.rl.losses import clipped_surrogate_loss, compute_gae
 from robocrane.rl.networks import Policy
@@ -137,6 +138,7 @@ class PPOTrainer:
         self.global_step, self.update, self.train_time_s, self.train_cpu_s = 0, 0, 0.0, 0.0
         self.history: list[UpdateRecord] = []
         self.tracker = EpisodeTracker(self.num_envs)
+        self.curriculum = SetupCurriculum(self.envs, seed) if config.curriculum else None
         self.obs, _ = self.envs.reset(seed=seed)
         self.prev_done = np.zeros(self.num_envs, dtype=bool)
 
@@ -149,6 +151,8 @@ class PPOTrainer:
         for group in self.optimizer.param_groups:
             group["lr"] = lr
         batch = self._rollout()
+        if self.curriculum is not None:
+            self.curriculum.update()
         losses = self._optimize(batch)
         self.train_time_s += time.perf_counter() - start
         self.train_cpu_s += time.process_time() - start_cpu
@@ -199,6 +203,8 @@ class PPOTrainer:
             done = np.logical_or(terminated, truncated)
             reward = np.asarray(reward, dtype=np.float64)
             self.tracker.step(reward, done, valid, info)
+            if self.curriculum is not None:
+                self.curriculum.record(done, valid, info)
             rew_buf[t] = self.reward_scaler(reward, done, valid) if cfg.reward_scaling else reward
             term_buf[t], done_buf[t] = terminated, done
             if self.mode is AutoresetMode.SAME_STEP and done.any():

@@ -1,4 +1,4 @@
-"""Training runs on disk: periodic held-out evaluation, checkpoints, resume, and reading runs back.
+"""Training runs on disk: periodic validation evaluation, checkpoints, resume, and reading runs back.
 
 A run folder holds ``run.json`` (what was asked: case, preset, config, seed, steps, evaluation
 settings), ``history.json`` (the per-update records and the periodic evaluations),
@@ -23,7 +23,7 @@ from robocrane.rl.checkpoint import load_checkpoint, save_checkpoint
 from robocrane.rl.config import PPOConfig
 from robocrane.rl.evaluation import EvalResult, evaluate_vector, pool_vec
 from robocrane.rl.history import write_json
-from robocrane.rl.pools import EVAL_SEED
+from robocrane.rl.pools import EVAL_SEED, POOL_SCENARIOS
 from robocrane.rl.ppo import PPOTrainer, UpdateRecord, train
 
 __all__ = ["RunSettings", "RunSummary", "env_identity", "run_training"]
@@ -101,7 +101,7 @@ def run_training(
     env_id: dict[str, Any] | None = None,
     force: bool = False,
 ) -> RunSummary:
-    """Train on one case with periodic held-out evaluation, checkpoints and optional resume.
+    """Train on one case with periodic validation evaluation, checkpoints and optional resume.
 
     Args:
         settings: Case, steps, seed and evaluation / checkpoint cadence.
@@ -123,6 +123,9 @@ def run_training(
             with ``force``, or a folder holding a run without either.
         ModelFileError: An unreadable checkpoint when resuming.
     """
+    if env_fn is None and settings.eval_seed is None and settings.eval_episodes > POOL_SCENARIOS:
+        raise InvalidInputError(f"eval_episodes must be at most {POOL_SCENARIOS} (the validation pool's scenarios), "
+                                f"got {settings.eval_episodes}")
     make = env_fn or (lambda case, num_envs, seed: _make_vec(case, num_envs, seed, config.observation))
     identity = (
         env_id if env_id is not None else (env_identity() if env_fn is None else {"id": "custom", "version": "0"})

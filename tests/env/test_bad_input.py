@@ -202,8 +202,13 @@ BAD_VECTOR_RESETS: dict[str, tuple[dict[str, Any], str]] = {
     "seeds negative": ({"seed": [-1, 0, 1]}, r"seed\[0\] must be None or a non-negative integer"),
     "seeds float": ({"seed": [0, 0, 1.5]}, r"seed\[2\] must be None or a non-negative integer"),
     "seeds too few": ({"seed": [1]}, "seed must be"),
-    "options an int": ({"options": 5}, "takes no reset options"),
-    "options a key": ({"options": {"scenario": 0}}, "takes no reset options"),
+    "options an int": ({"options": 5}, "the vector environment's only reset option is 'scenario'"),
+    "options another key": ({"options": {"scenari": [0, 1, 2]}}, "only reset option is 'scenario'"),
+    "scenario one index": ({"options": {"scenario": 0}}, r"options\['scenario'\] must be 3 pool indices in \[0, 32\)"),
+    "scenario too few": ({"options": {"scenario": [0, 1]}}, r"must be 3 pool indices"),
+    "scenario beyond the pool": ({"options": {"scenario": [0, 1, 32]}}, r"must be 3 pool indices"),
+    "scenario negative": ({"options": {"scenario": [0, -1, 2]}}, r"must be 3 pool indices"),
+    "scenario floats": ({"options": {"scenario": [0.0, 1.0, 2.0]}}, r"must be 3 pool indices"),
 }
 
 

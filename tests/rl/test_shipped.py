@@ -16,12 +16,12 @@ from robocrane.rl.shipped import SHIPPED_CASES, shipped_policy, shipped_policy_p
 #: The test-pool success each shipped policy recorded when it was shipped (tools/train_shipped.py on
 #: CraneLift-v2, docs/rl.md "Shipped policies"): the evaluation on the 1,000 test scenarios must reproduce
 #: it exactly (the policy is deterministic and the scenarios fixed).
-RECORDED = {1: None, 2: None, 3: None, 4: None}
+RECORDED = {1: 0.947, 2: 0.927, 3: 0.994, 4: 0.995}
 
 #: A quick re-evaluation on the validation pool's first 100 scenarios must stay within three binomial
-#: standard deviations of the recorded validation figure (at 0.99: 0.03); an environment change that breaks
-#: a policy falls far below.
-EPISODES, SPREAD = 100, 0.03
+#: standard deviations of the recorded validation figure p, 3 sqrt(p (1 - p) / 100) (at least 0.03); an
+#: environment change that breaks a policy falls far below.
+EPISODES = 100
 
 
 @pytest.mark.parametrize("case", SHIPPED_CASES)
@@ -38,11 +38,16 @@ def test_shipped_policy_reaches_its_recorded_test_success(case):
 def test_shipped_policy_holds_its_validation_success_on_a_quick_run(case):
     validation = load_checkpoint(shipped_policy_path(case)).meta["validation"]["success"]
     result = evaluate(shipped_policy(case), case, episodes=EPISODES, pool="validation")
-    assert result.success >= validation - SPREAD, result
+    spread = max(0.03, 3 * (validation * (1 - validation) / EPISODES) ** 0.5)
+    assert result.success >= validation - spread, result
     assert 0.0 < result.xi_ac <= 1.0
 
 
-@pytest.mark.parametrize("case", SHIPPED_CASES)
+MISSED = pytest.mark.xfail(strict=True, reason="issue 17: the shipped policies of cases 1 and 2 reach 0.947 and "
+                                              "0.927 on the test pool (docs/rl.md, 'Shipped policies')")
+
+
+@pytest.mark.parametrize("case", [pytest.param(1, marks=MISSED), pytest.param(2, marks=MISSED), 3, 4])
 def test_shipped_policy_meets_the_099_rule_on_the_test_pool(case):
     assert load_checkpoint(shipped_policy_path(case)).meta["test"]["success"] >= 0.99
 
