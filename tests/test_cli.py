@@ -32,7 +32,7 @@ ROOT = Path(__file__).resolve().parents[1]
 DONE, BAD_INPUT, INTERRUPTED, CLOSED_PIPE = 0, 2, 130, 141
 #: Options an example may take a long time with, and the small values the tests use instead.
 QUICK = {"--steps": "512", "--episodes": "2", "--n": "2", "--scale": "0.25"}
-#: Extra options that keep a command's example quick (a training update of 512 steps, 2 held-out scenarios).
+#: Extra options that keep a command's example quick (a training update of 512 steps, 2 validation scenarios).
 QUICK_EXTRA = {("train",): ["--set", "num_envs=8", "--set", "num_steps=64", "--eval-every", "0",
                             "--eval-episodes", "2"],
                ("env", "check"): ["--steps", "20"], ("sweep",): ["--cpus", "1"]}
@@ -432,7 +432,7 @@ def test_interrupting_training_keeps_the_run_resumable(tmp_path: Path) -> None:
 def test_interrupting_evaluate_is_one_line(tmp_path: Path) -> None:
     pytest.importorskip("torch")
     pytest.importorskip("gymnasium")
-    code, output = _interrupt(["evaluate", "--case", "1", "--episodes", "100000"], tmp_path, Path.exists,
+    code, output = _interrupt(["evaluate", "--case", "1", "--episodes", "100000", "--seed", "5"], tmp_path, Path.exists,
                               target="robocrane.rl.evaluation:evaluate", settle_s=1.5)  # past the envs' setup
     _check_interrupted(code, output)
 

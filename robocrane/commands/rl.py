@@ -126,7 +126,7 @@ def train_command(case: int, steps: int, preset: str, overrides: tuple[str, ...]
         f = summary.final
         table.add_row(str(summary.global_step), f"{summary.train_time_s:.1f}", f"{f.success:.2f}", f"{f.xi_ac:.2f}",
                       f"{f.collision:.2f}", f"{f.working_space:.2f}", f"{f.timeout:.2f}")
-    print_table(table, f"Held-out evaluation ({settings.eval_episodes} scenarios); policy: {out_dir / 'policy.pt'}")
+    print_table(table, f"Validation evaluation ({settings.eval_episodes} scenarios); policy: {out_dir / 'policy.pt'}")
 
 
 def _warn_case_mismatch(policy: Any, checkpoint: Path, cases: tuple[int, ...]) -> None:

@@ -86,7 +86,7 @@ def test_train_writes_a_run_and_resumes(tmp_path):
     args = ["train", "--case", "1", "--steps", "2048", "--eval-every", "0", "--eval-episodes", "4", "-o", str(out)]
     first = invoke(*args, "--set", "num_envs=8", "--set", "num_steps=64")
     assert first.exit_code == 0, first.output
-    assert "Held-out evaluation (4 scenarios)" in first.output
+    assert "Validation evaluation (4 scenarios)" in first.output
     assert {p.name for p in out.iterdir()} >= {"run.json", "history.json", "checkpoint.pt", "policy.pt"}
     args[4] = "3072"
     resumed = invoke(*args, "--set", "num_envs=8", "--set", "num_steps=64", "--resume")
@@ -107,7 +107,7 @@ def test_train_writes_a_run_and_resumes(tmp_path):
     replaced = invoke(*args, "--set", "num_envs=8", "--set", "num_steps=64", "--force")
     assert replaced.exit_code == 0, replaced.output
     assert json.loads((out / "history.json").read_text())["updates"][-1]["global_step"] == 3072
-    assert "nan" not in replaced.stderr and "held-out 0." in replaced.stderr  # the evaluation at the end
+    assert "nan" not in replaced.stderr and "validation 0." in replaced.stderr  # the evaluation at the end
 
 
 def test_evaluate_and_lift_warn_when_the_checkpoint_is_of_another_case_issue_14():

@@ -123,12 +123,12 @@ def test_evaluate_runs_the_pools_first_scenarios_in_order_or_draws_them_by_seed(
     one = evaluate(policy, case=1, episodes=1, pool="validation")
     assert one.episodes == 1 and one.case == 1
     pair = evaluate(policy, case=1, episodes=2, pool="validation")
-    assert pair == evaluate_vector(policy, pool_vec(1, 2, "validation"), None, case=1)
-    envs = pool_vec(1, 2, "validation")
+    assert pair == evaluate_vector(policy, pool_vec(1, 2, "validation", "crane"), None, case=1)
+    envs = pool_vec(1, 2, "validation", "crane")
     envs.reset(seed=5, options={"scenario": np.arange(2)})
     assert np.array_equal(envs.state["target"], envs.pool.target[:2])  # in order: the pool's first two
     drawn = evaluate(policy, case=1, episodes=2, pool="validation", seed=11)
-    assert drawn == evaluate_vector(policy, pool_vec(1, 2, "validation"), 11, case=1)
+    assert drawn == evaluate_vector(policy, pool_vec(1, 2, "validation", "crane"), 11, case=1)
 
 
 def test_evaluate_defaults_to_the_1000_scenarios_of_the_test_pool():
