@@ -23,6 +23,7 @@ from robocrane.commands import ik as ik_commands
 from robocrane.commands import kinematics as kinematics_commands
 from robocrane.commands import localization as localization_commands
 from robocrane.commands import motion as motion_commands
+from robocrane.commands import planning as planning_commands
 from robocrane.commands import rl as rl_commands
 from robocrane.commands import sweep as sweep_commands
 from robocrane.commands import view as view_commands
@@ -97,7 +98,7 @@ def cli() -> None:
 
 
 for module in (kinematics_commands, ik_commands, localization_commands, motion_commands, env_commands, rl_commands,
-               sweep_commands, view_commands, vision_commands):
+               planning_commands, sweep_commands, view_commands, vision_commands):
     module.register(cli)
 
 

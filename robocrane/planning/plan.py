@@ -1,0 +1,141 @@
+"""``plan``: one lift planned by one planner, the interface every planner of the benchmark shares."""
+
+from __future__ import annotations
+
+import gc
+import math
+import time
+from typing import Any
+
+import numpy as np
+
+from robocrane._checks import check_seed, is_real
+from robocrane.env.scenarios import Scenario
+from robocrane.errors import InvalidInputError
+from robocrane.planning.problem import LiftProblem
+from robocrane.planning.result import PlanResult
+from robocrane.planning.scenarios import benchmark_scenarios
+
+__all__ = ["CASES", "PLANNERS", "check_case", "check_planner", "check_time_limit", "lift_env", "plan"]
+
+#: Every planner :func:`plan` knows: the shipped PPO-I policies, the scripted planner, OMPL's RRT-Connect, RRT*
+#: and BIT* (:mod:`robocrane.planning.ompl_planners`).
+PLANNERS = ("ppo-i", "scripted", "rrtconnect", "rrtstar", "bitstar")
+
+#: The case studies (section 5.1).
+CASES = (1, 2, 3, 4)
+
+_ENVS: dict[int, Any] = {}
+_POLICIES: dict[int, Any] = {}
+
+
+def lift_env(case: int) -> Any:
+    """The ``CraneLiftEnv`` of ``case`` the planners share in this process (default settings; a small pool,
+    since every lift is given explicitly)."""
+    if case not in _ENVS:
+        from robocrane.env import CraneLiftEnv
+
+        _ENVS[case] = CraneLiftEnv(case=case, pool_size=64)
+    return _ENVS[case]
+
+
+def check_planner(planner: Any) -> str:
+    """``planner`` when it is a known planner name, else :class:`InvalidInputError` listing them."""
+    if not isinstance(planner, str) or planner not in PLANNERS:
+        raise InvalidInputError(f"unknown planner {planner!r}; the planners are {', '.join(PLANNERS)}")
+    return planner
+
+
+def check_time_limit(time_limit: Any) -> float:
+    """``time_limit`` as a positive finite number of seconds, else :class:`InvalidInputError`."""
+    if not is_real(time_limit) or not math.isfinite(time_limit) or time_limit <= 0:
+        raise InvalidInputError(f"time_limit must be a positive finite number of seconds, got {time_limit!r}")
+    return float(time_limit)
+
+
+def check_case(case: Any) -> int:
+    """``case`` when it is 1, 2, 3 or 4, else :class:`InvalidInputError`."""
+    if isinstance(case, bool) or not isinstance(case, (int, np.integer)) or int(case) not in CASES:
+        raise InvalidInputError(f"unknown case {case!r}; the cases are 1, 2, 3, 4")
+    return int(case)
+
+
+def plan(case: int, scenario: Scenario | int, planner: str = "rrtconnect", time_limit: float = 5.0,
+         seed: int = 0) -> PlanResult:
+    """Plan one lift of ``case`` with ``planner``.
+
+    Args:
+        case: The case study (1-4): site, crane setups and the env's rules.
+        scenario: The lift: a :class:`~robocrane.env.scenarios.Scenario`, or an index into the benchmark's
+            published lifts of the case (:func:`~robocrane.planning.scenarios.benchmark_scenarios`).
+        planner: One of :data:`PLANNERS`.
+        time_limit: The planner's budget [s]: OMPL's search time (path simplification takes up to a fifth of it
+            more), the wall time after which a rollout stops.
+        seed: Seed of OMPL's sampler (the rollouts are deterministic).
+
+    Returns:
+        The :class:`PlanResult`; a lift the planner could not plan is ``success=False`` with the reason.
+
+    Raises:
+        InvalidInputError: For an unknown case or planner, a time limit that is not a positive finite number, a
+            negative seed, or a malformed scenario.
+        BackendUnavailableError: Without the ``plan`` extra (OMPL) or the ``rl`` extra (PPO-I).
+    """
+    case = check_case(case)
+    planner = check_planner(planner)
+    limit = check_time_limit(time_limit)
+    seed_value = check_seed(seed, "seed")
+    if seed_value is None:
+        raise InvalidInputError("seed must be a non-negative integer, got None")
+    scen = _scenario(case, scenario)
+    env = lift_env(case)
+    act = _actor(case, planner, env)
+    problem = LiftProblem(env.world, scen, env.dynamics.goal_tolerance)
+    if act is None:
+        from robocrane.planning.ompl_planners import prepare
+
+        prepare(problem)  # OMPL's import and the compiled kernels' loading, before the clock starts
+    t0, cpu0 = time.perf_counter(), time.process_time()
+    if act is not None:
+        from robocrane.planning.rollout import rollout
+
+        success, q_path, reason = rollout(env, scen, act, limit, t0)
+    else:
+        from robocrane.planning.ompl_planners import ompl_plan
+
+        success, q_path, reason = ompl_plan(problem, planner, limit, seed_value)
+    elapsed, cpu = time.perf_counter() - t0, time.process_time() - cpu0
+    if act is None:
+        gc.collect()  # OMPL's objects and the Python validators reference each other: free them, untimed
+    return PlanResult(planner=planner, case=case, success=bool(success), q_path=q_path,
+                      hook_path=problem.hooks(q_path), planning_time_s=elapsed, reason=reason,
+                      planning_cpu_s=cpu)
+
+
+def _scenario(case: int, scenario: Any) -> Scenario:
+    if isinstance(scenario, Scenario):
+        return Scenario(scenario.setup, scenario.start, scenario.target, scenario.others)  # no planner hint
+    if isinstance(scenario, bool) or not isinstance(scenario, (int, np.integer)):
+        raise InvalidInputError(f"scenario must be a Scenario or an index of the benchmark's lifts, got {scenario!r}")
+    lifts = benchmark_scenarios(case)
+    if not 0 <= int(scenario) < len(lifts):
+        raise InvalidInputError(f"scenario must be an index in [0, {len(lifts)}) of case {case}'s lifts, "
+                                f"got {scenario}")
+    return lifts.scenarios[int(scenario)]
+
+
+def _actor(case: int, planner: str, env: Any) -> Any:
+    """The rollout's observation -> action function, or None for an OMPL planner."""
+    if planner == "scripted":
+        from robocrane.env.planner import ScriptedPlanner
+
+        return ScriptedPlanner(env)
+    if planner == "ppo-i":
+        if case not in _POLICIES:
+            from robocrane.rl.shipped import shipped_policy
+
+            policy = shipped_policy(case)
+            policy.act(env.observation())  # torch's first call costs a few hundred ms: not the planner's time
+            _POLICIES[case] = policy
+        return _POLICIES[case].act
+    return None
