@@ -437,6 +437,16 @@ def test_interrupting_evaluate_is_one_line(tmp_path: Path) -> None:
     _check_interrupted(code, output)
 
 
+def test_interrupting_an_ompl_search_is_one_line(tmp_path: Path) -> None:
+    pytest.importorskip("torch")
+    pytest.importorskip("ompl")
+    # RRT* searches for its whole time limit: the interrupt lands inside OMPL's C++ search, in a validity check
+    code, output = _interrupt(["benchmark", "--cases", "1", "--episodes", "1", "--planners", "rrtstar",
+                               "--time-limit", "600"], tmp_path, Path.exists,
+                              target="robocrane.planning.ompl_planners:ompl_plan", settle_s=1.0)
+    _check_interrupted(code, output)
+
+
 def test_interrupting_env_check_is_one_line(tmp_path: Path) -> None:
     pytest.importorskip("gymnasium")
     # The longest phase is the rollout: the marker is the first step (check_env's own steps come first).

@@ -20,9 +20,9 @@ def register(group: click.Group) -> None:
 
 
 @click.command("benchmark")
-@click.option("--cases", "cases", type=click.IntRange(1, 4), multiple=True, metavar="N [N ...]",
+@click.option("--cases", "cases", type=int, multiple=True, metavar="N [N ...]",
               help="Case studies (1-4), e.g. --cases 1 2 3 4. Default: all four.")
-@click.argument("more_cases", nargs=-1, type=click.IntRange(1, 4), metavar="")
+@click.argument("more_cases", nargs=-1, type=int, metavar="[N]...")
 @click.option("--episodes", type=click.IntRange(min=1), default=100, show_default=True,
               help="Published lifts per case (the first N of robocrane/planning/data/caseC.json, at most 100).")
 @click.option("--planners", default=DEFAULT_PLANNERS, show_default=True,
@@ -48,7 +48,7 @@ def benchmark_command(cases: tuple[int, ...], more_cases: tuple[int, ...], episo
     Example:   robocrane benchmark --cases 1 2 --episodes 100 --planners ppo-i,rrtconnect --time-limit 1
     In Python: robocrane.planning.benchmark([1, 2], 100, ["ppo-i", "rrtconnect"], time_limit=1.0)
     """
-    from robocrane.planning import benchmark
+    from robocrane.planning import Episode, benchmark
 
     if more_cases and not cases:
         raise InvalidInputError(f"unexpected argument(s) {' '.join(map(str, more_cases))}: give cases as "
@@ -61,13 +61,13 @@ def benchmark_command(cases: tuple[int, ...], more_cases: tuple[int, ...], episo
                    console=stderr_console(), transient=True)
     task = bar.add_task("planning", total=len(chosen) * len(names) * episodes)
 
-    started = []
+    started: list[bool] = []
 
-    def progress(episode: object) -> None:
+    def progress(episode: Episode) -> None:
         if not started:
             bar.start()
             started.append(True)
-        bar.update(task, advance=1, description=f"case {getattr(episode, 'case')} {getattr(episode, 'planner')}")
+        bar.update(task, advance=1, description=f"case {episode.case} {episode.planner}")
 
     from robocrane.commands.compiling import compile_notice
 
@@ -80,14 +80,18 @@ def benchmark_command(cases: tuple[int, ...], more_cases: tuple[int, ...], episo
     if as_json:
         print_json({"rows": [r.to_dict() for r in rows]})
         return
-    table = simple_table("Planner", "Case", "Success", "t med [s]", "t p95 [s]", "Path [m]", "Clear [m]", "Dur [s]",
-                         "Invalid")
+    table = simple_table("Planner", "Case", "Success", "t50 [s]", "t95 [s]", "Path [m]", "Gap [m]", "Dur [s]")
+    table.columns[0].no_wrap = True
     for r in rows:
         table.add_row(r.planner, str(r.case), f"{r.success:.2f}", f"{r.planning_time_median_s:.3f}",
                       f"{r.planning_time_p95_s:.3f}", _cell(r.path_length_median_m, 1), _cell(r.min_clearance_m, 2),
-                      _cell(r.duration_median_s, 1), str(r.invalid))
-    print_table(table, f"Lift planning: {episodes} lifts per case, time limit {time_limit:g} s (medians over the "
-                       f"successful lifts)")
+                      _cell(r.duration_median_s, 1))
+    print_table(table, f"Lift planning: {episodes} lifts per case, time limit {time_limit:g} s (t50, t95: median "
+                       f"and 95th percentile planning time; path, gap (the smallest clearance), duration: medians "
+                       f"over the successful lifts)")
+    refused = [f"{r.planner} case {r.case}: {r.invalid}" for r in rows if r.invalid]
+    click.echo("Claimed lifts the env's replay refused (not counted as successes): "
+               + ("; ".join(refused) if refused else "none"))
 
 
 def _cell(value: float, digits: int) -> str:

@@ -142,23 +142,25 @@ def _state(si: Any, x: FloatArray) -> Any:
 
 def _checker(base: Any, si: Any, args: tuple[Any, ...]) -> Any:
     buf = np.empty(4)
+    g, world, setups, row, lo, hi = args
 
-    class Checker(base.StateValidityChecker):  # type: ignore[misc, name-defined]
+    class Checker(base.StateValidityChecker):
         def isValid(self, state: Any) -> bool:  # noqa: N802 (OMPL's name)
             buf[0], buf[1], buf[2], buf[3] = state[0], state[1], state[2], state[3]
-            return bool(state_code_reduced(*args, buf) == VALID)
+            return bool(state_code_reduced(g, world, setups, row, lo, hi, buf) == VALID)
 
     return Checker(si)
 
 
 def _validator(base: Any, si: Any, args: tuple[Any, ...]) -> Any:
     a, b = np.empty(4), np.empty(4)
+    g, world, setups, row, lo, hi = args
 
-    class Validator(base.MotionValidator):  # type: ignore[misc, name-defined]
+    class Validator(base.MotionValidator):
         def checkMotion(self, s1: Any, s2: Any) -> bool:  # noqa: N802 (OMPL's name)
             a[0], a[1], a[2], a[3] = s1[0], s1[1], s1[2], s1[3]
             b[0], b[1], b[2], b[3] = s2[0], s2[1], s2[2], s2[3]
-            return bool(motion_code_reduced(*args, a, b) == VALID)
+            return bool(motion_code_reduced(g, world, setups, row, lo, hi, a, b) == VALID)
 
     return Validator(si)
 
