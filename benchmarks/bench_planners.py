@@ -47,14 +47,14 @@ def main() -> None:
           f"{os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.2f} at the end; {wall:.0f} s in all")
     print(f"{args.episodes} lifts per case, time limit {args.time_limit:g} s, seed {args.seed}\n")
     print("| planner | case | success | time median [s] | time p95 [s] | CPU median [s] | hook path [m] | "
-          "joint travel [rad] | telescopes [m] | clearance median / least [m] | duration [s] | invalid |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "joint travel [rad] | telescopes [m] | clearance median / least [m] | duration [s] | invalid | touching |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         print(f"| {r.planner} | {r.case} | {r.success:.2f} | {r.planning_time_median_s:.3f} | "
               f"{r.planning_time_p95_s:.3f} | {r.planning_cpu_median_s:.3f} | {_cell(r.path_length_median_m, 1)} | "
               f"{_cell(r.joint_travel_median_rad, 2)} | {_cell(r.extension_travel_median_m, 1)} | "
               f"{_cell(r.min_clearance_m, 2)} / {_cell(r.min_clearance_least_m, 3)} | "
-              f"{_cell(r.duration_median_s, 1)} | {r.invalid} |")
+              f"{_cell(r.duration_median_s, 1)} | {r.invalid} | {r.touching} |")
     if args.out:
         with open(args.out, "w") as f:
             json.dump({"settings": vars(args), "rows": [r.to_dict() for r in rows],

@@ -31,7 +31,7 @@ def register(group: click.Group) -> None:
               help="Each planner's budget per lift [s] (OMPL's search time; simplification takes up to a fifth "
                    "more).")
 @click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True,
-              help="OMPL's seed (lift i uses seed + i).")
+              help="OMPL's seed (one per run: OMPL takes it once per process).")
 @json_option
 def benchmark_command(cases: tuple[int, ...], more_cases: tuple[int, ...], episodes: int, planners: str,
                       time_limit: float, seed: int, as_json: bool) -> None:
@@ -92,6 +92,9 @@ def benchmark_command(cases: tuple[int, ...], more_cases: tuple[int, ...], episo
     refused = [f"{r.planner} case {r.case}: {r.invalid}" for r in rows if r.invalid]
     click.echo("Claimed lifts the env's replay refused (not counted as successes): "
                + ("; ".join(refused) if refused else "none"))
+    touching = [f"{r.planner} case {r.case}: {r.touching}" for r in rows if r.touching]
+    click.echo("Successful lifts touching an obstacle between the swept check's samples (gap 0 at 0.02 m): "
+               + ("; ".join(touching) if touching else "none"))
 
 
 def _cell(value: float, digits: int) -> str:

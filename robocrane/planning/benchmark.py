@@ -12,9 +12,10 @@ For each planner and case, :func:`benchmark` plans the first ``episodes`` lifts 
   planner takes its whole time limit);
 - over the successful lifts: the hook's path length [m] (each joint-space motion sampled 50 times), the joint
   travel (slew, luff and fold [rad]; telescopes [m]), the smallest clearance (container to anything, booms to
-  the container, sampled every 0.02 m of travel: :meth:`~robocrane.planning.problem.LiftProblem.clearance`)
-  and the executed duration (:func:`robocrane.motion.time_parametrize`, rest to rest within the joint speeds
-  and accelerations).
+  the container, sampled every 0.02 m of travel: :meth:`~robocrane.planning.problem.LiftProblem.clearance`;
+  a path whose samples touch an obstacle, a contact shallower than the env's swept check resolves, is counted in
+  ``touching``) and the executed duration (:func:`robocrane.motion.time_parametrize`, rest to rest within the
+  joint speeds and accelerations).
 """
 
 from __future__ import annotations
@@ -96,6 +97,9 @@ class BenchmarkRow:
     """Whether the env's replay confirmed every lift the planner claimed."""
     invalid: int
     """Claimed lifts the replay refused (not counted as successes)."""
+    touching: int
+    """Successful lifts whose densely sampled path touches an obstacle (smallest clearance 0): contacts shallower
+    than the env's swept check resolves (0.1 m), which that check, and so the replay, lets pass."""
 
     def to_dict(self) -> dict[str, Any]:
         """The row as plain data, NaN as None (JSON null)."""
@@ -136,7 +140,8 @@ def benchmark(cases: Sequence[int], episodes: int, planners: Sequence[str], time
         episodes: Lifts per case (at most the file's 100).
         planners: Planner names (:data:`~robocrane.planning.plan.PLANNERS`).
         time_limit: Each planner's budget per lift [s] (:func:`~robocrane.planning.plan.plan`).
-        seed: OMPL's seed (lift ``i`` uses ``seed + i``).
+        seed: OMPL's seed, taken at the first OMPL plan of the process (:func:`~robocrane.planning.plan.plan`): a
+            run is reproducible as a whole, from a fresh process.
         progress: Called with each measured episode.
 
     Returns:
@@ -166,7 +171,7 @@ def benchmark(cases: Sequence[int], episodes: int, planners: Sequence[str], time
             runs = []
             for i in range(int(episodes)):
                 problem = LiftProblem(env.world, lifts.scenarios[i], env.dynamics.goal_tolerance)
-                result = plan(case, lifts.scenarios[i], planner, time_limit, int(seed) + i)
+                result = plan(case, lifts.scenarios[i], planner, time_limit, int(seed))
                 runs.append(measure(problem, result, i))
                 if progress is not None:
                     progress(runs[-1])
@@ -192,7 +197,8 @@ def _row(planner: str, case: int, runs: list[Episode]) -> BenchmarkRow:
         extension_travel_median_m=median([r.extension_travel_m for r in ok]),
         min_clearance_m=median([r.min_clearance_m for r in ok]),
         min_clearance_least_m=min((r.min_clearance_m for r in ok), default=math.nan),
-        duration_median_s=median([r.duration_s for r in ok]), valid=invalid == 0, invalid=int(invalid))
+        duration_median_s=median([r.duration_s for r in ok]), valid=invalid == 0, invalid=int(invalid),
+        touching=sum(r.min_clearance_m == 0.0 for r in ok))
 
 
 def _hook_length(problem: LiftProblem, q: FloatArray) -> float:

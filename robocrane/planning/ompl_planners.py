@@ -29,6 +29,7 @@ every new edge checked by the motion validator).
 
 from __future__ import annotations
 
+import warnings
 from typing import Any
 
 import numpy as np
@@ -38,7 +39,7 @@ from robocrane.errors import BackendUnavailableError
 from robocrane.planning.problem import LiftProblem
 from robocrane.planning.validity import VALID, joints, motion_code_reduced, state_code_reduced
 
-__all__ = ["OMPL_PLANNERS", "SIMPLIFY_SHARE", "ompl_plan", "prepare", "reduced", "require_ompl"]
+__all__ = ["OMPL_PLANNERS", "SIMPLIFY_SHARE", "ompl_plan", "prepare", "reduced", "require_ompl", "seed_ompl"]
 
 #: Planner name -> OMPL class name (``ompl.geometric``).
 OMPL_PLANNERS = {"rrtconnect": "RRTConnect", "rrtstar": "RRTstar", "bitstar": "BITstar"}
@@ -73,6 +74,21 @@ def prepare(problem: LiftProblem) -> None:
     problem.goals()
 
 
+_SEED: list[int] = []  # the seed OMPL took in this process
+
+
+def seed_ompl(util: Any, seed: int) -> None:
+    """Seed OMPL's random numbers with ``seed`` at the first plan of the process; warn when a later plan asks for
+    another seed: OMPL takes its global seed only before its first sampler exists, so the first plan's seed fixes
+    the random sequence of every OMPL plan after it (a run is reproducible as a whole, from a fresh process)."""
+    if not _SEED:
+        util.RNG.setSeed(int(seed) + 1)  # OMPL's seeds must be positive
+        _SEED.append(int(seed))
+    elif _SEED[0] != int(seed):
+        warnings.warn(f"OMPL was seeded with {_SEED[0]} by the first plan of this process and takes no other seed; "
+                      f"seed={seed} has no effect (start a new process for another seed)", stacklevel=3)
+
+
 def reduced(q: FloatArray) -> FloatArray:
     """The reduced coordinates (slew, luff, fold, total extension) of configurations ``(..., 7)``."""
     q = np.asarray(q, dtype=np.float64)
@@ -89,7 +105,7 @@ def ompl_plan(problem: LiftProblem, planner: str, time_limit: float,
     """
     base, geometric, util = require_ompl()
     util.setLogLevel(util.LOG_NONE)
-    util.RNG.setSeed(int(seed) + 1)  # OMPL's seed must be positive
+    seed_ompl(util, seed)
     goals = problem.goals()
     start = problem.q_start[None].copy()
     if len(goals) == 0:

@@ -71,7 +71,9 @@ def plan(case: int, scenario: Scenario | int, planner: str = "rrtconnect", time_
         planner: One of :data:`PLANNERS`.
         time_limit: The planner's budget [s]: OMPL's search time (path simplification takes up to a fifth of it
             more), the wall time after which a rollout stops.
-        seed: Seed of OMPL's sampler (the rollouts are deterministic).
+        seed: OMPL's seed. OMPL takes its global seed only before its first sampler exists, so the first OMPL
+            plan of the process sets it and fixes the random sequence of every OMPL plan after it; a later plan
+            with another seed warns that it has no effect. The rollouts are deterministic.
 
     Returns:
         The :class:`PlanResult`; a lift the planner could not plan is ``success=False`` with the reason.

@@ -74,6 +74,7 @@ def test_rows_follow_the_schema_and_count_the_replays() -> None:
         mine = [e for e in episodes if (e.planner, e.case) == (r.planner, r.case)]
         assert r.success == sum(e.success for e in mine) / 2
         assert r.invalid == sum(e.claimed and not e.replay_valid for e in mine) and r.valid == (r.invalid == 0)
+        assert r.touching == sum(e.success and e.min_clearance_m == 0.0 for e in mine)
         ok = [e for e in mine if e.success]
         if ok:  # medians of the successful lifts; a path is never shorter than the straight line
             assert r.path_length_median_m == pytest.approx(float(np.median([e.path_length_m for e in ok])))

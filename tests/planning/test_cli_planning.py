@@ -34,7 +34,8 @@ def test_the_table_names_every_row() -> None:
     code, out, err = _run("--cases", "2", "--episodes", "1", "--planners", "scripted")
     assert code == 0, err
     assert out.splitlines()[0].startswith("Lift planning: 1 lifts per case, time limit 5 s (t50, t95: median and ")
-    assert out.splitlines()[-1] == "Claimed lifts the env's replay refused (not counted as successes): none"
+    assert out.splitlines()[-2] == "Claimed lifts the env's replay refused (not counted as successes): none"
+    assert out.splitlines()[-1].startswith("Successful lifts touching an obstacle between the swept check's samples")
     assert any(line.split()[:3] == ["scripted", "2", "1.00"] for line in out.splitlines())
 
 
