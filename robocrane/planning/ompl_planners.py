@@ -66,7 +66,7 @@ def prepare(problem: LiftProblem) -> None:
     """Import OMPL and load the validators' compiled kernels (from numba's cache), before a timed plan."""
     require_ompl()
     world = problem.world
-    args = (world.geometry, world.params, world.setups, problem.row, problem.others_lo, problem.others_hi)
+    args = (world.geometry, world.params, problem.setups, problem.row, problem.others_lo, problem.others_hi)
     x = reduced(problem.q_start)
     state_code_reduced(*args, x)
     motion_code_reduced(*args, x, x)
@@ -124,7 +124,7 @@ def _search(base: Any, geometric: Any, problem: LiftProblem, planner: str, time_
         bounds.setHigh(i, float(b))
     space.setBounds(bounds)
     si = base.SpaceInformation(space)
-    args = (world.geometry, world.params, world.setups, problem.row, problem.others_lo, problem.others_hi)
+    args = (world.geometry, world.params, problem.setups, problem.row, problem.others_lo, problem.others_hi)
     checker = _checker(base, si, args)
     validator = _validator(base, si, args)
     si.setStateValidityChecker(checker)

@@ -6,7 +6,9 @@ import numpy as np
 
 from robocrane.env.distances import FloatArray
 from robocrane.env.scenarios import Scenario, ScenarioSet, from_scenario
-from robocrane.env.world import LiftWorld
+from robocrane.env.sweep import gaps_many
+from robocrane.env.world import LiftWorld, records, setup_dtype
+from robocrane.errors import RobocraneError
 from robocrane.planning.goal import goal_configurations
 from robocrane.planning.validity import (
     CLEARANCE_STEP_M,
@@ -18,11 +20,37 @@ from robocrane.planning.validity import (
     state_code,
 )
 
-__all__ = ["ROUNDING_M", "LiftProblem"]
+__all__ = ["BOX_CAPACITY", "ROUNDING_M", "LiftProblem", "padded_setups"]
+
+#: Static boxes per setup record the planning kernels take (every site's records are padded to it). One record
+#: type for every case: numba names a compiled function after a per-process counter of its record types, so two
+#: specializations of one kernel for two record types, each loaded from numba's cache, can be linked to each
+#: other's code (measured: case 3's validity checks after case 1's, loaded from the cache, saw other boxes).
+BOX_CAPACITY = 32
 
 #: Slack [m] of the arrival test for rounding: the hook recomputed from the joints differs from the env's by
 #: about 1e-14 m.
 ROUNDING_M = 1e-9
+
+
+def padded_setups(world: LiftWorld) -> np.ndarray:
+    """``world.setups`` as records with room for :data:`BOX_CAPACITY` boxes (the same record type for every site).
+
+    Raises:
+        RobocraneError: If a setup has more boxes.
+    """
+    src = world.setups
+    count = src.dtype["box_lo"].shape[0]
+    if count > BOX_CAPACITY:
+        raise RobocraneError(f"site {world.site.name!r} has {count} static boxes per setup; the planning kernels take "
+                             f"at most {BOX_CAPACITY}")
+    out = records(setup_dtype(BOX_CAPACITY), len(src))
+    for name in src.dtype.names:
+        if name not in ("box_lo", "box_hi"):
+            out[name] = src[name]
+    out["box_lo"][:, :count], out["box_hi"][:, :count] = src["box_lo"], src["box_hi"]
+    out.flags.writeable = False
+    return out
 
 
 class LiftProblem:
@@ -49,7 +77,23 @@ class LiftProblem:
         others = one.others[0]
         self.others_lo = np.ascontiguousarray(others - world.size)
         self.others_hi = np.ascontiguousarray(others + world.size)
-        self._args = (world.geometry, world.params, world.setups, self.row, self.others_lo, self.others_hi)
+        #: the setups as the planning kernels take them (:func:`padded_setups`)
+        self.setups = padded_setups(world)
+        self._args = (world.geometry, world.params, self.setups, self.row, self.others_lo, self.others_hi)
+        self._check_kernels()
+
+    def _check_kernels(self) -> None:
+        """The planning kernels' clearance of the start against the env's own kernel's: equal, or the compiled
+        code is not what its source says (numba's cache; see :data:`BOX_CAPACITY`)."""
+        w = self.world
+        q = self.q_start[None].copy()
+        env = gaps_many(w.geometry, w.params, w.setups, np.array([self.row]), q, self.others_lo[None],
+                        self.others_hi[None], np.empty((1, 3))).min()
+        mine = path_clearance(*self._args, q, CLEARANCE_STEP_M)
+        if mine != env:
+            raise RobocraneError(f"the planning kernels' clearance ({mine} m) differs from the env's ({env} m) for "
+                                 f"the same pose: a stale compiled cache; delete robocrane's __pycache__/*.nbi and "
+                                 f"*.nbc files and run again")
 
     def state_code(self, q: FloatArray) -> int:
         """The verdict on configuration ``q`` (7,) (:func:`robocrane.planning.validity.state_code`)."""
@@ -71,7 +115,7 @@ class LiftProblem:
     def hooks(self, path: FloatArray) -> FloatArray:
         """The hook of every configuration of ``path`` ``(N, 7)``, ``(N, 3)`` [m, site]."""
         q = np.ascontiguousarray(path, dtype=np.float64)
-        out: FloatArray = path_hooks(self.world.geometry, self.world.params, self.world.setups, self.row, q,
+        out: FloatArray = path_hooks(self.world.geometry, self.world.params, self.setups, self.row, q,
                                      np.empty((len(q), 3)))
         return out
 
@@ -85,7 +129,7 @@ class LiftProblem:
         """The valid configurations that put the hook on the target (:mod:`robocrane.planning.goal`), ``(n, 7)``."""
         w = self.world
         out = np.empty((2 * len(w.luff_grid), 7))
-        n = goal_configurations(w.geometry, w.params, w.setups, self.row, float(self.target[0]),
+        n = goal_configurations(w.geometry, w.params, self.setups, self.row, float(self.target[0]),
                                 float(self.target[1]), float(self.target[2]), float(self.q_start[0]), out)
         keep = [i for i in range(n) if self.state_code(out[i]) == VALID]
         goals: FloatArray = out[keep]

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from robocrane.planning.problem import LiftProblem
+from robocrane.planning.problem import LiftProblem, padded_setups
 from robocrane.planning.validity import COLLIDES, LIMITS, VALID, joints, motion_code, path_code, state_code
 from tests.planning.conftest import CRANE, container_overlaps, site_hook
 
@@ -12,7 +12,7 @@ FAR = np.full((2, 3), -1000.0)  # the other two containers, out of the way
 
 
 def _args(world):  # noqa: ANN001, ANN202
-    return world.geometry, world.params, world.setups, 0, FAR, FAR + 1.0
+    return world.geometry, world.params, padded_setups(world), 0, FAR, FAR + 1.0
 
 
 def test_a_motion_through_a_thin_wall_is_refused(walled) -> None:  # noqa: ANN001
