@@ -45,9 +45,8 @@ def padded_setups(world: LiftWorld) -> np.ndarray:
         raise RobocraneError(f"site {world.site.name!r} has {count} static boxes per setup; the planning kernels take "
                              f"at most {BOX_CAPACITY}")
     out = records(setup_dtype(BOX_CAPACITY), len(src))
-    for name in src.dtype.names:
-        if name not in ("box_lo", "box_hi"):
-            out[name] = src[name]
+    for name in ("slew_axis", "heading", "cos_h", "sin_h", "n_boxes"):
+        out[name] = src[name]
     out["box_lo"][:, :count], out["box_hi"][:, :count] = src["box_lo"], src["box_hi"]
     out.flags.writeable = False
     return out
