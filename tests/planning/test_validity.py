@@ -62,3 +62,28 @@ def test_the_published_starts_are_valid_and_their_hooks_the_scenarios() -> None:
             row = problem.row
             np.testing.assert_allclose(site_hook(env.world, row, problem.q_start), lifts.scenarios[i].start,
                                        atol=1e-9)
+
+
+def test_issue16_planning_kernels_agree_with_the_env_s_in_every_case_of_one_process() -> None:
+    # numba names compiled functions after a per-process counter of record types: with one record type per site,
+    # case 3's checks loaded from the cache after case 1's saw other boxes. The planning kernels take one padded
+    # record type; their clearance equals the env's own kernel's for random poses of every case, in one process.
+    from robocrane.env.sweep import gaps_many
+    from robocrane.planning import benchmark_scenarios
+    from robocrane.planning.plan import lift_env
+    from robocrane.planning.validity import path_clearance
+
+    rng = np.random.default_rng(16)
+    lo, hi = CRANE.limits.lower, CRANE.limits.upper
+    for case in (1, 3, 2, 4, 1):
+        env = lift_env(case)
+        problem = LiftProblem(env.world, benchmark_scenarios(case).scenarios[0], 0.5)
+        w = env.world
+        q = lo + rng.random((64, 7)) * (hi - lo)
+        n = len(q)
+        env_gaps = gaps_many(w.geometry, w.params, w.setups, np.full(n, problem.row), q,
+                             np.broadcast_to(problem.others_lo, (n, 2, 3)).copy(),
+                             np.broadcast_to(problem.others_hi, (n, 2, 3)).copy(), np.empty((n, 3))).min(axis=1)
+        mine = [path_clearance(w.geometry, w.params, problem.setups, problem.row, problem.others_lo,
+                               problem.others_hi, q[i:i + 1], 0.02) for i in range(n)]
+        np.testing.assert_array_equal(mine, env_gaps)
