@@ -15,6 +15,7 @@ from robocrane.errors import InvalidInputError
 from robocrane.planning.problem import LiftProblem
 from robocrane.planning.result import PlanResult
 from robocrane.planning.scenarios import benchmark_scenarios
+from robocrane.rl.config import observation_of
 
 __all__ = ["CASES", "PLANNERS", "check_case", "check_planner", "check_time_limit", "lift_env", "plan"]
 
@@ -25,18 +26,18 @@ PLANNERS = ("ppo-i", "scripted", "rrtconnect", "rrtstar", "bitstar")
 #: The case studies (section 5.1).
 CASES = (1, 2, 3, 4)
 
-_ENVS: dict[int, Any] = {}
+_ENVS: dict[tuple[int, str], Any] = {}
 _POLICIES: dict[int, Any] = {}
 
 
-def lift_env(case: int) -> Any:
-    """The ``CraneLiftEnv`` of ``case`` the planners share in this process (default settings; a small pool,
-    since every lift is given explicitly)."""
-    if case not in _ENVS:
+def lift_env(case: int, observation: str = "paper") -> Any:
+    """The ``CraneLiftEnv`` of ``case`` the planners share in this process (default settings, the observation
+    ``observation``; a small pool, since every lift is given explicitly)."""
+    if (case, observation) not in _ENVS:
         from robocrane.env import CraneLiftEnv
 
-        _ENVS[case] = CraneLiftEnv(case=case, pool_size=64)
-    return _ENVS[case]
+        _ENVS[case, observation] = CraneLiftEnv(case=case, pool_size=64, observation=observation)
+    return _ENVS[case, observation]
 
 
 def check_planner(planner: Any) -> str:
@@ -90,8 +91,9 @@ def plan(case: int, scenario: Scenario | int, planner: str = "rrtconnect", time_
     if seed_value is None:
         raise InvalidInputError("seed must be a non-negative integer, got None")
     scen = _scenario(case, scenario)
-    env = lift_env(case)
-    act = _actor(case, planner, env)
+    policy = _policy(case) if planner == "ppo-i" else None
+    env = lift_env(case, observation_of(policy))  # the shipped policy observes what it was trained on
+    act = _actor(planner, env, policy)
     problem = LiftProblem(env.world, scen, env.dynamics.goal_tolerance)
     if act is None:
         from robocrane.planning.ompl_planners import prepare
@@ -126,18 +128,22 @@ def _scenario(case: int, scenario: Any) -> Scenario:
     return lifts.scenarios[int(scenario)]
 
 
-def _actor(case: int, planner: str, env: Any) -> Any:
+def _policy(case: int) -> Any:
+    """The shipped PPO-I policy of ``case`` (loaded once per process)."""
+    if case not in _POLICIES:
+        from robocrane.rl.shipped import shipped_policy
+
+        _POLICIES[case] = shipped_policy(case)
+    return _POLICIES[case]
+
+
+def _actor(planner: str, env: Any, policy: Any) -> Any:
     """The rollout's observation -> action function, or None for an OMPL planner."""
     if planner == "scripted":
         from robocrane.env.planner import ScriptedPlanner
 
         return ScriptedPlanner(env)
     if planner == "ppo-i":
-        if case not in _POLICIES:
-            from robocrane.rl.shipped import shipped_policy
-
-            policy = shipped_policy(case)
-            policy.act(env.observation())  # torch's first call costs a few hundred ms: not the planner's time
-            _POLICIES[case] = policy
-        return _POLICIES[case].act
+        policy.act(env.observation())  # torch's first call costs a few hundred ms: not the planner's time
+        return policy.act
     return None

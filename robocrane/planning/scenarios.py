@@ -1,8 +1,8 @@
 """The benchmark's scenarios, published as data files so that any planner can be run on the same lifts.
 
-``robocrane/planning/data/case{1..4}.json`` hold 100 lifts per case: the first rows of the env's held-out
-scenario pool (``CraneLiftEnv(case=c, pool_seed=1)``, the pool the docs' evaluations draw from; the shipped
-policies were trained on pool seed 0), written by ``python tools/benchmark_scenarios.py``. The format
+``robocrane/planning/data/case{1..4}.json`` hold 100 lifts per case: the first rows of the benchmark's scenario
+pool (``CraneLiftEnv(case=c, pool_seed=1)``, 2,048 scenarios, which shares none with the training, validation
+and test pools of :mod:`robocrane.rl.pools`), written by ``python tools/benchmark_scenarios.py``. The format
 (docs/planning.md, "The scenario files"):
 
 .. code-block:: json
@@ -34,8 +34,12 @@ from robocrane.env.distances import FloatArray
 from robocrane.env.scenarios import Scenario
 from robocrane.errors import InvalidInputError, ModelFileError
 
-__all__ = ["FORMAT", "BenchmarkScenarios", "benchmark_scenarios", "read_scenarios", "scenario_file",
-           "write_scenarios"]
+__all__ = ["BENCHMARK_POOL_SEED", "FORMAT", "BenchmarkScenarios", "benchmark_scenarios", "read_scenarios",
+           "scenario_file", "write_scenarios"]
+
+#: The pool seed of the benchmark's lifts (``CraneLiftEnv(case=c, pool_seed=BENCHMARK_POOL_SEED)``, 2,048
+#: scenarios).
+BENCHMARK_POOL_SEED = 1
 
 #: The ``format`` field of a scenario file (and its ``version``: 1).
 FORMAT = "robocrane-lift-scenarios"

@@ -1,4 +1,4 @@
-"""The published scenario files: their format, their content (the env's held-out pool) and malformed files."""
+"""The published scenario files: their format, their content (the benchmark pool) and malformed files."""
 
 from __future__ import annotations
 
@@ -14,14 +14,14 @@ from robocrane.planning.scenarios import FORMAT, benchmark_scenarios, read_scena
 
 def test_each_case_publishes_100_lifts_of_the_held_out_pool() -> None:
     from robocrane.env import CraneLiftEnv
-    from robocrane.rl.evaluation import HELDOUT_POOL_SEED
+    from robocrane.planning.scenarios import BENCHMARK_POOL_SEED
 
     for case in (1, 2, 3, 4):
         lifts = benchmark_scenarios(case)
         assert lifts.case == case and len(lifts) == 100
         data = json.loads(scenario_file(case).read_text())
         assert data["format"] == FORMAT and data["version"] == 1 and data["goal_tolerance_m"] == 0.5
-        pool = CraneLiftEnv(case=case, pool_seed=HELDOUT_POOL_SEED).pool.take(np.arange(100))
+        pool = CraneLiftEnv(case=case, pool_seed=BENCHMARK_POOL_SEED).pool.take(np.arange(100))
         np.testing.assert_array_equal(lifts.q_start, pool.q_start)
         np.testing.assert_array_equal([s.target for s in lifts.scenarios], pool.target)
         np.testing.assert_array_equal([s.start for s in lifts.scenarios], pool.start)
@@ -60,3 +60,14 @@ def test_malformed_files_are_one_clear_error(tmp_path: Path) -> None:
         read_scenarios(tmp_path / "missing.json")
     with pytest.raises(InvalidInputError, match="case must be one of 1, 2, 3, 4, got 0"):
         benchmark_scenarios(0)
+
+
+def test_the_benchmark_lifts_are_in_none_of_the_rl_pools() -> None:
+    from robocrane.rl.evaluation import pool_vec
+    from robocrane.rl.pools import POOLS
+
+    for case in (1, 2):
+        lifts = {tuple(np.round(s.target, 9)) for s in benchmark_scenarios(case).scenarios}
+        for name in POOLS:
+            pool = pool_vec(case, 1, name).pool
+            assert not lifts & {tuple(np.round(t, 9)) for t in pool.target}, (case, name)
