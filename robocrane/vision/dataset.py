@@ -8,7 +8,9 @@ reproducible for its seed, and image ``i`` does not depend on ``n``.
 The COCO file has ``images`` (``id``, ``file_name``, ``width``, ``height``, and robocrane's
 ``setup``, ``seed``, ``lighting`` and the scene's ``containers``: centre [m] and yaw [rad]),
 ``annotations`` (``id``, ``image_id``, ``category_id`` 1, ``bbox`` [x, y, w, h] px, ``area``,
-``iscrowd`` 0, and ``container``: the index in the image's ``containers``) and one category, ``container``.
+``iscrowd`` 0, ``container``: the index in the image's ``containers``, and ``center_px``: the image [px] of
+that container's centre by the camera that took the picture, the point the detector learns to find for
+the pick) and one category, ``container``.
 """
 
 from __future__ import annotations
@@ -83,8 +85,9 @@ def render_dataset(site: Site, n: int, seed: int, out_dir: str | os.PathLike[str
                        "seed": render_seed, "lighting": lighting, "scale": scale,
                        "containers": [{"center": c.tolist(), "yaw": float(y)}
                                       for c, y in zip(scene.centers, scene.yaws, strict=True)]})
-        for box, index in zip(picture.boxes, picture.indices, strict=True):
-            annotations.append(coco_record(len(annotations) + 1, i + 1, box, int(index)))
+        centres_px = picture.camera.project(scene.centers[picture.indices]).reshape(-1, 2)
+        for box, index, centre_px in zip(picture.boxes, picture.indices, centres_px, strict=True):
+            annotations.append(coco_record(len(annotations) + 1, i + 1, box, int(index), centre_px))
         if progress is not None:
             progress(i + 1)
         if (i + 1) % CHECKPOINT_EVERY == 0 and i + 1 < n:
@@ -103,8 +106,10 @@ def _write_coco(site: Site, seed: int, lighting: str, images: list[dict[str, Any
     return target
 
 
-def coco_record(ann_id: int, image_id: int, box: Any, container: int) -> dict[str, Any]:
-    """One COCO annotation of box ``(x1, y1, x2, y2)`` [px]: ``bbox`` is ``[x, y, width, height]``."""
+def coco_record(ann_id: int, image_id: int, box: Any, container: int, center_px: Any) -> dict[str, Any]:
+    """One COCO annotation of box ``(x1, y1, x2, y2)`` [px] (``bbox`` is ``[x, y, width, height]``) and of the
+    image ``(u, v)`` [px] of its container's centre."""
     x1, y1, x2, y2 = (float(v) for v in box)
+    u, v = (float(c) for c in center_px)
     return {"id": ann_id, "image_id": image_id, "category_id": 1, "bbox": [x1, y1, x2 - x1, y2 - y1],
-            "area": (x2 - x1) * (y2 - y1), "iscrowd": 0, "container": container}
+            "area": (x2 - x1) * (y2 - y1), "iscrowd": 0, "container": container, "center_px": [u, v]}

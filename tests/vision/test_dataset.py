@@ -58,7 +58,8 @@ def test_coco_format(dataset: Path) -> None:
 
 
 def test_boxes_match_the_scene_of_each_image(dataset: Path) -> None:
-    """An annotation is the box of the image's container as the site camera sees it, to within the camera jitter."""
+    """An annotation is the box of the image's container (and the image of its centre) as the site camera sees it,
+    to within the camera jitter."""
     coco = json.loads((dataset / "annotations.json").read_text())
     site = Site.from_file(SITE)
     for ann in coco["annotations"]:
@@ -71,6 +72,11 @@ def test_boxes_match_the_scene_of_each_image(dataset: Path) -> None:
         x, y, w, h = ann["bbox"]
         # 0.3 deg of jitter moves a point by about 900 * 0.0052 = 4.7 px at full size, 1.2 px at a quarter.
         np.testing.assert_allclose([x, y, x + w, y + h], box[0] * 0.25, atol=2.5)
+        # center_px is the image of the container's centre, not the box centre: the same within the jitter, and
+        # inside the box.
+        centre = site.setup(im["setup"]).camera.project(np.array(c["center"]))
+        np.testing.assert_allclose(ann["center_px"], centre * 0.25, atol=2.5)
+        assert x < ann["center_px"][0] < x + w and y < ann["center_px"][1] < y + h
 
 
 def test_reproducible_for_a_seed(dataset: Path, tmp_path: Path) -> None:
