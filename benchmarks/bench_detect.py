@@ -2,10 +2,10 @@
 
 The image is a render of examples/vision_site.toml's setup 3 through a 640 x 480 camera at the same
 place (fx = fy = 450 px, test lighting, fixed seed), so the detector sees containers. ``detect`` runs
-the whole path: the resize to the network's input (384 x 288), the network, the decoding. torch runs
-on one thread. Each call is timed on two clocks, the process's CPU time (the speed on a core of its
-own, what the target means on a shared machine) and wall time; the medians are printed with the load
-average.
+the whole path: the resize to the network's input (its input width, the aspect kept), the network (the
+picture and its mirror), the decoding. torch runs on one thread. Each call is timed on two clocks, the
+process's CPU time (the speed on a core of its own, what the target means on a shared machine) and wall
+time; the medians are printed with the load average.
 
     python benchmarks/bench_detect.py                 # as in docs/vision.md
     python benchmarks/bench_detect.py --rounds 5

@@ -107,7 +107,8 @@ def pick(site_path: Path, setup_id: int, bbox: tuple[float, ...] | None, z: floa
         with compile_notice():
             found = pick_from_image(site, setup_id, picture, detector, clearance=clearance, q0=q0, method=method)
         plan = found.plan
-        extra = {"detections": [{"bbox": d.bbox, "score": d.score, "center_site": loc.center, "yaw": loc.yaw,
+        extra = {"detections": [{"bbox": d.bbox, "score": d.score, "center_px": d.center_px,
+                                 "center_site": loc.center, "yaw": loc.yaw,
                                  "radial": float(r)} for d, loc, r in zip(found.detections, found.located,
                                                                          found.radial, strict=True)],
                  "chosen": found.chosen, "why": found.why}

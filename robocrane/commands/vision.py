@@ -39,8 +39,8 @@ def render_dataset_command(site_path: Path, n: int, seed: int, lighting: str, sc
     the containers' corners projected by the camera of equation 7.
 
     \b
-    Example:   robocrane render-dataset --site examples/vision_site.toml --n 1400 --seed 0 --scale 0.5 -o data/train
-    In Python: robocrane.vision.render_dataset(Site.from_file(path), 1400, 0, "data/train", scale=0.5)
+    Example:   robocrane render-dataset --site examples/vision_site.toml --n 2000 --seed 0 --scale 0.5 -o data/train
+    In Python: robocrane.vision.render_dataset(Site.from_file(path), 2000, 0, "data/train", scale=0.5)
     """
     from robocrane.vision.dataset import render_dataset
 

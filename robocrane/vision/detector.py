@@ -36,10 +36,13 @@ class Detection:
     Attributes:
         bbox: ``(x1, y1, x2, y2)`` [px] in the image.
         score: Confidence in [0, 1].
+        center_px: ``(u, v)`` [px]: where the container's own centre (its 3D centre, not the box's) is in the
+            image; :func:`~robocrane.vision.locate.locate_container` places the container from it.
     """
 
     bbox: FloatArray
     score: float
+    center_px: FloatArray
 
 
 def _torch() -> Any:
@@ -148,15 +151,18 @@ class Detector:
             batch = torch.from_numpy(x)[None]
             if self.flip:  # the mirrored picture too: the maps of both, averaged, halve the regression's noise
                 batch = torch.cat([batch, batch.flip(-1)])
-            heat, dist = self.net(batch)
-            if self.flip:
+            heat, dist, point = self.net(batch)
+            if self.flip:  # mirrored: left and right distances swap, the point's x offset changes sign
                 heat = (heat[:1] + heat[1:].flip(-1)) / 2
                 dist = (dist[:1] + dist[1:].flip(-1)[:, [2, 1, 0, 3]]) / 2
-            boxes, scores = decode(heat[0], dist[0], threshold)
+                point = (point[:1] + point[1:].flip(-1) * torch.tensor([-1.0, 1.0])[None, :, None, None]) / 2
+            boxes, scores, points = decode(heat[0], dist[0], point[0], threshold)
         height, width = arr.shape[:2]
         out = boxes.numpy().astype(np.float64) / scale
         out = np.clip(out, 0.0, [width, height, width, height])
-        return [Detection(bbox=b, score=float(s)) for b, s in zip(out, scores.tolist(), strict=True)
+        centres = points.numpy().astype(np.float64) / scale
+        return [Detection(bbox=b, score=float(s), center_px=c)
+                for b, s, c in zip(out, scores.tolist(), centres, strict=True)
                 if b[2] - b[0] > 1.0 and b[3] - b[1] > 1.0]
 
 

@@ -5,11 +5,15 @@
 - ``map50`` and ``map`` (mAP@0.5 and mAP@[.5:.95]) by pycocotools' COCOeval on ``DIR/annotations.json``;
 - ``centre_error_px``: for every true box, the distance between its centre and the centre of the best
   detection overlapping it by IoU >= 0.5 (median, 90th percentile, largest), and ``missed``, the true
-  boxes with no such detection;
+  boxes with no such detection; ``point_error_px``: for the same matches, the distance between the
+  detection's ``center_px`` and the annotated image of the container's centre;
 - with ``--site`` (the site the data set was rendered on): ``pick_error_m``, for every image with a
   container, the horizontal distance between the centre of the container :func:`~robocrane.vision.pick_from_image`
   picks and the true centre of the container nearest to the crane's slew axis (the one to pick);
-  ``wrong_container`` counts the picks of another container and ``not_found`` the images with none found.
+  ``wrong_container`` counts the picks of another container and ``not_found`` the images with none found;
+  ``pick_failures`` lists every pick more than 0.3 m off with its cause: ``"missed"`` (the container to
+  pick has no detection matching its box, so another was picked), ``"ranked"`` (it was found, but another
+  was placed nearer to the slew axis) or ``"placed"`` (the right container, placed more than 0.3 m off).
 """
 
 from __future__ import annotations
@@ -68,11 +72,14 @@ def evaluate(data_dir: str | Path, detector: Detector, site: Site | None = None)
     truth: dict[int, list[list[float]]] = {im["id"]: [] for im in images}
     for ann in coco_data["annotations"]:
         x, y, w, h = ann["bbox"]
-        truth[ann["image_id"]].append([x, y, x + w, y + h])
+        truth[ann["image_id"]].append([x, y, x + w, y + h, *ann.get("center_px", [np.nan, np.nan]),
+                                       ann.get("container", -1)])
     results: list[dict[str, Any]] = []
     centre_errors: list[float] = []
+    point_errors: list[float] = []
     pick_errors: list[float] = []
     missed = wrong = not_found = 0
+    failures: list[dict[str, Any]] = []
     seconds: list[float] = []
     for im in images:
         picture = read_image(root / "images" / im["file_name"])
@@ -83,8 +90,11 @@ def evaluate(data_dir: str | Path, detector: Detector, site: Site | None = None)
             x1, y1, x2, y2 = d.bbox.tolist()
             results.append({"image_id": im["id"], "category_id": 1, "bbox": [x1, y1, x2 - x1, y2 - y1],
                             "score": d.score})
-        gt = np.array(truth[im["id"]]).reshape(-1, 4)
-        kept = np.array([d.bbox for d in found if d.score >= detector.threshold]).reshape(-1, 4)
+        gt_rows = np.array(truth[im["id"]]).reshape(-1, 7)
+        gt, gt_points, gt_container = gt_rows[:, :4], gt_rows[:, 4:6], gt_rows[:, 6].astype(int)
+        found_containers: set[int] = set()
+        kept_found = [d for d in found if d.score >= detector.threshold]
+        kept = np.array([d.bbox for d in kept_found]).reshape(-1, 4)
         if len(gt):
             overlap = _iou(gt, kept) if len(kept) else np.zeros((len(gt), 0))
             for i in range(len(gt)):
@@ -92,13 +102,17 @@ def evaluate(data_dir: str | Path, detector: Detector, site: Site | None = None)
                 if j < 0 or overlap[i, j] < 0.5:
                     missed += 1
                     continue
+                found_containers.add(int(gt_container[i]))
                 centre_errors.append(float(np.hypot(*((gt[i, :2] + gt[i, 2:]) / 2 - (kept[j, :2] + kept[j, 2:]) / 2))))
+                if np.all(np.isfinite(gt_points[i])):
+                    point_errors.append(float(np.hypot(*(gt_points[i] - kept_found[j].center_px))))
         if site is not None and im.get("containers"):
             from robocrane.vision.pick import pick_from_image
 
             centres = np.array([c["center"] for c in im["containers"]])
             base = site.setup(im["setup"]).base
-            target = centres[int(np.argmin(np.hypot(centres[:, 0] - base.x, centres[:, 1] - base.y)))]
+            target_index = int(np.argmin(np.hypot(centres[:, 0] - base.x, centres[:, 1] - base.y)))
+            target = centres[target_index]
             try:
                 picked = pick_from_image(site, im["setup"], picture, detector)
             except NoContainerFoundError:
@@ -106,9 +120,12 @@ def evaluate(data_dir: str | Path, detector: Detector, site: Site | None = None)
                 continue
             chosen = picked.located[picked.chosen].center
             error = float(np.hypot(*(chosen - target)[:2]))
-            truest = centres[int(np.argmin(np.hypot(*(centres[:, :2] - chosen[:2]).T)))]
-            wrong += int(np.any(truest != target))
+            other = int(np.argmin(np.hypot(*(centres[:, :2] - chosen[:2]).T))) != target_index
+            wrong += int(other)
             pick_errors.append(error)
+            if error > 0.3:
+                cause = "placed" if not other else "ranked" if target_index in found_containers else "missed"
+                failures.append({"image": im["file_name"], "error_m": error, "cause": cause})
     report: dict[str, Any] = {"data": str(root), "images": len(images), "boxes": len(coco_data["annotations"]),
                               "weights": detector.meta.get("data", ""), "threshold": detector.threshold}
     if results:
@@ -126,12 +143,14 @@ def evaluate(data_dir: str | Path, detector: Detector, site: Site | None = None)
         report["map"] = report["map50"] = report["map75"] = 0.0
     report["centre_error_px"] = _summary(centre_errors)
     report["missed"] = missed
+    report["point_error_px"] = _summary(point_errors)
     report["detect_ms"] = _summary([1000 * s for s in seconds])
     if site is not None:
         report["pick_error_m"] = _summary(pick_errors)
         report["pick_within_0.3m"] = float(np.mean(np.array(pick_errors) <= 0.3)) if pick_errors else 0.0
         report["wrong_container"] = wrong
         report["not_found"] = not_found
+        report["pick_failures"] = failures
     return report
 
 

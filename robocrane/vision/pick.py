@@ -1,8 +1,8 @@
 """The whole pipeline from a zone camera's picture to the crane's joint command (section 3.3 with Action Strategy 1).
 
 :func:`pick_from_image` detects the containers (:mod:`robocrane.vision.detector`), places each on the
-zone's ground from its box (:func:`robocrane.vision.locate.locate_container`, equation 7 with the
-container's known size), picks the one nearest to the crane's slew axis (as the lifting environment
+zone's ground from its box and the image of its centre (:func:`robocrane.vision.locate.locate_container`,
+equation 7 with the container's known size), picks the one nearest to the crane's slew axis (as the lifting environment
 lifts the nearest of its three containers, :mod:`robocrane.env.scenarios`), and hands its centre to
 :func:`robocrane.localization.plan_pick`: the hook approaches ``clearance`` metres above the container's top.
 """
@@ -86,7 +86,8 @@ def pick_from_image(site: Site, setup_id: int, image: Any, detector: Detector | 
     if not found:
         raise NoContainerFoundError(f"no container found in the picture of setup {setup_id}'s camera")
     height = float(np.asarray(size, dtype=np.float64)[2])
-    located = tuple(locate_container(setup.camera, d.bbox, setup.zone.z, size, zone=setup.zone) for d in found)
+    located = tuple(locate_container(setup.camera, d.bbox, setup.zone.z, size, zone=setup.zone, center_px=d.center_px)
+                    for d in found)
     axis = np.array([setup.base.x, setup.base.y])
     radial = np.array([float(np.hypot(*(loc.center[:2] - axis))) for loc in located])
     chosen = int(np.argmin(radial))

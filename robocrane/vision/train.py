@@ -31,8 +31,8 @@ from robocrane.vision.model import DIST_UNIT, STRIDE, ContainerNet
 
 __all__ = ["TrainConfig", "load_training_set", "targets", "train"]
 
-#: Default network input width [px] (a 1280 x 720 image becomes 512 x 288).
-INPUT_WIDTH = 512
+#: Default network input width [px] (a 1280 x 720 image becomes 640 x 360, the size of the training renders).
+INPUT_WIDTH = 640
 #: Default channel width of the network.
 NET_WIDTH = 16
 #: Default width of the training crops [input px] (a multiple of 32).
@@ -61,7 +61,7 @@ class TrainConfig:
             regression of a box the crop cuts is not trained (its far edges are out of sight).
     """
 
-    def __init__(self, epochs: int = 11, batch: int = 16, lr: float = 3e-3, weight_decay: float = 1e-4,
+    def __init__(self, epochs: int = 30, batch: int = 16, lr: float = 3e-3, weight_decay: float = 1e-4,
                  warmup: int = 100, seed: int = 0, threads: int = 1, width: int = NET_WIDTH,
                  input_width: int = INPUT_WIDTH, threshold: float = 0.4, crop: int = CROP) -> None:
         self.epochs, self.batch, self.lr, self.weight_decay, self.warmup = epochs, batch, lr, weight_decay, warmup
@@ -74,20 +74,25 @@ class TrainConfig:
         return dict(vars(self))
 
 
-def targets(boxes: np.ndarray, grid_h: int, grid_w: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The training targets of one image's boxes ``(k, 4)`` [input px] on a ``grid_h x grid_w`` stride-4 grid.
+def targets(boxes: np.ndarray, centres: np.ndarray, grid_h: int, grid_w: int
+            ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The training targets of one image's boxes ``(k, 4)`` [input px] and of the images ``(k, 2)`` [input px]
+    of their containers' centres on a ``grid_h x grid_w`` stride-4 grid.
 
     Returns:
         ``heat (grid_h, grid_w)``: a Gaussian bump per box (sigma = box size / 16 cells, at least 0.7),
         exactly 1 at the cell holding the centre; ``dist (4, grid_h, grid_w)``: log distances / ``DIST_UNIT``
         from each cell centre to the box edges (left, top, right, bottom); ``weight (grid_h, grid_w)``: the
         bump's value where it is at least 0.3 and the cell centre lies inside the box, 0 elsewhere (the cell
-        belongs to the box whose bump is highest there); ``owner (grid_h, grid_w)``: that box's index (-1: none).
+        belongs to the box whose bump is highest there); ``owner (grid_h, grid_w)``: that box's index (-1: none);
+        ``point (2, grid_h, grid_w)``: the offset from each cell centre to its owner's container centre / ``DIST_UNIT``.
     """
     owner = np.full((grid_h, grid_w), -1, dtype=np.int16)
     heat = np.zeros((grid_h, grid_w), dtype=np.float32)
     dist = np.zeros((4, grid_h, grid_w), dtype=np.float32)
     weight = np.zeros((grid_h, grid_w), dtype=np.float32)
+    point = np.zeros((2, grid_h, grid_w), dtype=np.float32)
+    centres = np.asarray(centres, dtype=np.float64).reshape(-1, 2)
     cy, cx = (np.arange(grid_h, dtype=np.float64) + 0.5) * STRIDE, (np.arange(grid_w, dtype=np.float64) + 0.5) * STRIDE
     for k, (x1, y1, x2, y2) in enumerate(np.asarray(boxes, dtype=np.float64).reshape(-1, 4)):
         centre_x, centre_y = (x1 + x2) / 2 / STRIDE - 0.5, (y1 + y2) / 2 / STRIDE - 0.5
@@ -102,14 +107,17 @@ def targets(boxes: np.ndarray, grid_h: int, grid_w: int) -> tuple[np.ndarray, np
         weight = np.where(inside, bump, weight)
         owner[inside] = k
         dist[:, inside] = np.log(d[:, inside] / DIST_UNIT).astype(np.float32)
-    return heat, dist, weight, owner
+        offset = np.stack(np.broadcast_arrays(centres[k, 0] - cx[None, :], centres[k, 1] - cy[:, None]))
+        point[:, inside] = (offset[:, inside] / DIST_UNIT).astype(np.float32)
+    return heat, dist, weight, owner, point
 
 
 def load_training_set(data_dir: str | Path, input_width: int) -> dict[str, np.ndarray]:
     """The images of a data set as network inputs (uint8, to save memory) with their targets.
 
     Raises:
-        ModelFileError: If ``annotations.json`` is missing or malformed.
+        ModelFileError: If ``annotations.json`` is missing or malformed (an annotation without ``center_px``
+            included: a data set rendered before render-dataset wrote it).
         InvalidInputError: If an image cannot be read.
     """
     root = Path(data_dir)
@@ -119,15 +127,18 @@ def load_training_set(data_dir: str | Path, input_width: int) -> dict[str, np.nd
         by_image: dict[int, list[list[float]]] = {im["id"]: [] for im in images}
         for ann in coco["annotations"]:
             x, y, w, h = ann["bbox"]
-            by_image[ann["image_id"]].append([x, y, x + w, y + h])
+            u, v = ann["center_px"]
+            by_image[ann["image_id"]].append([x, y, x + w, y + h, u, v])
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise ModelFileError(f"{str(root / 'annotations.json')!r} is not a robocrane data set: {exc}") from exc
-    inputs, heats, dists, weights, owners, extents = [], [], [], [], [], []
+    inputs, heats, dists, weights, owners, extents, points = [], [], [], [], [], [], []
     for im in images:
         x, scale = preprocess(read_image(root / "images" / im["file_name"]), input_width)
         inputs.append(np.clip(np.rint((x + 0.5) * 255.0), 0, 255).astype(np.uint8))
-        boxes = np.array(by_image[im["id"]]).reshape(-1, 4) * scale
-        heat, dist, weight, owner = targets(boxes, x.shape[1] // STRIDE, x.shape[2] // STRIDE)
+        rows = np.array(by_image[im["id"]]).reshape(-1, 6) * scale
+        boxes = rows[:, :4]
+        heat, dist, weight, owner, point = targets(boxes, rows[:, 4:], x.shape[1] // STRIDE, x.shape[2] // STRIDE)
+        points.append(point)
         heats.append(heat)
         dists.append(dist)
         weights.append(weight)
@@ -136,7 +147,8 @@ def load_training_set(data_dir: str | Path, input_width: int) -> dict[str, np.nd
         span[:len(boxes)] = boxes[:MAX_BOXES, [0, 2]]
         extents.append(span)
     return {"inputs": np.stack(inputs), "heat": np.stack(heats), "dist": np.stack(dists),
-            "weight": np.stack(weights), "owner": np.stack(owners), "x_extent": np.stack(extents)}
+            "weight": np.stack(weights), "owner": np.stack(owners), "x_extent": np.stack(extents),
+            "point": np.stack(points)}
 
 
 def focal_loss(logits: Any, target: Any) -> Any:
@@ -163,7 +175,8 @@ def train(data_dir: str | Path, config: TrainConfig, output: str | Path, log: An
     rng = np.random.default_rng(config.seed)
     data = load_training_set(data_dir, config.input_width)
     n = len(data["inputs"])
-    inputs, heat, dist, weight = (torch.from_numpy(data[k]) for k in ("inputs", "heat", "dist", "weight"))
+    inputs, heat, dist, weight, point = (torch.from_numpy(data[k]) for k in ("inputs", "heat", "dist", "weight",
+                                                                             "point"))
     full_w = inputs.shape[-1]
     crop = full_w if config.crop <= 0 or config.crop >= full_w else config.crop
     if crop % 32:
@@ -193,6 +206,7 @@ def train(data_dir: str | Path, config: TrainConfig, output: str | Path, log: An
             h = torch.stack([heat[r, :, c] for r, c in zip(rows.tolist(), cells, strict=True)])
             d = torch.stack([dist[r, :, :, c] for r, c in zip(rows.tolist(), cells, strict=True)])
             w = torch.stack([weight[r, :, c] for r, c in zip(rows.tolist(), cells, strict=True)])
+            pt = torch.stack([point[r, :, :, c] for r, c in zip(rows.tolist(), cells, strict=True)])
             for i, (r, o) in enumerate(zip(rows.tolist(), offsets, strict=True)):
                 span = data["x_extent"][r]
                 cut = np.flatnonzero((span[:, 0] < o - 0.5) | (span[:, 1] > o + crop + 0.5))
@@ -203,6 +217,7 @@ def train(data_dir: str | Path, config: TrainConfig, output: str | Path, log: An
             x[flip] = x[flip].flip(-1)
             h[flip], w[flip] = h[flip].flip(-1), w[flip].flip(-1)
             d[flip] = d[flip].flip(-1)[:, [2, 1, 0, 3]]
+            pt[flip] = pt[flip].flip(-1) * torch.tensor([-1.0, 1.0])[None, :, None, None]
             gain = torch.from_numpy(rng.uniform(0.6, 1.4, (len(rows), 1, 1, 1)).astype(np.float32))
             colour = torch.from_numpy(rng.uniform(0.85, 1.15, (len(rows), 3, 1, 1)).astype(np.float32))
             contrast = torch.from_numpy(rng.uniform(0.7, 1.3, (len(rows), 1, 1, 1)).astype(np.float32))
@@ -213,10 +228,11 @@ def train(data_dir: str | Path, config: TrainConfig, output: str | Path, log: An
             x = x.clamp(0, 1) - 0.5
             for group in opt.param_groups:
                 group["lr"] = lr_at(step)
-            heat_logits, dist_pred = net(x)
+            heat_logits, dist_pred, point_pred = net(x)
             loss_heat = focal_loss(heat_logits[:, 0], h)
             loss_dist = (w[:, None] * (dist_pred - d).abs()).sum() / (4 * w.sum().clamp(min=1e-6))
-            loss = loss_heat + 5.0 * loss_dist
+            loss_point = (w[:, None] * (point_pred - pt).abs()).sum() / (2 * w.sum().clamp(min=1e-6))
+            loss = loss_heat + 5.0 * loss_dist + 5.0 * loss_point
             opt.zero_grad()
             loss.backward()
             opt.step()
@@ -224,7 +240,8 @@ def train(data_dir: str | Path, config: TrainConfig, output: str | Path, log: An
             step += 1
             if log is not None and step % 20 == 0:
                 log(f"epoch {epoch + 1} step {step}/{total} loss {loss.item():.4f} (heat {loss_heat.item():.4f} "
-                    f"dist {loss_dist.item():.4f}) lr {lr_at(step):.2e} {time.perf_counter() - start:.0f} s")
+                    f"dist {loss_dist.item():.4f} point {loss_point.item():.4f}) lr {lr_at(step):.2e} "
+                    f"{time.perf_counter() - start:.0f} s")
         record["losses"].append(running / steps_per_epoch)
         record["seconds"] = time.perf_counter() - start
         record["epochs_done"] = epoch + 1

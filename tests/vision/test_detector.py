@@ -34,12 +34,14 @@ def _iou(a: np.ndarray, b: np.ndarray) -> float:
 
 @pytest.fixture(scope="module")
 def view(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, np.ndarray]:
-    """A full-size picture of setup 3 under the test lighting (a seed no training image has) and its true boxes."""
+    """A full-size picture of setup 3 under the test lighting (a seed no training image has) and its true boxes,
+    each with the image of its container's centre (columns 4 and 5)."""
     site = Site.from_file(SITE)
-    picture = render(site, 3, sample_scene(site, 3, np.random.default_rng(424242)), 424242, lighting="test")
+    scene = sample_scene(site, 3, np.random.default_rng(424242))
+    picture = render(site, 3, scene, 424242, lighting="test")
     path = tmp_path_factory.mktemp("view") / "view.png"
     Image.fromarray(picture.image).save(path)
-    return path, picture.boxes
+    return path, np.hstack([picture.boxes, picture.camera.project(scene.centers[picture.indices])])
 
 
 @pytest.fixture(scope="module")
@@ -55,7 +57,7 @@ def test_shipped_weights_are_small_and_load() -> None:
     path = shipped_weights_path()
     assert path.is_file() and path.stat().st_size <= 20 * 1024 * 1024
     detector = load_detector()
-    assert detector.input_width == 512 and 0 < detector.threshold < 1 and detector.flip
+    assert detector.input_width == 640 and 0 < detector.threshold < 1 and detector.flip
 
 
 def test_detects_the_containers_of_a_fresh_render(view: tuple[Path, np.ndarray]) -> None:
@@ -65,7 +67,10 @@ def test_detects_the_containers_of_a_fresh_render(view: tuple[Path, np.ndarray])
     # found is a true one, and at least two of the three containers are found.
     assert len(truth) == 3 and 2 <= len(found) <= 3
     for d in found:
-        assert max(_iou(box, d.bbox) for box in truth) >= 0.85
+        match = max(truth, key=lambda row: _iou(row[:4], d.bbox))
+        assert _iou(match[:4], d.bbox) >= 0.85
+        # The image of the container's centre (not the box centre) within 10 px.
+        assert np.hypot(*(d.center_px - match[4:])) <= 10.0
 
 
 def test_cli_detect_json(view: tuple[Path, np.ndarray]) -> None:
@@ -78,7 +83,7 @@ def test_cli_detect_json(view: tuple[Path, np.ndarray]) -> None:
     for item, d in zip(data["boxes"], found, strict=True):
         assert set(item) == {"bbox", "score"} and 0 <= item["score"] <= 1
         np.testing.assert_allclose(item["bbox"], d.bbox, atol=0.01)
-        assert max(_iou(np.array(item["bbox"]), box) for box in truth) >= 0.85
+        assert max(_iou(np.array(item["bbox"]), box[:4]) for box in truth) >= 0.85
     result = CliRunner().invoke(cli, ["detect", str(path)])
     assert result.exit_code == 0 and "Containers in" in result.output
 

@@ -62,6 +62,7 @@ def test_cli_pick_image(case: tuple[Path, np.ndarray, Site]) -> None:
     data = json.loads(result.output)
     assert data["success"] and len(data["detections"]) == 3
     chosen = data["detections"][data["chosen"]]["center_site"]
+    assert all(len(d["center_px"]) == 2 for d in data["detections"])
     assert np.hypot(*(np.array(chosen) - nearest)[:2]) <= 0.3
     assert "nearest" in data["why"]
 

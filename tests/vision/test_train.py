@@ -22,12 +22,17 @@ SITE = Path(__file__).resolve().parents[2] / "examples" / "vision_site.toml"
 
 def test_targets_by_hand() -> None:
     # A box from (10, 6) to (50, 30) px: centre (30, 18) px = cell (7, 4) on the stride-4 grid (centres at 4 i + 2).
-    heat, dist, weight, owner = targets(np.array([[10.0, 6.0, 50.0, 30.0]]), 12, 16)
+    # Its container's centre is imaged at (34, 20) px.
+    heat, dist, weight, owner, point = targets(np.array([[10.0, 6.0, 50.0, 30.0]]), np.array([[34.0, 20.0]]), 12, 16)
     assert heat[4, 7] == 1.0 and heat.max() == 1.0
     # Cell (7, 4) has its centre at (30, 18): 20 px to the left and right edges, 12 px to the top and bottom.
     assert dist[:, 4, 7].tolist() == pytest.approx([math.log(20 / DIST_UNIT), math.log(12 / DIST_UNIT),
                                                     math.log(20 / DIST_UNIT), math.log(12 / DIST_UNIT)])
     assert weight[4, 7] == 1.0 and owner[4, 7] == 0 and owner[0, 0] == -1
+    # From cell (7, 4)'s centre (30, 18) the point is 4 px right and 2 px down; from cell (8, 4)'s (34, 18), 0 and 2.
+    assert point[:, 4, 7].tolist() == pytest.approx([4 / DIST_UNIT, 2 / DIST_UNIT])
+    assert point[:, 4, 8].tolist() == pytest.approx([0.0, 2 / DIST_UNIT])
+    assert point[:, 0, 0].tolist() == [0.0, 0.0]
     # sigma = max(0.7, 40 / 4 / 16 = 0.625) = 0.7 cells in x: the next cell has exp(-1 / (2 * 0.49)).
     assert heat[4, 8] == pytest.approx(math.exp(-1 / (2 * 0.49)), rel=1e-6)
     assert weight[0, 0] == 0.0 and heat[0, 0] < 1e-6
