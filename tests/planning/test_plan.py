@@ -38,10 +38,11 @@ def test_each_planner_on_two_lifts_per_case(planner: str) -> None:
 
 
 def test_ppo_i_follows_the_env_rollout_of_the_shipped_policy() -> None:
+    from robocrane.env import CraneLiftEnv
     from robocrane.rl.shipped import shipped_policy
 
     policy = shipped_policy(3)
-    env = lift_env(3)
+    env = CraneLiftEnv(case=3, observation=policy.config.observation)  # the states the policy was trained on
     scenario = benchmark_scenarios(3).scenarios[4]
     obs, info = env.reset(options={"scenario": scenario})
     rows = [info["q"]]
