@@ -44,7 +44,8 @@ __all__ = ["COLLISION", "FREE", "OVERLOAD", "RESOLUTION_M", "gaps_many", "gaps_o
            "point_speed", "relative_speeds", "sweep", "tip_radius"]
 
 #: Largest distance [m] any point of the booms, the hook or the load travels between two checked
-#: configurations near an obstacle: below the thinnest obstacle of the sites (case 2's wall, 0.3 m).
+#: configurations near an obstacle: below the thinnest obstacle the check meets (case 3's 0.1 m guardrail,
+#: grown by the container's half size to 2.6 m; the booms meet only the load).
 RESOLUTION_M = 0.1
 
 #: Outcomes of :func:`sweep`.
