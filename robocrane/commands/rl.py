@@ -218,15 +218,20 @@ def lift_command(case: int, seed: int, checkpoint: Path | None, image: Path | No
     crane moved to, along a joint-space line checked for collisions all along, each joint within
     its velocity limit (docs/env.md, "One step"). --trajectory and --json also time the lift
     rest to rest within the joint speeds and accelerations (robocrane.motion, needs the motion
-    extra) and report its duration, the load's largest swing and the load chart's largest
+    extra), checked against the site between consecutive samples by the same swept check (a
+    corner whose rounding would touch an obstacle is rounded less, down to a stop at its
+    waypoint), and report its duration, the load's largest swing and the load chart's largest
     utilization.
 
     \b
     Example:   robocrane lift --case 2 --seed 3 -o lift.png --trajectory traj.csv
-    In Python: robocrane.rl.lift.run_lift(policy, case=2, seed=3, timed=True)
+    In Python: robocrane.planning.timing.time_lift_in_site(run_lift(policy, case=2, seed=3))
     """
     _require_torch("lift")
+    from robocrane.motion.trajectory import BLEND
+    from robocrane.planning.timing import time_lift_in_site
     from robocrane.rl.checkpoint import load_policy
+    from robocrane.rl.config import observation_of
     from robocrane.rl.lift import run_lift
     from robocrane.rl.runs import env_identity
     from robocrane.rl.shipped import shipped_policy
@@ -234,13 +239,19 @@ def lift_command(case: int, seed: int, checkpoint: Path | None, image: Path | No
     policy = shipped_policy(case) if checkpoint is None else load_policy(checkpoint, expected_env=env_identity())
     if checkpoint is not None:
         _warn_case_mismatch(policy, checkpoint, (case,))
-    trajectory = run_lift(policy, case, seed, image, timed=as_json or trajectory_csv is not None)
+    trajectory = run_lift(policy, case, seed, image)
+    checked = {}
+    if as_json or trajectory_csv is not None:
+        trajectory.timing, timed = time_lift_in_site(trajectory, observation_of(policy))
+        tightened = 0 if timed is None else int((timed.corner_blends < BLEND).sum())
+        refused = 0 if timed is None else int(timed.refused.size)
+        checked = {"corners_tightened": tightened, "refused_motions": refused}
     if trajectory_csv is not None and trajectory.timing is not None:
         from robocrane.commands.motion import write_trajectory_csv
 
         write_trajectory_csv(trajectory_csv, trajectory.timing)  # type: ignore[arg-type]
     if as_json:
-        print_json(trajectory.to_dict())
+        print_json({**trajectory.to_dict(), **checked})
         return
     table = simple_table("Step", "Hook x y z [m]", "Slew luff fold [deg]", "Telescopes d4-d7 [m]", left=0)
     hooks = _aligned([step["hook"] for step in trajectory.steps], 2)
@@ -253,7 +264,11 @@ def lift_command(case: int, seed: int, checkpoint: Path | None, image: Path | No
     if trajectory.timing is not None:
         timing = trajectory.timing
         note += (f"; timed: {timing.duration_s:.1f} s, swing up to {timing.max_swing_deg:.1f} deg, utilization up to "
-                 f"{timing.max_utilization:.2f}; trajectory: {trajectory_csv}")
+                 f"{timing.max_utilization:.2f}, {checked['corners_tightened']} corners rounded less to clear the "
+                 f"site; trajectory: {trajectory_csv}")
+        if checked["refused_motions"]:
+            note += (f"; {checked['refused_motions']} sampled motions on the lift's own steps touch an obstacle "
+                     f"(the lift's end, or a graze within the swept check's 0.1 m)")
     print_table(table, f"Case {case}, scenario seed {seed}: {len(trajectory.steps)} steps, {outcome}{note}")
 
 

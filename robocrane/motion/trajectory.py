@@ -20,11 +20,19 @@ measurements behind the choices):
    accelerations by ``1/k^2``): every sample of the answer is within the limits to float rounding
    (relative 1e-12); the stretch is reported as :attr:`Trajectory.time_scale` (at most 1.015 on the lift paths
    of docs/motion.md).
+4. With a ``check`` (the obstacles of a site: :meth:`robocrane.planning.LiftProblem.motion_failures`, the env's
+   swept check between consecutive samples), the samples are checked; each corner whose rounded stretch a
+   refused motion touches is rounded within half its share, and steps 1-3 run again, until no rounded corner
+   is refused. A corner below ``MIN_BLEND_SHARE`` of ``blend`` is not rounded: the path stops at its waypoint
+   (the stretches between stops are timed rest to rest, one after the other, each stop a sample), so there it
+   is exactly the waypoints' joint-space lines. The rounding is local: a corner's share changes the path
+   within that share of its two segments only.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -36,7 +44,7 @@ from robocrane.errors import BackendUnavailableError, InvalidInputError
 if TYPE_CHECKING:  # pragma: no cover
     from robocrane.kinematics.crane import Crane
 
-__all__ = ["BLEND", "GRID_STEP_S", "RATE_HZ", "Trajectory", "time_parametrize"]
+__all__ = ["BLEND", "GRID_STEP_S", "MIN_BLEND_SHARE", "MotionCheck", "RATE_HZ", "Trajectory", "time_parametrize"]
 
 #: Default sample rate of a trajectory [Hz]: 50 Hz, the cycle of a crane's proportional-valve controller.
 RATE_HZ = 50.0
@@ -50,6 +58,13 @@ GRID_PER_PIECE = 8
 LIMIT_TOLERANCE = 1e-12
 #: Rounds of stretching the timing until every output sample is within the limits.
 MAX_ROUNDS = 20
+#: A corner the check refuses is rounded within half its share; below this fraction of ``blend`` it stops at its
+#: waypoint instead (shares 1/4, 1/8, 1/16, 1/32, 1/64, then 0 of each segment with the default blend).
+MIN_BLEND_SHARE = 1.0 / 16.0
+
+#: The obstacles' verdict on a trajectory's samples ``(n, 7)``: the indices ``i`` of the refused motions
+#: ``q[i - 1] -> q[i]`` (any integer sequence; empty when all pass).
+MotionCheck = Callable[[Any], Any]
 
 
 @dataclass(frozen=True, eq=False)
@@ -62,7 +77,13 @@ class Trajectory:
         qd: Joint velocities ``(n, 7)`` [rad/s, m/s].
         qdd: Joint accelerations ``(n, 7)`` [rad/s^2, m/s^2].
         crane: The crane whose joints these are.
-        time_scale: The uniform stretch applied after toppra to keep every sample within the limits (1: none).
+        time_scale: The uniform stretch applied after toppra to keep every sample within the limits (1: the
+            largest of the stretches between two stops).
+        corner_blends: Each inner waypoint's rounding share ``(N - 2,)`` of the distinct waypoints: ``blend``
+            (its effective value ``1 / ceil(1 / blend)``) where untouched, less where a check tightened the
+            corner, 0 where the crane stops at the waypoint (exactly the joint-space lines there).
+        refused: The motions ``i - 1 -> i`` (sample indices) the check still refused, all on the waypoints' own
+            joint-space lines, none within a rounded corner; empty without a check or when it passed.
     """
 
     t: FloatArray
@@ -71,6 +92,8 @@ class Trajectory:
     qdd: FloatArray
     crane: Crane = field(repr=False)
     time_scale: float = 1.0
+    corner_blends: FloatArray = field(default_factory=lambda: np.zeros(0))
+    refused: Any = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
 
     def __post_init__(self) -> None:
         from robocrane.kinematics.crane import Crane
@@ -95,6 +118,10 @@ class Trajectory:
                 raise InvalidInputError(f"{name} must have shape ({len(t)}, 7) like t, got {values.shape}")
             object.__setattr__(self, name, _frozen(values))
         self.crane.check_limits(self.q, tol=1e-9)
+        object.__setattr__(self, "corner_blends", _frozen(np.asarray(self.corner_blends, dtype=np.float64)))
+        refused = np.array(self.refused, dtype=np.int64)
+        refused.setflags(write=False)
+        object.__setattr__(self, "refused", refused)
 
     @property
     def duration(self) -> float:
@@ -109,20 +136,28 @@ class Trajectory:
 
 
 def time_parametrize(crane: Crane, path_q: Any, *, rate_hz: float = RATE_HZ, blend: float = BLEND,
-                     grid_step: float = GRID_STEP_S) -> Trajectory:
+                     grid_step: float = GRID_STEP_S, check: MotionCheck | None = None) -> Trajectory:
     """The time-optimal rest-to-rest timing of the joint path through ``path_q`` within the crane's limits.
 
     Args:
         crane: The crane; its ``velocity_limits`` and ``acceleration_limits`` bound every joint.
         path_q: Joint waypoints ``(N, 7)`` [rad, m], N >= 2, within the joint limits; consecutive repeats
             are dropped.
-        rate_hz: Sample rate of the answer [Hz] (the last sample is the end of the motion).
+        rate_hz: Sample rate of the answer [Hz] (the last sample is the end of the motion, and each stop at a
+            waypoint is a sample).
         blend: The share of each segment, at either end, where the path may leave the straight joint-space
             line between two waypoints to round the corner (in (0, 1]; 1: a cubic through the waypoints only).
         grid_step: Largest spacing of toppra's grid [s of path at top speed].
+        check: The obstacles' verdict on the answer's samples (a site's swept check, e.g.
+            :meth:`robocrane.planning.LiftProblem.motion_failures`): given the samples ``(n, 7)``, the indices
+            ``i`` of the motions ``q[i - 1] -> q[i]`` it refuses. A refused motion within a rounded corner
+            halves that corner's blend, down to a stop at the waypoint (module docstring, step 4); ``None``:
+            no check.
 
     Returns:
-        The :class:`Trajectory`, rest to rest, every sample within the limits (relative tolerance 1e-12).
+        The :class:`Trajectory`, rest to rest, every sample within the limits (relative tolerance 1e-12); with
+        a check, no rounded corner of it refused (:attr:`Trajectory.corner_blends`,
+        :attr:`Trajectory.refused`).
 
     Raises:
         InvalidInputError: On NaN or infinite waypoints, fewer than 2 distinct waypoints, a waypoint outside
@@ -140,7 +175,64 @@ def time_parametrize(crane: Crane, path_q: Any, *, rate_hz: float = RATE_HZ, ble
     if not 0.0 < share <= 1.0:
         raise InvalidInputError(f"blend must be in (0, 1], the share of a segment where corners are rounded, "
                                 f"got {blend!r}")
-    q = _subdivided(_waypoints(crane, path_q), math.ceil(1.0 / share - 1e-9))
+    way = _waypoints(crane, path_q)
+    parts = math.ceil(1.0 / share - 1e-9)
+    corners = np.full(len(way) - 2, 1.0 / parts)  # each inner waypoint's rounding share, both sides
+    refused = np.zeros(0, dtype=np.int64)
+    while True:
+        t, q, qd, qdd, u, scale = _timed(crane, way, parts, corners, rate, step)
+        if check is None:
+            break
+        refused = np.unique(np.asarray(check(q), dtype=np.int64))
+        tight = _corners_of(refused, u, corners)
+        if not tight.size:
+            break
+        halved = corners[tight] / 2.0
+        corners[tight] = np.where(halved >= MIN_BLEND_SHARE / parts, halved, 0.0)
+    return Trajectory(t, q, qd, qdd, crane, time_scale=scale, corner_blends=corners, refused=refused)
+
+
+def _corners_of(refused: Any, u: FloatArray, corners: FloatArray) -> Any:
+    """The inner waypoints (indices into ``corners``) whose rounded stretch a refused motion ``u[i-1] -> u[i]``
+    touches (``u``: each sample's position along the waypoints, ``i + f`` at the share ``f`` of segment ``i``)."""
+    if not refused.size:
+        return np.zeros(0, dtype=np.int64)
+    lo, hi = u[refused - 1][:, None], u[refused][:, None]
+    at = np.arange(1, len(corners) + 1, dtype=np.float64)[None, :]
+    touched = (corners[None, :] > 0.0) & (lo < at + corners[None, :]) & (hi > at - corners[None, :])
+    return np.flatnonzero(np.any(touched, axis=0))
+
+
+def _timed(crane: Crane, way: FloatArray, parts: int, corners: FloatArray, rate: float,
+           step: float) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, float]:
+    """The timing of the waypoints ``way`` with the corners' shares ``corners``: one rest-to-rest motion per stretch
+    between two stops (a corner of share 0 is a stop), joined; and each sample's position along the waypoints."""
+    stops = [0, *(int(i) + 1 for i in np.flatnonzero(corners == 0.0)), len(way) - 1]
+    shares = np.concatenate([[0.0], corners, [0.0]])
+    pieces = [_timed_stretch(crane, way[a:b + 1], parts, shares[a:b + 1], rate, step)
+              for a, b in zip(stops[:-1], stops[1:], strict=True)]
+    t: list[FloatArray] = []
+    q: list[FloatArray] = []
+    qd: list[FloatArray] = []
+    qdd: list[FloatArray] = []
+    u: list[FloatArray] = []
+    end, scale = 0.0, 1.0
+    for a, (pt, pq, pqd, pqdd, pu, piece_scale) in zip(stops[:-1], pieces, strict=True):
+        first = 0 if a == 0 else 1  # a stop is the previous stretch's last sample
+        t.append(pt[first:] + end)
+        q.append(pq[first:])
+        qd.append(pqd[first:])
+        qdd.append(pqdd[first:])
+        u.append(pu[first:] + a)
+        end, scale = float(t[-1][-1]), max(scale, piece_scale)
+    return (np.concatenate(t), np.concatenate(q), np.concatenate(qd), np.concatenate(qdd), np.concatenate(u), scale)
+
+
+def _timed_stretch(crane: Crane, way: FloatArray, parts: int, shares: FloatArray, rate: float,
+                   step: float) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, float]:
+    """Steps 1 to 3 of the module docstring for waypoints ``way`` from rest to rest, its inner corners rounded
+    within ``shares[1:-1]``: samples ``t, q, qd, qdd``, each sample's position along ``way`` and the stretch."""
+    q, at = _subdivided(way, parts, shares)
     v, a = crane.velocity_limits, crane.acceleration_limits
     knots = np.concatenate([[0.0], np.cumsum(np.max(np.abs(np.diff(q, axis=0)) / v, axis=1))])
     from scipy.interpolate import PchipInterpolator
@@ -152,14 +244,14 @@ def time_parametrize(crane: Crane, path_q: Any, *, rate_hz: float = RATE_HZ, ble
     # The least stretch that keeps a dense set of instants (the grid's times and 4 instants per output sample)
     # within the limits, then raised until the output samples themselves are: usually at once.
     dense = np.union1d(law.times, _sample_times(law.duration, 4.0 * rate))
-    scale = _worst_ratio(law.evaluate(path, dense), v, a)
+    scale = _worst_ratio(law.evaluate(path, dense)[2:], v, a)
     scale = scale if scale > 1.0 + LIMIT_TOLERANCE else 1.0  # within the limits but for rounding: no stretch
     for _ in range(MAX_ROUNDS):
         t = _sample_times(law.duration * scale, rate)
-        q_t, qd_t, qdd_t = law.evaluate(path, t / scale)
+        s_t, q_t, qd_t, qdd_t = law.evaluate(path, t / scale)
         qd_t /= scale
         qdd_t /= scale * scale
-        worst = _worst_ratio((q_t, qd_t, qdd_t), v, a)
+        worst = _worst_ratio((qd_t, qdd_t), v, a)
         if worst <= 1.0 + LIMIT_TOLERANCE:
             break
         scale *= worst * (1.0 + 1e-9)
@@ -168,12 +260,13 @@ def time_parametrize(crane: Crane, path_q: Any, *, rate_hz: float = RATE_HZ, ble
 
         raise RobocraneError(f"the timing exceeds the limits by {worst - 1.0:.3g} after {MAX_ROUNDS} stretches")
     q_t = np.clip(q_t, crane.limits.lower, crane.limits.upper)  # PCHIP keeps within; this removes rounding
-    return Trajectory(t, q_t, qd_t, qdd_t, crane, time_scale=scale)
+    ends = knots[at]  # the waypoints' path parameters: s is linear in the share of each segment
+    return t, q_t, qd_t, qdd_t, np.interp(s_t, ends, np.arange(len(ends), dtype=np.float64)), scale
 
 
-def _worst_ratio(motion: tuple[FloatArray, FloatArray, FloatArray], v: FloatArray, a: FloatArray) -> float:
-    """The stretch that brings ``motion`` within the limits: ``max(|qd| / v, sqrt(|qdd| / a))``."""
-    _, qd, qdd = motion
+def _worst_ratio(motion: tuple[FloatArray, FloatArray], v: FloatArray, a: FloatArray) -> float:
+    """The stretch that brings ``(qd, qdd)`` within the limits: ``max(|qd| / v, sqrt(|qdd| / a))``."""
+    qd, qdd = motion
     return max(float(np.max(np.abs(qd) / v)), math.sqrt(float(np.max(np.abs(qdd) / a))))
 
 
@@ -187,15 +280,15 @@ class _TimeLaw:
         self.times = np.concatenate([[0.0], np.cumsum(2.0 * ds / (speed[:-1] + speed[1:]))])
         self.duration = float(self.times[-1])
 
-    def evaluate(self, path: Any, t: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """q, qd and qdd at times ``t`` (chain rule: qd = q' sd, qdd = q' sdd + q'' sd^2)."""
+    def evaluate(self, path: Any, t: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """s, q, qd and qdd at times ``t`` (chain rule: qd = q' sd, qdd = q' sdd + q'' sd^2)."""
         i = np.clip(np.searchsorted(self.times, t, side="right") - 1, 0, len(self.accel) - 1)
         dt = t - self.times[i]
         sdd = self.accel[i]
         sd = np.maximum(self.speed[i] + sdd * dt, 0.0)
         s = np.minimum(self.grid[i] + self.speed[i] * dt + 0.5 * sdd * dt * dt, self.grid[-1])
         d1, d2 = path(s, 1), path(s, 2)
-        return path(s), d1 * sd[:, None], d1 * sdd[:, None] + d2 * (sd * sd)[:, None]
+        return s, path(s), d1 * sd[:, None], d1 * sdd[:, None] + d2 * (sd * sd)[:, None]
 
 
 def _toppra_speeds(path: Any, knots: FloatArray, grid: FloatArray, v: FloatArray, a: FloatArray) -> FloatArray:
@@ -265,12 +358,24 @@ def _waypoints(crane: Crane, path_q: Any) -> FloatArray:
     return q
 
 
-def _subdivided(q: FloatArray, parts: int) -> FloatArray:
-    """Each segment cut into ``parts`` equal pieces: PCHIP is exactly linear between collinear points, so the
-    corners are rounded only in each segment's first and last piece."""
-    share = np.arange(parts) / parts
-    pieces = [q[i] + share[:, None] * (q[i + 1] - q[i]) for i in range(len(q) - 1)]
-    return np.concatenate([*pieces, q[-1:]])
+def _subdivided(q: FloatArray, parts: int, shares: FloatArray) -> tuple[FloatArray, np.ndarray]:
+    """Each segment cut into ``parts`` equal pieces, and a tightened corner's (a share ``0 < shares[i]`` below
+    ``1 / parts``) segments cut at that share from it too: PCHIP is exactly linear between collinear points, so
+    corner ``i`` is rounded only within ``shares[i]`` of its two segments. Returns the points and the rows of
+    the waypoints among them."""
+    piece = 1.0 / parts
+    rows, at = [], [0]
+    for i in range(len(q) - 1):
+        cuts = [k * piece for k in range(parts)]
+        if 0.0 < shares[i] < piece:
+            cuts.append(float(shares[i]))
+        if 0.0 < shares[i + 1] < piece:
+            cuts.append(1.0 - float(shares[i + 1]))
+        share = np.unique(np.asarray(cuts))
+        rows.append(q[i] + share[:, None] * (q[i + 1] - q[i]))
+        at.append(at[-1] + len(share))
+    points = np.concatenate([*rows, q[-1:]])
+    return points, np.asarray(at)
 
 
 def _positive(value: Any, what: str, unit: str) -> float:

@@ -15,7 +15,8 @@ For each planner and case, :func:`benchmark` plans the first ``episodes`` lifts 
   the container, sampled every 0.02 m of travel: :meth:`~robocrane.planning.problem.LiftProblem.clearance`;
   a path whose samples touch an obstacle, a contact shallower than the env's swept check resolves, is counted in
   ``touching``) and the executed duration (:func:`robocrane.motion.time_parametrize`, rest to rest within the
-  joint speeds and accelerations).
+  joint speeds and accelerations, checked against the lift's obstacles between consecutive samples:
+  :meth:`~robocrane.planning.problem.LiftProblem.time_parametrize`).
 """
 
 from __future__ import annotations
@@ -209,8 +210,7 @@ def _hook_length(problem: LiftProblem, q: FloatArray) -> float:
 
 
 def _duration(problem: LiftProblem, q: FloatArray) -> float:
-    from robocrane.motion import time_parametrize
-
+    """The executed duration [s]: the timing checked against the lift's obstacles (LiftProblem.time_parametrize)."""
     if len(q) < 2:
         return 0.0
-    return float(time_parametrize(problem.world.crane, q).duration)
+    return float(problem.time_parametrize(q).duration)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 
 from robocrane.env.distances import FloatArray
@@ -14,11 +16,15 @@ from robocrane.planning.validity import (
     CLEARANCE_STEP_M,
     VALID,
     motion_code,
+    motion_failures,
     path_clearance,
     path_code,
     path_hooks,
     state_code,
 )
+
+if TYPE_CHECKING:  # pragma: no cover
+    from robocrane.motion.trajectory import Trajectory
 
 __all__ = ["BOX_CAPACITY", "ROUNDING_M", "LiftProblem", "padded_setups"]
 
@@ -106,6 +112,30 @@ class LiftProblem:
         """``(verdict, index)`` of the first invalid waypoint or motion of ``path`` ``(N, 7)``, or ``(0, -1)``."""
         code, index = path_code(*self._args, np.ascontiguousarray(path, dtype=np.float64))
         return int(code), int(index)
+
+    def motion_failures(self, path: FloatArray) -> np.ndarray:
+        """The indices ``i`` of the motions ``path[i - 1] -> path[i]`` the env's swept check refuses, ``(k,)``
+        (:func:`robocrane.planning.validity.motion_failures`): the ``check`` of
+        :func:`robocrane.motion.time_parametrize`."""
+        q = np.ascontiguousarray(path, dtype=np.float64)
+        out = np.empty(len(q), dtype=np.int64)
+        n = motion_failures(*self._args, q, out)
+        failed: np.ndarray = out[:n]
+        return failed
+
+    def time_parametrize(self, path_q: FloatArray, **options: Any) -> Trajectory:
+        """The timed trajectory of the joint path ``path_q`` ``(N, 7)`` checked against this lift's obstacles:
+        :func:`robocrane.motion.time_parametrize` with :meth:`motion_failures` as its ``check`` (every corner the
+        swept check refuses between two consecutive samples rounded less, down to a stop at its waypoint).
+        ``options`` are time_parametrize's (``rate_hz``, ``blend``, ``grid_step``).
+
+        Raises:
+            InvalidInputError: On bad waypoints or options (as time_parametrize).
+            BackendUnavailableError: Without toppra (``pip install "robocrane[motion]"``).
+        """
+        from robocrane.motion import time_parametrize
+
+        return time_parametrize(self.world.crane, path_q, check=self.motion_failures, **options)
 
     def clearance(self, path: FloatArray) -> float:
         """The path's smallest clearance [m] (container to anything, booms to the container), sampled densely."""

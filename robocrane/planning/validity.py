@@ -10,7 +10,9 @@ same rules as every step of ``CraneLiftEnv`` (docs/env.md, "One step"), through 
 - a motion between two valid configurations (:func:`motion_code`) is the straight joint-space line between
   them, checked by the env's swept check (:func:`robocrane.env.sweep.sweep`: conservative advancement,
   0.1 m resolution): a contact or a radius beyond the chart anywhere along it makes it invalid;
-- a path (:func:`path_code`) is valid when every waypoint and every motion between consecutive waypoints is.
+- a path (:func:`path_code`) is valid when every waypoint and every motion between consecutive waypoints is;
+- :func:`motion_failures` lists every motion of a path the swept check refuses (a timed trajectory's
+  samples: :func:`robocrane.motion.time_parametrize` tightens the corners it names).
 
 :func:`path_clearance` measures a path's smallest clearance (container to anything, booms to the container),
 sampled densely along every motion.
@@ -28,8 +30,8 @@ from robocrane.env.world import boom_gaps
 from robocrane.kinematics.closed_form import SEQUENTIAL, telescope, unpack
 
 __all__ = ["CLEARANCE_STEP_M", "CODES", "COLLIDES", "LIMITS", "OVERLOADED", "OUTSIDE", "VALID",
-           "joints", "motion_code", "motion_code_reduced", "path_clearance", "path_code", "path_hooks",
-           "state_code", "state_code_reduced"]
+           "joints", "motion_code", "motion_code_reduced", "motion_failures", "path_clearance", "path_code",
+           "path_hooks", "state_code", "state_code_reduced"]
 
 #: Verdicts of the checks (0: valid).
 VALID, LIMITS, OUTSIDE, OVERLOADED, COLLIDES = 0, 1, 2, 3, 4
@@ -106,6 +108,32 @@ def path_code(g, world, setups, row, others_lo, others_hi, path):
             if code != VALID:
                 return code, i
     return VALID, -1
+
+
+@njit(cache=True)
+def motion_failures(g, world, setups, row, others_lo, others_hi, path, out):
+    """The motions ``i - 1 -> i`` of a path ``(N, 7)`` that the env's swept check refuses (a contact or the radius
+    beyond the chart anywhere along the joint-space line, waypoint ``i`` included): their indices ``i`` into
+    ``out`` ``(N,)``, the count returned. Each motion starts from the gaps of its first waypoint, as the env's
+    steps chain (:func:`robocrane.env.sweep.sweep`); the working box and the joint limits are not checked (the
+    env does not check them along a step either)."""
+    k = unpack(g)
+    setup = setups[row]
+    gaps, q_at = np.empty(3), np.empty(7)
+    count = 0
+    if path.shape[0] == 0:
+        return count
+    gaps_of(k, world, setup, others_lo, others_hi, path[0], gaps)
+    for i in range(1, path.shape[0]):
+        hx, hy, hz, _ = hook_and_radius(k, world, setup, path[i])
+        inner, outer = boom_gaps(k, world, setup, path[i], hx, hy, hz)
+        event, _ = sweep(k, world, setup, others_lo, others_hi, path[i - 1], path[i], (hx, hy, hz, inner, outer),
+                         gaps, q_at)
+        if event != FREE:
+            out[count] = i
+            count += 1
+            gaps_of(k, world, setup, others_lo, others_hi, path[i], gaps)  # the next motion starts at waypoint i
+    return count
 
 
 @njit(cache=True)

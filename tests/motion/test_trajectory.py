@@ -199,3 +199,93 @@ def test_the_path_leaves_the_joint_lines_only_near_the_corners(crane: robocrane.
     # rounding the corner over the whole segment is faster, over a quarter of it closer to the lines
     durations = [time_parametrize(crane, [a, b, c], blend=x).duration for x in (1.0, 0.25)]
     assert durations[0] < durations[1]
+
+
+def _corner_path(crane: robocrane.Crane) -> np.ndarray:
+    """Four waypoints, two corners through which the slew goes on (a joint that stops or turns back at a
+    waypoint has PCHIP's zero slope there and keeps the corner on the lines)."""
+    a = crane.home.copy()
+    b = a.copy()
+    b[0] += 60 * DEG
+    b[4] += 1.0
+    c = b.copy()
+    c[0] += 30 * DEG
+    c[1] -= 20 * DEG
+    d = c.copy()
+    d[0] += 40 * DEG
+    d[4] += 1.0
+    return np.stack([a, b, c, d])
+
+
+def _off_lines(q: np.ndarray, path: np.ndarray) -> np.ndarray:
+    """Each sample's joint-space distance [rad, m] to the nearest point of the waypoints' lines, by hand:
+    the projection onto each segment, clipped to it."""
+    best = np.full(len(q), np.inf)
+    for start, end in zip(path[:-1], path[1:], strict=True):
+        change = end - start
+        s = np.clip((q - start) @ change / (change @ change), 0.0, 1.0)
+        best = np.minimum(best, np.linalg.norm(q - (start + s[:, None] * change), axis=1))
+    return best
+
+
+def test_a_check_that_refuses_nothing_changes_nothing(crane: robocrane.Crane) -> None:
+    path = _corner_path(crane)
+    calls = []
+
+    def accept(q: np.ndarray) -> list[int]:
+        calls.append(len(q))
+        return []
+
+    free = time_parametrize(crane, path)
+    checked = time_parametrize(crane, path, check=accept)
+    assert calls == [len(free.t)]  # the returned samples are the ones checked
+    assert np.array_equal(free.q, checked.q) and np.array_equal(free.t, checked.t)
+    assert checked.corner_blends.tolist() == [0.25, 0.25] and checked.refused.size == 0
+
+
+def test_a_refused_corner_is_rounded_less_and_only_that_corner(crane: robocrane.Crane) -> None:
+    # The check refuses every motion ending farther than `tol` from the joint lines, as an obstacle just
+    # inside the first corner would; the rounding's distance from the lines is proportional to the corner's
+    # share (the piece is the same cubic Hermite, scaled), so each halving halves it.
+    path = _corner_path(crane)
+    free = time_parametrize(crane, path)
+    off = _off_lines(free.q, path)
+    near_b = np.linalg.norm(free.q - path[1], axis=1) < np.linalg.norm(free.q - path[2], axis=1)
+    deepest_b = off[near_b].max()
+    tol = deepest_b / 3.0  # two halvings bring corner b within: 1/4 of its rounding, below 1/3
+
+    def refuse_b(q: np.ndarray) -> np.ndarray:
+        closer = np.linalg.norm(q - path[1], axis=1) < np.linalg.norm(q - path[2], axis=1)
+        return np.flatnonzero(closer & (_off_lines(q, path) > tol))
+
+    traj = time_parametrize(crane, path, check=refuse_b)
+    assert traj.corner_blends.tolist() == [0.0625, 0.25]
+    assert traj.refused.size == 0 and refuse_b(traj.q).size == 0
+    after = _off_lines(traj.q, path)
+    closer = np.linalg.norm(traj.q - path[1], axis=1) < np.linalg.norm(traj.q - path[2], axis=1)
+    assert after[closer].max() == pytest.approx(deepest_b / 4.0, rel=0.05)
+    assert after[~closer].max() == pytest.approx(off[~near_b].max(), rel=1e-3)  # corner c untouched (resampled)
+    assert traj.duration > free.duration  # a tighter corner is slower
+    _check_limits(crane, traj)
+    _check_consistent(crane, traj)
+
+
+def test_a_corner_refused_to_the_end_stops_at_its_waypoint(crane: robocrane.Crane) -> None:
+    # A check that refuses every motion near waypoint c, whatever the rounding: the corner's share halves to
+    # MIN_BLEND_SHARE of blend, then the path stops there, exactly on the joint lines; what is still refused
+    # lies on the lines and is reported.
+    path = _corner_path(crane)
+
+    def refuse_c(q: np.ndarray) -> np.ndarray:
+        return np.flatnonzero(np.linalg.norm(q - path[2], axis=1) < 0.02)
+
+    traj = time_parametrize(crane, path, check=refuse_c)
+    assert traj.corner_blends.tolist() == [0.25, 0.0]
+    stop = np.flatnonzero(np.all(traj.q == path[2], axis=1))
+    assert stop.size == 1 and np.abs(traj.qd[stop]).max() < 1e-12  # a sample at the waypoint, at rest
+    assert np.array_equal(traj.refused, refuse_c(traj.q)) and traj.refused.size > 0
+    later = traj.q[stop[0]:]
+    assert _off_lines(later, path[2:]).max() < 1e-12  # from the stop on: the line c -> d
+    np.testing.assert_array_less(np.diff(traj.t), 1.0 / 50.0 + 1e-12)
+    _check_limits(crane, traj)
+    _check_rest_to_rest_through(traj, path)

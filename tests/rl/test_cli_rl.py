@@ -148,7 +148,9 @@ def test_lift_is_a_motion_within_the_joint_speeds_and_times_it_issue_15(tmp_path
     data = json.loads(result.output)
     q = np.array([data["q_start"]] + [step["q"] for step in data["steps"]])
     assert np.all(np.abs(np.diff(q, axis=0)) <= crane.velocity_limits * 4.0)
-    assert list(data)[-4:] == ["duration_s", "max_swing_deg", "max_utilization", "trajectory"]
+    assert list(data)[-6:] == ["duration_s", "max_swing_deg", "max_utilization", "trajectory", "corners_tightened",
+                               "refused_motions"]
+    assert data["corners_tightened"] == 0 and data["refused_motions"] == 0  # checked against the site: clear
     t, qt = np.array(data["trajectory"]["t"]), np.array(data["trajectory"]["q"])
     assert t[0] == 0.0 and t[-1] == pytest.approx(data["duration_s"]) and qt.shape == (len(t), 7)
     np.testing.assert_allclose(qt[0], q[0], atol=1e-12)
