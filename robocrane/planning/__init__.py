@@ -2,7 +2,8 @@
 
 The layer above :mod:`robocrane.rl` and below the commands: it uses the env (its rules, its swept check,
 its scenarios) and the shipped PPO-I policies, and OMPL through the ``plan`` extra
-(``pip install "robocrane[plan]"``), imported only when an OMPL planner runs.
+(``pip install "robocrane[plan]"``), imported only when an OMPL planner runs. :func:`time_lift_in_site` times a
+lift of the env checked against its site (:meth:`LiftProblem.time_parametrize`).
 
 >>> from robocrane.planning import PLANNERS
 >>> PLANNERS
@@ -16,6 +17,7 @@ from robocrane.planning.plan import CASES, PLANNERS, plan
 from robocrane.planning.problem import LiftProblem
 from robocrane.planning.result import PlanResult
 from robocrane.planning.scenarios import BenchmarkScenarios, benchmark_scenarios, read_scenarios
+from robocrane.planning.timing import lift_problem, time_lift_in_site
 
 __all__ = ["CASES", "PLANNERS", "BenchmarkRow", "BenchmarkScenarios", "Episode", "LiftProblem", "PlanResult",
-           "benchmark", "benchmark_scenarios", "measure", "plan", "read_scenarios"]
+           "benchmark", "benchmark_scenarios", "lift_problem", "measure", "plan", "read_scenarios", "time_lift_in_site"]
