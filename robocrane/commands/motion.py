@@ -138,8 +138,9 @@ def trajectory(path_csv: Path, output: Path | None, rate_hz: float, blend: float
     joint-space line between two waypoints, its corners rounded within --blend of each segment; the motion
     stays within the crane's velocity and acceleration limits (robocrane info) at every sample; the CSV has the
     columns t, q1..q7, qd1..qd7 ([s], [rad], [m], [rad/s], [m/s]). A summary goes to stdout (to stderr when
-    the CSV does). Exit 2 on bad input: NaN, unknown columns, joints outside their limits, fewer than 2
-    distinct waypoints.
+    the CSV does). The waypoints come with no site: nothing is checked against obstacles (robocrane lift
+    --trajectory checks a lift against its site). Exit 2 on bad input: NaN, unknown columns, joints
+    outside their limits, fewer than 2 distinct waypoints.
 
     \b
     Example:   robocrane trajectory examples/lift_path.csv -o traj.csv

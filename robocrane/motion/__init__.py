@@ -4,6 +4,8 @@ A layer above :mod:`robocrane.kinematics` (it imports nothing of env, rl or the 
 
 - :func:`time_parametrize` -> :class:`Trajectory`: the time-optimal timing of a joint path within
   ``crane.velocity_limits`` and ``crane.acceleration_limits`` (toppra, ``pip install "robocrane[motion]"``);
+  with ``check=`` (a site's swept check, :meth:`robocrane.planning.LiftProblem.time_parametrize`) the corners it
+  refuses are rounded less (:mod:`robocrane.motion.corners`);
 - :func:`tip_motion`: the boom tip's position, velocity and acceleration along a trajectory (equations 4-6
   differentiated twice);
 - :func:`swing` -> :class:`Swing`: the load as a spherical pendulum under the moving tip (scipy's solve_ivp);

@@ -32,7 +32,6 @@ measurements behind the choices):
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -40,6 +39,14 @@ import numpy as np
 
 from robocrane._checks import FloatArray, check_real
 from robocrane.errors import BackendUnavailableError, InvalidInputError
+from robocrane.motion.corners import (
+    MIN_BLEND_SHARE,
+    MotionCheck,
+    refused_motions,
+    subdivided,
+    tightened,
+    touched_corners,
+)
 
 if TYPE_CHECKING:  # pragma: no cover
     from robocrane.kinematics.crane import Crane
@@ -58,13 +65,6 @@ GRID_PER_PIECE = 8
 LIMIT_TOLERANCE = 1e-12
 #: Rounds of stretching the timing until every output sample is within the limits.
 MAX_ROUNDS = 20
-#: A corner the check refuses is rounded within half its share; below this fraction of ``blend`` it stops at its
-#: waypoint instead (shares 1/4, 1/8, 1/16, 1/32, 1/64, then 0 of each segment with the default blend).
-MIN_BLEND_SHARE = 1.0 / 16.0
-
-#: The obstacles' verdict on a trajectory's samples ``(n, 7)``: the indices ``i`` of the refused motions
-#: ``q[i - 1] -> q[i]`` (any integer sequence; empty when all pass).
-MotionCheck = Callable[[Any], Any]
 
 
 @dataclass(frozen=True, eq=False)
@@ -162,7 +162,7 @@ def time_parametrize(crane: Crane, path_q: Any, *, rate_hz: float = RATE_HZ, ble
     Raises:
         InvalidInputError: On NaN or infinite waypoints, fewer than 2 distinct waypoints, a waypoint outside
             the joint limits (:class:`~robocrane.errors.JointLimitError`), a non-positive rate or grid step,
-            or a blend outside (0, 1].
+            or a blend outside (0, 1]; when ``check`` answers anything but motion indices in [1, n).
         BackendUnavailableError: Without toppra (``pip install "robocrane[motion]"``).
     """
     from robocrane.kinematics.crane import Crane
@@ -183,24 +183,12 @@ def time_parametrize(crane: Crane, path_q: Any, *, rate_hz: float = RATE_HZ, ble
         t, q, qd, qdd, u, scale = _timed(crane, way, parts, corners, rate, step)
         if check is None:
             break
-        refused = np.unique(np.asarray(check(q), dtype=np.int64))
-        tight = _corners_of(refused, u, corners)
-        if not tight.size:
+        refused = refused_motions(check(q), len(q))
+        touched = touched_corners(refused, u, corners)
+        if not touched.size:
             break
-        halved = corners[tight] / 2.0
-        corners[tight] = np.where(halved >= MIN_BLEND_SHARE / parts, halved, 0.0)
+        corners = tightened(corners, touched, parts)
     return Trajectory(t, q, qd, qdd, crane, time_scale=scale, corner_blends=corners, refused=refused)
-
-
-def _corners_of(refused: Any, u: FloatArray, corners: FloatArray) -> Any:
-    """The inner waypoints (indices into ``corners``) whose rounded stretch a refused motion ``u[i-1] -> u[i]``
-    touches (``u``: each sample's position along the waypoints, ``i + f`` at the share ``f`` of segment ``i``)."""
-    if not refused.size:
-        return np.zeros(0, dtype=np.int64)
-    lo, hi = u[refused - 1][:, None], u[refused][:, None]
-    at = np.arange(1, len(corners) + 1, dtype=np.float64)[None, :]
-    touched = (corners[None, :] > 0.0) & (lo < at + corners[None, :]) & (hi > at - corners[None, :])
-    return np.flatnonzero(np.any(touched, axis=0))
 
 
 def _timed(crane: Crane, way: FloatArray, parts: int, corners: FloatArray, rate: float,
@@ -232,7 +220,7 @@ def _timed_stretch(crane: Crane, way: FloatArray, parts: int, shares: FloatArray
                    step: float) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, float]:
     """Steps 1 to 3 of the module docstring for waypoints ``way`` from rest to rest, its inner corners rounded
     within ``shares[1:-1]``: samples ``t, q, qd, qdd``, each sample's position along ``way`` and the stretch."""
-    q, at = _subdivided(way, parts, shares)
+    q, at = subdivided(way, parts, shares)
     v, a = crane.velocity_limits, crane.acceleration_limits
     knots = np.concatenate([[0.0], np.cumsum(np.max(np.abs(np.diff(q, axis=0)) / v, axis=1))])
     from scipy.interpolate import PchipInterpolator
@@ -356,26 +344,6 @@ def _waypoints(crane: Crane, path_q: Any) -> FloatArray:
         raise InvalidInputError(f"path_q needs at least 2 distinct waypoints to move through, got {len(q)} "
                                 f"(of {int(moving.size)} rows)")
     return q
-
-
-def _subdivided(q: FloatArray, parts: int, shares: FloatArray) -> tuple[FloatArray, np.ndarray]:
-    """Each segment cut into ``parts`` equal pieces, and a tightened corner's (a share ``0 < shares[i]`` below
-    ``1 / parts``) segments cut at that share from it too: PCHIP is exactly linear between collinear points, so
-    corner ``i`` is rounded only within ``shares[i]`` of its two segments. Returns the points and the rows of
-    the waypoints among them."""
-    piece = 1.0 / parts
-    rows, at = [], [0]
-    for i in range(len(q) - 1):
-        cuts = [k * piece for k in range(parts)]
-        if 0.0 < shares[i] < piece:
-            cuts.append(float(shares[i]))
-        if 0.0 < shares[i + 1] < piece:
-            cuts.append(1.0 - float(shares[i + 1]))
-        share = np.unique(np.asarray(cuts))
-        rows.append(q[i] + share[:, None] * (q[i + 1] - q[i]))
-        at.append(at[-1] + len(share))
-    points = np.concatenate([*rows, q[-1:]])
-    return points, np.asarray(at)
 
 
 def _positive(value: Any, what: str, unit: str) -> float:

@@ -1,4 +1,5 @@
-"""time_parametrize: hand-computed trapezoids and triangles, every limit at every sample, and refusals."""
+"""time_parametrize: hand-computed trapezoids and triangles, every limit at every sample, refusals, and the corners
+a check refuses rounded less."""
 
 from __future__ import annotations
 
@@ -289,3 +290,9 @@ def test_a_corner_refused_to_the_end_stops_at_its_waypoint(crane: robocrane.Cran
     np.testing.assert_array_less(np.diff(traj.t), 1.0 / 50.0 + 1e-12)
     _check_limits(crane, traj)
     _check_rest_to_rest_through(traj, path)
+
+
+@pytest.mark.parametrize("answer", [[0], [10**6], [1.5], [[1, 2]], ["a"]])
+def test_a_check_answering_anything_but_motion_indices_is_refused(crane: robocrane.Crane, answer: list) -> None:
+    with pytest.raises(InvalidInputError, match=r"check must return the indices i in \[1, "):
+        time_parametrize(crane, _corner_path(crane), check=lambda q: answer)
