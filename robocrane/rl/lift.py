@@ -16,7 +16,7 @@ import numpy as np
 from robocrane.rl.config import observation_of
 from robocrane.rl.networks import Policy
 
-__all__ = ["LiftTiming", "LiftTrajectory", "run_lift", "time_lift"]
+__all__ = ["LiftTiming", "LiftTrajectory", "run_lift"]
 
 
 @dataclass
@@ -39,7 +39,8 @@ class LiftTrajectory:
     outcome: str = "running"
     """"success", "collision", "working_space" or "timeout"."""
     timing: LiftTiming | None = None
-    """The timed joint trajectory of the lift (:func:`time_lift`), when asked for."""
+    """The timed joint trajectory of the lift, checked against its site
+    (:func:`robocrane.planning.timing.time_lift_in_site`), when asked for."""
 
     def path_q(self) -> np.ndarray:
         """The crane's configurations: the start, then one per step where the crane moved, ``(n, 7)`` [rad, m]."""
@@ -92,28 +93,7 @@ class LiftTiming:
                 "max_utilization": self.max_utilization, "trajectory": {"t": self.t.tolist(), "q": self.q.tolist()}}
 
 
-def time_lift(lift: LiftTrajectory, crane: Any, pendulum_m: float, mass_kg: float) -> LiftTiming:
-    """Time the lift's configurations (:func:`robocrane.motion.time_parametrize`, rest to rest), with the load's
-    swing for a pendulum of ``pendulum_m`` [m] (boom tip to the load's centre of mass) and the load chart's
-    utilization for ``mass_kg`` [kg] along it. A lift whose crane never moved is one sample at t = 0.
-
-    Raises:
-        BackendUnavailableError: Without toppra (``pip install "robocrane[motion]"``).
-    """
-    from robocrane.motion import swing, time_parametrize, utilization
-
-    path = lift.path_q()
-    if len(path) < 2:
-        load = float(np.max(utilization(crane, path, mass_kg)))
-        return LiftTiming(np.zeros(1), path, np.zeros((1, 7)), 0.0, load)
-    traj = time_parametrize(crane, path)
-    peak = float(np.degrees(swing(traj, pendulum_m).peak))
-    load = float(np.max(utilization(crane, traj.q, mass_kg)))
-    return LiftTiming(np.asarray(traj.t), np.asarray(traj.q), np.asarray(traj.qd), peak, load)
-
-
-def run_lift(policy: Policy, case: int, seed: int, image: str | os.PathLike[str] | None = None,
-             timed: bool = False) -> LiftTrajectory:
+def run_lift(policy: Policy, case: int, seed: int, image: str | os.PathLike[str] | None = None) -> LiftTrajectory:
     """Run the deterministic policy on the scenario ``reset(seed=seed)`` of ``case``.
 
     Args:
@@ -121,11 +101,10 @@ def run_lift(policy: Policy, case: int, seed: int, image: str | os.PathLike[str]
         case: Case study 1-4.
         seed: Picks the scenario.
         image: If given, the episode's drawing (top and side view) is saved there.
-        timed: Also time the lift (:func:`time_lift`: the load as a pendulum from the boom tip to the
-            container's centre, the site's container mass), into ``timing``.
 
     Returns:
-        The trajectory.
+        The trajectory (untimed: :func:`robocrane.planning.timing.time_lift_in_site` times it, checked against
+        its site, as ``robocrane lift --trajectory`` does).
     """
     from robocrane.env import CraneLiftEnv
 
@@ -148,9 +127,6 @@ def run_lift(policy: Policy, case: int, seed: int, image: str | os.PathLike[str]
             break
     lift.success = bool(info["is_success"])
     lift.outcome = _outcome(info, terminated)
-    if timed:
-        world = env.world
-        lift.timing = time_lift(lift, world.crane, world.rope_length + world.half[2], world.load_mass)
     if image is not None:
         from robocrane.env.render import save_episode
 

@@ -44,6 +44,11 @@ def test_the_lift_is_timed_in_its_own_scenario(scripted_lift) -> None:  # noqa: 
     assert timing.duration_s == pytest.approx(expected.duration)
     assert problem.motion_failures(timing.q).size == 0
     assert 0.0 < timing.max_utilization <= 1.0 and 0.0 < timing.max_swing_deg < 90.0
+    crane = problem.world.crane
+    np.testing.assert_allclose(timing.q[[0, -1]], scripted_lift.path_q()[[0, -1]], atol=1e-12)
+    assert np.all(np.abs(timing.qd) <= crane.velocity_limits * (1 + 1e-9))
+    assert timing.duration_s > 0 and np.all(np.diff(timing.t) > 0)
+    assert list(timing.to_dict()) == ["duration_s", "max_swing_deg", "max_utilization", "trajectory"]
 
 
 def test_a_lift_of_another_scenario_is_refused(scripted_lift) -> None:  # noqa: ANN001

@@ -56,23 +56,6 @@ def test_to_dict_is_json_and_complete(lift):
     assert data["steps"] == lift.steps and data["setup"] == lift.setup
 
 
-def test_a_timed_lift_follows_its_configurations_within_the_limits(lift):
-    from robocrane.rl.lift import time_lift
-
-    crane = robocrane.copma510()
-    timing = time_lift(lift, crane, 6.5, 2700.0)
-    path = lift.path_q()
-    np.testing.assert_allclose(timing.q[[0, -1]], path[[0, -1]], atol=1e-12)
-    assert np.all(np.abs(timing.qd) <= crane.velocity_limits * (1 + 1e-9))
-    assert timing.duration_s > 0 and np.all(np.diff(timing.t) > 0)
-    data = timing.to_dict()
-    assert list(data) == ["duration_s", "max_swing_deg", "max_utilization", "trajectory"]
-    # a lift whose crane never moved is one sample at t = 0
-    still = LiftTrajectory(1, 0, 1, [0.0] * 3, [1.0] * 3, lift.q_start, [])
-    one = time_lift(still, crane, 6.5, 2700.0)
-    assert one.duration_s == 0.0 and one.q.shape == (1, 7) and one.max_swing_deg == 0.0
-
-
 def test_a_still_policy_times_out_after_200_steps_and_draws(tmp_path):
     image = tmp_path / "lift.png"
     still = run_lift(Still(), case=1, seed=5, image=image)  # type: ignore[arg-type]
