@@ -29,7 +29,7 @@ from numba import njit
 
 from robocrane.env.distances import FloatArray
 from robocrane.env.load_ik import move
-from robocrane.env.rewards import RewardParams, step_reward
+from robocrane.env.rewards import CR2_MODES, RewardParams, around_distance, step_reward
 from robocrane.env.scenarios import ScenarioSet
 from robocrane.env.sweep import COLLISION, OVERLOAD, gaps_many, hook_of, sweep
 from robocrane.env.world import MIN_START_DISTANCE, LiftWorld, records
@@ -68,7 +68,8 @@ OUTCOME = np.dtype([("reward", np.float64), ("terminated", np.float64), ("trunca
 DYNAMICS = np.dtype([("step_size", np.float64), ("step_time", np.float64), ("max_steps", np.int64),
                      ("goal_tolerance", np.float64),
                      ("p1", np.float64), ("p2", np.float64), ("p3", np.float64), ("p4", np.float64),
-                     ("p5", np.float64), ("p6", np.float64), ("p7", np.float64), ("cosine", np.bool_)], align=True)
+                     ("p5", np.float64), ("p6", np.float64), ("p7", np.float64), ("cr2", np.int64),
+                     ("around_radius", np.float64)], align=True)
 
 
 @dataclass(frozen=True)
@@ -111,7 +112,7 @@ class LiftDynamics:
         r = self.rewards
         out = records(DYNAMICS, 1)
         out[0] = (self.step_size, self.step_time, self.max_steps, self.goal_tolerance, r.p1, r.p2, r.p3, r.p4, r.p5,
-                  r.p6, r.p7, r.cr2 == "cosine")
+                  r.p6, r.p7, CR2_MODES.index(r.cr2), r.around_radius)
         out.flags.writeable = False
         return out
 
@@ -147,6 +148,7 @@ def pack(world: LiftWorld, scenarios: ScenarioSet) -> np.ndarray:
 def _step_one(k, world, setup, dyn, s, action, o, reach, q_new, q_at, gaps, work):
     """One environment's step: updates the state record ``s``, writes the outcome record ``o``."""
     w, p = world[0], dyn[0]
+    hx, hy, hz = s.hook[0], s.hook[1], s.hook[2]
     nx = s.hook[0] + min(max(action[0], -1.0), 1.0) * p.step_size
     ny = s.hook[1] + min(max(action[1], -1.0), 1.0) * p.step_size
     nz = s.hook[2] + min(max(action[2], -1.0), 1.0) * p.step_size
@@ -179,10 +181,14 @@ def _step_one(k, world, setup, dyn, s, action, o, reach, q_new, q_at, gaps, work
     success = moved and not collision and d <= p.goal_tolerance
     terminated = not moved or collision or success
     truncated = not terminated and s.steps >= p.max_steps
-    cosine = 0.0
-    if p.cosine and d > 0.0:
-        cosine = (dx * s.v_tdm[0] + dy * s.v_tdm[1] + dz * s.v_tdm[2]) / d
-    o.reward = step_reward(dyn[0], d_prev, d, cosine, success, collision, not moved, truncated)
+    measure = 0.0  # CR2's, by its reading (robocrane.env.rewards): the cosine, or the progress round the axis
+    if p.cr2 == 1 and d > 0.0:
+        measure = (dx * s.v_tdm[0] + dy * s.v_tdm[1] + dz * s.v_tdm[2]) / d
+    elif p.cr2 == 2:
+        ax, ay, tx, ty, tz = setup.slew_axis[0], setup.slew_axis[1], s.target[0], s.target[1], s.target[2]
+        measure = (around_distance(hx, hy, hz, tx, ty, tz, ax, ay, p.around_radius)
+                   - around_distance(s.hook[0], s.hook[1], s.hook[2], tx, ty, tz, ax, ay, p.around_radius))
+    o.reward = step_reward(dyn[0], d_prev, d, measure, success, collision, not moved, truncated)
     o.terminated = 1.0 if terminated else 0.0
     o.truncated = 1.0 if truncated else 0.0
     o.success = 1.0 if success else 0.0

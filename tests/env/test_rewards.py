@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from robocrane.env import CraneLiftEnv, RewardParams, Scenario, make_vec
-from robocrane.env.rewards import step_reward
+from robocrane.env.rewards import AROUND_RADIUS_M, INSIDE_COST, around_distance, step_reward
 from robocrane.env.scenarios import from_scenario
 from robocrane.env.step import LiftBatch, LiftDynamics, pack
 from robocrane.env.world import LiftWorld
@@ -188,3 +188,89 @@ def test_reward_magnitudes_of_zero_and_non_numbers_are_refused(name: str) -> Non
     for bad in (0.0, True, "0.1"):
         with pytest.raises(InvalidInputError, match=f"RewardParams.{name} must be"):
             RewardParams(**{name: bad})
+
+
+def brute_force_around(p, q, radius, steps=7200):
+    """The shortest way from ``p`` to ``q`` in plan that stays out of the disk of ``radius`` about the origin,
+    by search: the straight line when it misses the disk, else the best of p -> C(a), the arc a -> b, C(b) -> q
+    over circle points C a fine angle grid apart, each straight piece a tangent-side segment (its end in view
+    of the point: within acos(radius / |point|) of the point's own angle)."""
+    p, q = np.asarray(p, float), np.asarray(q, float)
+    u = q - p
+    s = np.clip(-(p @ u) / (u @ u), 0.0, 1.0)
+    if np.linalg.norm(p + s * u) >= radius:
+        return float(np.linalg.norm(u))
+    angles = np.linspace(-np.pi, np.pi, steps, endpoint=False)
+    circle = radius * np.stack([np.cos(angles), np.sin(angles)], axis=1)
+
+    def visible(point):
+        seen = np.arccos(radius / np.linalg.norm(point))
+        off = np.angle(np.exp(1j * (angles - math.atan2(point[1], point[0]))))
+        return np.abs(off) <= seen + 1e-12
+
+    a_ok, b_ok = np.flatnonzero(visible(p)), np.flatnonzero(visible(q))
+    to_p = np.linalg.norm(circle[a_ok] - p, axis=1)
+    to_q = np.linalg.norm(circle[b_ok] - q, axis=1)
+    arc = radius * np.abs(np.angle(np.exp(1j * (angles[a_ok][:, None] - angles[b_ok][None, :]))))
+    return float((to_p[:, None] + arc + to_q[None, :]).min())
+
+
+def test_around_distance_by_hand_and_by_search(rng: np.random.Generator) -> None:
+    r = AROUND_RADIUS_M
+    # opposite points 5 m from the axis: two tangents and the arc between their touching points, by hand
+    hand = 2 * math.sqrt(25 - r * r) + r * (math.pi - 2 * math.acos(r / 5))
+    assert around_distance(5.0, 0.0, 0.0, -5.0, 0.0, 0.0, 0.0, 0.0, r) == pytest.approx(hand, abs=1e-12)
+    # a line that misses the cylinder: the straight distance, heights included
+    assert around_distance(5.0, 0.0, 1.0, 5.0, 3.0, 4.0, 0.0, 0.0, r) == pytest.approx(math.sqrt(18), abs=1e-12)
+    # the axis elsewhere, heights added in quadrature
+    plan = around_distance(7.0, -2.0, 0.0, -3.0, -2.0, 0.0, 2.0, -2.0, r)
+    assert around_distance(7.0, -2.0, 3.0, -3.0, -2.0, 9.0, 2.0, -2.0, r) == pytest.approx(math.hypot(plan, 6.0))
+    for _ in range(40):
+        p, q = rng.uniform(-12, 12, 2), rng.uniform(-12, 12, 2)
+        if min(np.linalg.norm(p), np.linalg.norm(q)) < r + 0.1:
+            continue
+        expected = brute_force_around(p, q, r)
+        assert around_distance(p[0], p[1], 0.0, q[0], q[1], 0.0, 0.0, 0.0, r) == pytest.approx(expected, abs=2e-3)
+
+
+def test_around_distance_is_continuous_into_the_cylinder() -> None:
+    r = AROUND_RADIUS_M
+    values = [around_distance(x, 0.3, 2.0, -6.0, 0.5, 8.0, 0.0, 0.0, r) for x in (r + 0.31, r + 1e-9, r - 1e-9)]
+    assert abs(values[1] - values[2]) < 1e-6
+    # inside: from the radial projection, plus INSIDE_COST per metre inside; a step towards the axis costs
+    outer = around_distance(0.0, -r, 0.0, 6.0, 0.5, 0.0, 0.0, 0.0, r)
+    for depth in (0.5, 2.0, r - 1e-3):
+        assert around_distance(0.0, -(r - depth), 0.0, 6.0, 0.5, 0.0, 0.0, 0.0, r) == pytest.approx(
+            outer + INSIDE_COST * depth, abs=1e-9)
+    # on the axis, by hand: from (r, 0) round to (-6, 0), plus INSIDE_COST r
+    hand = math.sqrt(36 - r * r) + r * (math.pi - math.acos(r / 6)) + INSIDE_COST * r
+    assert around_distance(0.0, 0.0, 0.0, -6.0, 0.0, 0.0, 0.0, 0.0, r) == pytest.approx(hand, abs=1e-12)
+    # crossing the axis never pays: every point inside is worth more than the cheapest point of the circle
+    rng = np.random.default_rng(7)
+    circle = min(around_distance(r * math.cos(a), r * math.sin(a), 0.0, -6.0, 0.5, 0.0, 0.0, 0.0, r)
+                 for a in np.linspace(-math.pi, math.pi, 721))
+    for x, y in rng.uniform(-r, r, (200, 2)):
+        if math.hypot(x, y) < r:
+            assert around_distance(x, y, 0.0, -6.0, 0.5, 0.0, 0.0, 0.0, r) >= circle
+
+
+def test_cr2_around_reading_pays_the_progress_round_the_axis() -> None:
+    around_env = CraneLiftEnv(case=1, rewards=RewardParams(cr2="around"))
+    setup = around_env.world.setups[around_env.world.setup_ids.index(1)]
+    ax, ay = setup["slew_axis"]
+    start = np.array([4.0, -14.0, 5.0])
+    target = np.array(TARGET)
+    around_env.reset(options={"scenario": Scenario(1, tuple(start), TARGET, OTHERS)})
+    _, reward, *_ = around_env.step(np.array([1.0, 0.0, 0.0]))
+    hook = start + [1.0, 0.0, 0.0]
+    g0 = brute_force_around(start[:2] - (ax, ay), target[:2] - (ax, ay), AROUND_RADIUS_M)
+    g1 = brute_force_around(hook[:2] - (ax, ay), target[:2] - (ax, ay), AROUND_RADIUS_M)
+    g0, g1 = math.hypot(g0, target[2] - start[2]), math.hypot(g1, target[2] - hook[2])
+    d = np.linalg.norm(target - hook)
+    assert reward == pytest.approx(0.1 * math.exp(-d / 10.0) + 0.1 * (g0 - g1) - 0.1, abs=2e-4)
+
+
+@pytest.mark.parametrize("radius", [-1.0, math.nan, math.inf, "4", True])
+def test_bad_around_radius_is_refused(radius: object) -> None:
+    with pytest.raises(InvalidInputError, match="around_radius"):
+        RewardParams(cr2="around", around_radius=radius)  # type: ignore[arg-type]
