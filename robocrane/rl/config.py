@@ -23,13 +23,16 @@ import numpy as np
 
 from robocrane.errors import InvalidInputError
 
-__all__ = ["ACTIVATIONS", "OBSERVATION_KINDS", "PRESETS", "PPOConfig", "observation_of"]
+__all__ = ["ACTIVATIONS", "CR2_KINDS", "OBSERVATION_KINDS", "PRESETS", "PPOConfig", "observation_of"]
 
 #: Activation names the networks understand.
 ACTIVATIONS = ("tanh", "relu")
 
 #: Observation kinds of the lifting env (``robocrane.env.world.OBSERVATIONS``, named here without importing it).
 OBSERVATION_KINDS = ("paper", "crane")
+
+#: Readings of the lifting env's CR2 reward (``robocrane.env.rewards.CR2_MODES``, named here without importing it).
+CR2_KINDS = ("progress", "cosine", "around")
 
 
 #: Boolean switches of :class:`PPOConfig` (the PPO-I improvements, observation normalization, the curriculum).
@@ -87,6 +90,10 @@ class PPOConfig:
     """Width of both hidden layers of the actor and the critic (Figure 4: 64)."""
     observation: str = "paper"
     """The lifting env's observation: "paper" (the 14 states of section 3.4) or "crane" (and 11 states of the crane)."""
+    cr2: str = "progress"
+    """The lifting env's CR2 reward while training: "progress" (towards the target), "cosine" (Table 3's
+    literal entry) or "around" (progress around the slew axis; robocrane.env.rewards). Evaluation counts
+    successes, which no reward reading changes."""
     curriculum: bool = False
     """Draw more training scenarios of the setups whose episodes fail (robocrane.rl.curriculum; lifting env only)."""
     torch_threads: int = 1
@@ -109,6 +116,8 @@ class PPOConfig:
         if self.observation not in OBSERVATION_KINDS:
             raise InvalidInputError(f"PPOConfig.observation must be one of {OBSERVATION_KINDS}, got "
                                     f"{self.observation!r}")
+        if self.cr2 not in CR2_KINDS:
+            raise InvalidInputError(f"PPOConfig.cr2 must be one of {CR2_KINDS}, got {self.cr2!r}")
         if self.activation not in ACTIVATIONS:
             raise InvalidInputError(f"PPOConfig.activation must be one of {ACTIVATIONS}, got {self.activation!r}")
         for name, low, high in (("gamma", 0.0, 1.0), ("gae_lambda", 0.0, 1.0)):

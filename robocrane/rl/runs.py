@@ -34,10 +34,11 @@ RUN_FILES = ("run.json", "history.json", "checkpoint.pt", "policy.pt")
 EnvFn = Callable[[int, int, int], VectorEnv]
 
 
-def _make_vec(case: int, num_envs: int, seed: int, observation: str = "paper") -> VectorEnv:
+def _make_vec(case: int, num_envs: int, seed: int, observation: str = "paper", cr2: str = "progress") -> VectorEnv:
     import robocrane.env as env_module  # lazy: the env layer loads only when a run starts
 
-    envs: VectorEnv = env_module.make_vec(case, num_envs, seed, observation=observation)
+    envs: VectorEnv = env_module.make_vec(case, num_envs, seed, observation=observation,
+                                          rewards=env_module.RewardParams(cr2=cr2))
     return envs
 
 
@@ -126,7 +127,8 @@ def run_training(
     if env_fn is None and settings.eval_seed is None and settings.eval_episodes > POOL_SCENARIOS:
         raise InvalidInputError(f"eval_episodes must be at most {POOL_SCENARIOS} (the validation pool's scenarios), "
                                 f"got {settings.eval_episodes}")
-    make = env_fn or (lambda case, num_envs, seed: _make_vec(case, num_envs, seed, config.observation))
+    make = env_fn or (lambda case, num_envs, seed: _make_vec(case, num_envs, seed, config.observation,
+                                                                          config.cr2))
     identity = (
         env_id if env_id is not None else (env_identity() if env_fn is None else {"id": "custom", "version": "0"})
     )

@@ -80,3 +80,12 @@ def test_importing_the_config_does_not_import_torch():
     code = "import robocrane, robocrane.rl, sys; robocrane.rl.PPOConfig.ppo(); print('torch' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "False"
+
+
+def test_cr2_reading_is_validated_and_named_like_the_envs():
+    from robocrane.env.rewards import CR2_MODES
+    from robocrane.rl.config import CR2_KINDS
+
+    assert CR2_KINDS == CR2_MODES
+    with pytest.raises(InvalidInputError, match=r"PPOConfig.cr2 must be one of"):
+        PPOConfig.default().replace(cr2="straight")
