@@ -4,11 +4,11 @@
     python tools/train_shipped.py --cases 2            # ship case 2 only (the sweep still runs what is left)
     python tools/train_shipped.py --summary-only       # the table of the finished runs, nothing shipped
 
-The runs are the sweep ``tools/sweeps/shipped.toml`` (the default preset, one budget per case, three training
-seeds), run on Ray by :func:`robocrane.rl.sweep.run_sweep` into ``--work`` (one CPU and one torch thread per
+The runs are the sweep ``tools/sweeps/shipped.toml`` (the default preset as it is and with CR2 read around the
+slew axis, ``cr2=around``; one budget per case; three training seeds each), run on Ray by :func:`robocrane.rl.sweep.run_sweep` into ``--work`` (one CPU and one torch thread per
 run; a rerun skips the finished runs; ``robocrane sweep tools/sweeps/shipped.toml -o runs/shipped`` runs the
 same). Each run's *final* policy is evaluated on the 1,000 scenarios of the validation pool and of the test
-pool (docs/rl.md, "Three pools"). Per case the seed with the best validation success is shipped (a choice
+pool (docs/rl.md, "Three pools"). Per case the run with the best validation success is shipped (a choice
 made on the validation pool only), stripped of the trainer state (a few tens of kB), with both evaluations in
 its metadata; the table prints every seed's test figures, which decide the 0.99 rule (every seed at least
 ``--min-success``). A case whose chosen seed ends below ``--min-success`` on validation is not shipped.
@@ -27,23 +27,34 @@ from robocrane.rl.sweep_file import load_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
 SWEEP = ROOT / "tools" / "sweeps" / "shipped.toml"
-HEADER = ("| case | seed | steps | train CPU [s] | validation | test success | xi_ac [m] | collision | working space "
-          "| timeout | shipped |\n|---|---|---|---|---|---|---|---|---|---|---|")
+HEADER = ("| case | overrides | seed | steps | train CPU [s] | validation | test success | xi_ac [m] | collision "
+          "| working space | timeout | shipped |\n|---|---|---|---|---|---|---|---|---|---|---|---|")
 #: Scenarios of each evaluation (the whole validation and test pool).
 EPISODES = 1000
 
 
-def evaluate_run(entry: dict[str, Any], work: Path) -> dict[str, Any]:
-    """A finished run's final policy on the validation and the test pool: the table row."""
+def evaluate_run(entry: dict[str, Any], work: Path, pools: dict[tuple[int, str, str], Any]) -> dict[str, Any]:
+    """A finished run's final policy on the validation and the test pool: the table row.
+
+    ``pools`` keeps each (case, pool, observation)'s evaluation envs (built once: a pool's scenarios are checked
+    by the scripted planner when it is built, the longest part of an evaluation).
+    """
     from robocrane.rl.checkpoint import load_checkpoint
-    from robocrane.rl.evaluation import evaluate
+    from robocrane.rl.config import observation_of
+    from robocrane.rl.evaluation import evaluate_vector, pool_vec
 
     settings = entry["settings"]
     case = settings["case"]
     policy = load_checkpoint(work / entry["run_dir"] / "policy.pt").policy
-    validation = evaluate(policy, case, episodes=EPISODES, pool="validation")
-    test = evaluate(policy, case, episodes=EPISODES, pool="test")
+    results = []
+    for pool in ("validation", "test"):
+        key = (case, pool, observation_of(policy))
+        if key not in pools:
+            pools[key] = pool_vec(case, EPISODES, pool, key[2])
+        results.append(evaluate_vector(policy, pools[key], None, case=case))
+    validation, test = results
     return {"case": case, "seed": settings["seed"], "preset": settings["preset"], "steps": entry["global_step"],
+            "overrides": " ".join(settings.get("set") or []) or "-",
             "train_cpu_s": round(entry["train_cpu_s"], 1), "policy": policy, "validation": validation.to_dict(),
             "test": test.to_dict()}
 
@@ -55,7 +66,8 @@ def ship(row: dict[str, Any]) -> str:
 
     keys = ("episodes", "success", "xi_ac", "collision", "working_space", "timeout")
     target = Path(str(resources.files("robocrane.rl"))) / "policies" / f"case{row['case']}.pt"
-    meta = {"case": row["case"], "seed": row["seed"], "preset": row["preset"], "global_step": row["steps"],
+    meta = {"case": row["case"], "seed": row["seed"], "preset": row["preset"], "overrides": row["overrides"],
+            "global_step": row["steps"],
             "validation": {k: row["validation"][k] for k in keys}, "test": {k: row["test"][k] for k in keys}}
     save_checkpoint(target, row["policy"], env_identity(), meta)
     return str(target)
@@ -75,7 +87,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     if not args.summary_only:
         run_sweep(load_sweep(args.sweep), args.work, address=args.address, num_cpus=args.cpus,
                   progress=progress_printer())
-    rows = [evaluate_run(entry, args.work) for entry in (read_summary(args.work) or {"tasks": []})["tasks"]
+    pools: dict[tuple[int, str, str], Any] = {}
+    rows = [evaluate_run(entry, args.work, pools) for entry in (read_summary(args.work) or {"tasks": []})["tasks"]
             if entry["status"] == "finished" and entry["settings"]["case"] in args.cases]
     print(HEADER)
     for case in sorted({row["case"] for row in rows}):
@@ -89,7 +102,7 @@ def main(argv: Sequence[str] | None = None) -> None:
                 if ok and not args.summary_only:
                     ship(row)
             t = row["test"]
-            print(f"| {case} | {row['seed']} | {row['steps']} | {row['train_cpu_s']} | "
+            print(f"| {case} | {row['overrides']} | {row['seed']} | {row['steps']} | {row['train_cpu_s']} | "
                   f"{row['validation']['success']:.3f} | {t['success']:.3f} | {t['xi_ac']:.2f} | "
                   f"{t['collision']:.3f} | {t['working_space']:.3f} | {t['timeout']:.3f} | {shipped} |", flush=True)
         worst = min(row["test"]["success"] for row in mine)
