@@ -7,8 +7,8 @@
 The runs are the sweep ``tools/sweeps/shipped.toml`` (the default preset as it is and with CR2 read around the
 slew axis, ``cr2=around``; one budget per case; three training seeds each), run on Ray by
 :func:`robocrane.rl.sweep.run_sweep` into ``--work`` (one CPU and one torch thread per run; a rerun skips the
-finished runs; ``robocrane sweep tools/sweeps/shipped.toml -o runs/shipped`` runs the same). Each run's *final* policy is
-evaluated on the 1,000 scenarios of the validation pool and of the test pool (docs/rl.md, "Three pools"). Per
+finished runs; ``robocrane sweep tools/sweeps/shipped.toml -o runs/shipped`` runs the same). Each run's *final* policy
+is evaluated on the 1,000 scenarios of the validation pool and of the test pool (docs/rl.md, "Three pools"). Per
 case the run with the best validation success is shipped (a choice made on the validation pool only), stripped
 of the trainer state (a few tens of kB), with both evaluations in its metadata; the table prints every run's
 test figures, which decide the 0.99 rule (every seed at least ``--min-success``). A case whose chosen run ends
