@@ -10,6 +10,7 @@ import numpy as np
 from robocrane._checks import FloatArray, check_vector, is_real
 from robocrane.errors import InvalidInputError
 from robocrane.kinematics.closed_form import LIMIT_TOL
+from robocrane.kinematics.result import FLOAT64
 
 if TYPE_CHECKING:  # pragma: no cover
     from robocrane.kinematics.crane import Crane
@@ -26,13 +27,13 @@ def check_target(target: Any) -> FloatArray:
         x, y, z = target
         if type(x) is float and type(y) is float and type(z) is float and math.isfinite(x + y + z):
             point = np.array(target)
-            point.flags.writeable = False
+            point.setflags(write=False)  # (the flags object's setter costs twice as much)
             return point
-    elif kind is np.ndarray and target.shape == (3,) and target.dtype == np.float64:
+    elif kind is np.ndarray and target.shape == (3,) and target.dtype is FLOAT64:
         x, y, z = target.tolist()
         if math.isfinite(x + y + z):
             point = target.copy()
-            point.flags.writeable = False
+            point.setflags(write=False)
             return point
     arr = check_vector(target, 3, "target", hint="x, y, z in metres")
     if arr.ndim != 1:

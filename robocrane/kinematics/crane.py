@@ -242,7 +242,7 @@ class Crane:
             InvalidInputError: On malformed targets or configurations.
             UnknownBackendError: On an unknown ``method``.
         """
-        return ik_module().solve(self, target, method, q0, strict=strict, **options)
+        return ik_module().solve(self, target, method, q0, strict, options)
 
     def ik_batch(self, targets: Any, method: str = "closed-form", q0: Any = None, **options: Any) -> IKBatchResult:
         """IK for an ``(N, 3)`` array of targets; vectorized for the closed form."""

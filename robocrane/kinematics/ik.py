@@ -100,13 +100,17 @@ def finalize(crane: Crane, raw: IKResult, target: FloatArray, tol: float) -> IKR
                     reason=reason, target=target)
 
 
-def solve(crane: Crane, target: Any, method: str = "closed-form", q0: Any = None, *, strict: bool = False,
-          tol: float = DEFAULT_TOL, max_iter: int = DEFAULT_MAX_ITER, **options: Any) -> IKResult:
-    """Validate, dispatch to ``method``, re-check: :meth:`Crane.ik`."""
-    if tol is not DEFAULT_TOL:  # (the defaults are valid: no checks for them)
-        tol = check_ik_tol(tol)
-    if max_iter is not DEFAULT_MAX_ITER:
-        max_iter = check_max_iter(max_iter)
+def solve(crane: Crane, target: Any, method: str, q0: Any, strict: bool, options: dict[str, Any]) -> IKResult:
+    """Validate, dispatch to ``method``, re-check: :meth:`Crane.ik` (``options`` are its keyword options).
+
+    The arguments come positionally, the options as the dict ``Crane.ik`` received: a call with ``**options``
+    costs more than half a microsecond at each of the two levels, a tenth of a closed-form solve (issue 13).
+    """
+    tol, max_iter = DEFAULT_TOL, DEFAULT_MAX_ITER
+    if options:
+        options = dict(options)
+        tol = check_ik_tol(options.pop("tol", DEFAULT_TOL))
+        max_iter = check_max_iter(options.pop("max_iter", DEFAULT_MAX_ITER))
     backend = get_backend(method)
     point = check_target(target)
     start = start_configuration(crane, q0)
@@ -156,7 +160,8 @@ def solve_batch(crane: Crane, targets: Any, method: str = "closed-form", q0: Any
     if batch is not None:
         result: IKBatchResult = batch(crane, points, starts, tol=tol, **options)
         return result if getattr(backend, "rechecked", False) else finalize_batch(crane, result, points, tol)
-    results = [solve(crane, p, method, start, tol=tol, **options) for p, start in zip(points, starts, strict=True)]
+    options = {**options, "tol": tol}
+    results = [solve(crane, p, method, start, False, options) for p, start in zip(points, starts, strict=True)]
     return IKBatchResult(
         q=np.array([r.q for r in results]).reshape(-1, 7),
         success=np.array([r.success for r in results], dtype=bool),

@@ -11,8 +11,11 @@ import numpy as np
 from robocrane._checks import FloatArray
 from robocrane.errors import InvalidInputError
 
-_set = object.__setattr__
-FLOAT64 = np.dtype(np.float64)  # the frozen dataclass refuses its own __setattr__
+_set = object.__setattr__  # the frozen dataclasses refuse their own __setattr__
+FLOAT64 = np.dtype(np.float64)
+#: The target of a result given none: the origin [m], read-only (shared, as any read-only array it owns).
+ORIGIN = np.zeros(3)
+ORIGIN.setflags(write=False)
 
 
 def read_only(value: object, name: str) -> FloatArray:
@@ -63,10 +66,12 @@ class IKResult:
 
     def __init__(self, q: object, success: bool, position_error: float, method: str, iterations: int = 0,
                  reason: str = "", target: object = None) -> None:
-        # One update of the instance's dict: the frozen dataclass refuses attribute assignment.
-        self.__dict__.update(q=read_only(q, "IKResult q"), success=success, position_error=position_error,
-                             method=method, iterations=iterations, reason=reason,
-                             target=read_only(np.zeros(3) if target is None else target, "IKResult target"))
+        # The instance's dict set at once (the frozen dataclass refuses attribute assignment). The solvers call
+        # this positionally: a class called with keywords costs about a microsecond more (issue 13).
+        q = read_only(q, "IKResult q")
+        target = ORIGIN if target is None else read_only(target, "IKResult target")
+        _set(self, "__dict__", {"q": q, "success": success, "position_error": position_error, "method": method,
+                                "iterations": iterations, "reason": reason, "target": target})
 
     def __bool__(self) -> bool:
         return self.success

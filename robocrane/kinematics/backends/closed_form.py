@@ -123,14 +123,15 @@ class ClosedFormBackend:
         solved, verdict, error = cf.solve_checked(crane.geometry, x, y, z, q0, policy, value, knuckle, telescoping,
                                                   out)
         if solved and verdict == 0 and error <= tol:
-            out.flags.writeable = False  # handed to the result without a copy
-            return IKResult(q=out, success=True, position_error=error, method="closed-form", target=target)
+            out.setflags(write=False)  # handed to the result without a copy
+            return IKResult(out, True, error, self.name, 0, "", target)
         if solved:
             reason = verdict_reason(crane, verdict, out, error, tol, self.name)
         else:
             reasons, errors = unsolved_answers(crane, target[None, :], q0[None, :], out[None, :], parsed)
             reason, error = reasons[0], float(errors[0])
-        return IKResult(q=out, success=False, position_error=error, method=self.name, reason=reason, target=target)
+        out.setflags(write=False)
+        return IKResult(out, False, error, self.name, 0, reason, target)
 
     def solve_batch(self, crane: Crane, points: FloatArray, q0: FloatArray, *, tol: float,
                     **options: Any) -> IKBatchResult:
