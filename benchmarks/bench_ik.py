@@ -120,12 +120,11 @@ def robocrane_rows(crane: robocrane.Crane, targets: np.ndarray, repeat: int) -> 
     try:  # where the closed form's time goes: the solver alone, without Crane.ik's validation, re-check and result
         from robocrane.kinematics import closed_form as cf
 
-        out = np.empty(7)
-
         def kernel(p: np.ndarray) -> np.ndarray:
-            cf.solve_checked(crane.geometry, p[0], p[1], p[2], crane.home, cf.NEAREST, 0.0, cf.ANY, cf.SEQUENTIAL,
-                             out)
-            return out.copy()
+            x, y, z = p.tolist()
+            out = crane.home.copy()
+            cf.solve_checked(crane.geometry, x, y, z, cf.NEAREST, 0.0, cf.ANY, cf.SEQUENTIAL, out)
+            return out
 
         rows.append(measure("robocrane closed-form, solver core only", crane, kernel, targets, repeat,
                             "closed_form.solve_checked: no input validation, no IKResult"))

@@ -27,13 +27,13 @@ def check_target(target: Any) -> FloatArray:
         x, y, z = target
         if type(x) is float and type(y) is float and type(z) is float and math.isfinite(x + y + z):
             point = np.array(target)
-            point.setflags(write=False)  # (the flags object's setter costs twice as much)
+            point.setflags(False)  # write=False, positional: a keyword or the flags object's setter costs 2-4x more
             return point
     elif kind is np.ndarray and target.shape == (3,) and target.dtype is FLOAT64:
         x, y, z = target.tolist()
         if math.isfinite(x + y + z):
             point = target.copy()
-            point.setflags(write=False)
+            point.setflags(False)
             return point
     arr = check_vector(target, 3, "target", hint="x, y, z in metres")
     if arr.ndim != 1:

@@ -570,10 +570,13 @@ def checked(g, x: float, y: float, z: float, q0, policy: int, value: float, knuc
 
 
 @njit(cache=True)
-def solve_checked(g, x: float, y: float, z: float, q0, policy: int, value: float, knuckle: int, telescoping: int,
-                  out):
-    """:func:`checked` of one target, from Python: ``(solved, verdict, error)``."""
-    return checked(g, x, y, z, q0, policy, value, knuckle, telescoping, out)
+def solve_checked(g, x: float, y: float, z: float, policy: int, value: float, knuckle: int, telescoping: int, q):
+    """:func:`checked` of one target, from Python: ``q`` (7,) holds the start and receives the answer.
+
+    Returns ``(solved, verdict, error)``. One array argument fewer than :func:`checked` (the start is read
+    before the answer is written): each array costs the call from Python about 0.4 us (issue 13).
+    """
+    return checked(g, x, y, z, q, policy, value, knuckle, telescoping, q)
 
 
 @njit(cache=True)

@@ -47,9 +47,12 @@ class IKBackend(Protocol):
 
     name: str
 
-    def solve(self, crane: Crane, target: FloatArray, q0: FloatArray, *, tol: float, max_iter: int,
-              **options: Any) -> IKResult:
-        """Solve for a boom-tip ``target`` [m] starting from ``q0`` (within limits)."""
+    def solve(self, crane: Crane, target: FloatArray, q0: FloatArray, tol: float, max_iter: int,
+              options: dict[str, Any]) -> IKResult:
+        """Solve for a boom-tip ``target`` [m] starting from ``q0`` (within limits); ``options``: the backend's own.
+
+        Positional, the options as a dict: a call with ``**options`` costs half a microsecond (issue 13).
+        """
         ...
 
 
@@ -114,7 +117,7 @@ def solve(crane: Crane, target: Any, method: str, q0: Any, strict: bool, options
     backend = get_backend(method)
     point = check_target(target)
     start = start_configuration(crane, q0)
-    raw = backend.solve(crane, point, start, tol=tol, max_iter=max_iter, **options)
+    raw = backend.solve(crane, point, start, tol, max_iter, options)
     result = raw if getattr(backend, "rechecked", False) else finalize(crane, raw, point, tol)
     if strict and not result.success:
         raise IKFailedError(result)

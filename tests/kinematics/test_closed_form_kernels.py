@@ -64,7 +64,8 @@ def test_batched_loops_equal_the_scalar_calls(crane: robocrane.Crane) -> None:
     one = np.empty(7)
     k = cf.unpack(g)
     for i in range(0, n, 7):  # (every seventh: a call from Python unboxes the geometry)
-        ok, v, e = cf.solve_checked(g, *points[i], starts[i], cf.NEAREST, 0.0, cf.ANY, cf.SEQUENTIAL, one)
+        one[:] = starts[i]
+        ok, v, e = cf.solve_checked(g, *points[i], cf.NEAREST, 0.0, cf.ANY, cf.SEQUENTIAL, one)
         assert (ok, v) == (solved[i], verdict[i]) and (e == error[i] or not ok)
         np.testing.assert_array_equal(one, q[i])
         assert reach[i] == cf.reachable(k, *points[i])

@@ -29,8 +29,8 @@ class WrongBackend:
     def __init__(self, joint: int, delta: float) -> None:
         self.joint, self.delta = joint, delta
 
-    def solve(self, crane: robocrane.Crane, target: np.ndarray, q0: np.ndarray, *, tol: float, max_iter: int,
-              **options: object) -> IKResult:
+    def solve(self, crane: robocrane.Crane, target: np.ndarray, q0: np.ndarray, tol: float, max_iter: int,
+              options: dict[str, object]) -> IKResult:
         right = crane.ik(target, q0=q0)
         q = right.q.copy()
         if self.joint >= 0:  # past the limit the joint sits at

@@ -113,24 +113,23 @@ class ClosedFormBackend:
     #: Its answers are re-checked inside its own compiled call (see the module docstring).
     rechecked = True
 
-    def solve(self, crane: Crane, target: FloatArray, q0: FloatArray, *, tol: float, max_iter: int,
-              **options: Any) -> IKResult:
+    def solve(self, crane: Crane, target: FloatArray, q0: FloatArray, tol: float, max_iter: int,
+              options: dict[str, Any]) -> IKResult:
         """Solve one target [m] from ``q0``; never raises for unreachable targets (``max_iter`` is ignored)."""
         parsed = parse_options(crane, options)
         policy, value, knuckle, telescoping = DEFAULT_CODES if parsed is DEFAULT else codes(parsed)
         x, y, z = target.tolist()
-        out = np.empty(7)
-        solved, verdict, error = cf.solve_checked(crane.geometry, x, y, z, q0, policy, value, knuckle, telescoping,
-                                                  out)
+        out = q0.copy()  # the start, replaced by the answer
+        solved, verdict, error = cf.solve_checked(crane.geometry, x, y, z, policy, value, knuckle, telescoping, out)
         if solved and verdict == 0 and error <= tol:
-            out.setflags(write=False)  # handed to the result without a copy
+            out.setflags(False)  # (write=False, handed to the result without a copy; positional: half the cost)
             return IKResult(out, True, error, self.name, 0, "", target)
         if solved:
             reason = verdict_reason(crane, verdict, out, error, tol, self.name)
         else:
             reasons, errors = unsolved_answers(crane, target[None, :], q0[None, :], out[None, :], parsed)
             reason, error = reasons[0], float(errors[0])
-        out.setflags(write=False)
+        out.setflags(False)
         return IKResult(out, False, error, self.name, 0, reason, target)
 
     def solve_batch(self, crane: Crane, points: FloatArray, q0: FloatArray, *, tol: float,

@@ -154,8 +154,8 @@ class PinocchioBackend:
 
     name = "pinocchio"
 
-    def solve(self, crane: Crane, target: FloatArray, q0: FloatArray, *, tol: float, max_iter: int,
-              **options: Any) -> IKResult:
+    def solve(self, crane: Crane, target: FloatArray, q0: FloatArray, tol: float, max_iter: int,
+              options: dict[str, Any]) -> IKResult:
         """Iterate CLIK steps from ``q0`` (and the deterministic restarts) until within ``tol`` [m]."""
         opts = split_options(self.name, options, DEFAULTS)
         cached = pinocchio_model(crane)

@@ -127,8 +127,8 @@ class PlacoBackend:
 
     name = "placo"
 
-    def solve(self, crane: Crane, target: FloatArray, q0: FloatArray, *, tol: float, max_iter: int,
-              **options: Any) -> IKResult:
+    def solve(self, crane: Crane, target: FloatArray, q0: FloatArray, tol: float, max_iter: int,
+              options: dict[str, Any]) -> IKResult:
         """Step placo's solver from ``q0`` (and the deterministic restarts) until within ``tol`` [m]."""
         opts = split_options(self.name, options, DEFAULTS)
         cached = placo_solver(crane)

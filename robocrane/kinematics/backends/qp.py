@@ -204,8 +204,8 @@ class QPBackend:
         """See :func:`build_problem`."""
         return build_problem(crane, q, target, q0, **options)
 
-    def solve(self, crane: Crane, target: FloatArray, q0: FloatArray, *, tol: float, max_iter: int,
-              **options: Any) -> IKResult:
+    def solve(self, crane: Crane, target: FloatArray, q0: FloatArray, tol: float, max_iter: int,
+              options: dict[str, Any]) -> IKResult:
         """Iterate QPs from ``q0`` (and the deterministic restarts) until the tip is within ``tol`` [m]."""
         opts = split_options(self.name, options, DEFAULTS)
         restarts, seed = opts.pop("restarts"), opts.pop("seed")
