@@ -51,6 +51,8 @@ class IKBackend(Protocol):
               options: dict[str, Any]) -> IKResult:
         """Solve for a boom-tip ``target`` [m] starting from ``q0`` (within limits); ``options``: the backend's own.
 
+        ``target`` is the dispatcher's read-only float64 copy (:func:`check_target`): a result may keep it.
+
         Positional, the options as a dict: a call with ``**options`` costs half a microsecond (issue 13).
         """
         ...

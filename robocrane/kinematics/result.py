@@ -73,6 +73,21 @@ class IKResult:
         _set(self, "__dict__", {"q": q, "success": success, "position_error": position_error, "method": method,
                                 "iterations": iterations, "reason": reason, "target": target})
 
+    @classmethod
+    def from_read_only(cls, q: FloatArray, success: bool, position_error: float, method: str, iterations: int,
+                       reason: str, target: FloatArray) -> IKResult:
+        """A result holding ``q`` and ``target`` as given: read-only float64 arrays that own their data.
+
+        For a solver that made both arrays itself and froze them (the closed-form backend): the constructor's
+        checks of them (:func:`read_only`) and the class call cost 0.5-0.7 us, about a tenth of a closed-form
+        ``Crane.ik`` (issue 13). The caller guarantees what the constructor would check; anything else goes
+        through the constructor.
+        """
+        result = object.__new__(cls)
+        _set(result, "__dict__", {"q": q, "success": success, "position_error": position_error, "method": method,
+                                  "iterations": iterations, "reason": reason, "target": target})
+        return result
+
     def __bool__(self) -> bool:
         return self.success
 

@@ -17,6 +17,7 @@ import qpsolvers
 import robocrane
 from robocrane.errors import InvalidInputError, UnknownBackendError
 from robocrane.kinematics import ik
+from robocrane.kinematics.arguments import check_target
 from robocrane.kinematics.backends import qp
 
 BACKENDS = ["closed-form", "qp", "pinocchio", "placo"]
@@ -59,7 +60,7 @@ def test_backend_itself_stays_within_limits(crane: robocrane.Crane, reachable_ta
     # The backend's raw answer, before the dispatcher's re-check and clip, already respects the limits.
     backend = ik.get_backend(method)
     for target in reachable_targets[:100]:
-        raw = backend.solve(crane, target, crane.home.copy(), TOL_M, 200, {})
+        raw = backend.solve(crane, check_target(target), crane.home.copy(), TOL_M, 200, {})
         q = np.asarray(raw.q)
         assert np.all(q >= crane.limits.lower - 1e-12) and np.all(q <= crane.limits.upper + 1e-12), (method, q)
 

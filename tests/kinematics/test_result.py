@@ -156,3 +156,15 @@ def test_a_batch_reads_its_reasons_after_the_caller_changes_its_arrays() -> None
     if batch.q.flags.writeable:  # the words do not depend on later changes of the arrays
         batch.q[...] = 0.0
     assert batch.reasons == (single.reason, "")
+
+
+def test_from_read_only_keeps_the_arrays_it_is_given() -> None:
+    q, target = owned_read_only(Q), owned_read_only([1.0, 2.0, 3.0])
+    res = IKResult.from_read_only(q, False, 0.5, "m", 3, "why", target)
+    built = IKResult(q, False, 0.5, "m", iterations=3, reason="why", target=target)
+    assert res.q is q and res.target is target
+    assert [getattr(res, f.name) for f in dataclasses.fields(IKResult)] == \
+        [getattr(built, f.name) for f in dataclasses.fields(IKResult)]
+    assert repr(res) == repr(built) and not res
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        res.success = True  # type: ignore[misc]

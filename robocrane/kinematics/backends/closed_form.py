@@ -122,15 +122,15 @@ class ClosedFormBackend:
         out = q0.copy()  # the start, replaced by the answer
         solved, verdict, error = cf.solve_checked(crane.geometry, x, y, z, policy, value, knuckle, telescoping, out)
         if solved and verdict == 0 and error <= tol:
-            out.setflags(False)  # (write=False, handed to the result without a copy; positional: half the cost)
-            return IKResult(out, True, error, self.name, 0, "", target)
+            out.setflags(False)  # (write=False, positional: half the cost) out and target are the result's own
+            return IKResult.from_read_only(out, True, error, self.name, 0, "", target)
         if solved:
             reason = verdict_reason(crane, verdict, out, error, tol, self.name)
         else:
             reasons, errors = unsolved_answers(crane, target[None, :], q0[None, :], out[None, :], parsed)
             reason, error = reasons[0], float(errors[0])
         out.setflags(False)
-        return IKResult(out, False, error, self.name, 0, reason, target)
+        return IKResult.from_read_only(out, False, error, self.name, 0, reason, target)
 
     def solve_batch(self, crane: Crane, points: FloatArray, q0: FloatArray, *, tol: float,
                     **options: Any) -> IKBatchResult:
