@@ -11,6 +11,7 @@ Usage errors of a subcommand (a missing value, a bad number) are printed as one 
 from __future__ import annotations
 
 import errno
+import importlib
 import os
 import sys
 from typing import Any
@@ -18,16 +19,6 @@ from typing import Any
 import click
 
 from robocrane import __version__
-from robocrane.commands import env as env_commands
-from robocrane.commands import ik as ik_commands
-from robocrane.commands import kinematics as kinematics_commands
-from robocrane.commands import localization as localization_commands
-from robocrane.commands import motion as motion_commands
-from robocrane.commands import planning as planning_commands
-from robocrane.commands import rl as rl_commands
-from robocrane.commands import sweep as sweep_commands
-from robocrane.commands import view as view_commands
-from robocrane.commands import vision as vision_commands
 from robocrane.errors import InvalidInputError, ModelFileError, RobocraneError
 
 #: Exit codes shared by every command (the table in docs/conventions.md).
@@ -37,8 +28,37 @@ EXIT_INTERRUPTED = 130  # Ctrl-C: 128 + SIGINT, as the shell reports a command k
 EXIT_CLOSED_PIPE = 141  # stdout closed by its reader: 128 + SIGPIPE, as the shell reports for Unix tools
 
 
+#: The modules of :mod:`robocrane.commands` and the commands each registers. A module is imported when one of its
+#: commands runs (or the help lists them all): ``robocrane ik`` does not import the RL, planning or motion
+#: commands and what they import (tests/test_cli.py checks this table against the modules).
+COMMAND_MODULES: dict[str, tuple[str, ...]] = {
+    "kinematics": ("fk", "info", "urdf"),
+    "ik": ("ik", "workspace"),
+    "localization": ("pick", "plot"),
+    "motion": ("trajectory", "plot-trajectory"),
+    "env": ("env",),
+    "rl": ("train", "evaluate", "lift", "plot-training"),
+    "planning": ("benchmark",),
+    "sweep": ("sweep",),
+    "view": ("view",),
+    "vision": ("render-dataset", "detect"),
+}
+MODULE_OF = {command: module for module, commands in COMMAND_MODULES.items() for command in commands}
+
+
 class RobocraneGroup(click.Group):
-    """A click group that turns robocrane errors into one clean line and an exit code."""
+    """A click group that turns robocrane errors into one clean line and an exit code.
+
+    Its commands are registered by their modules on first use (:data:`COMMAND_MODULES`).
+    """
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        return sorted(MODULE_OF)
+
+    def get_command(self, ctx: click.Context, cmd_name: str) -> click.Command | None:
+        if cmd_name not in self.commands and cmd_name in MODULE_OF:
+            importlib.import_module(f"robocrane.commands.{MODULE_OF[cmd_name]}").register(self)
+        return super().get_command(ctx, cmd_name)
 
     def invoke(self, ctx: click.Context) -> Any:
         try:
@@ -95,11 +115,6 @@ def _silence_stdout() -> None:
 @click.version_option(__version__, "--version", prog_name="robocrane")
 def cli() -> None:
     """Kinematics, IK, localization and lifting-path planning for robotized cranes."""
-
-
-for module in (kinematics_commands, ik_commands, localization_commands, motion_commands, env_commands, rl_commands,
-               planning_commands, sweep_commands, view_commands, vision_commands):
-    module.register(cli)
 
 
 def main(argv: list[str] | None = None) -> None:

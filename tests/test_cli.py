@@ -8,6 +8,7 @@ long-running commands are interrupted with SIGINT in their longest phase, as a s
 
 from __future__ import annotations
 
+import importlib
 import json
 import os
 import re
@@ -25,7 +26,7 @@ import click
 import pytest
 
 import robocrane
-from robocrane.cli import cli, main
+from robocrane.cli import COMMAND_MODULES, cli, main
 
 ROOT = Path(__file__).resolve().parents[1]
 #: Exit codes of docs/conventions.md.
@@ -47,7 +48,9 @@ HUNG_S = 300.0
 
 
 def _leaf_commands(group: click.Group, prefix: tuple[str, ...] = ()) -> Iterator[tuple[tuple[str, ...], Any]]:
-    for name, command in sorted(group.commands.items()):
+    ctx = click.Context(group)  # (the robocrane group loads its commands' modules when asked for them)
+    for name in sorted(group.list_commands(ctx)):
+        command = group.get_command(ctx, name)
         if isinstance(command, click.Group):
             yield from _leaf_commands(command, (*prefix, name))
         else:
@@ -500,3 +503,23 @@ def test_the_exit_code_table_in_the_docs_is_the_cli_s() -> None:
     assert set(table) == {"0", "1", "2", "130", "141"}
     assert (cli_module.EXIT_FAILURE, cli_module.EXIT_USAGE, cli_module.EXIT_INTERRUPTED,
             cli_module.EXIT_CLOSED_PIPE) == (1, 2, 130, 141)
+
+
+def test_the_command_table_names_each_module_s_commands() -> None:
+    for module, names in COMMAND_MODULES.items():
+        group = click.Group()
+        importlib.import_module(f"robocrane.commands.{module}").register(group)
+        assert tuple(group.commands) == names, module
+    assert sorted(cli.list_commands(click.Context(cli))) == sorted(n for ns in COMMAND_MODULES.values() for n in ns)
+
+
+def test_ik_imports_only_its_own_command_module() -> None:
+    # A fresh interpreter: `robocrane ik` registers the ik module's commands, not the RL, planning, env ... ones.
+    code = ("import sys; from robocrane.cli import main\n"
+            "try:\n    main(['ik', '6', '2', '8', '--json'])\nexcept SystemExit:\n    pass\n"
+            "print(sorted(m for m in sys.modules if m.startswith('robocrane.commands.')), file=sys.stderr)")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, check=True)
+    loaded = done.stderr.strip().splitlines()[-1]
+    assert "robocrane.commands.ik" in loaded
+    for other in ("rl", "planning", "env", "sweep", "view", "vision", "motion", "localization", "kinematics"):
+        assert f"robocrane.commands.{other}'" not in loaded, other
