@@ -47,7 +47,7 @@ from robocrane.kinematics.closed_form import (
     unpack,
 )
 
-__all__ = ["candidate_order", "move", "moves", "roomiest", "roomiest_many", "within"]
+__all__ = ["candidate_order", "grid_configurations", "move", "moves", "roomiest", "roomiest_many", "within"]
 
 
 @njit(cache=True)
@@ -157,38 +157,56 @@ def moves(g, world, setups, rows, hook, q0, reach, q_out, ok_out, dist_out):
 
 
 @njit(cache=True)
-def roomiest(k, world, setup, hx, hy, hz, out, cand):
-    """The configuration for the hook at (hx, hy, hz) [m, site] whose booms are farthest from the load, into ``out``.
-
-    The candidates are those of the second stage of :func:`move` (both sides of the slew axis, every luff of
-    the grid, completed in closed form), the slew of each side taken nearest 0; ties go to the first (the
-    front side, the lower luff). ``cand`` is scratch space (7,).
+def grid_configurations(k, world, x, y, z, t1_ref, out):
+    """The configurations of the boom tip at (x, y, z) [m, crane frame] over the luff grid, both sides of the
+    slew axis, into ``out`` (at least ``2 * world.n_grid`` rows of 7): the front side first, each side's luffs
+    in the grid's order, each checked by ``feasible``, completed in closed form and telescoped sequentially;
+    ``t1_ref`` [rad] picks each side's slew (the one inside the slew window nearest it).
 
     Returns:
-        ``(ok, boom_distance)``: ``ok`` False when no configuration reaches the tip within the limits.
+        The number of rows written.
     """
     w = world[0]
-    x, y, z = tip_in_crane(setup, w.rope_length, hx, hy, hz)
     radius = math.sqrt(x * x + y * y)
     alpha = math.atan2(y, x)
     p_z = z - k.l1
-    best = -math.inf
+    n = 0
     for side in range(2):
-        slew_c = slew(k, alpha + side * math.pi, 0.0)
-        if slew_c != slew_c:
+        t1 = slew(k, alpha + side * math.pi, t1_ref)
+        if t1 != t1:  # NaN: no slew of this side inside the window
             continue
         p_r = radius if side == 0 else -radius
         for i in range(w.n_grid):
             t2 = w.luff_grid[i]
             if not feasible(k, p_r, p_z, t2):
                 continue
-            cand[0] = slew_c
-            cand[1], cand[2], ext = complete(k, p_r, p_z, t2)
-            telescope(k, ext, SEQUENTIAL, cand)
-            d = boom_distance(k, world, setup, cand, hx, hy, hz)
-            if d > best:
-                best = d
-                out[:] = cand
+            q = out[n]
+            q[0] = t1
+            q[1], q[2], ext = complete(k, p_r, p_z, t2)
+            telescope(k, ext, SEQUENTIAL, q)
+            n += 1
+    return n
+
+
+@njit(cache=True)
+def roomiest(k, world, setup, hx, hy, hz, out, cand):
+    """The configuration for the hook at (hx, hy, hz) [m, site] whose booms are farthest from the load, into ``out``.
+
+    The candidates are :func:`grid_configurations` (both sides of the slew axis, every luff of the grid,
+    completed in closed form), the slew of each side taken nearest 0; ties go to the first (the front side,
+    the lower luff). ``cand`` is scratch space of at least ``2 * world.n_grid`` rows of 7.
+
+    Returns:
+        ``(ok, boom_distance)``: ``ok`` False when no configuration reaches the tip within the limits.
+    """
+    w = world[0]
+    x, y, z = tip_in_crane(setup, w.rope_length, hx, hy, hz)
+    best = -math.inf
+    for i in range(grid_configurations(k, world, x, y, z, 0.0, cand)):
+        d = boom_distance(k, world, setup, cand[i], hx, hy, hz)
+        if d > best:
+            best = d
+            out[:] = cand[i]
     return best > -math.inf, best
 
 
@@ -196,7 +214,7 @@ def roomiest(k, world, setup, hx, hy, hz, out, cand):
 def roomiest_many(g, world, setups, rows, hook, q_out, ok_out, dist_out):
     """:func:`roomiest` of rows ``i``: setup rows ``rows (N,)``, hooks ``(N, 3)``."""
     k = unpack(g)
-    cand = np.empty(7)
+    cand = np.empty((2 * world[0].n_grid, 7))
     for i in range(hook.shape[0]):
         ok, dist = roomiest(k, world, setups[rows[i]], hook[i, 0], hook[i, 1], hook[i, 2], q_out[i], cand)
         ok_out[i], dist_out[i] = ok, dist

@@ -13,45 +13,24 @@ form the goal set.
 
 from __future__ import annotations
 
-import math
-
 from numba import njit
 
+from robocrane.env.load_ik import grid_configurations
 from robocrane.env.world import tip_in_crane
-from robocrane.kinematics.closed_form import SEQUENTIAL, complete, feasible, slew, telescope, unpack
+from robocrane.kinematics.closed_form import unpack
 
 __all__ = ["goal_configurations"]
 
 
 @njit(cache=True)
 def goal_configurations(g, world, setups, row, hx, hy, hz, t1_ref, out):
-    """The configurations of the hook at (hx, hy, hz) [m, site] over the luff grid, both sides, into ``out``.
+    """The configurations of the hook at (hx, hy, hz) [m, site] over the luff grid, both sides, into ``out``
+    (:func:`robocrane.env.load_ik.grid_configurations` of its boom tip).
 
     ``out`` has at least ``2 * world.n_grid`` rows of 7; ``t1_ref`` [rad] picks each side's slew.
 
     Returns:
         The number of rows written.
     """
-    k = unpack(g)
-    w = world[0]
-    setup = setups[row]
-    x, y, z = tip_in_crane(setup, w.rope_length, hx, hy, hz)
-    radius = math.sqrt(x * x + y * y)
-    alpha = math.atan2(y, x)
-    p_z = z - k.l1
-    n = 0
-    for side in range(2):
-        t1 = slew(k, alpha + side * math.pi, t1_ref)
-        if t1 != t1:  # NaN: no slew of this side inside the window
-            continue
-        p_r = radius if side == 0 else -radius
-        for i in range(w.n_grid):
-            t2 = w.luff_grid[i]
-            if not feasible(k, p_r, p_z, t2):
-                continue
-            q = out[n]
-            q[0] = t1
-            q[1], q[2], ext = complete(k, p_r, p_z, t2)
-            telescope(k, ext, SEQUENTIAL, q)
-            n += 1
-    return n
+    x, y, z = tip_in_crane(setups[row], world[0].rope_length, hx, hy, hz)
+    return grid_configurations(unpack(g), world, x, y, z, t1_ref, out)
