@@ -37,7 +37,8 @@ CR2_KINDS = ("progress", "cosine", "around")
 
 #: Boolean switches of :class:`PPOConfig` (the PPO-I improvements, observation normalization, the curriculum).
 _FLAGS = ("anneal_lr", "norm_adv", "reward_scaling", "entropy_bonus", "grad_clip", "obs_norm", "curriculum")
-_POSITIVE_INTS = ("num_envs", "num_steps", "num_minibatches", "update_epochs", "hidden", "torch_threads")
+_POSITIVE_INTS = ("num_envs", "num_steps", "num_minibatches", "update_epochs", "hidden", "torch_threads",
+                  "demo_epochs")
 #: Bound of |init_log_std|: e^10 is a std of 22,026 action units, far past any use (actions are clipped to [-1, 1]).
 MAX_ABS_LOG_STD = 10.0
 
@@ -98,6 +99,11 @@ class PPOConfig:
     """Draw more training scenarios of the setups whose episodes fail (robocrane.rl.curriculum; lifting env only)."""
     torch_threads: int = 1
     """Torch intra-op threads; 1 lets two seeds run side by side on two cores."""
+    demos: int = 0
+    """Scripted planner episodes of the training pool whose actions and returns the networks are fitted to
+    before PPO starts (robocrane.rl.demos; lifting env only); 0: none. Their steps count in the run's steps."""
+    demo_epochs: int = 20
+    """Passes over the demonstrations when ``demos`` > 0."""
 
     def __post_init__(self) -> None:
         self._normalize_numbers()
@@ -108,6 +114,8 @@ class PPOConfig:
             value = getattr(self, name)
             if not isinstance(value, int) or isinstance(value, bool) or value < 1:
                 raise InvalidInputError(f"PPOConfig.{name} must be a positive integer, got {value!r}")
+        if not isinstance(self.demos, int) or isinstance(self.demos, bool) or self.demos < 0:
+            raise InvalidInputError(f"PPOConfig.demos must be an integer >= 0, got {self.demos!r}")
         if self.num_minibatches > self.num_envs * self.num_steps:
             raise InvalidInputError(
                 f"PPOConfig.num_minibatches ({self.num_minibatches}) exceeds the batch size "

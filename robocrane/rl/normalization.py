@@ -139,9 +139,15 @@ class RewardScaler:
             raise InvalidInputError(f"expected arrays of shape {self.returns.shape}, got {r.shape} and {d.shape}")
         self.returns = np.where(mask, self.returns * self.gamma + r, self.returns)
         self.rms.update(self.returns[mask])
-        scaled = np.clip(r / np.sqrt(self.rms.var + self.eps), -self.clip, self.clip)
+        scaled = self.scale(r)
         self.returns = np.where(d & mask, 0.0, self.returns)
         return scaled
+
+    def scale(self, rewards: npt.ArrayLike) -> FloatArray:
+        """Rewards (any shape) scaled by the current statistics, without advancing them."""
+        r = np.asarray(rewards, dtype=np.float64)
+        out: FloatArray = np.clip(r / np.sqrt(self.rms.var + self.eps), -self.clip, self.clip)
+        return out
 
     def state_dict(self) -> dict[str, Any]:
         """Tracked returns and statistics as plain lists."""

@@ -29,6 +29,7 @@ from gymnasium.vector import AutoresetMode, SyncVectorEnv, VectorEnv
 from robocrane.errors import InvalidInputError
 from robocrane.rl.config import PPOConfig
 from robocrane.rl.curriculum import SetupCurriculum
+from robocrane.rl.demos import clone, record_scripted
 from robocrane.rl.episodes import EpisodeTracker, autoreset_mode
 from robocrane.rl.losses import clipped_surrogate_loss, compute_gae
 from robocrane.rl.networks import Policy
@@ -141,6 +142,30 @@ class PPOTrainer:
         self.curriculum = SetupCurriculum(self.envs, seed) if config.curriculum else None
         self.obs, _ = self.envs.reset(seed=seed)
         self.prev_done = np.zeros(self.num_envs, dtype=bool)
+
+    # -- demonstrations ---------------------------------------------------------------------------
+    def clone_demonstrations(self) -> dict[str, float]:
+        """Fit the networks to ``config.demos`` scripted episodes (robocrane.rl.demos) before the first update.
+
+        The demonstrations start the reward scaler's statistics, so the critic's targets are in the units
+        PPO goes on with; their steps count in ``global_step``. Returns the cloning's figures.
+        """
+        cfg = self.config
+        start, start_cpu = time.perf_counter(), time.process_time()
+        demos = record_scripted(self.envs, cfg.demos, self.seed)
+        scaler = None
+        if cfg.reward_scaling:
+            self.reward_scaler.rms.update(demos.tracked_returns(cfg.gamma))
+            scaler = self.reward_scaler
+        returns = demos.returns(cfg.gamma, scaler)
+        actor_loss, critic_loss = clone(self.policy, demos, returns, cfg.demo_epochs, self.shuffle)
+        self.global_step += demos.steps
+        self.obs, _ = self.envs.reset(seed=self.seed)
+        self.prev_done = np.zeros(self.num_envs, dtype=bool)
+        self.train_time_s += time.perf_counter() - start
+        self.train_cpu_s += time.process_time() - start_cpu
+        return {"demo_episodes": float(len(demos.success)), "demo_success": float(demos.success.mean()),
+                "demo_steps": float(demos.steps), "demo_actor_loss": actor_loss, "demo_critic_loss": critic_loss}
 
     # -- one update -------------------------------------------------------------------------------
     def step_update(self, total_steps: int) -> UpdateRecord:
@@ -344,10 +369,14 @@ def train(
     if not isinstance(steps, int) or isinstance(steps, bool) or steps < 1:
         raise InvalidInputError(f"steps must be a positive integer, got {steps!r}")
     trainer = PPOTrainer(env, config, seed)
+    extras: dict[str, Any] = {}
     if resume is not None:
         trainer.load_state_dict(resume)
+    elif config.demos:
+        extras = trainer.clone_demonstrations()
     while trainer.global_step < steps:
         trainer.step_update(steps)
         if callback is not None and callback(trainer):
             break
-    return TrainResult(trainer.policy, trainer.history, trainer.global_step, trainer.train_time_s, trainer.train_cpu_s)
+    return TrainResult(trainer.policy, trainer.history, trainer.global_step, trainer.train_time_s, trainer.train_cpu_s,
+                       extras)
