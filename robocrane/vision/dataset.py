@@ -26,10 +26,10 @@ import numpy as np
 from robocrane._files import output_file
 from robocrane.errors import InvalidInputError
 from robocrane.localization import Site
-from robocrane.vision.render import render
-from robocrane.vision.scene import CONTAINER_SIZE, sample_scene
+from robocrane.vision.render import Render, render
+from robocrane.vision.scene import CONTAINER_SIZE, Scene, sample_scene
 
-__all__ = ["CONTAINER_COUNTS", "coco_record", "render_dataset"]
+__all__ = ["CONTAINER_COUNTS", "coco_record", "dataset_image", "render_dataset"]
 
 #: Probability of 0, 1, 2 and 3 containers in an image.
 CONTAINER_COUNTS = (0.05, 0.15, 0.2, 0.6)
@@ -71,12 +71,7 @@ def render_dataset(site: Site, n: int, seed: int, out_dir: str | os.PathLike[str
     from PIL import Image
 
     for i in range(int(n)):
-        rng = np.random.default_rng([int(seed), i])
-        setup_id = site.ids[int(rng.integers(len(site.ids)))]
-        count = int(rng.choice(len(CONTAINER_COUNTS), p=CONTAINER_COUNTS))
-        scene = sample_scene(site, setup_id, rng, n_containers=count)
-        render_seed = int(rng.integers(2**31))
-        picture = render(site, setup_id, scene, render_seed, lighting=lighting, scale=scale)
+        setup_id, scene, render_seed, picture = dataset_image(site, seed, i, lighting=lighting, scale=scale)
         name = f"{i:06d}.png"
         with output_file(images_dir / name, "the image", make_parents=True) as tmp:
             Image.fromarray(picture.image).save(tmp, format="PNG")
@@ -93,6 +88,22 @@ def render_dataset(site: Site, n: int, seed: int, out_dir: str | os.PathLike[str
         if (i + 1) % CHECKPOINT_EVERY == 0 and i + 1 < n:
             _write_coco(site, seed, lighting, images, annotations, root)
     return _write_coco(site, seed, lighting, images, annotations, root)
+
+
+def dataset_image(site: Site, seed: int, index: int, *, lighting: str = "train",
+                  scale: float = 1.0) -> tuple[int, Scene, int, Render]:
+    """Image ``index`` of the data set of ``seed``, drawn from ``numpy.random.default_rng([seed, index])``.
+
+    Returns:
+        ``(setup_id, scene, render_seed, picture)``: the same picture :func:`render_dataset` writes as image
+        ``index`` (its file ``f"{index:06d}.png"``).
+    """
+    rng = np.random.default_rng([int(seed), int(index)])
+    setup_id = site.ids[int(rng.integers(len(site.ids)))]
+    count = int(rng.choice(len(CONTAINER_COUNTS), p=CONTAINER_COUNTS))
+    scene = sample_scene(site, setup_id, rng, n_containers=count)
+    render_seed = int(rng.integers(2**31))
+    return setup_id, scene, render_seed, render(site, setup_id, scene, render_seed, lighting=lighting, scale=scale)
 
 
 def _write_coco(site: Site, seed: int, lighting: str, images: list[dict[str, Any]],

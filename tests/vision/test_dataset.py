@@ -95,3 +95,16 @@ def test_unwritable_output(tmp_path: Path) -> None:
                                       "-o", str(blocker / "sub")])
     assert result.exit_code == 2
     assert result.output.startswith("Error: cannot write the image to ") and result.output.count("\n") == 1
+
+
+def test_dataset_image_is_the_written_image(dataset: Path) -> None:
+    from robocrane.vision.dataset import dataset_image
+
+    coco = json.loads((dataset / "annotations.json").read_text())
+    setup_id, scene, render_seed, picture = dataset_image(Site.from_file(SITE), 9, 2, scale=0.25)
+    im = coco["images"][2]
+    assert (setup_id, render_seed) == (im["setup"], im["seed"])
+    np.testing.assert_allclose(scene.centers, [c["center"] for c in im["containers"]])
+    written = np.asarray(Image.open(dataset / "images" / "000002.png").convert("RGB")).astype(int)
+    # Mesa's rasterizer may differ in a few edge pixels from one run to the next.
+    assert np.mean(np.abs(picture.image.astype(int) - written) > 2) < 1e-3
