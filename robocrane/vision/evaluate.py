@@ -10,10 +10,11 @@
 - with ``--site`` (the site the data set was rendered on): ``pick_error_m``, for every image with a
   container, the horizontal distance between the centre of the container :func:`~robocrane.vision.pick_from_image`
   picks and the true centre of the container nearest to the crane's slew axis (the one to pick);
-  ``wrong_container`` counts the picks of another container and ``not_found`` the images with none found;
-  ``pick_failures`` lists every pick more than 0.3 m off with its cause: ``"missed"`` (the container to
-  pick has no detection matching its box, so another was picked), ``"ranked"`` (it was found, but another
-  was placed nearer to the slew axis) or ``"placed"`` (the right container, placed more than 0.3 m off).
+  ``wrong_container`` counts the picks of a box that is not the container to pick's and ``not_found`` the
+  images with none found; ``pick_failures`` lists every pick more than 0.3 m off with its cause
+  (:func:`pick_cause`): ``"missed"`` (no box the pick considered matches the container to pick, so another box
+  was picked), ``"ranked"`` (one does, but another was placed nearer to the slew axis) or ``"placed"`` (the
+  right container's box, placed more than 0.3 m off). A box matches the true box it overlaps most, by IoU >= 0.5.
 """
 
 from __future__ import annotations
@@ -35,7 +36,7 @@ from robocrane.errors import ModelFileError, NoContainerFoundError, RobocraneErr
 from robocrane.localization import Site
 from robocrane.vision.detector import Detector, load_detector, read_image
 
-__all__ = ["evaluate"]
+__all__ = ["evaluate", "pick_cause"]
 
 
 def _iou(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -44,6 +45,28 @@ def _iou(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     area_a, area_b = (a[:, 2:] - a[:, :2]).prod(axis=1), (b[:, 2:] - b[:, :2]).prod(axis=1)
     out: np.ndarray = inter / (area_a[:, None] + area_b[None, :] - inter)
     return out
+
+
+def pick_cause(truth_boxes: Any, target: int, boxes: Any, chosen: int) -> str:
+    """Why the pick of box ``chosen`` of ``boxes`` is not the container to pick, or ``"placed"`` if it is its box.
+
+    Args:
+        truth_boxes: ``(n, 4)`` true boxes ``(x1, y1, x2, y2)`` [px] of the picture.
+        target: Index in ``truth_boxes`` of the container to pick.
+        boxes: ``(m, 4)`` the boxes the pick considered [px].
+        chosen: Index in ``boxes`` of the picked one.
+
+    Returns:
+        ``"placed"`` if the chosen box matches the target's (it overlaps the target's true box more than any
+        other true box, by IoU >= 0.5), ``"ranked"`` if another box does, ``"missed"`` if none does.
+    """
+    truth = np.asarray(truth_boxes, dtype=np.float64).reshape(-1, 4)
+    found = np.asarray(boxes, dtype=np.float64).reshape(-1, 4)
+    overlap = _iou(found, truth)  # (m, n)
+    matches_target = (np.argmax(overlap, axis=1) == target) & (overlap[:, target] >= 0.5)
+    if matches_target[chosen]:
+        return "placed"
+    return "ranked" if matches_target.any() else "missed"
 
 
 def _summary(values: list[float]) -> dict[str, float | None]:
@@ -92,7 +115,6 @@ def evaluate(data_dir: str | Path, detector: Detector, site: Site | None = None)
                             "score": d.score})
         gt_rows = np.array(truth[im["id"]]).reshape(-1, 7)
         gt, gt_points, gt_container = gt_rows[:, :4], gt_rows[:, 4:6], gt_rows[:, 6].astype(int)
-        found_containers: set[int] = set()
         kept_found = [d for d in found if d.score >= detector.threshold]
         kept = np.array([d.bbox for d in kept_found]).reshape(-1, 4)
         if len(gt):
@@ -102,7 +124,6 @@ def evaluate(data_dir: str | Path, detector: Detector, site: Site | None = None)
                 if j < 0 or overlap[i, j] < 0.5:
                     missed += 1
                     continue
-                found_containers.add(int(gt_container[i]))
                 centre_errors.append(float(np.hypot(*((gt[i, :2] + gt[i, 2:]) / 2 - (kept[j, :2] + kept[j, 2:]) / 2))))
                 if np.all(np.isfinite(gt_points[i])):
                     point_errors.append(float(np.hypot(*(gt_points[i] - kept_found[j].center_px))))
@@ -120,11 +141,12 @@ def evaluate(data_dir: str | Path, detector: Detector, site: Site | None = None)
                 continue
             chosen = picked.located[picked.chosen].center
             error = float(np.hypot(*(chosen - target)[:2]))
-            other = int(np.argmin(np.hypot(*(centres[:, :2] - chosen[:2]).T))) != target_index
-            wrong += int(other)
+            target_box = int(np.flatnonzero(gt_container == target_index)[0]) if target_index in gt_container else -1
+            cause = "missed" if target_box < 0 else pick_cause(gt, target_box, [d.bbox for d in picked.detections],
+                                                               picked.chosen)
+            wrong += int(cause != "placed")
             pick_errors.append(error)
             if error > 0.3:
-                cause = "placed" if not other else "ranked" if target_index in found_containers else "missed"
                 failures.append({"image": im["file_name"], "error_m": error, "cause": cause})
     report: dict[str, Any] = {"data": str(root), "images": len(images), "boxes": len(coco_data["annotations"]),
                               "weights": detector.meta.get("data", ""), "threshold": detector.threshold}
