@@ -111,7 +111,8 @@ def pick(site_path: Path, setup_id: int, bbox: tuple[float, ...] | None, z: floa
                                  "center_site": loc.center, "yaw": loc.yaw,
                                  "radial": float(r)} for d, loc, r in zip(found.detections, found.located,
                                                                          found.radial, strict=True)],
-                 "chosen": found.chosen, "why": found.why}
+                 "chosen": found.chosen, "why": found.why,
+                 "dropped": [{"bbox": d.bbox, "score": d.score, "center_px": d.center_px} for d in found.dropped]}
     else:
         assert bbox is not None and z is not None  # checked above
         with compile_notice():

@@ -65,6 +65,7 @@ def test_cli_pick_image(case: tuple[Path, np.ndarray, Site]) -> None:
     assert all(len(d["center_px"]) == 2 for d in data["detections"])
     assert np.hypot(*(np.array(chosen) - nearest)[:2]) <= 0.3
     assert "nearest" in data["why"]
+    assert all(len(d["bbox"]) == 4 for d in data["dropped"])
 
 
 def test_cli_pick_no_container(tmp_path: Path) -> None:
@@ -88,3 +89,50 @@ def test_cli_pick_argument_errors(case: tuple[Path, np.ndarray, Site], tmp_path:
     assert result.exit_code == 2 and "does not exist" in result.output and result.output.count("\n") == 1
     with pytest.raises(InvalidInputError, match="clearance"):
         pick_from_image(case[2], 3, np.zeros((64, 64, 3), dtype=np.uint8), clearance=-1.0)
+
+
+def _validation_pick(index: int) -> tuple[float, object]:
+    """The pick of image ``index`` of the validation renders (seed 2, test lighting; docs/vision.md), and its error
+    [m] to the true centre of the container nearest to the slew axis."""
+    from robocrane.vision.dataset import dataset_image
+
+    site = Site.from_file(SITE)
+    setup_id, scene, _, picture = dataset_image(site, 2, index, lighting="test")
+    base = site.setup(setup_id).base
+    nearest = scene.centers[int(np.argmin(np.hypot(scene.centers[:, 0] - base.x, scene.centers[:, 1] - base.y)))]
+    found = pick_from_image(site, setup_id, picture.image, load_detector())
+    return float(np.hypot(*(found.located[found.chosen].center - nearest)[:2])), found
+
+
+def test_pick_finds_a_partly_hidden_container() -> None:
+    # The container nearest to the crane stands behind another, seen from the camera: its box scores 0.19, below
+    # the detector's threshold (0.4), so the pick must consider lower scores (PICK_MIN_SCORE) or it picks the
+    # next container, 7.2 m away.
+    error, found = _validation_pick(353)
+    assert error <= 0.3
+
+
+def test_pick_takes_the_container_not_its_side_face() -> None:
+    # One container: the detector boxes it (0.24) and, better scored (0.59), its sunlit side face as a container
+    # of its own, lower in the picture, so placed farther from the crane. Considering both, the pick takes the
+    # nearer, the container; with the side face alone it was 2.5 m off.
+    error, found = _validation_pick(382)
+    assert error <= 0.3 and len(found.detections) == 2
+
+
+def test_pick_drops_boxes_that_no_container_fits() -> None:
+    # A false box at 0.17, between two containers, nearer to the crane than either: the best fitting container's
+    # box misses it by 8 % of its size (a true container's box, by at most 5.5 % on the validation renders), so it
+    # is dropped; taken for a container, it was picked, 2.5 m from the one to pick.
+    error, found = _validation_pick(496)
+    assert error <= 0.3 and len(found.dropped) >= 1
+    assert "dropped: no container of the known size fits" in found.why
+
+
+def test_pick_says_when_two_containers_are_about_as_near() -> None:
+    # Two containers 0.07 m apart in distance to the slew axis (8.15 m and 8.22 m): the picture cannot rank them
+    # (the camera's jitter alone moves a placement by up to 0.2 m); the pick says so.
+    _, found = _validation_pick(480)
+    assert "either may be the nearer" in found.why
+    order = np.sort(found.radial)
+    assert order[1] - order[0] < 0.2
