@@ -19,7 +19,7 @@ TRUTH = np.array([[348.6, 170.2, 621.1, 330.0], [644.0, 207.2, 924.7, 482.5], [3
 
 def test_a_box_spanning_two_containers_is_a_miss() -> None:
     # The detector's boxes there: containers 1 and 2, and a box from the side face of container 0 down into
-    # container 2 (IoU 0.38 with container 0, 0.31 with container 2), placed 2.4 m from container 0's centre,
+    # container 2 (IoU 0.38 with container 0, 0.23 with container 2), placed 2.4 m from container 0's centre,
     # nearer to it than to any other container's. Its box is no container's: the container to pick was missed
     # (the evaluation called it "placed" when it judged by the nearest true centre).
     boxes = [[642.4, 209.1, 918.9, 478.3], [335.8, 322.0, 667.3, 544.9], [353.1, 237.0, 629.1, 409.9]]
