@@ -34,11 +34,11 @@ DONE, BAD_INPUT, INTERRUPTED, CLOSED_PIPE = 0, 2, 130, 141
 #: Options an example may take a long time with, and the small values the tests use instead.
 QUICK = {"--steps": "512", "--episodes": "2", "--n": "2", "--scale": "0.25"}
 #: Extra options that keep a command's example quick (a training update of 512 steps, 2 validation scenarios).
-QUICK_EXTRA = {("train",): ["--set", "num_envs=8", "--set", "num_steps=64", "--eval-every", "0",
+QUICK_EXTRA = {("train",): ["--set", "num_envs=8", "--set", "num_steps=64", "--set", "demos=0", "--eval-every", "0",
                             "--eval-episodes", "2"],
                ("env", "check"): ["--steps", "20"], ("sweep",): ["--cpus", "1"]}
 #: The sweep example trains 4 x 300,000 steps: the tests give it a one-task sweep of one 512-step update instead.
-QUICK_SWEEP = '[grid]\nsteps = 512\nset = ["num_envs=8", "num_steps=64"]\n[run]\neval_every = 0\neval_episodes = 2\n'
+QUICK_SWEEP = '[grid]\nsteps = 512\nset = ["num_envs=8", "num_steps=64", "demos=0"]\n[run]\neval_every = 0\neval_episodes = 2\n'
 OUTPUT_OPTIONS = ("-o", "--output", "--out", "--html")
 #: A command with this option serves until Ctrl-C when its example writes no file (robocrane view): the test
 #: sends it SIGINT after SERVE_S seconds, which is how such a command is done.
@@ -461,7 +461,7 @@ def test_interrupting_env_check_is_one_line(tmp_path: Path) -> None:
 def test_interrupting_a_sweep_keeps_what_finished(tmp_path: Path) -> None:
     pytest.importorskip("ray")
     pytest.importorskip("torch")
-    tiny = 'set = ["num_envs=8", "num_steps=64"]\n'
+    tiny = 'set = ["num_envs=8", "num_steps=64", "demos=0"]\n'
     (tmp_path / "s.toml").write_text(f"[[grid]]\nsteps = 512\n{tiny}[[grid]]\nsteps = 100000000\n{tiny}"
                                      "[run]\neval_every = 0\neval_episodes = 2\n")
     summary = tmp_path / "out" / "summary.json"

@@ -182,16 +182,18 @@ class PPOConfig:
 
     @classmethod
     def default(cls) -> PPOConfig:
-        """What trains best on robocrane's lifting environment: PPO-I observing the crane, initial std e^-0.5.
+        """What trains best on robocrane's lifting environment: PPO-I observing the crane, started from the
+        scripted planner's demonstrations, initial std e^-1.
 
         Measured (docs/rl.md, "What trains best here"): on CraneLift-v2 the paper's 14 states do not say
         where the crane stands or how its booms lie, and policies trained on them stall at 0.7-0.85; with the
-        crane's 11 states (``observation="crane"``) cases 3 and 4 reach 0.98-0.99. An initial std of e^-1
-        (0.37 m) left a seed of case 2 parked in front of the slew axis (a third of its episodes timed out);
-        e^-0.5 (0.61 m) explores past it. With std 1 the deterministic policy parks just outside the 0.5 m goal.
+        crane's 11 states (``observation="crane"``) cases 3 and 4 reach 0.98-0.99, but a third of the seeds
+        stall near 0.87 on one setup, where the load must go round the slew axis. Cloning 2,048 scripted
+        episodes first (``demos``) shows the policy the way round; with the std of e^-1 (0.37 m) PPO refines
+        the cloned policy instead of undoing it (std 0.61 m lost half its successes in the first update).
         ReLU instead of tanh stalled in 2 of 6 seeds of case 2 (v0), so the paper's tanh is kept.
         """
-        return cls(init_log_std=-0.5, observation="crane")
+        return cls(init_log_std=-1.0, observation="crane", demos=2048)
 
     @classmethod
     def a2c(cls) -> PPOConfig:

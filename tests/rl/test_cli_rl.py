@@ -84,19 +84,20 @@ def test_lift_and_train_to_a_place_they_cannot_write_are_one_line(tmp_path):
 def test_train_writes_a_run_and_resumes(tmp_path):
     out = tmp_path / "run"
     args = ["train", "--case", "1", "--steps", "2048", "--eval-every", "0", "--eval-episodes", "4", "-o", str(out)]
-    first = invoke(*args, "--set", "num_envs=8", "--set", "num_steps=64")
+    quick = ("--set", "num_envs=8", "--set", "num_steps=64", "--set", "demos=0")
+    first = invoke(*args, *quick)
     assert first.exit_code == 0, first.output
     assert "Validation evaluation (4 scenarios)" in first.output
     assert {p.name for p in out.iterdir()} >= {"run.json", "history.json", "checkpoint.pt", "policy.pt"}
     args[4] = "3072"
-    resumed = invoke(*args, "--set", "num_envs=8", "--set", "num_steps=64", "--resume")
+    resumed = invoke(*args, *quick, "--resume")
     assert resumed.exit_code == 0, resumed.output
     history = json.loads((out / "history.json").read_text())
     assert [u["global_step"] for u in history["updates"]][-1] == 3072
     other = invoke(*args, "--resume")
     assert other.exit_code == 2 and "the PPO config differs" in other.output
     kept = {p.name: p.read_bytes() for p in out.iterdir()}
-    forgot = invoke(*args, "--set", "num_envs=8", "--set", "num_steps=64")  # issue 14: --resume forgotten
+    forgot = invoke(*args, *quick)  # issue 14: --resume forgotten
     assert forgot.exit_code == 2 and forgot.stderr.splitlines() == [
         f"Error: '{out}' already holds a training run (run.json, history.json, checkpoint.pt, policy.pt): "
         "continue it with --resume, or replace it with --force"]
@@ -104,7 +105,7 @@ def test_train_writes_a_run_and_resumes(tmp_path):
     missing = tmp_path / "missing"
     refused = invoke(*args[:-1], str(missing), "--resume")
     assert refused.exit_code == 2 and not missing.exists()
-    replaced = invoke(*args, "--set", "num_envs=8", "--set", "num_steps=64", "--force")
+    replaced = invoke(*args, *quick, "--force")
     assert replaced.exit_code == 0, replaced.output
     assert json.loads((out / "history.json").read_text())["updates"][-1]["global_step"] == 3072
     assert "nan" not in replaced.stderr and "validation 0." in replaced.stderr  # the evaluation at the end

@@ -29,7 +29,7 @@ def test_ppo_i_preset_is_the_papers_bundle():
 
 def test_default_preset_is_ppo_i_observing_the_crane_with_a_smaller_initial_std():
     # The measured choice of docs/rl.md: only the observation and the initial log-std differ from the paper's bundle.
-    assert PPOConfig.default() == PPOConfig.ppo_i().replace(init_log_std=-0.5, observation="crane")
+    assert PPOConfig.default() == PPOConfig.ppo_i().replace(init_log_std=-1.0, observation="crane", demos=2048)
     assert PPOConfig.ppo_i().observation == PPOConfig.ppo().observation == "paper"
 
 

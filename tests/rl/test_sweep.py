@@ -28,13 +28,13 @@ from robocrane.rl.runs import RunSettings, run_training  # noqa: E402
 from robocrane.rl.sweep import SweepCounts, run_sweep  # noqa: E402
 from robocrane.rl.sweep_file import load_sweep  # noqa: E402
 
-TINY = 'steps = 64\nset = ["num_envs=2", "num_steps=16", "num_minibatches=2", "update_epochs=1"{extra}]\n'
+TINY = 'steps = 64\nset = ["demos=0", "num_envs=2", "num_steps=16", "num_minibatches=2", "update_epochs=1"{extra}]\n'
 GOOD = "[[grid]]\ncase = 1\nseed = [0, 1]\n" + TINY.format(extra="")
 BAD = "[[grid]]\ncase = 1\nseed = 0\n" + TINY.format(extra=', "num_minibatches=64"')  # 64 > 32 transitions
 RUN = "[run]\neval_every = 16\neval_episodes = 4\ntest_episodes = 3\n"
-GOOD_IDS = ["case1/default+num_envs=2+num_minibatches=2+num_steps=16+update_epochs=1/steps64/seed0",
-            "case1/default+num_envs=2+num_minibatches=2+num_steps=16+update_epochs=1/steps64/seed1"]
-BAD_ID = "case1/default+num_envs=2+num_minibatches=64+num_steps=16+update_epochs=1/steps64/seed0"
+GOOD_IDS = ["case1/default+demos=0+num_envs=2+num_minibatches=2+num_steps=16+update_epochs=1/steps64/seed0",
+            "case1/default+demos=0+num_envs=2+num_minibatches=2+num_steps=16+update_epochs=1/steps64/seed1"]
+BAD_ID = "case1/default+demos=0+num_envs=2+num_minibatches=64+num_steps=16+update_epochs=1/steps64/seed0"
 
 
 def sweep_cli(*args: str) -> subprocess.CompletedProcess[str]:
@@ -73,7 +73,7 @@ def test_each_task_writes_todays_run_folder_and_its_summary_entry(swept):
         entry = entries[task_id]
         assert entry["status"] == "finished" and entry["error"] is None
         assert entry["settings"] == {"case": 1, "seed": seed, "preset": "default", "steps": 64,
-                                     "set": ["num_envs=2", "num_minibatches=2", "num_steps=16", "update_epochs=1"],
+                                     "set": ["demos=0", "num_envs=2", "num_minibatches=2", "num_steps=16", "update_epochs=1"],
                                      "eval_every": 16, "eval_episodes": 4, "checkpoint_every": 100_000,
                                      "stop_at": None, "test_episodes": 3}
         run = read_run(folder / entry["run_dir"])
@@ -100,7 +100,7 @@ def test_each_task_writes_todays_run_folder_and_its_summary_entry(swept):
 def test_a_task_runs_what_robocrane_train_runs(swept, tmp_path):
     folder, _ = swept
     settings = RunSettings(case=1, steps=64, seed=1, eval_every=16, eval_episodes=4)
-    config = PPOConfig.default().replace(num_envs=2, num_steps=16, num_minibatches=2, update_epochs=1)
+    config = PPOConfig.default().replace(demos=0, num_envs=2, num_steps=16, num_minibatches=2, update_epochs=1)
     run_training(settings, config, tmp_path / "direct")
     direct, swept_run = read_run(tmp_path / "direct"), read_run(folder / GOOD_IDS[1])
     timing = ("train_time_s", "train_cpu_s")
