@@ -16,7 +16,7 @@ from robocrane.rl.shipped import SHIPPED_CASES, shipped_policy, shipped_policy_p
 #: The test-pool success each shipped policy recorded when it was shipped (tools/train_shipped.py on
 #: CraneLift-v2, docs/rl.md "Shipped policies"): the evaluation on the 1,000 test scenarios must reproduce
 #: it exactly (the policy is deterministic and the scenarios fixed).
-RECORDED = {1: 0.996, 2: 0.943, 3: 0.994, 4: 0.995}
+RECORDED = {1: 0.999, 2: 0.996, 3: 1.0, 4: 0.998}
 
 #: A quick re-evaluation on the validation pool's first 100 scenarios must stay within three binomial
 #: standard deviations of the recorded validation figure p, 3 sqrt(p (1 - p) / 100) (at least 0.03); an
@@ -43,11 +43,7 @@ def test_shipped_policy_holds_its_validation_success_on_a_quick_run(case):
     assert 0.0 < result.xi_ac <= 1.0
 
 
-MISSED = pytest.mark.xfail(strict=True, reason="issues 15 and 17: the shipped policy of case 2 reaches 0.943 on the "
-                                              "test pool (docs/rl.md, 'Shipped policies')")
-
-
-@pytest.mark.parametrize("case", [1, pytest.param(2, marks=MISSED), 3, 4])
+@pytest.mark.parametrize("case", SHIPPED_CASES)
 def test_shipped_policy_meets_the_099_rule_on_the_test_pool(case):
     assert load_checkpoint(shipped_policy_path(case)).meta["test"]["success"] >= 0.99
 
