@@ -49,7 +49,7 @@ def _entry(case: int, preset: str, overrides: list[str], seed: int, steps_to_97:
     return {"id": f"case{case}/{'+'.join([preset, *overrides])}/steps500000/seed{seed}", "status": "finished",
             "settings": {"case": case, "seed": seed, "preset": preset, "set": overrides, "steps": 500000},
             "steps_to_97": steps_to_97, "validation_success": final, "best_validation_success": best,
-            "train_time_to_97_s": wall, "train_cpu_to_97_s": cpu}
+            "train_time_to_97_s": wall, "train_cpu_to_97_s": cpu, "test_success": None if seed else 0.9875}
 
 
 def test_the_ablation_table_is_read_from_the_sweep_summary(tmp_path):
@@ -66,9 +66,9 @@ def test_the_ablation_table_is_read_from_the_sweep_summary(tmp_path):
     done = run_tool(str(ROOT / "tools" / "ablation.py"), "--summary-only", "-o", str(tmp_path))
     assert done.returncode == 0, done.stderr
     assert done.stdout.splitlines()[2:] == [
-        "| 1 | ppo | not reached | not reached | - / - | 0.90 | 0.93 |",
+        "| 1 | ppo | not reached | not reached | - / - | 0.90 | 0.93 | 0.988 |",
         # seeds in order; the median of (141k, 201k, never) is 201k, of the times (19, 25, never) 25
-        "| 1 | default | 141k, not reached, 201k | 201k | 25 / 20 | 1.00, 0.91, 0.99 | 1.00, 0.95, 1.00 |",
-        "| 1 | default-no-adv-norm | 111k | 111k | 12 / 11 | 1.00 | 1.00 |",
-        "| 1 | ppo-logstd-1 | 72k | 72k | 7 / 6 | 1.00 | 1.00 |",
+        "| 1 | default | 141k, not reached, 201k | 201k | 25 / 20 | 1.00, 0.91, 0.99 | 1.00, 0.95, 1.00 | 0.988, -, - |",
+        "| 1 | default-no-adv-norm | 111k | 111k | 12 / 11 | 1.00 | 1.00 | 0.988 |",
+        "| 1 | ppo-logstd-1 | 72k | 72k | 7 / 6 | 1.00 | 1.00 | 0.988 |",
     ]

@@ -11,7 +11,8 @@ and one torch thread per run); a rerun skips the finished runs::
 The same runs come from ``robocrane sweep tools/sweeps/ablation.toml -o runs/ablation``. Every run lands in
 ``OUT/<task id>`` (``case1/default+norm_adv=false/steps500000/seed0``: a normal run folder, so ``robocrane
 plot-training`` draws Figure 8 from any of them). The table is read from ``OUT/summary.json``: steps to 97 %
-held-out success per seed and their median, the training time to get there, and the final and best success.
+validation success per seed and their median, the training time to get there, the final and best validation
+success, and the final policy's success on the test pool.
 """
 
 from __future__ import annotations
@@ -56,8 +57,8 @@ def summary(out: Path, threshold_label: str = "97%") -> str:
     """The Markdown table of every finished task in ``out/summary.json`` (the header alone when there is none)."""
     lines = [
         f"| case | variant | steps to {threshold_label} per seed | median | wall / CPU time to {threshold_label} [s] "
-        "(median) | final success per seed | best success per seed |",
-        "|---|---|---|---|---|---|---|",
+        "(median) | final success per seed | best success per seed | test success per seed |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     data = read_summary(out) or {"tasks": []}
     rows: dict[tuple[int, str], list[dict[str, Any]]] = {}
@@ -73,13 +74,19 @@ def summary(out: Path, threshold_label: str = "97%") -> str:
             f"| {case} | {name} | {', '.join(format_steps(s) for s in reached)} | "
             f"{format_steps(median_steps(reached))} | {timing} | "
             f"{_ratios(e['validation_success'] for e in runs)} | "
-            f"{_ratios(e['best_validation_success'] for e in runs)} |"
+            f"{_ratios(e['best_validation_success'] for e in runs)} | "
+            f"{_tests(e.get('test_success') for e in runs)} |"
         )
     return "\n".join(lines)
 
 
 def _ratios(values: Iterable[float]) -> str:
     return ", ".join(f"{v:.2f}" for v in values)
+
+
+def _tests(values: Iterable[float | None]) -> str:
+    """Test-pool successes to three places (sweeps with ``[run] test_episodes = 0`` have none: "-")."""
+    return ", ".join("-" if v is None else f"{v:.3f}" for v in values)
 
 
 def _order(name: str) -> tuple[int, str]:
