@@ -38,7 +38,8 @@ QUICK_EXTRA = {("train",): ["--set", "num_envs=8", "--set", "num_steps=64", "--s
                             "--eval-episodes", "2"],
                ("env", "check"): ["--steps", "20"], ("sweep",): ["--cpus", "1"]}
 #: The sweep example trains 4 x 300,000 steps: the tests give it a one-task sweep of one 512-step update instead.
-QUICK_SWEEP = '[grid]\nsteps = 512\nset = ["num_envs=8", "num_steps=64", "demos=0"]\n[run]\neval_every = 0\neval_episodes = 2\n'
+QUICK_SWEEP = ('[grid]\nsteps = 512\nset = ["num_envs=8", "num_steps=64", "demos=0"]\n'
+               '[run]\neval_every = 0\neval_episodes = 2\n')
 OUTPUT_OPTIONS = ("-o", "--output", "--out", "--html")
 #: A command with this option serves until Ctrl-C when its example writes no file (robocrane view): the test
 #: sends it SIGINT after SERVE_S seconds, which is how such a command is done.

@@ -68,7 +68,8 @@ def test_the_ablation_table_is_read_from_the_sweep_summary(tmp_path):
     assert done.stdout.splitlines()[2:] == [
         "| 1 | ppo | not reached | not reached | - / - | 0.90 | 0.93 | 0.988 |",
         # seeds in order; the median of (141k, 201k, never) is 201k, of the times (19, 25, never) 25
-        "| 1 | default | 141k, not reached, 201k | 201k | 25 / 20 | 1.00, 0.91, 0.99 | 1.00, 0.95, 1.00 | 0.988, -, - |",
+        "| 1 | default | 141k, not reached, 201k | 201k | 25 / 20 | 1.00, 0.91, 0.99 | 1.00, 0.95, 1.00 | "
+        "0.988, -, - |",
         "| 1 | default-no-adv-norm | 111k | 111k | 12 / 11 | 1.00 | 1.00 | 0.988 |",
         "| 1 | ppo-logstd-1 | 72k | 72k | 7 / 6 | 1.00 | 1.00 | 0.988 |",
     ]

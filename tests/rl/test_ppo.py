@@ -15,7 +15,8 @@ from robocrane.rl.evaluation import evaluate_vector  # noqa: E402
 from robocrane.rl.networks import Policy  # noqa: E402
 from robocrane.rl.ppo import train  # noqa: E402
 
-FAST = PPOConfig.default().replace(demos=0, num_envs=8, num_steps=64, update_epochs=4, num_minibatches=2, learning_rate=1e-3)
+FAST = PPOConfig.default().replace(demos=0, num_envs=8, num_steps=64, update_epochs=4, num_minibatches=2,
+                                   learning_rate=1e-3)
 EVAL_SEED = 777
 
 

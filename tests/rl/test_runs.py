@@ -18,7 +18,8 @@ from robocrane.rl.config import PPOConfig  # noqa: E402
 from robocrane.rl.history import read_run, steps_to_success  # noqa: E402
 from robocrane.rl.runs import RunSettings, run_training  # noqa: E402
 
-FAST = PPOConfig.default().replace(demos=0, num_envs=8, num_steps=64, update_epochs=4, num_minibatches=2, learning_rate=1e-3)
+FAST = PPOConfig.default().replace(demos=0, num_envs=8, num_steps=64, update_epochs=4, num_minibatches=2,
+                                   learning_rate=1e-3)
 
 
 @pytest.fixture(scope="module")

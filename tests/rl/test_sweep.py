@@ -73,7 +73,8 @@ def test_each_task_writes_todays_run_folder_and_its_summary_entry(swept):
         entry = entries[task_id]
         assert entry["status"] == "finished" and entry["error"] is None
         assert entry["settings"] == {"case": 1, "seed": seed, "preset": "default", "steps": 64,
-                                     "set": ["demos=0", "num_envs=2", "num_minibatches=2", "num_steps=16", "update_epochs=1"],
+                                     "set": ["demos=0", "num_envs=2", "num_minibatches=2", "num_steps=16",
+                                             "update_epochs=1"],
                                      "eval_every": 16, "eval_episodes": 4, "checkpoint_every": 100_000,
                                      "stop_at": None, "test_episodes": 3}
         run = read_run(folder / entry["run_dir"])
