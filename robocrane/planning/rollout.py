@@ -29,17 +29,15 @@ def rollout(env: Any, scenario: Scenario, act: Callable[[Any], Any], time_limit:
         ``(success, q_path (N, 7), reason)``: the configurations the crane moved through, the start first.
     """
     obs, info = env.reset(options={"scenario": scenario})
-    rows = [np.asarray(info["q"], dtype=np.float64)]
+    rows = [info["q"]]
     while True:
         if time.perf_counter() - t0 > time_limit:
-            return False, np.array(rows), f"stopped at the time limit ({time_limit:g} s) after {env.steps} steps"
+            return False, _moves(rows), f"stopped at the time limit ({time_limit:g} s) after {env.steps} steps"
         obs, _, terminated, truncated, info = env.step(act(obs))
-        q = np.asarray(info["q"], dtype=np.float64)
-        if np.any(q != rows[-1]):  # a refused step leaves the crane where it was
-            rows.append(q)
+        rows.append(info["q"])
         if terminated or truncated:
             break
-    path = np.array(rows)
+    path = _moves(rows)
     if info["is_success"]:
         return True, path, f"reached the target in {env.steps} steps"
     if info["collision"]:
@@ -47,3 +45,13 @@ def rollout(env: Any, scenario: Scenario, act: Callable[[Any], Any], time_limit:
     if info["out_of_workspace"]:
         return False, path, f"left the working space at step {env.steps} (a move the crane cannot make)"
     return False, path, f"no arrival within the step limit ({env.steps} steps)"
+
+
+def _moves(rows: list[FloatArray]) -> FloatArray:
+    """The configurations ``rows`` as ``(N, 7)``, each one the same as its predecessor left out (a refused step
+    leaves the crane where it was): compared once per rollout rather than once per step."""
+    q = np.array(rows, dtype=np.float64)
+    keep = np.ones(len(q), dtype=bool)
+    keep[1:] = np.any(q[1:] != q[:-1], axis=1)
+    out: FloatArray = q[keep]
+    return out

@@ -33,6 +33,20 @@ def _layer(n_in: int, n_out: int, gain: float) -> nn.Linear:
     return layer
 
 
+def _functional_layers(mlp: nn.Sequential) -> tuple[tuple[nn.Parameter, nn.Parameter, Any], ...]:
+    """``mlp``'s linear layers as ``(weight, bias, activation)``, the activation in its in-place form (None after
+    the last layer). The parameters are the modules' own objects: training and ``load_state_dict`` update them in
+    place."""
+    in_place = {nn.Tanh: torch.tanh_, nn.ReLU: torch.relu_}
+    layers: list[tuple[nn.Parameter, nn.Parameter, Any]] = []
+    for module in mlp:
+        if isinstance(module, nn.Linear):
+            layers.append((module.weight, module.bias, None))
+        else:
+            layers[-1] = (*layers[-1][:2], in_place[type(module)])
+    return tuple(layers)
+
+
 def _mlp(n_in: int, hidden: int, n_out: int, activation: str, out_gain: float) -> nn.Sequential:
     act: type[nn.Module] = nn.Tanh if activation == "tanh" else nn.ReLU
     root2 = math.sqrt(2.0)
@@ -113,6 +127,7 @@ class Policy:
         self.config = config
         self.obs_normalizer = obs_normalizer
         self.meta: dict[str, Any] = dict(meta or {})
+        self._layers = _functional_layers(model.actor)
 
     @classmethod
     def new(cls, obs_dim: int, act_dim: int, config: PPOConfig) -> Policy:
@@ -123,12 +138,16 @@ class Policy:
     def normalize(self, obs: npt.ArrayLike) -> npt.NDArray[np.float32]:
         """The network input for raw observations (identity without observation normalization)."""
         if self.obs_normalizer is None:
-            return np.asarray(obs, dtype=np.float32)
+            return np.ascontiguousarray(obs, dtype=np.float32)
         return self.obs_normalizer(obs)
 
-    @torch.no_grad()
     def act(self, obs: npt.ArrayLike, deterministic: bool = True) -> npt.NDArray[np.float32]:
         """Actions in [-1, 1] for raw observations of shape ``(obs_dim,)`` or ``(n, obs_dim)``.
+
+        The actor runs in ``torch.inference_mode``, each layer as one ``addmv`` (``addmm`` on a batch), then its
+        activation in place, rather than through ``nn.Module.__call__``: a planning rollout calls this once per
+        env step on one observation, where the modules' call machinery and a ``Normal`` object cost several
+        times the arithmetic (docs/planning.md, "Planning time"). The numbers are the modules' own, to the bit.
 
         Args:
             obs: Raw environment observations.
@@ -140,10 +159,18 @@ class Policy:
         Raises:
             InvalidInputError: For observations that are not finite real numbers of that shape.
         """
-        x = torch.as_tensor(self.normalize(self._check_obs(obs)))
-        dist = self.model.distribution(x)
-        action = dist.mean if deterministic else dist.sample()
-        return action.clamp(-1.0, 1.0).numpy()
+        mean = torch.from_numpy(self.normalize(self._check_obs(obs)))
+        one = mean.dim() == 1
+        with torch.inference_mode():
+            for weight, bias, activation in self._layers:
+                # F.linear's own kernels, called directly: on one observation F.linear multiplies, then adds the
+                # bias in a second call (addmv does both, to the same bits); on a batch it calls addmm
+                mean = torch.addmv(bias, weight, mean) if one else torch.addmm(bias, mean, weight.t())
+                if activation is not None:
+                    activation(mean)
+            if not deterministic:
+                mean = Normal(mean, self.model.log_std.expand_as(mean).exp()).sample()
+            return mean.clamp_(-1.0, 1.0).numpy()
 
     def _check_obs(self, obs: npt.ArrayLike) -> npt.NDArray[Any]:
         n = self.model.obs_dim

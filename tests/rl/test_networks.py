@@ -58,3 +58,41 @@ def test_policy_acts_deterministically_and_clips(rng):
     assert a.dtype == np.float32 and a.shape == (4, 3)
     assert np.all(a[:, 0] == 1.0) and np.all(a[:, 1] == -1.0)
     assert policy.act(obs[0]).shape == (3,)
+
+
+@pytest.mark.parametrize("activation", ["tanh", "relu"])
+@pytest.mark.parametrize("obs_norm", [False, True])
+def test_policy_act_gives_the_modules_own_bits(rng, activation, obs_norm):
+    torch.manual_seed(4)
+    policy = Policy.new(14, 3, PPOConfig.default().replace(activation=activation, obs_norm=obs_norm))
+    if obs_norm:
+        policy.obs_normalizer.update(rng.normal(2.0, 3.0, size=(100, 14)))
+    obs = rng.normal(size=(64, 14))
+    with torch.no_grad():
+        policy.model.actor[-1].bias.copy_(torch.tensor([0.3, -0.2, 0.0]))
+        x = torch.as_tensor(policy.normalize(obs))
+        batch = policy.model.actor(x).clamp(-1.0, 1.0).numpy()
+        rows = np.stack([policy.model.actor(row).clamp(-1.0, 1.0).numpy() for row in x])
+    np.testing.assert_array_equal(policy.act(obs), batch)
+    np.testing.assert_array_equal(np.stack([policy.act(row) for row in obs]), rows)
+    np.testing.assert_array_equal(policy.act(obs[::-2]), batch[::-2])  # a reversed, strided view
+    torch.manual_seed(5)
+    sampled = policy.act(obs, deterministic=False)
+    torch.manual_seed(5)
+    with torch.no_grad():
+        reference = policy.model.distribution(x).sample().clamp(-1.0, 1.0).numpy()
+    np.testing.assert_array_equal(sampled, reference)
+
+
+def test_policy_act_follows_training_of_its_model(rng):
+    torch.manual_seed(6)
+    policy = Policy.new(14, 3, PPOConfig.default())
+    obs = rng.normal(size=14)
+    before = policy.act(obs)
+    with torch.no_grad():
+        for p in policy.model.actor.parameters():
+            p.mul_(1.5)  # an optimizer's in-place update
+    assert not np.array_equal(policy.act(obs), before)
+    with torch.no_grad():
+        np.testing.assert_array_equal(policy.act(obs), policy.model.actor(torch.as_tensor(obs, dtype=torch.float32))
+                                      .clamp(-1.0, 1.0).numpy())
