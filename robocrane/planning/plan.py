@@ -99,11 +99,15 @@ def plan(case: int, scenario: Scenario | int, planner: str = "rrtconnect", time_
         from robocrane.planning.ompl_planners import prepare
 
         prepare(problem)  # OMPL's import and the compiled kernels' loading, before the clock starts
-    t0, cpu0 = time.perf_counter(), time.process_time()
-    if act is not None:
+    else:
         from robocrane.planning.rollout import rollout
 
-        success, q_path, reason = rollout(env, scen, act, limit, t0)
+        # the lift's start state (the checks, start configuration and clearance LiftProblem made for the OMPL
+        # planners, made again by the env), before the clock starts as the LiftProblem is
+        start = env.reset(options={"scenario": scen})
+    t0, cpu0 = time.perf_counter(), time.process_time()
+    if act is not None:
+        success, q_path, reason = rollout(env, start, act, limit, t0)
     else:
         from robocrane.planning.ompl_planners import ompl_plan
 

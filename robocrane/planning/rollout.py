@@ -1,9 +1,11 @@
 """The env's own planners on a lift: the shipped PPO-I policy and the scripted planner, rolled out in the env.
 
 Both act on the hook (``CraneLiftEnv`` steps); the crane's configurations the env moves through are the
-joint path. Planning time is the rollout's wall time (for the scripted planner including its search for
-the variant that solves the scenario, :func:`robocrane.env.planner.solve_variant`), the time a planner
-needs to produce the whole joint path.
+joint path. Planning time is the rollout's wall time from the reset state on (for the scripted planner
+including its search for the variant that solves the scenario, :func:`robocrane.env.planner.solve_variant`),
+the time a planner needs to produce the whole joint path. The reset itself (the scenario's checks, the start
+configuration and its clearance) comes before the clock, as the same work does in
+:class:`~robocrane.planning.problem.LiftProblem` for the OMPL planners.
 """
 
 from __future__ import annotations
@@ -15,20 +17,26 @@ from typing import Any
 import numpy as np
 
 from robocrane.env.distances import FloatArray
-from robocrane.env.scenarios import Scenario
 
 __all__ = ["rollout"]
 
 
-def rollout(env: Any, scenario: Scenario, act: Callable[[Any], Any], time_limit: float,
+def rollout(env: Any, start: tuple[Any, dict[str, Any]], act: Callable[[Any], Any], time_limit: float,
             t0: float) -> tuple[bool, FloatArray, str]:
-    """Run ``act`` (observation -> action) on ``scenario`` in ``env`` until the episode ends or ``time_limit``
-    seconds have passed since ``t0`` (``time.perf_counter()``).
+    """Run ``act`` (observation -> action) in ``env`` from its reset state until the episode ends or
+    ``time_limit`` seconds have passed since ``t0`` (``time.perf_counter()``).
+
+    Args:
+        env: The env, just reset to the lift.
+        start: What that ``reset`` returned, ``(observation, info)``.
+        act: The planner.
+        time_limit: The budget [s].
+        t0: The clock's start.
 
     Returns:
         ``(success, q_path (N, 7), reason)``: the configurations the crane moved through, the start first.
     """
-    obs, info = env.reset(options={"scenario": scenario})
+    obs, info = start
     rows = [info["q"]]
     while True:
         if time.perf_counter() - t0 > time_limit:
