@@ -33,12 +33,12 @@ def _layer(n_in: int, n_out: int, gain: float) -> nn.Linear:
     return layer
 
 
-def _functional_layers(mlp: nn.Sequential) -> tuple[tuple[nn.Parameter, nn.Parameter, Any], ...]:
+def _functional_layers(mlp: nn.Sequential) -> tuple[tuple[torch.Tensor, torch.Tensor, Any], ...]:
     """``mlp``'s linear layers as ``(weight, bias, activation)``, the activation in its in-place form (None after
     the last layer). The parameters are the modules' own objects: training and ``load_state_dict`` update them in
     place."""
     in_place = {nn.Tanh: torch.tanh_, nn.ReLU: torch.relu_}
-    layers: list[tuple[nn.Parameter, nn.Parameter, Any]] = []
+    layers: list[tuple[torch.Tensor, torch.Tensor, Any]] = []
     for module in mlp:
         if isinstance(module, nn.Linear):
             layers.append((module.weight, module.bias, None))
