@@ -4,7 +4,8 @@ For each case, the first ``--episodes`` published lifts (``robocrane/planning/da
 ``rrtconnect`` and with ``ppo-i`` (their ``planning_time_s``, one lift after the other), then the PPO-I rollout
 again through :func:`robocrane.planning.rollout.rollout` itself, with its pieces timed: the env's reset (before
 ``plan``'s clock), the policy's ``act``, the env's ``step``, and the rest of the rollout's wall time (its own
-bookkeeping). Medians over the lifts; the ratio is RRT-Connect's median planning time over PPO-I's.
+bookkeeping). Medians over the lifts, of the wall and the CPU time (the steadier figure on shared cores); the
+ratios are RRT-Connect's median over PPO-I's.
 
     python benchmarks/bench_rollout.py --episodes 100
 """
@@ -79,8 +80,8 @@ def main() -> None:
     print(f"robocrane {robocrane.__version__}, Python {platform.python_version()}, {platform.machine()}, "
           f"{os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.2f} at the start; {args.episodes} lifts "
           f"per case, time limit 5 s\n")
-    print("| case | RRT-Connect median [ms] | PPO-I median [ms] | ratio | PPO-I steps | reset [us] | "
-          "act [us/step] | env step [us/step] | rest [us/step] |")
+    print("| case | RRT-Connect median: wall / CPU [ms] | PPO-I median: wall / CPU [ms] | ratio: wall / CPU | "
+          "PPO-I steps | reset [us] | act [us/step] | env step [us/step] | rest [us/step] |")
     print("|---|---:|---:|---:|---:|---:|---:|---:|---:|")
     for case in args.cases:
         policy = shipped_policy(case)
@@ -90,11 +91,15 @@ def main() -> None:
         plan(case, 0, "rrtconnect")  # first calls: torch's, OMPL's import and the kernels' loading
         rrt, ppo, runs = [], [], []
         for i, scenario in enumerate(lifts):
-            rrt.append(plan(case, i, "rrtconnect").planning_time_s)
-            ppo.append(plan(case, i, "ppo-i").planning_time_s)
+            rrt.append(plan(case, i, "rrtconnect"))
+            ppo.append(plan(case, i, "ppo-i"))
             runs.append(pieces(env, policy.act, scenario))
-        r_med, p_med = statistics.median(rrt), statistics.median(ppo)
-        print(f"| {case} | {r_med * 1e3:.2f} | {p_med * 1e3:.2f} | {r_med / p_med:.1f} | {median(runs, 'steps'):.0f} "
+        r_med, p_med = (statistics.median(r.planning_time_s for r in rrt),
+                        statistics.median(r.planning_time_s for r in ppo))
+        r_cpu, p_cpu = (statistics.median(r.planning_cpu_s for r in rrt),
+                        statistics.median(r.planning_cpu_s for r in ppo))
+        print(f"| {case} | {r_med * 1e3:.2f} / {r_cpu * 1e3:.2f} | {p_med * 1e3:.2f} / {p_cpu * 1e3:.2f} | "
+              f"{r_med / p_med:.1f} / {r_cpu / p_cpu:.1f} | {median(runs, 'steps'):.0f} "
               f"| {median(runs, 'reset') * 1e6:.0f} | {median(runs, 'act', True) * 1e6:.1f} | "
               f"{median(runs, 'step', True) * 1e6:.1f} | {median(runs, 'rest', True) * 1e6:.1f} |")
 
