@@ -1,9 +1,11 @@
 """The env's own planners on a lift: the shipped PPO-I policy and the scripted planner, rolled out in the env.
 
 Both act on the hook (``CraneLiftEnv`` steps); the crane's configurations the env moves through are the
-joint path. Planning time is the rollout's wall time (for the scripted planner including its search for
-the variant that solves the scenario, :func:`robocrane.env.planner.solve_variant`), the time a planner
-needs to produce the whole joint path.
+joint path. Planning time is the rollout's wall time from the reset state on (for the scripted planner
+including its search for the variant that solves the scenario, :func:`robocrane.env.planner.solve_variant`),
+the time a planner needs to produce the whole joint path. The reset itself (the scenario's checks, the start
+configuration and its clearance) comes before the clock, as the same work does in
+:class:`~robocrane.planning.problem.LiftProblem` for the OMPL planners.
 """
 
 from __future__ import annotations
@@ -15,31 +17,35 @@ from typing import Any
 import numpy as np
 
 from robocrane.env.distances import FloatArray
-from robocrane.env.scenarios import Scenario
 
 __all__ = ["rollout"]
 
 
-def rollout(env: Any, scenario: Scenario, act: Callable[[Any], Any], time_limit: float,
+def rollout(env: Any, start: tuple[Any, dict[str, Any]], act: Callable[[Any], Any], time_limit: float,
             t0: float) -> tuple[bool, FloatArray, str]:
-    """Run ``act`` (observation -> action) on ``scenario`` in ``env`` until the episode ends or ``time_limit``
-    seconds have passed since ``t0`` (``time.perf_counter()``).
+    """Run ``act`` (observation -> action) in ``env`` from its reset state until the episode ends or
+    ``time_limit`` seconds have passed since ``t0`` (``time.perf_counter()``).
+
+    Args:
+        env: The env, just reset to the lift.
+        start: What that ``reset`` returned, ``(observation, info)``.
+        act: The planner.
+        time_limit: The budget [s].
+        t0: The clock's start.
 
     Returns:
         ``(success, q_path (N, 7), reason)``: the configurations the crane moved through, the start first.
     """
-    obs, info = env.reset(options={"scenario": scenario})
-    rows = [np.asarray(info["q"], dtype=np.float64)]
+    obs, info = start
+    rows = [info["q"]]
     while True:
         if time.perf_counter() - t0 > time_limit:
-            return False, np.array(rows), f"stopped at the time limit ({time_limit:g} s) after {env.steps} steps"
+            return False, _moves(rows), f"stopped at the time limit ({time_limit:g} s) after {env.steps} steps"
         obs, _, terminated, truncated, info = env.step(act(obs))
-        q = np.asarray(info["q"], dtype=np.float64)
-        if np.any(q != rows[-1]):  # a refused step leaves the crane where it was
-            rows.append(q)
+        rows.append(info["q"])
         if terminated or truncated:
             break
-    path = np.array(rows)
+    path = _moves(rows)
     if info["is_success"]:
         return True, path, f"reached the target in {env.steps} steps"
     if info["collision"]:
@@ -47,3 +53,13 @@ def rollout(env: Any, scenario: Scenario, act: Callable[[Any], Any], time_limit:
     if info["out_of_workspace"]:
         return False, path, f"left the working space at step {env.steps} (a move the crane cannot make)"
     return False, path, f"no arrival within the step limit ({env.steps} steps)"
+
+
+def _moves(rows: list[FloatArray]) -> FloatArray:
+    """The configurations ``rows`` as ``(N, 7)``, each one the same as its predecessor left out (a refused step
+    leaves the crane where it was): compared once per rollout rather than once per step."""
+    q = np.array(rows, dtype=np.float64)
+    keep = np.ones(len(q), dtype=bool)
+    keep[1:] = np.any(q[1:] != q[:-1], axis=1)
+    out: FloatArray = q[keep]
+    return out
