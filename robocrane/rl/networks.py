@@ -33,26 +33,36 @@ def _layer(n_in: int, n_out: int, gain: float) -> nn.Linear:
     return layer
 
 
-def _functional_layers(mlp: nn.Sequential) -> tuple[tuple[torch.Tensor, torch.Tensor, Any], ...]:
-    """``mlp``'s linear layers as ``(weight, bias, activation)``, the activation in its in-place form (None after
-    the last layer). The parameters are the modules' own objects: training and ``load_state_dict`` update them in
-    place."""
-    in_place = {nn.Tanh: torch.tanh_, nn.ReLU: torch.relu_}
-    layers: list[tuple[torch.Tensor, torch.Tensor, Any]] = []
-    for module in mlp:
-        if isinstance(module, nn.Linear):
-            layers.append((module.weight, module.bias, None))
-        else:
-            layers[-1] = (*layers[-1][:2], in_place[type(module)])
-    return tuple(layers)
+class MLP(nn.Sequential):
+    """Linear layers with an activation between them, in ``nn.Sequential``'s layout (its ``state_dict`` keys are
+    the checkpoints'), evaluated by one loop that training and acting share.
 
+    Each linear layer is the kernel ``F.linear`` itself calls (``addmm`` on a batch; on one observation
+    ``addmv``, which adds the bias in the same call, to the same bits) and the activation a function, so a
+    forward pass makes no module calls: a planning rollout evaluates the actor once per env step on one
+    observation, where the modules' call machinery cost several times the arithmetic (docs/planning.md,
+    "Planning time").
+    """
 
-def _mlp(n_in: int, hidden: int, n_out: int, activation: str, out_gain: float) -> nn.Sequential:
-    act: type[nn.Module] = nn.Tanh if activation == "tanh" else nn.ReLU
-    root2 = math.sqrt(2.0)
-    return nn.Sequential(
-        _layer(n_in, hidden, root2), act(), _layer(hidden, hidden, root2), act(), _layer(hidden, n_out, out_gain)
-    )
+    def __init__(self, n_in: int, hidden: int, n_out: int, activation: str, out_gain: float):
+        act: type[nn.Module] = nn.Tanh if activation == "tanh" else nn.ReLU
+        root2 = math.sqrt(2.0)
+        super().__init__(_layer(n_in, hidden, root2), act(), _layer(hidden, hidden, root2), act(),
+                         _layer(hidden, n_out, out_gain))
+        # in place: the product that an activation overwrites is needed by no backward pass (addmm's gradient
+        # reads its inputs; tanh's and relu's their own result)
+        self.activation = torch.tanh_ if activation == "tanh" else torch.relu_
+        # The layers' own parameter objects (optimizers and load_state_dict update them in place), read once
+        # here rather than through nn.Module's attribute lookup on every pass.
+        *self.hidden_layers, self.output_layer = ((m.weight, m.bias) for m in self if isinstance(m, nn.Linear))
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        """The network on ``(obs_dim,)`` or ``(batch, obs_dim)`` inputs."""
+        one, activation = x.dim() == 1, self.activation
+        for w, b in self.hidden_layers:
+            x = activation(torch.addmv(b, w, x) if one else torch.addmm(b, x, w.t()))
+        w, b = self.output_layer
+        return torch.addmv(b, w, x) if one else torch.addmm(b, x, w.t())
 
 
 class ActorCritic(nn.Module):
@@ -71,8 +81,8 @@ class ActorCritic(nn.Module):
     ):
         super().__init__()
         self.obs_dim, self.act_dim = obs_dim, act_dim
-        self.actor = _mlp(obs_dim, hidden, act_dim, activation, 0.01)
-        self.critic = _mlp(obs_dim, hidden, 1, activation, 1.0)
+        self.actor = MLP(obs_dim, hidden, act_dim, activation, 0.01)
+        self.critic = MLP(obs_dim, hidden, 1, activation, 1.0)
         self.log_std = nn.Parameter(torch.full((act_dim,), float(init_log_std)))
 
     def value(self, obs: torch.Tensor) -> torch.Tensor:
@@ -127,7 +137,6 @@ class Policy:
         self.config = config
         self.obs_normalizer = obs_normalizer
         self.meta: dict[str, Any] = dict(meta or {})
-        self._layers = _functional_layers(model.actor)
 
     @classmethod
     def new(cls, obs_dim: int, act_dim: int, config: PPOConfig) -> Policy:
@@ -144,10 +153,8 @@ class Policy:
     def act(self, obs: npt.ArrayLike, deterministic: bool = True) -> npt.NDArray[np.float32]:
         """Actions in [-1, 1] for raw observations of shape ``(obs_dim,)`` or ``(n, obs_dim)``.
 
-        The actor runs in ``torch.inference_mode``, each layer as one ``addmv`` (``addmm`` on a batch), then its
-        activation in place, rather than through ``nn.Module.__call__``: a planning rollout calls this once per
-        env step on one observation, where the modules' call machinery and a ``Normal`` object cost several
-        times the arithmetic (docs/planning.md, "Planning time"). The numbers are the modules' own, to the bit.
+        The actor's :meth:`MLP.forward` runs in ``torch.inference_mode``, called directly (not through
+        ``nn.Module.__call__``), and the mean needs no ``Normal``: a planning rollout calls this once per env step.
 
         Args:
             obs: Raw environment observations.
@@ -159,15 +166,9 @@ class Policy:
         Raises:
             InvalidInputError: For observations that are not finite real numbers of that shape.
         """
-        mean = torch.from_numpy(self.normalize(self._check_obs(obs)))
-        one = mean.dim() == 1
+        x = torch.from_numpy(self.normalize(self._check_obs(obs)))
         with torch.inference_mode():
-            for weight, bias, activation in self._layers:
-                # F.linear's own kernels, called directly: on one observation F.linear multiplies, then adds the
-                # bias in a second call (addmv does both, to the same bits); on a batch it calls addmm
-                mean = torch.addmv(bias, weight, mean) if one else torch.addmm(bias, mean, weight.t())
-                if activation is not None:
-                    activation(mean)
+            mean = self.model.actor.forward(x)
             if not deterministic:
                 mean = Normal(mean, self.model.log_std.expand_as(mean).exp()).sample()
             return mean.clamp_(-1.0, 1.0).numpy()

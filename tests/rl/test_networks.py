@@ -60,6 +60,11 @@ def test_policy_acts_deterministically_and_clips(rng):
     assert policy.act(obs[0]).shape == (3,)
 
 
+def _modules(mlp: torch.nn.Sequential, x: torch.Tensor) -> torch.Tensor:
+    """The reference: the layers called one by one as modules (nn.Linear's F.linear, nn.Tanh / nn.ReLU)."""
+    return torch.nn.Sequential.forward(mlp, x)
+
+
 @pytest.mark.parametrize("activation", ["tanh", "relu"])
 @pytest.mark.parametrize("obs_norm", [False, True])
 def test_policy_act_gives_the_modules_own_bits(rng, activation, obs_norm):
@@ -71,8 +76,8 @@ def test_policy_act_gives_the_modules_own_bits(rng, activation, obs_norm):
     with torch.no_grad():
         policy.model.actor[-1].bias.copy_(torch.tensor([0.3, -0.2, 0.0]))
         x = torch.as_tensor(policy.normalize(obs))
-        batch = policy.model.actor(x).clamp(-1.0, 1.0).numpy()
-        rows = np.stack([policy.model.actor(row).clamp(-1.0, 1.0).numpy() for row in x])
+        batch = _modules(policy.model.actor, x).clamp(-1.0, 1.0).numpy()
+        rows = np.stack([_modules(policy.model.actor, row).clamp(-1.0, 1.0).numpy() for row in x])
     np.testing.assert_array_equal(policy.act(obs), batch)
     np.testing.assert_array_equal(np.stack([policy.act(row) for row in obs]), rows)
     np.testing.assert_array_equal(policy.act(obs[::-2]), batch[::-2])  # a reversed, strided view
@@ -80,8 +85,22 @@ def test_policy_act_gives_the_modules_own_bits(rng, activation, obs_norm):
     sampled = policy.act(obs, deterministic=False)
     torch.manual_seed(5)
     with torch.no_grad():
-        reference = policy.model.distribution(x).sample().clamp(-1.0, 1.0).numpy()
-    np.testing.assert_array_equal(sampled, reference)
+        reference = Normal(_modules(policy.model.actor, x), policy.model.log_std.exp()).sample().clamp(-1.0, 1.0)
+    np.testing.assert_array_equal(sampled, reference.numpy())
+
+
+@pytest.mark.parametrize("activation", ["tanh", "relu"])
+def test_training_through_the_mlp_gives_the_modules_gradients(rng, activation):
+    torch.manual_seed(7)
+    model = Policy.new(14, 3, PPOConfig.default().replace(activation=activation)).model
+    x = torch.as_tensor(rng.normal(size=(32, 14)), dtype=torch.float32)
+    grads = []
+    for forward in (lambda net: net(x), lambda net: _modules(net, x)):
+        model.zero_grad()
+        (forward(model.actor).square().sum() + forward(model.critic).sum()).backward()
+        grads.append([p.grad.clone() for p in model.parameters() if p.grad is not None])
+    for mine, reference in zip(*grads, strict=True):
+        torch.testing.assert_close(mine, reference, rtol=0, atol=0)
 
 
 def test_policy_act_follows_training_of_its_model(rng):
@@ -94,5 +113,5 @@ def test_policy_act_follows_training_of_its_model(rng):
             p.mul_(1.5)  # an optimizer's in-place update
     assert not np.array_equal(policy.act(obs), before)
     with torch.no_grad():
-        np.testing.assert_array_equal(policy.act(obs), policy.model.actor(torch.as_tensor(obs, dtype=torch.float32))
-                                      .clamp(-1.0, 1.0).numpy())
+        reference = _modules(policy.model.actor, torch.as_tensor(obs, dtype=torch.float32)).clamp(-1.0, 1.0)
+    np.testing.assert_array_equal(policy.act(obs), reference.numpy())
