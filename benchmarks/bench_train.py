@@ -1,13 +1,14 @@
 """Where the CPU time of a whole training run goes: ``robocrane train`` in this process, timed by phase.
 
-Issue 17. Runs ``robocrane train --case C --steps N --seed S`` (default: case 1, 40,000 steps, seed 0) with a
-CPU-time counter around each phase: importing torch, building the training and held-out environments (their
+Issue 17. Runs ``robocrane train --case C --steps N --seed S`` (default: case 1, 200,000 steps, seed 0) with a
+CPU-time counter around each phase: importing torch, the default preset's clone of 2,048 scripted episodes
+(about 92,000 of the steps, docs/rl.md), building the training and held-out environments (their
 scenario pools), creating the Adam optimizer (torch.optim imports torch._dynamo on first use), the rollouts,
 the PPO updates, the vector env's steps (training and evaluation), the held-out evaluations and the
 checkpoints. Prints one JSON line: the whole process's CPU seconds, environment steps per CPU-second of the
 whole run and of its training loop (rollout + update), and each phase's CPU seconds.
 
-    python benchmarks/bench_train.py                         # case 1, 40,000 steps, seed 0
+    python benchmarks/bench_train.py                         # case 1, 200,000 steps, seed 0
     python benchmarks/bench_train.py --case 2 --steps 100000
 """
 
@@ -47,7 +48,8 @@ def main() -> None:
     """Command-line entry point (``python benchmarks/bench_train.py --help``)."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--case", type=int, default=1)
-    parser.add_argument("--steps", type=int, default=40_000)
+    parser.add_argument("--steps", type=int, default=200_000,
+                        help="run length; at least the clone's ~92,000 steps plus one 2,048-step update")
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
     import torch
@@ -62,6 +64,7 @@ def main() -> None:
     timed(runs, "_make_vec", "training env (scenario pool)")
     timed(runs, "pool_vec", "validation env (scenario pool)")
     timed(torch.optim.Adam, "__init__", "Adam() (imports torch._dynamo)")
+    timed(ppo.PPOTrainer, "clone_demonstrations", "clone of the scripted episodes")
     timed(ppo.PPOTrainer, "_rollout", "rollouts")
     timed(ppo.PPOTrainer, "_optimize", "updates")
     timed(vector_env.CraneLiftVectorEnv, "step", "env steps (training and evaluation)")
@@ -76,7 +79,11 @@ def main() -> None:
         except SystemExit as exc:
             if exc.code:
                 raise
-        last = read_run(out)["updates"][-1]
+        updates = read_run(out)["updates"]
+    if not updates:
+        raise SystemExit(f"no PPO update in {args.steps} steps: the default preset's clone takes about 92,000 of "
+                         "them; give more --steps")
+    last = updates[-1]
     total = time.process_time() - START_CPU
     steps, train_cpu = last["global_step"], last["train_cpu_s"]
     print(json.dumps({"case": args.case, "steps": steps, "seed": args.seed, "cpu_s": round(total, 2),
