@@ -23,6 +23,7 @@ import torch
 
 from robocrane.env.planner import planner_actions, waypoints
 from robocrane.errors import InvalidInputError
+from robocrane.rl.losses import compute_gae
 from robocrane.rl.normalization import RewardScaler
 
 __all__ = ["Demonstrations", "clone", "record_scripted"]
@@ -66,13 +67,9 @@ class Demonstrations:
         """Discounted returns of the rewards (as ``scaler`` scales them, if given), each episode ending at its
         last row."""
         scaled = self.rewards if scaler is None else scaler.scale(self.rewards)
-        out = np.zeros_like(scaled)
-        running = 0.0
-        for i in range(len(scaled) - 1, -1, -1):
-            if i == len(scaled) - 1 or self.episode[i + 1] != self.episode[i]:
-                running = 0.0
-            running = scaled[i] + gamma * running
-            out[i] = running
+        last = np.append(self.episode[1:] != self.episode[:-1], True)  # each episode's last row ends it
+        no_values = np.zeros_like(scaled)
+        _, out = compute_gae(scaled, no_values, no_values, last, last, gamma, 1.0)  # lambda 1, V = 0: the returns
         return out
 
 
