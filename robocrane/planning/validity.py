@@ -74,12 +74,20 @@ def state_code(g, world, setups, row, others_lo, others_hi, q):
 
 
 @njit(cache=True)
-def _motion(k, world, setup, others_lo, others_hi, q0, q1, gaps, q_at):
-    """:func:`motion_code` with the unpacked geometry; both ends are assumed valid."""
-    gaps_of(k, world, setup, others_lo, others_hi, q0, gaps)
+def _swept(k, world, setup, others_lo, others_hi, q0, q1, gaps, q_at):
+    """The env's swept check of the line ``q0 -> q1``, ``gaps`` holding ``q0``'s gaps (the sweep advances them):
+    its event (``FREE``, ``COLLISION`` or ``OVERLOAD``)."""
     hx, hy, hz, _ = hook_and_radius(k, world, setup, q1)
     inner, outer = boom_gaps(k, world, setup, q1, hx, hy, hz)
     event, _ = sweep(k, world, setup, others_lo, others_hi, q0, q1, (hx, hy, hz, inner, outer), gaps, q_at)
+    return event
+
+
+@njit(cache=True)
+def _motion(k, world, setup, others_lo, others_hi, q0, q1, gaps, q_at):
+    """:func:`motion_code` with the unpacked geometry; both ends are assumed valid."""
+    gaps_of(k, world, setup, others_lo, others_hi, q0, gaps)
+    event = _swept(k, world, setup, others_lo, others_hi, q0, q1, gaps, q_at)
     if event == FREE:
         return VALID
     return COLLIDES if event == COLLISION else OVERLOADED
@@ -125,11 +133,7 @@ def motion_failures(g, world, setups, row, others_lo, others_hi, path, out):
         return count
     gaps_of(k, world, setup, others_lo, others_hi, path[0], gaps)
     for i in range(1, path.shape[0]):
-        hx, hy, hz, _ = hook_and_radius(k, world, setup, path[i])
-        inner, outer = boom_gaps(k, world, setup, path[i], hx, hy, hz)
-        event, _ = sweep(k, world, setup, others_lo, others_hi, path[i - 1], path[i], (hx, hy, hz, inner, outer),
-                         gaps, q_at)
-        if event != FREE:
+        if _swept(k, world, setup, others_lo, others_hi, path[i - 1], path[i], gaps, q_at) != FREE:
             out[count] = i
             count += 1
             gaps_of(k, world, setup, others_lo, others_hi, path[i], gaps)  # the next motion starts at waypoint i
