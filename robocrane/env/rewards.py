@@ -32,10 +32,13 @@ from numba import njit
 
 from robocrane.errors import InvalidInputError
 
-__all__ = ["AROUND_RADIUS_M", "CR2_MODES", "INSIDE_COST", "RewardParams", "around_distance", "step_reward"]
+__all__ = ["AROUND_RADIUS_M", "CR2_AROUND", "CR2_COSINE", "CR2_MODES", "CR2_PROGRESS", "INSIDE_COST", "RewardParams",
+           "around_distance", "step_reward"]
 
 #: The readings of CR2, in the order of their codes in the step's settings (``DYNAMICS.cr2``).
 CR2_MODES = ("progress", "cosine", "around")
+#: Their codes (``DYNAMICS.cr2``).
+CR2_PROGRESS, CR2_COSINE, CR2_AROUND = (CR2_MODES.index(mode) for mode in ("progress", "cosine", "around"))
 
 #: Default radius of the cylinder about the slew axis that ``cr2="around"`` goes round [m]: the case sites'
 #: container (6 m x 2.5 m, yaw held along the site axes) reaches 3.25 m from the hook in plan, the booms are
@@ -145,7 +148,7 @@ def step_reward(dyn, d_prev, d, measure, success, collision, exit_, truncated):
         exit_: DR6 fires.
         truncated: DR7 fires.
     """
-    cr2 = dyn.p2 * measure if dyn.cr2 != 0 else dyn.p2 * (d_prev - d)
+    cr2 = dyn.p2 * (d_prev - d) if dyn.cr2 == CR2_PROGRESS else dyn.p2 * measure
     reward = dyn.p1 * math.exp(-d / 10.0) + cr2 + dyn.p3
     if success:
         reward += dyn.p4

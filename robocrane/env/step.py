@@ -29,7 +29,14 @@ from numba import njit
 
 from robocrane.env.distances import FloatArray
 from robocrane.env.load_ik import move
-from robocrane.env.rewards import CR2_MODES, RewardParams, around_distance, step_reward
+from robocrane.env.rewards import (
+    CR2_AROUND,
+    CR2_COSINE,
+    CR2_MODES,
+    RewardParams,
+    around_distance,
+    step_reward,
+)
 from robocrane.env.scenarios import ScenarioSet
 from robocrane.env.sweep import COLLISION, OVERLOAD, gaps_many, hook_of, sweep
 from robocrane.env.world import MIN_START_DISTANCE, LiftWorld, records
@@ -148,10 +155,10 @@ def pack(world: LiftWorld, scenarios: ScenarioSet) -> np.ndarray:
 def _step_one(k, world, setup, dyn, s, action, o, reach, q_new, q_at, gaps, work):
     """One environment's step: updates the state record ``s``, writes the outcome record ``o``."""
     w, p = world[0], dyn[0]
-    hx, hy, hz = s.hook[0], s.hook[1], s.hook[2]
-    nx = s.hook[0] + min(max(action[0], -1.0), 1.0) * p.step_size
-    ny = s.hook[1] + min(max(action[1], -1.0), 1.0) * p.step_size
-    nz = s.hook[2] + min(max(action[2], -1.0), 1.0) * p.step_size
+    hx, hy, hz = s.hook[0], s.hook[1], s.hook[2]  # before the step
+    nx = hx + min(max(action[0], -1.0), 1.0) * p.step_size
+    ny = hy + min(max(action[1], -1.0), 1.0) * p.step_size
+    nz = hz + min(max(action[2], -1.0), 1.0) * p.step_size
     s.steps += 1
     moved = (w.ws_lo[0] <= nx <= w.ws_hi[0] and w.ws_lo[1] <= ny <= w.ws_hi[1]
              and w.ws_lo[2] <= nz <= w.ws_hi[2])
@@ -182,9 +189,9 @@ def _step_one(k, world, setup, dyn, s, action, o, reach, q_new, q_at, gaps, work
     terminated = not moved or collision or success
     truncated = not terminated and s.steps >= p.max_steps
     measure = 0.0  # CR2's, by its reading (robocrane.env.rewards): the cosine, or the progress round the axis
-    if p.cr2 == 1 and d > 0.0:
+    if p.cr2 == CR2_COSINE and d > 0.0:
         measure = (dx * s.v_tdm[0] + dy * s.v_tdm[1] + dz * s.v_tdm[2]) / d
-    elif p.cr2 == 2:
+    elif p.cr2 == CR2_AROUND:
         ax, ay, tx, ty, tz = setup.slew_axis[0], setup.slew_axis[1], s.target[0], s.target[1], s.target[2]
         measure = (around_distance(hx, hy, hz, tx, ty, tz, ax, ay, p.around_radius)
                    - around_distance(s.hook[0], s.hook[1], s.hook[2], tx, ty, tz, ax, ay, p.around_radius))

@@ -111,12 +111,13 @@ def pick_from_image(site: Site, setup_id: int, image: Any, detector: Detector | 
     boxes = detector.detect(picture, min_score=PICK_MIN_SCORE if min_score is None else min_score)
     fits = [(d, locate_container(setup.camera, d.bbox, setup.zone.z, size, zone=setup.zone, center_px=d.center_px))
             for d in boxes]
-    kept = [(d, loc) for d, loc in fits if fits_container(d, loc)]
+    fitting = [fits_container(d, loc) for d, loc in fits]
+    kept = [pair for pair, ok in zip(fits, fitting, strict=True) if ok]
     if not kept:
         raise NoContainerFoundError(f"no container found in the picture of setup {setup_id}'s camera")
     found = tuple(d for d, _ in kept)
     located = tuple(loc for _, loc in kept)
-    dropped = tuple(d for d, loc in fits if not fits_container(d, loc))
+    dropped = tuple(d for (d, _), ok in zip(fits, fitting, strict=True) if not ok)
     height = float(np.asarray(size, dtype=np.float64)[2])
     axis = np.array([setup.base.x, setup.base.y])
     radial = np.array([float(np.hypot(*(loc.center[:2] - axis))) for loc in located])
