@@ -141,6 +141,13 @@ def nearest(g, arcs, segs, x: float, y: float, z: float):
     k = closed_form.as_geometry(g)
     if closed_form.reachable(k, x, y, z):
         return x, y, z, 0.0
+    return nearest_unreachable(k, arcs, segs, x, y, z)
+
+
+@njit(cache=True)
+def nearest_unreachable(g, arcs, segs, x: float, y: float, z: float):
+    """:func:`nearest` of a point known to be unreachable (finite): ``(x, y, z, distance)``."""
+    k = closed_form.as_geometry(g)
     rx, ry, rz = x, y, z - k.l1
     scale = max(abs(rx), abs(ry), abs(rz))
     if scale <= FAR_M:
@@ -162,3 +169,49 @@ def nearest_many(g, arcs, segs, points, out, distance) -> None:
     for i in range(points.shape[0]):
         out[i, 0], out[i, 1], out[i, 2], distance[i] = nearest(k, arcs, segs, points[i, 0], points[i, 1],
                                                                points[i, 2])
+
+
+@njit(cache=True)
+def nearest_answer(g, arcs, segs, x: float, y: float, z: float, q0, policy: int, value: float, knuckle: int,
+                   telescoping: int, out):
+    """The answer to a target the policy cannot reach: ``(near_x, near_y, near_z, distance, verdict, error)``.
+
+    Outside the workspace, ``out`` (7,) receives the policy's configuration at the target's nearest reachable
+    point (policy "nearest" where a fixed extension or luff cannot reach that point, the start where neither
+    can); inside it (a fixed extension or luff that cannot reach the target), the start ``q0``. Then
+    :func:`~robocrane.kinematics.closed_form.recheck` against the target itself: ``error`` is the distance
+    [m] from that configuration's boom tip to the target.
+    """
+    k = closed_form.as_geometry(g)
+    # policy "nearest" fails exactly where the workspace test does: no need to run that test again
+    if policy == closed_form.NEAREST:
+        nx, ny, nz, distance = nearest_unreachable(k, arcs, segs, x, y, z)
+    else:
+        nx, ny, nz, distance = nearest(k, arcs, segs, x, y, z)
+    outside = nx != x or ny != y or nz != z
+    if not (outside and (closed_form.solve(k, nx, ny, nz, q0, policy, value, knuckle, telescoping, out)
+                         or closed_form.solve(k, nx, ny, nz, q0, closed_form.NEAREST, 0.0, closed_form.ANY,
+                                              telescoping, out))):
+        for i in range(7):
+            out[i] = q0[i]
+    verdict, error = closed_form.recheck(k, x, y, z, out, out)
+    return nx, ny, nz, distance, verdict, error
+
+
+@njit(cache=True)
+def answer_many(g, arcs, segs, points, q0, policy: int, value: float, knuckle: int, telescoping: int, q_out,
+                solved, verdict, error, near, distance) -> None:
+    """Every row's whole closed-form answer: :func:`~robocrane.kinematics.closed_form.checked` of ``points``
+    (N, 3) from ``q0`` (N, 7), and where the policy cannot reach a row (``solved`` False) its
+    :func:`nearest_answer`, the nearest reachable point and its distance into ``near`` (N, 3) and
+    ``distance`` (N,) (the row itself and 0 where solved)."""
+    k = closed_form.as_geometry(g)
+    for i in range(points.shape[0]):
+        x, y, z = points[i, 0], points[i, 1], points[i, 2]
+        ok, v, e = closed_form.checked(k, x, y, z, q0[i], policy, value, knuckle, telescoping, q_out[i])
+        if ok:
+            near[i, 0], near[i, 1], near[i, 2], distance[i] = x, y, z, 0.0
+        else:
+            near[i, 0], near[i, 1], near[i, 2], distance[i], v, e = nearest_answer(
+                k, arcs, segs, x, y, z, q0[i], policy, value, knuckle, telescoping, q_out[i])
+        solved[i], verdict[i], error[i] = ok, v, e

@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 import robocrane
-from robocrane.kinematics import envelope, nearest_point
-from robocrane.kinematics.workspace import curve_tables_of
+from robocrane.kinematics import closed_form, envelope, nearest_point
+from robocrane.kinematics.workspace import curve_tables_of, nearest_many
 
 L1, L3, DMAX = 3.0, 5.6, 13.6
 
@@ -122,3 +122,83 @@ def test_batched_nearest_equals_the_scalar_call() -> None:
     nearest_point.nearest_many(crane.geometry, arcs, segs, points, out, dist)
     for i, (x, y, z) in enumerate(points.tolist()):
         assert (*out[i].tolist(), dist[i]) == nearest_point.nearest(crane.geometry, arcs, segs, x, y, z)
+
+
+def unreachable_points(crane: robocrane.Crane, n: int, seed: int) -> np.ndarray:
+    """``n`` points 23-35 m from the origin in random directions (at least 20 m from the COPMA 510's pivot at
+    (0, 0, 3), beyond its 19.2 m reach, so outside the workspace), then three inside it that a fixed extension of
+    8 m cannot reach."""
+    rng = np.random.default_rng(seed)
+    far = rng.normal(size=(n, 3))
+    far *= (23.0 + 12.0 * rng.random(n))[:, None] / np.linalg.norm(far, axis=1)[:, None]
+    return np.vstack([far, [[8.0, 3.0, 6.0], [4.0, -2.0, 9.0], [9.0, 1.0, 2.0]]])
+
+
+@pytest.mark.parametrize("policy, value, knuckle", [(0, 0.0, 0), (2, 8.0, 1), (3, 0.3, 0), (1, 0.0, 0)])
+def test_nearest_answer_reaches_the_nearest_point_or_keeps_the_start(policy: int, value: float,
+                                                                     knuckle: int) -> None:
+    crane = robocrane.copma510()
+    arcs, segs = curve_tables_of(crane.geometry.tobytes())
+    k, q0 = crane.geometry, crane.random_configurations(1, np.random.default_rng(5))[0]
+    points = unreachable_points(crane, 200, 6)
+    want_near, want_dist = nearest_many(crane, points)  # the workspace's own search, reachable points included
+    if policy == 0:  # policy "nearest" fails exactly on unreachable targets: it is given no others
+        points = points[:-3]
+    for i, (x, y, z) in enumerate(points.tolist()):
+        out = np.full(7, np.nan)
+        nx, ny, nz, dist, verdict, error = nearest_point.nearest_answer(k, arcs, segs, x, y, z, q0, policy, value,
+                                                                        knuckle, 0, out)
+        assert (nx, ny, nz, dist) == (*want_near[i].tolist(), want_dist[i])
+        tip = crane.chain.fk(out)[:3, 3]  # the DH chain's FK, not the closed form's
+        assert verdict == 0 and bool(crane.limits.contains(out))
+        assert error == pytest.approx(float(np.linalg.norm(tip - points[i])), abs=1e-9)
+        if dist > 0.0:  # outside the workspace: at its nearest point, by the policy or by "nearest"
+            np.testing.assert_allclose(tip, [nx, ny, nz], atol=1e-9)
+        else:  # inside, but not with this fixed extension or luff: the start
+            np.testing.assert_array_equal(out, q0)
+
+
+def test_compiled_nearest_answer_equals_the_uncompiled_code() -> None:
+    crane = robocrane.copma510().with_outer_boom_window(0.2, 2.5)
+    arcs, segs = curve_tables_of(crane.geometry.tobytes())
+    k, q0 = crane.geometry, crane.random_configurations(1, np.random.default_rng(7))[0]
+    uncompiled = getattr(nearest_point.nearest_answer, "py_func", nearest_point.nearest_answer)
+    for i, (x, y, z) in enumerate(unreachable_points(crane, 100, 8).tolist()):
+        for policy, value in ((0, 0.0), (2, 9.0))[int(i >= 100):]:
+            got, want = np.empty(7), np.empty(7)
+            a = nearest_point.nearest_answer(k, arcs, segs, x, y, z, q0, policy, value, 0, 1, got)
+            b = uncompiled(k, arcs, segs, x, y, z, q0, policy, value, 0, 1, want)
+            assert a == pytest.approx(b, abs=1e-12, rel=1e-15)
+            np.testing.assert_allclose(got, want, atol=1e-12, rtol=0.0)
+
+
+def test_answer_many_equals_the_scalar_calls() -> None:
+    crane = robocrane.copma510()
+    arcs, segs = curve_tables_of(crane.geometry.tobytes())
+    rng = np.random.default_rng(10)
+    inside = crane.position(crane.random_configurations(50, rng))
+    points = np.vstack([inside, unreachable_points(crane, 50, 11)[:-3]])
+    q0 = crane.random_configurations(len(points), rng)
+    n = len(points)
+    q, near = np.empty((n, 7)), np.empty((n, 3))
+    solved, verdict, error, dist = np.empty(n, dtype=np.bool_), np.empty(n, dtype=np.int64), np.empty(n), np.empty(n)
+    nearest_point.answer_many(crane.geometry, arcs, segs, points, q0, 0, 0.0, 0, 0, q, solved, verdict, error, near,
+                              dist)
+    assert solved[:50].all() and not solved[50:].any()
+    for i, (x, y, z) in enumerate(points.tolist()):
+        out = np.empty(7)
+        if solved[i]:
+            want = closed_form.checked(crane.geometry, x, y, z, q0[i], 0, 0.0, 0, 0, out)
+            assert (True, verdict[i], error[i]) == want and (*near[i], dist[i]) == (x, y, z, 0.0)
+        else:
+            *point, v, e = nearest_point.nearest_answer(crane.geometry, arcs, segs, x, y, z, q0[i], 0, 0.0, 0, 0, out)
+            assert (*near[i], dist[i], verdict[i], error[i]) == (*point, v, e)
+        np.testing.assert_array_equal(q[i], out)
+
+
+def test_nearest_unreachable_equals_nearest_on_unreachable_points() -> None:
+    crane = robocrane.copma510()
+    arcs, segs = curve_tables_of(crane.geometry.tobytes())
+    for x, y, z in unreachable_points(crane, 100, 12)[:100].tolist():
+        assert nearest_point.nearest_unreachable(crane.geometry, arcs, segs, x, y, z) == \
+            nearest_point.nearest(crane.geometry, arcs, segs, x, y, z)

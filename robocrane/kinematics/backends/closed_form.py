@@ -127,8 +127,10 @@ class ClosedFormBackend:
         if solved:
             reason = verdict_reason(crane, verdict, out, error, tol, self.name)
         else:
-            reasons, errors = unsolved_answers(crane, target[None, :], q0[None, :], out[None, :], parsed)
-            reason, error = reasons[0], float(errors[0])
+            q, _, _, errors, near, dist = answers(crane, target[None, :], q0[None, :], parsed)
+            out[:] = q[0]
+            reason = unsolved_reasons(crane, target[None, :], q0[None, :], parsed, (near, dist))[0]
+            error = float(errors[0])
         out.setflags(False)
         return IKResult.from_read_only(out, False, error, self.name, 0, reason, target)
 
@@ -136,93 +138,47 @@ class ClosedFormBackend:
                     **options: Any) -> IKBatchResult:
         """Solve ``(N, 3)`` targets [m] from ``q0`` ``(N, 7)``: equals a loop of :meth:`solve`, compiled."""
         parsed = parse_options(crane, options)
-        n = points.shape[0]
-        q = np.empty((n, 7))
-        solved = np.empty(n, dtype=np.bool_)
-        verdict = np.empty(n, dtype=np.int64)
-        error = np.empty(n)
-        cf.solve_many(crane.geometry, np.ascontiguousarray(points), q0, *codes(parsed), q, solved, verdict, error)
+        q, solved, verdict, error, near, dist = answers(crane, points, q0, parsed)
         success = solved & (verdict == 0) & (error <= tol)
         failed = np.flatnonzero(~success)
         unsolved = failed[~solved[failed]]
         off = failed[solved[failed]]  # solved, but the re-check refused the answer
-        nearest: tuple[FloatArray, FloatArray] | None = None
-        if unsolved.size:
-            targets, starts, rows = points[unsolved], np.asarray(q0)[unsolved], q[unsolved]
-            nearest, error[unsolved], outside = unsolved_configurations(crane, targets, starts, rows, parsed)
-            q[unsolved] = rows
+        targets, starts = points[unsolved], np.asarray(q0)[unsolved]
+        nearest = near[unsolved], dist[unsolved]
         wrong = (verdict[off].tolist(), q[off], error[off].tolist())
 
         def word() -> dict[int, str]:
-            texts: dict[int, str] = {}
-            if nearest is not None:
-                texts.update(zip(unsolved.tolist(), unsolved_reasons(crane, targets, starts, parsed, nearest, outside),
-                                 strict=True))
+            texts = dict(zip(unsolved.tolist(), unsolved_reasons(crane, targets, starts, parsed, nearest),
+                             strict=True))
             for i, v, row, e in zip(off.tolist(), *wrong, strict=True):
                 texts[i] = verdict_reason(crane, v, row, e, tol, self.name)
             return texts
 
-        reasons = Reasons(n, word if failed.size else None)
+        reasons = Reasons(len(points), word if failed.size else None)
         return IKBatchResult(q=q, success=success, position_error=error, reasons=reasons, method=self.name)
 
 
-def unsolved_answers(crane: Crane, targets: FloatArray, starts: FloatArray, out: FloatArray,
-                     options: Options) -> tuple[list[str], FloatArray]:
-    """The answers of targets the policy cannot reach: their reasons, and ``out`` (N, 7) with their distances [m].
+def answers(crane: Crane, points: FloatArray, q0: FloatArray,
+            options: Options) -> tuple[FloatArray, np.ndarray, np.ndarray, FloatArray, FloatArray, FloatArray]:
+    """Every target's compiled answer (:func:`robocrane.kinematics.nearest_point.answer_many`): ``(q, solved,
+    verdict, error, near, distance)``, where a target the policy cannot reach gets the configuration of its
+    nearest reachable point (``near``, ``distance`` [m]) and ``error`` from that configuration's boom tip."""
+    from robocrane.kinematics.nearest_point import answer_many
+    from robocrane.kinematics.workspace import curve_tables_of
 
-    ``out`` receives :func:`nearest_configuration`'s configurations (:func:`unsolved_configurations`).
-    """
-    nearest, errors, outside = unsolved_configurations(crane, targets, starts, out, options)
-    return unsolved_reasons(crane, targets, starts, options, nearest, outside), errors
-
-
-def unsolved_configurations(crane: Crane, targets: FloatArray, starts: FloatArray, out: FloatArray,
-                            options: Options) -> tuple[tuple[FloatArray, FloatArray], FloatArray, np.ndarray]:
-    """For targets the policy cannot reach: ``out`` (N, 7) := :func:`nearest_configuration`'s configurations.
-
-    Returns the targets' nearest reachable points and distances (computed once, for the reasons too), the
-    distances [m] from each answer's boom tip to its target, and which targets lie outside the workspace.
-    """
-    from robocrane.kinematics.workspace import nearest_many
-
-    nearest = nearest_many(crane, targets)
-    errors, outside = nearest_configuration(crane, targets, starts, out, options, nearest[0])
-    return nearest, errors, outside
+    n = points.shape[0]
+    q, near = np.empty((n, 7)), np.empty((n, 3))
+    solved, verdict, error, dist = np.empty(n, dtype=np.bool_), np.empty(n, dtype=np.int64), np.empty(n), np.empty(n)
+    arcs, segs = curve_tables_of(crane.geometry.tobytes())
+    answer_many(crane.geometry, arcs, segs, np.ascontiguousarray(points), q0, *codes(options),
+                q, solved, verdict, error, near, dist)
+    return q, solved, verdict, error, near, dist
 
 
 def unsolved_reasons(crane: Crane, targets: FloatArray, starts: FloatArray, options: Options,
-                     nearest: tuple[FloatArray, FloatArray], outside: np.ndarray) -> list[str]:
-    """The sentences of targets the policy cannot reach (:func:`unsolved_configurations` gave ``nearest``)."""
+                     nearest: tuple[FloatArray, FloatArray]) -> list[str]:
+    """The sentences of targets the policy cannot reach (:func:`answers` gave their nearest reachable points and
+    distances, ``nearest``)."""
+    outside = np.any(nearest[0] != targets, axis=1)
     reasons = policy_reasons(crane, targets, starts, *options[:3], nearest=nearest)
     return [text + REACHED if away else text for text, away in zip(reasons, outside.tolist(), strict=True)]
-
-
-def nearest_configuration(crane: Crane, targets: FloatArray, starts: FloatArray, out: FloatArray,
-                          options: Options, near: FloatArray) -> tuple[FloatArray, np.ndarray]:
-    """For targets the policy cannot reach: ``out`` (N, 7) := the configuration reaching the nearest reachable point.
-
-    For a target outside the workspace that is the policy's answer at its nearest reachable point (policy
-    "nearest" where a fixed extension or luff cannot reach it there); for a target inside the workspace
-    that a fixed extension or luff cannot reach, the start. Returns the distances [m] from each answer's
-    boom tip to its target, and which targets lie outside the workspace. ``near``: the targets' nearest
-    reachable points (:func:`robocrane.kinematics.workspace.nearest_many`).
-    """
-    policy, value, knuckle, telescoping = codes(options)
-    n = targets.shape[0]
-    outside = np.any(near != targets, axis=1)
-    starts = np.ascontiguousarray(starts)
-    solved, verdict, errors = np.empty(n, dtype=np.bool_), np.empty(n, dtype=np.int64), np.empty(n)
-    near = np.ascontiguousarray(near)
-    out[:] = starts
-    cf.solve_many(crane.geometry, near, starts, policy, value, knuckle, telescoping, out, solved, verdict, errors)
-    retry = np.flatnonzero(~solved & outside)  # a fixed extension or luff that cannot reach the nearest point
-    if retry.size:
-        rows = out[retry]
-        cf.solve_many(crane.geometry, near[retry], starts[retry], cf.NEAREST, 0.0, cf.ANY, telescoping, rows,
-                      solved[retry], verdict[retry], errors[retry])
-        out[retry] = rows
-    inside = np.flatnonzero(~outside)
-    out[inside] = starts[inside]
-    q = out.copy()
-    cf.recheck_many(crane.geometry, np.ascontiguousarray(targets), q, out, verdict, errors)
-    return errors, outside
