@@ -55,6 +55,9 @@ def main() -> None:
               f"{_cell(r.joint_travel_median_rad, 2)} | {_cell(r.extension_travel_median_m, 1)} | "
               f"{_cell(r.min_clearance_m, 2)} / {_cell(r.min_clearance_least_m, 3)} | "
               f"{_cell(r.duration_median_s, 1)} | {r.invalid} | {r.touching} |")
+    for e in episodes:
+        if e.timing_error:
+            print(f"\n{e.planner} case {e.case} lift {e.scenario}: the timing refused the path ({e.timing_error})")
     if args.out:
         with open(args.out, "w") as f:
             json.dump({"settings": vars(args), "rows": [r.to_dict() for r in rows],

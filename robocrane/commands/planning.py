@@ -95,6 +95,9 @@ def benchmark_command(cases: tuple[int, ...], more_cases: tuple[int, ...], episo
     touching = [f"{r.planner} case {r.case}: {r.touching}" for r in rows if r.touching]
     click.echo("Successful lifts touching an obstacle between the swept check's samples (gap 0 at 0.02 m): "
                + ("; ".join(touching) if touching else "none"))
+    untimed = [f"{r.planner} case {r.case}: {r.untimed}" for r in rows if r.untimed]
+    if untimed:
+        click.echo("Successful lifts the timing refused (no duration): " + "; ".join(untimed))
 
 
 def _cell(value: float, digits: int) -> str:

@@ -27,6 +27,9 @@ measurements behind the choices):
    (the stretches between stops are timed rest to rest, one after the other, each stop a sample), so there it
    is exactly the waypoints' joint-space lines. The rounding is local: a corner's share changes the path
    within that share of its two segments only.
+5. Where toppra finds no timing for a stretch (its LP solver fails numerically on a short motion between long
+   ones), that stretch stops at each of its corners instead; waypoints closer than ``MIN_SEGMENT_S`` of motion
+   are one waypoint (docs/motion.md, "Where toppra finds no timing").
 """
 
 from __future__ import annotations
@@ -38,7 +41,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from robocrane._checks import FloatArray, check_real
-from robocrane.errors import BackendUnavailableError, InvalidInputError
+from robocrane.errors import BackendUnavailableError, InvalidInputError, RobocraneError
 from robocrane.motion.corners import (
     MIN_BLEND_SHARE,
     MotionCheck,
@@ -51,7 +54,8 @@ from robocrane.motion.corners import (
 if TYPE_CHECKING:  # pragma: no cover
     from robocrane.kinematics.crane import Crane
 
-__all__ = ["BLEND", "GRID_STEP_S", "MIN_BLEND_SHARE", "MotionCheck", "RATE_HZ", "Trajectory", "time_parametrize"]
+__all__ = ["BLEND", "GRID_STEP_S", "MIN_BLEND_SHARE", "MIN_SEGMENT_S", "MotionCheck", "RATE_HZ", "Trajectory",
+           "time_parametrize"]
 
 #: Default sample rate of a trajectory [Hz]: 50 Hz, the cycle of a crane's proportional-valve controller.
 RATE_HZ = 50.0
@@ -63,6 +67,9 @@ GRID_STEP_S = 0.1
 GRID_PER_PIECE = 8
 #: A sample may exceed a limit by this relative amount (float rounding of the time stretch).
 LIMIT_TOLERANCE = 1e-12
+#: Consecutive waypoints closer than this [s of motion at the joints' top speeds] are one waypoint: toppra finds no
+#: timing for a motion shorter than about 1e-8 s (measured on straight motions; docs/motion.md).
+MIN_SEGMENT_S = 1e-6
 #: Rounds of stretching the timing until every output sample is within the limits.
 MAX_ROUNDS = 20
 
@@ -141,8 +148,8 @@ def time_parametrize(crane: Crane, path_q: Any, *, rate_hz: float = RATE_HZ, ble
 
     Args:
         crane: The crane; its ``velocity_limits`` and ``acceleration_limits`` bound every joint.
-        path_q: Joint waypoints ``(N, 7)`` [rad, m], N >= 2, within the joint limits; consecutive repeats
-            are dropped.
+        path_q: Joint waypoints ``(N, 7)`` [rad, m], N >= 2, within the joint limits; a waypoint less than
+            :data:`MIN_SEGMENT_S` of motion from the one before is dropped (repeats included).
         rate_hz: Sample rate of the answer [Hz] (the last sample is the end of the motion, and each stop at a
             waypoint is a sample).
         blend: The share of each segment, at either end, where the path may leave the straight joint-space
@@ -164,6 +171,8 @@ def time_parametrize(crane: Crane, path_q: Any, *, rate_hz: float = RATE_HZ, ble
             the joint limits (:class:`~robocrane.errors.JointLimitError`), a non-positive rate or grid step,
             or a blend outside (0, 1]; when ``check`` answers anything but motion indices in [1, n).
         BackendUnavailableError: Without toppra (``pip install "robocrane[motion]"``).
+        RobocraneError: Where toppra finds no timing even for the straight motion between two waypoints (none of
+            the random paths of docs/motion.md).
     """
     from robocrane.kinematics.crane import Crane
 
@@ -180,7 +189,16 @@ def time_parametrize(crane: Crane, path_q: Any, *, rate_hz: float = RATE_HZ, ble
     corners = np.full(len(way) - 2, 1.0 / parts)  # each inner waypoint's rounding share, both sides
     refused = np.zeros(0, dtype=np.int64)
     while True:
-        t, q, qd, qdd, u, scale = _timed(crane, way, parts, corners, rate, step)
+        try:
+            t, q, qd, qdd, u, scale = _timed(crane, way, parts, corners, rate, step)
+        except _Untimed as failed:  # a stretch toppra cannot time stops at its corners instead of rounding them
+            rounded = failed.corners[corners[failed.corners] > 0.0]
+            if not rounded.size:
+                raise RobocraneError(f"toppra found no timing for the straight motion to waypoint {failed.end} "
+                                     f"({failed.code})") from None
+            corners = corners.copy()
+            corners[rounded] = 0.0
+            continue
         if check is None:
             break
         refused = refused_motions(check(q), len(q))
@@ -197,8 +215,12 @@ def _timed(crane: Crane, way: FloatArray, parts: int, corners: FloatArray, rate:
     between two stops (a corner of share 0 is a stop), joined; and each sample's position along the waypoints."""
     stops = [0, *(int(i) + 1 for i in np.flatnonzero(corners == 0.0)), len(way) - 1]
     shares = np.concatenate([[0.0], corners, [0.0]])
-    pieces = [_timed_stretch(crane, way[a:b + 1], parts, shares[a:b + 1], rate, step)
-              for a, b in zip(stops[:-1], stops[1:], strict=True)]
+    pieces = []
+    for a, b in zip(stops[:-1], stops[1:], strict=True):
+        try:
+            pieces.append(_timed_stretch(crane, way[a:b + 1], parts, shares[a:b + 1], rate, step))
+        except _Untimed as failed:
+            raise _Untimed(failed.code, np.arange(a, b - 1), b) from None  # the stretch's inner corners
     t: list[FloatArray] = []
     q: list[FloatArray] = []
     qd: list[FloatArray] = []
@@ -244,7 +266,6 @@ def _timed_stretch(crane: Crane, way: FloatArray, parts: int, shares: FloatArray
             break
         scale *= worst * (1.0 + 1e-9)
     else:  # pragma: no cover - each round raises the stretch by at least the excess it found
-        from robocrane.errors import RobocraneError
 
         raise RobocraneError(f"the timing exceeds the limits by {worst - 1.0:.3g} after {MAX_ROUNDS} stretches")
     q_t = np.clip(q_t, crane.limits.lower, crane.limits.upper)  # PCHIP keeps within; this removes rounding
@@ -298,11 +319,18 @@ def _toppra_speeds(path: Any, knots: FloatArray, grid: FloatArray, v: FloatArray
     solver = toppra.algorithm.TOPPRA(constraints, geometric, gridpoints=grid, solver_wrapper="seidel")
     solver.compute_parameterization(0.0, 0.0)
     speed = solver.problem_data.sd_vec
-    if speed is None or not np.all(np.isfinite(speed)):  # pragma: no cover - vel/acc bounds are always feasible
-        from robocrane.errors import RobocraneError
-
-        raise RobocraneError(f"toppra found no timing for the path ({solver.problem_data.return_code})")
+    if speed is None or not np.all(np.isfinite(speed)):  # numerically: velocity and acceleration bounds always admit
+        raise _Untimed(str(solver.problem_data.return_code))  # a stop, but seidel's LPs fail on uneven pieces
     return np.maximum(np.asarray(speed, dtype=np.float64), 0.0)
+
+
+class _Untimed(Exception):
+    """toppra found no timing for a stretch: its return ``code``, and (raised by :func:`_timed`) the indices of the
+    stretch's inner corners and its last waypoint ``end``."""
+
+    def __init__(self, code: str, corners: Any = None, end: int = 0) -> None:
+        super().__init__(code)
+        self.code, self.corners, self.end = code, corners, end
 
 
 class _PathForToppra:
@@ -334,16 +362,24 @@ def _sample_times(duration: float, rate: float) -> FloatArray:
 
 
 def _waypoints(crane: Crane, path_q: Any) -> FloatArray:
+    """The waypoints to time: a waypoint less than :data:`MIN_SEGMENT_S` of motion from the last one kept is left
+    out (the last waypoint replaces the one before it instead, so the path still ends exactly there)."""
     q = crane.check_q(path_q)
     if q.ndim != 2:
         raise InvalidInputError(f"path_q must be an (N, 7) array of waypoints, got shape {q.shape}")
     crane.check_limits(q)
-    moving = np.concatenate([[True], np.any(np.diff(q, axis=0) != 0.0, axis=1)])
-    q = q[moving]
-    if len(q) < 2:
-        raise InvalidInputError(f"path_q needs at least 2 distinct waypoints to move through, got {len(q)} "
-                                f"(of {int(moving.size)} rows)")
-    return q
+    v = crane.velocity_limits
+    keep = [0]
+    for i in range(1, len(q)):
+        if np.max(np.abs(q[i] - q[keep[-1]]) / v) >= MIN_SEGMENT_S:
+            keep.append(i)
+        elif i == len(q) - 1 and len(keep) > 1:
+            keep[-1] = i
+    if len(keep) < 2:
+        raise InvalidInputError(f"path_q needs at least 2 distinct waypoints to move through, got 1 (of {len(q)} "
+                                f"rows; waypoints less than {MIN_SEGMENT_S:g} s of motion at the joints' top speeds "
+                                f"apart count as one)")
+    return q[keep]
 
 
 def _positive(value: Any, what: str, unit: str) -> float:

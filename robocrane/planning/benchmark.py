@@ -16,7 +16,9 @@ For each planner and case, :func:`benchmark` plans the first ``episodes`` lifts 
   a path whose samples touch an obstacle, a contact shallower than the env's swept check resolves, is counted in
   ``touching``) and the executed duration (:func:`robocrane.motion.time_parametrize`, rest to rest within the
   joint speeds and accelerations, checked against the lift's obstacles between consecutive samples:
-  :meth:`~robocrane.planning.problem.LiftProblem.time_parametrize`).
+  :meth:`~robocrane.planning.problem.LiftProblem.time_parametrize`). A successful lift whose path the timing
+  refuses (a :class:`~robocrane.errors.RobocraneError`) stays a success, without a duration, and is counted in
+  ``untimed`` with the error in its episode: one path does not end the run.
 """
 
 from __future__ import annotations
@@ -29,7 +31,7 @@ from typing import Any
 import numpy as np
 
 from robocrane.env.distances import FloatArray
-from robocrane.errors import InvalidInputError
+from robocrane.errors import InvalidInputError, RobocraneError
 from robocrane.planning.plan import check_case, check_planner, check_time_limit, lift_env, plan
 from robocrane.planning.problem import LiftProblem
 from robocrane.planning.result import PlanResult
@@ -62,6 +64,8 @@ class Episode:
     min_clearance_m: float
     duration_s: float
     reason: str
+    timing_error: str = ""
+    """Why the timing refused the path of a successful lift (its duration is then NaN); empty when timed."""
 
     @property
     def success(self) -> bool:
@@ -101,6 +105,8 @@ class BenchmarkRow:
     touching: int
     """Successful lifts whose densely sampled path touches an obstacle (smallest clearance 0): contacts shallower
     than the env's swept check resolves (0.1 m), which that check, and so the replay, lets pass."""
+    untimed: int = 0
+    """Successful lifts the timing refused (no duration; their episodes' ``timing_error`` says why)."""
 
     def to_dict(self) -> dict[str, Any]:
         """The row as plain data, NaN as None (JSON null)."""
@@ -121,14 +127,18 @@ def measure(problem: LiftProblem, result: PlanResult, scenario: int) -> Episode:
         replay, why = True, "valid"
     nan = math.nan
     length = travel = extension = clearance = duration = nan
+    timing = ""
     if result.success and replay:
         length = _hook_length(problem, q)
         travel = float(np.abs(np.diff(q[:, :3], axis=0)).sum())
         extension = float(np.abs(np.diff(q[:, 3:], axis=0)).sum())
         clearance = problem.clearance(q)
-        duration = _duration(problem, q)
+        try:
+            duration = _duration(problem, q)
+        except RobocraneError as exc:
+            timing = str(exc)
     return Episode(result.planner, result.case, scenario, result.success, replay, why, result.planning_time_s,
-                   result.planning_cpu_s, length, travel, extension, clearance, duration, result.reason)
+                   result.planning_cpu_s, length, travel, extension, clearance, duration, result.reason, timing)
 
 
 def benchmark(cases: Sequence[int], episodes: int, planners: Sequence[str], time_limit: float = 5.0,
@@ -198,8 +208,9 @@ def _row(planner: str, case: int, runs: list[Episode]) -> BenchmarkRow:
         extension_travel_median_m=median([r.extension_travel_m for r in ok]),
         min_clearance_m=median([r.min_clearance_m for r in ok]),
         min_clearance_least_m=min((r.min_clearance_m for r in ok), default=math.nan),
-        duration_median_s=median([r.duration_s for r in ok]), valid=invalid == 0, invalid=int(invalid),
-        touching=sum(r.min_clearance_m == 0.0 for r in ok))
+        duration_median_s=median([r.duration_s for r in ok if not r.timing_error]), valid=invalid == 0,
+        invalid=int(invalid), touching=sum(r.min_clearance_m == 0.0 for r in ok),
+        untimed=sum(bool(r.timing_error) for r in ok))
 
 
 def _hook_length(problem: LiftProblem, q: FloatArray) -> float:

@@ -109,6 +109,51 @@ def test_repeated_waypoints_are_dropped(crane: robocrane.Crane) -> None:
     assert traj.duration == time_parametrize(crane, [crane.home, end]).duration == pytest.approx(9.5, rel=1e-4)
 
 
+def test_waypoints_closer_than_the_least_motion_are_one(crane: robocrane.Crane) -> None:
+    # toppra finds no timing for a motion of 1e-12 s; such a waypoint is left out, the ends kept exactly
+    end = crane.home.copy()
+    end[0] += 90 * DEG
+    near_home, near_end = crane.home.copy(), end.copy()
+    near_home[0] += 1e-13
+    near_end[0] -= 1e-13
+    want = time_parametrize(crane, [crane.home, end])
+    for path in ([crane.home, near_home, end], [crane.home, near_end, end], [crane.home, near_home, near_end, end]):
+        traj = time_parametrize(crane, path)
+        assert traj.duration == want.duration
+        np.testing.assert_array_equal(traj.q, want.q)
+    with pytest.raises(InvalidInputError, match="got 1 .of 2 rows; waypoints less than 1e-06 s of motion"):
+        time_parametrize(crane, [crane.home, near_home])
+
+
+#: Waypoints of a path toppra's solver finds no timing for with its corners rounded (the short motion 1 -> 2
+#: between long ones: 0.15 s of 48 s at the top speeds), found by timing random paths.
+UNTIMED_ROUNDED = [
+    [-3.2756572437395293, -1.102373334152861, 0.11674593986008852, 4.741750881974398, 2.1287224265223372,
+     0.5092143172674121, 2.2112988729547287],
+    [1.5022027145392474, -0.7006821544376706, 0.8541036973768732, 5.0953862240638665, 2.539845439498649,
+     2.3307234563140775, 1.8880804242560045],
+    [1.53376754988944, -0.7025684158100733, 0.8507973377044693, 5.128101465510148, 2.5750652087309533,
+     2.310447354639598, 1.88187023256442],
+    [-0.8622060011820367, -0.7977303672757152, 0.8514497213096928, 5.244342258076492, 0.5722963725315566,
+     2.394164773171566, 0.3645168443591443],
+    [-0.5785220390500352, -0.3757820281989621, -0.45949519044408105, 4.499422497761028, 1.1020565853885844,
+     1.3217882771882683, 1.2340753351050704],
+]
+
+
+def test_a_stretch_toppra_cannot_time_stops_at_its_corners(crane: robocrane.Crane) -> None:
+    path = np.array(UNTIMED_ROUNDED)
+    traj = time_parametrize(crane, path)
+    assert traj.corner_blends.tolist() == [0.0, 0.0, 0.0]
+    for waypoint in path:  # a sample at each waypoint, at rest
+        at = int(np.argmin(np.abs(traj.q - waypoint).max(axis=1)))
+        assert np.abs(traj.q[at] - waypoint).max() < 1e-12 and np.abs(traj.qd[at]).max() < 1e-12
+    assert _off_lines(traj.q, path).max() < 1e-12  # exactly the waypoints' joint lines
+    _check_limits(crane, traj)
+    _check_rest_to_rest_through(traj, path)
+    _check_consistent(crane, traj)
+
+
 def test_the_trajectory_is_read_only(crane: robocrane.Crane) -> None:
     end = crane.home.copy()
     end[3] += 1.0
@@ -119,9 +164,9 @@ def test_the_trajectory_is_read_only(crane: robocrane.Crane) -> None:
 
 
 @pytest.mark.parametrize(("path", "message"), [
-    ([[0.0, -0.7, 0.7, 3.2, 0, 0, 0]], "path_q needs at least 2 distinct waypoints to move through, got 1 (of 1 rows)"),
+    ([[0.0, -0.7, 0.7, 3.2, 0, 0, 0]], "path_q needs at least 2 distinct waypoints to move through, got 1 (of 1 rows;"),
     ([[0.0, -0.7, 0.7, 3.2, 0, 0, 0]] * 3, "path_q needs at least 2 distinct waypoints to move through, got 1 (of 3 "
-                                           "rows)"),
+                                           "rows; waypoints less than 1e-06 s of motion"),
     ([[0.0, -0.7, 0.7, 3.2, 0, 0, 0], [math.nan, -0.7, 0.7, 3.2, 0, 0, 0]],
      "q contains a non-finite value (nan) at index (1, 0)"),
     ([[0.0, -0.7, 0.7, 3.2, 0, 0]] * 2, "q has 6 values but 7 are expected"),

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from robocrane.errors import InvalidInputError
+from robocrane.errors import InvalidInputError, RobocraneError
 from robocrane.planning import PlanResult, benchmark, benchmark_scenarios, measure
 from robocrane.planning.plan import lift_env
 from robocrane.planning.problem import LiftProblem
@@ -63,6 +63,20 @@ def test_the_replay_refuses_a_wrong_start_and_a_missed_target() -> None:
         "the path does not start at the start configuration"
     assert measure(problem, _result(problem.q_start[None], problem), 0).replay_reason == \
         "the last hook is not within the goal tolerance of the target"
+
+
+def test_a_path_the_timing_refuses_is_counted_and_the_run_goes_on(monkeypatch: pytest.MonkeyPatch) -> None:
+    # The timing's own failure cannot be produced by a valid path any more (tests/motion/test_trajectory.py), so it
+    # is injected: the benchmark must keep the lift, without a duration, and go on.
+    def refuse(self: LiftProblem, path_q: np.ndarray, **options: object) -> None:
+        raise RobocraneError("toppra found no timing for the straight motion to waypoint 1 (FailUncontrollable)")
+
+    monkeypatch.setattr(LiftProblem, "time_parametrize", refuse)
+    rows, episodes = benchmark([1], 2, ["scripted"], time_limit=5.0)
+    assert [e.success for e in episodes] == [True, True] and all(math.isnan(e.duration_s) for e in episodes)
+    assert all(e.timing_error.startswith("toppra found no timing") for e in episodes)
+    assert rows[0].untimed == 2 and rows[0].success == 1.0 and math.isnan(rows[0].duration_median_s)
+    assert rows[0].to_dict()["duration_median_s"] is None
 
 
 def test_rows_follow_the_schema_and_count_the_replays() -> None:
