@@ -438,13 +438,15 @@ def solve(g, x: float, y: float, z: float, q0, policy: int, value: float, knuckl
     k = as_geometry(g)
     if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
         return False
+    radius = math.sqrt(x * x + y * y)
+    p_z = z - k.l1
+    if not within_reach(k, math.sqrt(radius * radius + p_z * p_z)):  # either side, any luff: refused at once
+        return False
     t1_0 = min(max(q0[0], k.lower[0]), k.upper[0])
     t2_0 = min(max(q0[1], k.lower[1]), k.upper[1])
     t3_0 = q0[2]
     ext_0 = q0[3] + q0[4] + q0[5] + q0[6]
     c0, s0 = math.cos(t2_0), math.sin(t2_0)
-    radius = math.sqrt(x * x + y * y)
-    p_z = z - k.l1
     if radius != 0.0:
         alpha = math.atan2(y, x)
         t1_front, t1_back = slew(k, alpha, t1_0), slew(k, alpha + math.pi, t1_0)

@@ -119,3 +119,20 @@ def test_within_reach_is_the_triangle_inequality_of_the_booms() -> None:
     assert not cf.within_reach(g, 19.2 + 1e-6) and not cf.within_reach(g, math.inf)
     assert not cf.reachable_planar(g, 19.2 + 1e-6, 0.0) and cf.reachable_planar(g, 19.2 * math.cos(0.1),
                                                                                -19.2 * math.sin(0.1))
+
+
+def test_beyond_the_booms_reach_every_policy_fails_and_just_within_it_solves() -> None:
+    # By hand: the COPMA 510's tip is at most l3 + d_max = 5.6 + 13.6 = 19.2 m from the pivot (0, 0, l1 = 3), and
+    # reaches (19.2, 0, 3) with the booms straight out (luff -90 deg + fold; tests/kinematics/test_closed_form.py).
+    crane = robocrane.copma510()
+    g, q0 = cf.unpack(crane.geometry), crane.home
+    out = np.empty(7)
+    assert cf.solve(g, 19.2 - 1e-7, 0.0, 3.0, q0, cf.NEAREST, 0.0, cf.ANY, cf.SEQUENTIAL, out)
+    np.testing.assert_allclose(crane.chain.fk(out)[:3, 3], [19.2 - 1e-7, 0.0, 3.0], atol=1e-9)
+    for x, y, z in ((19.2 + 1e-6, 0.0, 3.0), (0.0, -19.2 - 1e-6, 3.0), (0.0, 0.0, 3.0 - 19.2 - 1e-6), (3e200, 0, 0)):
+        for policy, value, knuckle in ((cf.NEAREST, 0.0, cf.ANY), (cf.MIN_EXTENSION, 0.0, cf.ANY),
+                                       (cf.EXTENSION, 13.6, cf.ANY), (cf.LUFF, -0.6, cf.ANY)):
+            out[:] = 7.0
+            assert not cf.solve(g, x, y, z, q0, policy, value, knuckle, cf.SEQUENTIAL, out)
+            assert (out == 7.0).all()  # left as it was
+            assert not cf.reachable(g, x, y, z)
