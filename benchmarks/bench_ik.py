@@ -255,36 +255,45 @@ def rtb_rows(crane: robocrane.Crane, urdf: Path, targets: np.ndarray, repeat: in
 def batch_rows(crane: robocrane.Crane, n: int, seed: int, repeat: int) -> list[Row]:
     """``Crane.ik_batch`` on ``n`` reachable targets, batched ``Crane.position`` on as many, and unreachable targets.
 
-    The three are timed in alternation, ``repeat`` rounds, medians: the rates of the first two and the cost of an
-    unreachable target (a failure carries its nearest configuration and its reason) per reachable one.
+    Batched ``Crane.position``, ``ik_batch`` of ``n // 20`` unreachable targets (a failure carries its nearest
+    configuration and its reason), the same with every reason read, and ``ik_batch`` of as many reachable
+    targets are timed in alternation, ``repeat`` rounds, by the process's CPU time (steadier than the clock on
+    shared cores; the unreachable and reachable batches are of one size, so memory affects both alike). Medians.
     """
     rng = np.random.default_rng(seed + 2)
-    far = rng.normal(size=(max(n // 100, 100), 3))
+    far = rng.normal(size=(max(n // 20, 1000), 3))
     far *= (25.0 + 10.0 * rng.random(len(far)))[:, None] / np.linalg.norm(far, axis=1)[:, None]  # 25-35 m out
     rows = [batch_row(crane, n, seed, repeat)]
     configs = crane.random_configurations(n, rng)
+    near = crane.position(crane.random_configurations(len(far), rng))  # reachable: FK of in-limit configurations
     crane.position(configs[:10])
     tuple(crane.ik_batch(far[:2]).reasons)  # warm-up: the first call loads the compiled kernels
-    fk_times, far_times, worded_times = [], [], []
+    fk_times, far_times, worded_times, near_times = [], [], [], []
     for _ in range(repeat):
         start = time.perf_counter()
         crane.position(configs)
         fk_times.append(time.perf_counter() - start)
-        start = time.perf_counter()
+        start = time.process_time()
         result = crane.ik_batch(far)
-        far_times.append(time.perf_counter() - start)
-        start = time.perf_counter()
+        far_times.append(time.process_time() - start)
+        start = time.process_time()
         worded = crane.ik_batch(far)
         texts = tuple(worded.reasons)
-        worded_times.append(time.perf_counter() - start)
-    assert not result.success.any() and all(texts)
+        worded_times.append(time.process_time() - start)
+        start = time.process_time()
+        reached = crane.ik_batch(near)
+        near_times.append(time.process_time() - start)
+    assert not result.success.any() and all(texts) and reached.success.all()
     fk = statistics.median(fk_times) / n * 1e6
     rows.append(Row("robocrane Crane.position, batched", None, fk, None, f"{1.0 / fk:.2f} M configurations/s on {n:,}"))
     rows.append(Row("robocrane closed-form, batched, unreachable", 0.0, statistics.median(far_times) / len(far) * 1e6,
-                    None, f"{len(far):,} targets 25-35 m from the origin (nearest configuration each)"))
+                    None, f"{len(far):,} targets 25-35 m from the origin (nearest configuration each), CPU time"))
     rows.append(Row("robocrane closed-form, batched, unreachable, reasons read", 0.0,
                     statistics.median(worded_times) / len(far) * 1e6, None,
-                    "the same, and every reason sentence worded (they are worded when first read)"))
+                    "the same, and every reason sentence worded (they are worded when first read), CPU time"))
+    rows.append(Row("robocrane closed-form, batched, as many reachable", 1.0,
+                    statistics.median(near_times) / len(near) * 1e6, None,
+                    f"{len(near):,} reachable targets, alternated with the unreachable ones, CPU time"))
     return rows
 
 
@@ -396,14 +405,16 @@ def verdicts(rows: Sequence[Row], duel: tuple[list[float], list[float]] | None =
         if fk and fk.median_us:
             out.append(f"- (its ratio to batched Crane.position in the same run: {fk.median_us / batch.median_us:.3f})")
         far = by_name.get("robocrane closed-form, batched, unreachable")
-        if far and far.median_us:
-            ratio = far.median_us / batch.median_us
-            out.append(f"- an unreachable target costs <= 3x a reachable one: {far.median_us:.2f} us / "
-                       f"{batch.median_us:.2f} us = {ratio:.1f}x, {ok(ratio <= 3.0)}")
-        worded = by_name.get("robocrane closed-form, batched, unreachable, reasons read")
-        if worded and worded.median_us:
-            share = worded.median_us / batch.median_us
-            out.append(f"- (with its reason read: {worded.median_us:.2f} us = {share:.1f}x)")
+        near = by_name.get("robocrane closed-form, batched, as many reachable")
+        if far and far.median_us and near and near.median_us:
+            ratio = far.median_us / near.median_us
+            out.append(f"- an unreachable target costs <= 3x a reachable one (CPU time, as many of each, "
+                       f"alternated): {far.median_us:.2f} us / {near.median_us:.2f} us = {ratio:.2f}x, "
+                       f"{ok(ratio <= 3.0)}")
+            worded = by_name.get("robocrane closed-form, batched, unreachable, reasons read")
+            if worded and worded.median_us:
+                share = worded.median_us / near.median_us
+                out.append(f"- (with its reason read: {worded.median_us:.2f} us = {share:.1f}x)")
     for method in ("qp", "pinocchio", "placo"):
         row = by_name.get(f"robocrane {method}")
         if row and row.success is not None:
