@@ -39,6 +39,21 @@ def test_the_table_names_every_row() -> None:
     assert any(line.split()[:3] == ["scripted", "2", "1.00"] for line in out.splitlines())
 
 
+def test_the_table_names_the_lifts_the_timing_refused(monkeypatch: pytest.MonkeyPatch) -> None:
+    # injected, as in tests/planning/test_benchmark.py: no valid path makes the timing fail any more
+    from robocrane.errors import RobocraneError
+    from robocrane.planning.problem import LiftProblem
+
+    def refuse(self: LiftProblem, path_q: object, **options: object) -> None:
+        raise RobocraneError("toppra found no timing for the straight motion to waypoint 1 (FailUncontrollable)")
+
+    monkeypatch.setattr(LiftProblem, "time_parametrize", refuse)
+    code, out, err = _run("--cases", "2", "--episodes", "1", "--planners", "scripted")
+    assert code == 0, err
+    assert out.splitlines()[-1] == "Successful lifts the timing refused (no duration): scripted case 2: 1"
+    assert any(line.split()[:3] == ["scripted", "2", "1.00"] for line in out.splitlines())
+
+
 @pytest.mark.parametrize(("args", "message"), [
     (["--planners", "ppo-i,astar"],
      "Error: unknown planner 'astar'; the planners are ppo-i, scripted, rrtconnect, rrtstar, bitstar"),
