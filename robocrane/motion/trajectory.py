@@ -192,12 +192,11 @@ def time_parametrize(crane: Crane, path_q: Any, *, rate_hz: float = RATE_HZ, ble
         try:
             t, q, qd, qdd, u, scale = _timed(crane, way, parts, corners, rate, step)
         except _Untimed as failed:  # a stretch toppra cannot time stops at its corners instead of rounding them
-            rounded = failed.corners[corners[failed.corners] > 0.0]
-            if not rounded.size:
+            if not failed.corners.size:  # (a stretch's inner corners are all rounded: stops end stretches)
                 raise RobocraneError(f"toppra found no timing for the straight motion to waypoint {failed.end} "
                                      f"({failed.code})") from None
             corners = corners.copy()
-            corners[rounded] = 0.0
+            corners[failed.corners] = 0.0
             continue
         if check is None:
             break
@@ -266,7 +265,6 @@ def _timed_stretch(crane: Crane, way: FloatArray, parts: int, shares: FloatArray
             break
         scale *= worst * (1.0 + 1e-9)
     else:  # pragma: no cover - each round raises the stretch by at least the excess it found
-
         raise RobocraneError(f"the timing exceeds the limits by {worst - 1.0:.3g} after {MAX_ROUNDS} stretches")
     q_t = np.clip(q_t, crane.limits.lower, crane.limits.upper)  # PCHIP keeps within; this removes rounding
     ends = knots[at]  # the waypoints' path parameters: s is linear in the share of each segment
