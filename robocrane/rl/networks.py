@@ -54,15 +54,29 @@ class MLP(nn.Sequential):
         self.activation = torch.tanh_ if activation == "tanh" else torch.relu_
         # The layers' own parameter objects (optimizers and load_state_dict update them in place), read once
         # here rather than through nn.Module's attribute lookup on every pass.
-        *self.hidden_layers, self.output_layer = ((m.weight, m.bias) for m in self if isinstance(m, nn.Linear))
+        self.layers = tuple((m.weight, m.bias) for m in self if isinstance(m, nn.Linear))
+        # The same tensors detached: they share the parameters' storage, so every in-place update shows, and a
+        # pass over them records no autograd graph in any grad mode (see :meth:`infer`).
+        self.detached_layers = tuple((w.detach(), b.detach()) for w, b in self.layers)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         """The network on ``(obs_dim,)`` or ``(batch, obs_dim)`` inputs."""
-        one, activation = x.dim() == 1, self.activation
-        for w, b in self.hidden_layers:
-            x = activation(torch.addmv(b, w, x) if one else torch.addmm(b, x, w.t()))
-        w, b = self.output_layer
-        return torch.addmv(b, w, x) if one else torch.addmm(b, x, w.t())
+        return self.run(self.layers, x)
+
+    def infer(self, x: torch.Tensor) -> torch.Tensor:
+        """:meth:`forward`'s values without autograd, outside any grad mode: the pass over the parameters'
+        detached tensors. Acting on one observation needs no ``torch.inference_mode`` then, whose entry costs
+        about as much as a layer (docs/planning.md, "Planning time")."""
+        return self.run(self.detached_layers, x)
+
+    def run(self, layers: tuple[tuple[torch.Tensor, torch.Tensor], ...], x: torch.Tensor) -> torch.Tensor:
+        """The pass over ``layers`` ``((weight, bias), ...)``, an activation after each but the last."""
+        one, activation, last = x.dim() == 1, self.activation, len(layers) - 1
+        for i, (w, b) in enumerate(layers):
+            x = torch.addmv(b, w, x) if one else torch.addmm(b, x, w.t())
+            if i < last:
+                x = activation(x)
+        return x
 
 
 class ActorCritic(nn.Module):
@@ -153,8 +167,9 @@ class Policy:
     def act(self, obs: npt.ArrayLike, deterministic: bool = True) -> npt.NDArray[np.float32]:
         """Actions in [-1, 1] for raw observations of shape ``(obs_dim,)`` or ``(n, obs_dim)``.
 
-        The actor's :meth:`MLP.forward` runs in ``torch.inference_mode``, called directly (not through
-        ``nn.Module.__call__``), and the mean needs no ``Normal``: a planning rollout calls this once per env step.
+        The mean is the actor's :meth:`MLP.infer` (the forward pass over its detached parameters: no autograd, no
+        grad mode to enter, no ``nn.Module.__call__``) and needs no ``Normal``: a planning rollout calls this once
+        per env step.
 
         Args:
             obs: Raw environment observations.
@@ -167,11 +182,11 @@ class Policy:
             InvalidInputError: For observations that are not finite real numbers of that shape.
         """
         x = torch.from_numpy(self.normalize(self._check_obs(obs)))
-        with torch.inference_mode():
-            mean = self.model.actor.forward(x)
-            if not deterministic:
-                mean = Normal(mean, self.model.log_std.expand_as(mean).exp()).sample()
+        mean = self.model.actor.infer(x)
+        if deterministic:
             return mean.clamp_(-1.0, 1.0).numpy()
+        with torch.inference_mode():
+            return Normal(mean, self.model.log_std.detach().expand_as(mean).exp()).sample().clamp_(-1.0, 1.0).numpy()
 
     def _check_obs(self, obs: npt.ArrayLike) -> npt.NDArray[Any]:
         n = self.model.obs_dim

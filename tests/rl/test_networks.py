@@ -115,3 +115,20 @@ def test_policy_act_follows_training_of_its_model(rng):
     with torch.no_grad():
         reference = _modules(policy.model.actor, torch.as_tensor(obs, dtype=torch.float32)).clamp(-1.0, 1.0)
     np.testing.assert_array_equal(policy.act(obs), reference.numpy())
+
+
+def test_policy_act_follows_a_loaded_state_and_records_no_graph(rng):
+    torch.manual_seed(8)
+    policy = Policy.new(14, 3, PPOConfig.default())
+    other = Policy.new(14, 3, PPOConfig.default())  # other weights (torch's RNG moved on)
+    obs = rng.normal(size=(5, 14))
+    before = policy.act(obs)
+    policy.model.load_state_dict(other.model.state_dict())  # what loading a checkpoint does, in place
+    assert not np.array_equal(policy.act(obs), before)
+    np.testing.assert_array_equal(policy.act(obs), other.act(obs))
+    with torch.enable_grad():  # outside any no-grad or inference mode: the pass still builds no graph
+        mean = policy.model.actor.infer(torch.as_tensor(obs, dtype=torch.float32))
+    assert not mean.requires_grad and mean.grad_fn is None
+    with torch.no_grad():
+        torch.testing.assert_close(mean, _modules(policy.model.actor, torch.as_tensor(obs, dtype=torch.float32)),
+                                   rtol=0, atol=0)
