@@ -143,7 +143,7 @@ class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
         self._obs = np.zeros((1, self.world.obs_size), dtype=np.float32)
         self._no_pool = records(STATE, 0)
         self._no_draws = np.zeros((1, DRAW_BLOCK))
-        self.scenario_set: ScenarioSet = self.pool.take(np.array([0]))
+        self._scenario: int | ScenarioSet = 0  # the episode's scenario: its pool row, or the one-row set given to reset
         self.path: list[tuple[float, ...]] = [self.hook]
         self._setup_id = self.world.setup_ids[self.setup_row]
         self._done = True
@@ -165,6 +165,13 @@ class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
         return self.dynamics.step_time
 
     @property
+    def scenario_set(self) -> ScenarioSet:
+        """The episode's scenario as a one-row set (a pool row is taken from the pool when first read)."""
+        if isinstance(self._scenario, int):
+            self._scenario = self.pool.take(np.array([self._scenario]))
+        return self._scenario
+
+    @property
     def start(self) -> tuple[float, ...]:
         """The hook at the episode's start [m, site]."""
         return tuple(self.scenario_set.start[0].tolist())
@@ -182,13 +189,13 @@ class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
         scen = None if choice is None else self._chosen(choice)  # every check before any change of state
         super().reset(seed=seed)
         if scen is None:
-            index = pool_index(np.array([self.np_random.random()]), len(self.pool))
-            scen, packed = self.pool.take(index), self._packed[index]
+            row = int(pool_index(self.np_random.random(), len(self.pool)))
+            self._state[0] = self._packed[row]  # one record: a tenth of the cost of copying a one-row array
+            self._scenario = row
         else:
-            packed = pack(self.world, scen)
-        self.scenario_set = scen
-        self._state[:] = packed
-        self._setup_id = self.world.setup_ids[int(packed["setup"][0])]
+            self._state[:] = pack(self.world, scen)
+            self._scenario = scen
+        self._setup_id = self.world.setup_ids[self.setup_row]
         self.path = [self.hook]
         self.episode_id += 1
         self._done = False

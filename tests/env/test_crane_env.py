@@ -164,3 +164,21 @@ def test_registered_with_gymnasium() -> None:
     obs, _ = made.reset(seed=0)
     assert obs.shape == (14,)
     assert isinstance(made.unwrapped, CraneLiftEnv) and made.unwrapped.world.site.case == 4
+
+
+def test_scenario_set_is_the_episodes_scenario_after_each_kind_of_reset(env: CraneLiftEnv) -> None:
+    for seed in (3, None, None):  # drawn from the pool: the set is the pool row the episode started
+        _, info = env.reset(seed=seed)
+        row = np.flatnonzero(np.all(env.pool.start == np.array(env.start), axis=1)
+                             & np.all(env.pool.target == np.array(env.target), axis=1))
+        assert row.size >= 1
+        got = env.scenario_set
+        np.testing.assert_array_equal(got.start, env.pool.start[row[:1]])
+        np.testing.assert_array_equal(got.others, env.pool.others[row[:1]])
+        np.testing.assert_array_equal(got.q_start[0], np.array(env.q))
+        assert env.world.setup_ids[int(got.setup_row[0])] == info["setup"]
+    env.reset(options={"scenario": SCENARIO})  # given: the set is that scenario's
+    np.testing.assert_array_equal(env.scenario_set.start[0], START)
+    np.testing.assert_array_equal(env.scenario_set.target[0], TARGET)
+    env.reset(options={"scenario": 7})  # a pool index
+    np.testing.assert_array_equal(env.scenario_set.start, env.pool.start[[7]])
