@@ -11,6 +11,12 @@ intervals whose ends are among at most 14 breakpoints (the luff window's ends, `
 for the least and greatest extension, each fold line and each outer-boom line). The policies choose a
 luff among them; both sides of the slew axis (front and over the top) are solved, and the one nearer the
 start in the joint metric wins (front on ties).
+
+numba passes a tuple by value, field by field, so each call of a compiled function that LLVM does not inline
+copies the whole geometry value (about 85 numbers). The per-target chain of the solve is therefore inlined by
+numba itself (``inline="always"``: :func:`checked`, :func:`solve`, :func:`recheck`, :func:`choose_luff`,
+:func:`nearest_luff`; and in :mod:`robocrane.kinematics.nearest_point` the answer to an unreachable target): the
+same functions, compiled into their callers (docs/benchmarks.md, "The geometry value passed by value").
 """
 
 from __future__ import annotations
@@ -221,7 +227,7 @@ def reachable_planar(g, p_r: float, p_z: float) -> bool:
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def nearest_luff(g, p_r: float, p_z: float, t2_0: float, c0: float, s0: float):
     """Policy "nearest": ``(found, t2, cos, sin)``, the start luff if it reaches, else the nearest feasible breakpoint.
 
@@ -341,7 +347,7 @@ def extension_luff(g, p_r: float, p_z: float, t2_0: float, ext: float, knuckle: 
     return False, 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def choose_luff(g, p_r: float, p_z: float, t2_0: float, c0: float, s0: float, policy: int, value: float,
                 knuckle: int):
     """The luff ``policy`` picks for the planar target: ``(found, t2, cos, sin)``."""
@@ -424,7 +430,7 @@ def telescope(g, ext: float, telescoping: int, out) -> None:
         rest -= take
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def solve(g, x: float, y: float, z: float, q0, policy: int, value: float, knuckle: int,
           telescoping: int, out) -> bool:
     """Closed-form IK of one boom-tip target (x, y, z) [m] from ``q0`` (7,): the answer into ``out`` (7,).
@@ -515,7 +521,7 @@ def tip(g, q):
     return math.cos(q[0]) * radial, math.sin(q[0]) * radial, ext * math.cos(t23) + k.l1 - k.l3 * math.sin(q[1])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def recheck(g, x: float, y: float, z: float, q, out):
     """Re-check an answer ``q`` (7,) for the target (x, y, z) [m], whatever produced it: ``(verdict, error)``.
 
@@ -555,7 +561,7 @@ def recheck(g, x: float, y: float, z: float, q, out):
     return verdict, scale * math.sqrt(dx * dx + dy * dy + dz * dz)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def checked(g, x: float, y: float, z: float, q0, policy: int, value: float, knuckle: int, telescoping: int, out):
     """:func:`solve` and :func:`recheck` in one: ``(solved, verdict, error)``.
 

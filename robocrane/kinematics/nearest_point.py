@@ -98,7 +98,7 @@ def nearest_on_curves(arcs, segs, r: float, z: float):
     return best_r, best_z, best
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def nearest_outside(g, arcs, segs, x: float, y: float, z: float):
     """The nearest point of the curves over the four half-planes (module docstring): ``(x, y, z, distance)``.
 
@@ -130,7 +130,7 @@ def nearest_outside(g, arcs, segs, x: float, y: float, z: float):
     return bx, by, bz, math.sqrt(best)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def nearest(g, arcs, segs, x: float, y: float, z: float):
     """The reachable boom-tip point nearest ``(x, y, z)`` [m] (finite) and its distance: ``(x, y, z, distance)``.
 
@@ -144,7 +144,7 @@ def nearest(g, arcs, segs, x: float, y: float, z: float):
     return nearest_unreachable(k, arcs, segs, x, y, z)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def nearest_unreachable(g, arcs, segs, x: float, y: float, z: float):
     """:func:`nearest` of a point known to be unreachable (finite): ``(x, y, z, distance)``."""
     k = closed_form.as_geometry(g)
@@ -171,7 +171,7 @@ def nearest_many(g, arcs, segs, points, out, distance) -> None:
                                                                points[i, 2])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def nearest_answer(g, arcs, segs, x: float, y: float, z: float, q0, policy: int, value: float, knuckle: int,
                    telescoping: int, out):
     """The answer to a target the policy cannot reach: ``(near_x, near_y, near_z, distance, verdict, error)``.
@@ -188,10 +188,15 @@ def nearest_answer(g, arcs, segs, x: float, y: float, z: float, q0, policy: int,
         nx, ny, nz, distance = nearest_unreachable(k, arcs, segs, x, y, z)
     else:
         nx, ny, nz, distance = nearest(k, arcs, segs, x, y, z)
-    outside = nx != x or ny != y or nz != z
-    if not (outside and (closed_form.solve(k, nx, ny, nz, q0, policy, value, knuckle, telescoping, out)
-                         or closed_form.solve(k, nx, ny, nz, q0, closed_form.NEAREST, 0.0, closed_form.ANY,
-                                              telescoping, out))):
+    solved = False
+    if nx != x or ny != y or nz != z:  # outside: the policy at the nearest point, else policy "nearest" there
+        for attempt in range(1 if policy == closed_form.NEAREST else 2):
+            solved = closed_form.solve(k, nx, ny, nz, q0, policy if attempt == 0 else closed_form.NEAREST,
+                                       value if attempt == 0 else 0.0, knuckle if attempt == 0 else closed_form.ANY,
+                                       telescoping, out)
+            if solved:
+                break
+    if not solved:
         for i in range(7):
             out[i] = q0[i]
     verdict, error = closed_form.recheck(k, x, y, z, out, out)
