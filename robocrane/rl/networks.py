@@ -52,12 +52,21 @@ class MLP(nn.Sequential):
         # in place: the product that an activation overwrites is needed by no backward pass (addmm's gradient
         # reads its inputs; tanh's and relu's their own result)
         self.activation = torch.tanh_ if activation == "tanh" else torch.relu_
+        self._read_layers()
+
+    def _read_layers(self) -> None:
         # The layers' own parameter objects (optimizers and load_state_dict update them in place), read once
         # here rather than through nn.Module's attribute lookup on every pass.
         self.layers = tuple((m.weight, m.bias) for m in self if isinstance(m, nn.Linear))
         # The same tensors detached: they share the parameters' storage, so every in-place update shows, and a
         # pass over them records no autograd graph in any grad mode (see :meth:`infer`).
         self.detached_layers = tuple((w.detach(), b.detach()) for w, b in self.layers)
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """Unpickling and ``copy.deepcopy``: a copied parameter gets storage of its own (``Parameter.__deepcopy__``
+        clones), so the layers are read again from the copy's modules."""
+        super().__setstate__(state)
+        self._read_layers()
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         """The network on ``(obs_dim,)`` or ``(batch, obs_dim)`` inputs."""

@@ -132,3 +132,21 @@ def test_policy_act_follows_a_loaded_state_and_records_no_graph(rng):
     with torch.no_grad():
         torch.testing.assert_close(mean, _modules(policy.model.actor, torch.as_tensor(obs, dtype=torch.float32)),
                                    rtol=0, atol=0)
+
+
+@pytest.mark.parametrize("duplicate", ["deepcopy", "pickle"])
+def test_a_copied_policy_acts_with_its_own_parameters(rng, duplicate):
+    import copy
+    import pickle
+
+    torch.manual_seed(9)
+    policy = Policy.new(14, 3, PPOConfig.default())
+    obs = rng.normal(size=(5, 14))
+    before = policy.act(obs)
+    twin = copy.deepcopy(policy) if duplicate == "deepcopy" else pickle.loads(pickle.dumps(policy))
+    with torch.no_grad():
+        for p in twin.model.actor.parameters():
+            p.mul_(1.5)  # training the copy, in place
+        reference = _modules(twin.model.actor, torch.as_tensor(obs, dtype=torch.float32)).clamp(-1.0, 1.0)
+    np.testing.assert_array_equal(twin.act(obs), reference.numpy())
+    np.testing.assert_array_equal(policy.act(obs), before)  # the original keeps its own
