@@ -59,7 +59,8 @@ class MLP(nn.Sequential):
         # here rather than through nn.Module's attribute lookup on every pass.
         self.layers = tuple((m.weight, m.bias) for m in self if isinstance(m, nn.Linear))
         # The same tensors detached: they share the parameters' storage, so every in-place update shows, and a
-        # pass over them records no autograd graph in any grad mode (see :meth:`infer`).
+        # pass over them records no autograd graph in any grad mode (see :meth:`infer`). A conversion such as
+        # ``.to(...)`` or ``.double()`` gives the parameters new storage: read the layers again after one.
         self.detached_layers = tuple((w.detach(), b.detach()) for w, b in self.layers)
 
     def __setstate__(self, state: dict[str, Any]) -> None:
