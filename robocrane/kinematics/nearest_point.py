@@ -190,10 +190,10 @@ def nearest_answer(g, arcs, segs, x: float, y: float, z: float, q0, policy: int,
         nx, ny, nz, distance = nearest(k, arcs, segs, x, y, z)
     solved = False
     if nx != x or ny != y or nz != z:  # outside: the policy at the nearest point, else policy "nearest" there
+        # one call site of the inlined solve, in a loop over the policies tried, rather than two copies of it
         for attempt in range(1 if policy == closed_form.NEAREST else 2):
-            solved = closed_form.solve(k, nx, ny, nz, q0, policy if attempt == 0 else closed_form.NEAREST,
-                                       value if attempt == 0 else 0.0, knuckle if attempt == 0 else closed_form.ANY,
-                                       telescoping, out)
+            p, v, kn = (policy, value, knuckle) if attempt == 0 else (closed_form.NEAREST, 0.0, closed_form.ANY)
+            solved = closed_form.solve(k, nx, ny, nz, q0, p, v, kn, telescoping, out)
             if solved:
                 break
     if not solved:
