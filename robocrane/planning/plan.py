@@ -74,7 +74,8 @@ def plan(case: int, scenario: Scenario | int, planner: str = "rrtconnect", time_
             more), the wall time after which a rollout stops.
         seed: OMPL's seed. OMPL takes its global seed only before its first sampler exists, so the first OMPL
             plan of the process sets it and fixes the random sequence of every OMPL plan after it; a later plan
-            with another seed warns that it has no effect. The rollouts are deterministic.
+            with another seed warns that it has no effect. PPO-I's sampled attempts draw from a torch generator
+            seeded with it for each plan. The scripted planner is deterministic.
 
     Returns:
         The :class:`PlanResult`; a lift the planner could not plan is ``success=False`` with the reason.
@@ -93,21 +94,21 @@ def plan(case: int, scenario: Scenario | int, planner: str = "rrtconnect", time_
     scen = _scenario(case, scenario)
     policy = _policy(case) if planner == "ppo-i" else None
     env = lift_env(case, observation_of(policy))  # the shipped policy observes what it was trained on
-    act = _actor(planner, env, policy)
+    act, again = _actor(planner, env, policy, seed_value)
     problem = LiftProblem(env.world, scen, env.dynamics.goal_tolerance)
     if act is None:
         from robocrane.planning.ompl_planners import prepare
 
         prepare(problem)  # OMPL's import and the compiled kernels' loading, before the clock starts
     else:
-        from robocrane.planning.rollout import rollout
+        from robocrane.planning.rollout import retried
 
         # the lift's start state (the checks, start configuration and clearance LiftProblem made for the OMPL
         # planners, made again by the env), before the clock starts as the LiftProblem is
         start = env.reset(options={"scenario": scen})
     t0, cpu0 = time.perf_counter(), time.process_time()
     if act is not None:
-        success, q_path, reason = rollout(env, start, act, limit, t0)
+        success, q_path, reason = retried(env, scen, start, act, again, limit, t0)
     else:
         from robocrane.planning.ompl_planners import ompl_plan
 
@@ -141,13 +142,22 @@ def _policy(case: int) -> Any:
     return _POLICIES[case]
 
 
-def _actor(planner: str, env: Any, policy: Any) -> Any:
-    """The rollout's observation -> action function, or None for an OMPL planner."""
+def _actor(planner: str, env: Any, policy: Any, seed: int) -> tuple[Any, Any]:
+    """The rollout's observation -> action function and the one of its later attempts (None: no retry), or
+    ``(None, None)`` for an OMPL planner."""
     if planner == "scripted":
         from robocrane.env.planner import ScriptedPlanner
 
-        return ScriptedPlanner(env)
+        return ScriptedPlanner(env), None
     if planner == "ppo-i":
-        policy.act(env.observation())  # torch's first call costs a few hundred ms: not the planner's time
-        return policy.act
-    return None
+        import torch
+
+        generator = torch.Generator().manual_seed(seed)
+
+        def sampled(obs: Any) -> Any:
+            return policy.act(obs, deterministic=False, generator=generator)
+
+        policy.act(env.observation())  # torch's first calls cost a few hundred ms: not the planner's time
+        policy.act(env.observation(), deterministic=False, generator=torch.Generator())
+        return policy.act, sampled
+    return None, None

@@ -5,7 +5,8 @@ joint path. Planning time is the rollout's wall time from the reset state on (fo
 including its search for the variant that solves the scenario, :func:`robocrane.env.planner.solve_variant`),
 the time a planner needs to produce the whole joint path. The reset itself (the scenario's checks, the start
 configuration and its clearance) comes before the clock, as the same work does in
-:class:`~robocrane.planning.problem.LiftProblem` for the OMPL planners.
+:class:`~robocrane.planning.problem.LiftProblem` for the OMPL planners; a later attempt's reset
+(:func:`retried`) is on the clock.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ import numpy as np
 
 from robocrane.env.distances import FloatArray
 
-__all__ = ["rollout"]
+__all__ = ["retried", "rollout"]
 
 
 def rollout(env: Any, start: tuple[Any, dict[str, Any]], act: Callable[[Any], Any], time_limit: float,
@@ -53,6 +54,25 @@ def rollout(env: Any, start: tuple[Any, dict[str, Any]], act: Callable[[Any], An
     if info["out_of_workspace"]:
         return False, path, f"left the working space at step {env.steps} (a move the crane cannot make)"
     return False, path, f"no arrival within the step limit ({env.steps} steps)"
+
+
+def retried(env: Any, scenario: Any, start: tuple[Any, dict[str, Any]], first: Callable[[Any], Any],
+            again: Callable[[Any], Any] | None, time_limit: float, t0: float) -> tuple[bool, FloatArray, str]:
+    """:func:`rollout` of ``first``; while it fails before ``time_limit``, ``again`` (when given) from the
+    lift's start (``env`` reset to ``scenario`` again, on the clock), until one reaches the target or the time
+    is up.
+
+    PPO-I's planner: ``first`` is the policy's mean, ``again`` its Gaussian sampled (docs/planning.md). The
+    answer is the last rollout's; its reason says which attempt it was and how the first one ended.
+    """
+    success, path, reason = rollout(env, start, first, time_limit, t0)
+    first_reason, attempt = reason, 1
+    while again is not None and not success and time.perf_counter() - t0 <= time_limit:
+        attempt += 1
+        success, path, reason = rollout(env, env.reset(options={"scenario": scenario}), again, time_limit, t0)
+    if attempt > 1:
+        reason = f"{reason} (attempt {attempt}: the first one ended with {first_reason})"
+    return success, path, reason
 
 
 def _moves(rows: list[FloatArray]) -> FloatArray:

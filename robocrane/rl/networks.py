@@ -174,7 +174,8 @@ class Policy:
             return np.ascontiguousarray(obs, dtype=np.float32)
         return self.obs_normalizer(obs)
 
-    def act(self, obs: npt.ArrayLike, deterministic: bool = True) -> npt.NDArray[np.float32]:
+    def act(self, obs: npt.ArrayLike, deterministic: bool = True,
+            generator: torch.Generator | None = None) -> npt.NDArray[np.float32]:
         """Actions in [-1, 1] for raw observations of shape ``(obs_dim,)`` or ``(n, obs_dim)``.
 
         The mean is the actor's :meth:`MLP.infer` (the forward pass over its detached parameters: no autograd, no
@@ -184,6 +185,7 @@ class Policy:
         Args:
             obs: Raw environment observations.
             deterministic: The Gaussian's mean (evaluation) instead of a sample.
+            generator: The random numbers of a sample (default torch's global generator).
 
         Returns:
             Clipped actions, shape ``(act_dim,)`` or ``(n, act_dim)``, float32.
@@ -196,7 +198,8 @@ class Policy:
         if deterministic:
             return mean.clamp_(-1.0, 1.0).numpy()
         with torch.inference_mode():
-            return Normal(mean, self.model.log_std.detach().expand_as(mean).exp()).sample().clamp_(-1.0, 1.0).numpy()
+            std = self.model.log_std.detach().expand_as(mean).exp()
+            return torch.normal(mean, std, generator=generator).clamp_(-1.0, 1.0).numpy()  # Normal(mean, std).sample()
 
     def _check_obs(self, obs: npt.ArrayLike) -> npt.NDArray[Any]:
         n = self.model.obs_dim

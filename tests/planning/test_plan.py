@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 import pytest
@@ -56,6 +57,29 @@ def test_ppo_i_follows_the_env_rollout_of_the_shipped_policy() -> None:
     result = plan(3, 4, "ppo-i")
     np.testing.assert_array_equal(result.q_path, expected)
     assert result.success == bool(info["is_success"])
+
+
+def test_ppo_i_samples_its_policy_again_after_the_mean_fails_and_repeats_for_a_seed() -> None:
+    from robocrane.planning.rollout import rollout
+    from robocrane.rl.shipped import shipped_policy
+
+    policy = shipped_policy(2)
+    env = lift_env(2, policy.config.observation)
+    scenario = benchmark_scenarios(2).scenarios[26]  # the lift the policy's mean collides on
+    mean_alone = rollout(env, env.reset(options={"scenario": scenario}), policy.act, 5.0, time.perf_counter())
+    assert not mean_alone[0] and mean_alone[2].startswith("collision")
+    result = plan(2, 26, "ppo-i", seed=0)
+    assert result.success and "(attempt " in result.reason and mean_alone[2] in result.reason
+    problem = LiftProblem(env.world, scenario, env.dynamics.goal_tolerance)
+    assert problem.path_code(result.q_path) == (VALID, -1) and problem.arrives(result.q_path)
+    np.testing.assert_array_equal(plan(2, 26, "ppo-i", seed=0).q_path, result.q_path)
+    assert not np.array_equal(plan(2, 26, "ppo-i", seed=5).q_path, result.q_path)
+
+
+def test_ppo_i_stops_its_attempts_at_the_time_limit() -> None:
+    result = plan(2, 26, "ppo-i", time_limit=1e-4)
+    assert not result.success and "stopped at the time limit (0.0001 s)" in result.reason
+    assert result.planning_time_s < 0.05
 
 
 @pytest.mark.parametrize(("kwargs", "message"), [

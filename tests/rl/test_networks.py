@@ -89,6 +89,19 @@ def test_policy_act_gives_the_modules_own_bits(rng, activation, obs_norm):
     np.testing.assert_array_equal(sampled, reference.numpy())
 
 
+def test_sampled_actions_of_a_generator_repeat_for_its_seed_and_leave_the_global_one_alone(rng):
+    torch.manual_seed(6)
+    policy = Policy.new(14, 3, PPOConfig.default())
+    obs = rng.normal(size=(32, 14))
+    state = torch.get_rng_state()
+    a = policy.act(obs, deterministic=False, generator=torch.Generator().manual_seed(7))
+    b = policy.act(obs, deterministic=False, generator=torch.Generator().manual_seed(7))
+    c = policy.act(obs, deterministic=False, generator=torch.Generator().manual_seed(8))
+    assert torch.equal(torch.get_rng_state(), state)
+    np.testing.assert_array_equal(a, b)
+    assert not np.array_equal(a, c) and not np.array_equal(a, policy.act(obs))
+
+
 @pytest.mark.parametrize("activation", ["tanh", "relu"])
 def test_training_through_the_mlp_gives_the_modules_gradients(rng, activation):
     torch.manual_seed(7)
