@@ -151,9 +151,14 @@ def pack(world: LiftWorld, scenarios: ScenarioSet) -> np.ndarray:
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _step_one(k, world, setup, dyn, s, action, o, reach, q_new, q_at, gaps, work):
-    """One environment's step: updates the state record ``s``, writes the outcome record ``o``."""
+    """One environment's step: updates the state record ``s``, writes the outcome record ``o``.
+
+    Compiled into :func:`step` (``inline="always"``): as a call of its own it took a reference to each of its
+    seven array arguments on entry and gave it back on exit, fourteen atomic operations per environment-step
+    (docs/benchmarks.md, "Issue 13: reference counts in the step").
+    """
     w, p = world[0], dyn[0]
     hx, hy, hz = s.hook[0], s.hook[1], s.hook[2]  # before the step
     nx = hx + min(max(action[0], -1.0), 1.0) * p.step_size

@@ -42,6 +42,9 @@ from robocrane.errors import InvalidInputError
 
 __all__ = ["CraneLiftVectorEnv", "make_vec"]
 
+#: the column of each field of an outcome record viewed as a row of floats
+_COLUMN = {name: OUTCOME.fields[name][1] // 8 for name in OUTCOME.names}
+
 
 class CraneLiftVectorEnv(VectorEnv):
     """``num_envs`` copies of :class:`~robocrane.env.crane_env.CraneLiftEnv` as one array computation.
@@ -88,12 +91,15 @@ class CraneLiftVectorEnv(VectorEnv):
         #: the state of every environment, :data:`robocrane.env.step.STATE` records ``(num_envs,)``
         self.state = records(STATE, self.num_envs)
         self._outcome = records(OUTCOME, self.num_envs)
+        #: the outcome records as rows of floats, in OUTCOME's field order (reward, the five flags, clearance,
+        #: distance, hook, q): the five flags compared in one pass instead of one per field
+        self._report = self._outcome.view(np.float64).reshape(self.num_envs, -1)
+        self._all = np.ones(self.num_envs, dtype=bool)
         self._obs = np.zeros((self.num_envs, self.world.obs_size), dtype=np.float32)
         self._packed = pack(self.world, self._pool)
         self._rngs: list[np.random.Generator] = []
         self._draws = np.zeros((self.num_envs, DRAW_BLOCK))
         self._setup_ids = np.asarray(self.world.setup_ids)
-        self._all = np.ones(self.num_envs, dtype=bool)
         self.render_mode = None
         self.first_seed: int | None = None  # used by the first reset() without a seed (set by make_vec)
 
@@ -175,10 +181,12 @@ class CraneLiftVectorEnv(VectorEnv):
         """Step every environment; those that ended on the previous step are reset instead."""
         if not self._rngs:
             raise InvalidInputError("step() called before reset()")
-        out = self._outcome
         self._run(_actions(actions, self.num_envs))
-        infos = self._infos(out["success"] > 0.0, out["collision"] > 0.0, out["exit"] > 0.0)
-        return self._obs.copy(), out["reward"].copy(), out["terminated"] > 0.0, out["truncated"] > 0.0, infos
+        report = self._report
+        flags = np.empty((5, self.num_envs), dtype=bool)  # terminated, truncated, success, collision, exit
+        np.greater(report[:, _COLUMN["terminated"]:_COLUMN["exit"] + 1].T, 0.0, out=flags)
+        infos = self._infos(flags[2], flags[3], flags[4])
+        return self._obs.copy(), self._outcome["reward"].copy(), flags[0], flags[1], infos
 
     def _run(self, acts: np.ndarray) -> None:
         spent = step(*self._args, self.state, acts, self._packed, self._draws, self._outcome, self._obs)

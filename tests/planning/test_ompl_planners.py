@@ -14,7 +14,7 @@ from tests.planning.conftest import container_overlaps, site_hook
 
 pytest.importorskip("ompl")
 
-from robocrane.planning.ompl_planners import OMPL_PLANNERS, ompl_plan, reduced  # noqa: E402
+from robocrane.planning.ompl_planners import OMPL_PLANNERS, ompl_plan, prepare, reduced  # noqa: E402
 
 
 def test_rrtconnect_goes_around_a_thin_wall_that_the_straight_motion_crosses(walled) -> None:  # noqa: ANN001
@@ -23,6 +23,7 @@ def test_rrtconnect_goes_around_a_thin_wall_that_the_straight_motion_crosses(wal
     scenario = Scenario(setup=w.setup_ids[0], start=tuple(h0), target=tuple(h1), others=((-900.0, -900.0, 0.25),
                                                                                          (-950.0, -900.0, 0.25)))
     problem = LiftProblem(w, scenario, 0.5)
+    prepare(problem)  # the kernels' first compile (a fresh clone's cache is empty) is not the planner's time
     success, q, _ = ompl_plan(problem, "rrtconnect", 2.0, 0)
     assert success
     assert problem.path_code(q) == (VALID, -1) and problem.arrives(q)
@@ -42,6 +43,7 @@ def test_each_ompl_planner_plans_published_lifts_that_replay_valid(planner: str)
     for case in (1, 2, 3, 4):
         env, lifts = lift_env(case), benchmark_scenarios(case)
         problem = LiftProblem(env.world, lifts.scenarios[0], env.dynamics.goal_tolerance)
+        prepare(problem)
         success, q, reason = ompl_plan(problem, planner, 0.4, 0)
         np.testing.assert_array_equal(q[0], problem.q_start)
         if success:
