@@ -39,12 +39,12 @@ from robocrane.env.rewards import (
 )
 from robocrane.env.scenarios import ScenarioSet
 from robocrane.env.sweep import COLLISION, OVERLOAD, gaps_many, hook_of, sweep
-from robocrane.env.world import MIN_START_DISTANCE, LiftWorld, records
+from robocrane.env.world import MAX_GRID, MIN_START_DISTANCE, LiftWorld, records
 from robocrane.errors import InvalidInputError
 from robocrane.kinematics.closed_form import unpack
 
-__all__ = ["DRAW_BLOCK", "DYNAMICS", "OBS_SIZE", "OUTCOME", "STATE", "STEP_TIME_S", "LiftBatch", "LiftDynamics",
-           "observe", "pack", "step"]
+__all__ = ["DRAW_BLOCK", "DYNAMICS", "OBS_SIZE", "OUTCOME", "SCRATCH", "STATE", "STEP_TIME_S", "LiftBatch",
+           "LiftDynamics", "observe", "pack", "step"]
 
 #: Length of the paper's observation (its 14 states); ``world.obs_size`` is the observation's length.
 OBS_SIZE = 14
@@ -71,6 +71,13 @@ OUTCOME = np.dtype([("reward", np.float64), ("terminated", np.float64), ("trunca
                     ("success", np.float64), ("collision", np.float64), ("exit", np.float64),
                     ("clear", np.float64), ("distance", np.float64), ("hook", np.float64, 3),
                     ("q", np.float64, 7)], align=True)
+
+#: The step's work arrays, the fields of one record: a record's array fields carry no reference count, so the
+#: per-row code that takes them (``_step_one``, ``load_ik.move``, ``sweep.sweep``) makes no atomic operation
+#: for them, where separate arrays cost two per call each (docs/benchmarks.md, "Issue 13: reference counts in
+#: the step").
+SCRATCH = np.dtype([("q_new", np.float64, 7), ("q_at", np.float64, 7), ("reach", np.float64, 7),
+                    ("gaps", np.float64, 3), ("work", np.float64, 7 + MAX_GRID)], align=True)
 
 DYNAMICS = np.dtype([("step_size", np.float64), ("step_time", np.float64), ("max_steps", np.int64),
                      ("goal_tolerance", np.float64),
@@ -155,9 +162,9 @@ def pack(world: LiftWorld, scenarios: ScenarioSet) -> np.ndarray:
 def _step_one(k, world, setup, dyn, s, action, o, reach, q_new, q_at, gaps, work):
     """One environment's step: updates the state record ``s``, writes the outcome record ``o``.
 
-    Compiled into :func:`step` (``inline="always"``): as a call of its own it took a reference to each of its
-    seven array arguments on entry and gave it back on exit, fourteen atomic operations per environment-step
-    (docs/benchmarks.md, "Issue 13: reference counts in the step").
+    Compiled into :func:`step` (``inline="always"``), whose work arrays are the fields of one
+    :data:`SCRATCH` record: so the loop takes and gives back no reference on them for each row, which cost
+    atomic operations (docs/benchmarks.md, "Issue 13: reference counts in the step").
     """
     w, p = world[0], dyn[0]
     hx, hy, hz = s.hook[0], s.hook[1], s.hook[2]  # before the step
@@ -261,10 +268,10 @@ def step(g, world, setups, dyn, state, actions, pool, draws, outcome, obs):
         if not (math.isfinite(actions[i, 0]) and math.isfinite(actions[i, 1]) and math.isfinite(actions[i, 2])):
             return -1 - i
     k = unpack(g)
-    q_new, q_at, reach, gaps = np.empty(7), np.empty(7), np.empty(7), np.empty(3)
+    scratch = np.empty(1, dtype=SCRATCH)[0]
+    q_new, q_at, reach, gaps, work = scratch.q_new, scratch.q_at, scratch.reach, scratch.gaps, scratch.work
     for j in range(7):
         reach[j] = world[0].velocity[j] * dyn[0].step_time
-    work = np.empty(7 + world[0].n_grid)
     spent = 0
     size = pool.shape[0]
     for i in range(state.shape[0]):

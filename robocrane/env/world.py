@@ -38,7 +38,8 @@ from robocrane.kinematics.closed_form import unpack
 if TYPE_CHECKING:  # pragma: no cover
     from robocrane.kinematics.crane import Crane
 
-__all__ = ["BOOM_MARGIN_M", "BOOM_MODES", "CONTACT_TOL", "LUFF_GRID_STEP_DEG", "MIN_START_DISTANCE", "OBSERVATIONS",
+__all__ = ["BOOM_MARGIN_M", "BOOM_MODES", "CONTACT_TOL", "LUFF_GRID_STEP_DEG", "MAX_GRID", "MIN_START_DISTANCE",
+           "OBSERVATIONS",
            "WORLD",
            "LiftWorld", "boom_distance", "boom_distances", "boom_gaps", "box_clearance", "clearance", "clearances",
            "luff_grid", "records", "setup_dtype", "tip_in_crane"]
@@ -64,7 +65,8 @@ OBSERVATIONS = {"paper": 14, "crane": 25}
 #: Spacing of the candidate luff angles of the load-aware IK's second stage [deg].
 LUFF_GRID_STEP_DEG = 5.0
 
-_MAX_GRID = 256
+#: Most candidate luffs a world's grid holds (the record field's size).
+MAX_GRID = 256
 
 WORLD = np.dtype([
     ("rope_length", np.float64), ("lidar_range", np.float64), ("booms", np.int64), ("clear_booms", np.bool_),
@@ -72,7 +74,7 @@ WORLD = np.dtype([
     ("boom_lo", np.float64, 3), ("boom_hi", np.float64, 3),  # the container grown by the booms, from the hook
     ("tip_height", np.float64),  # the boom tip above the grown container's top face [m]
     ("ws_lo", np.float64, 3), ("ws_hi", np.float64, 3), ("obs_center", np.float64, 3),
-    ("obs_inv_scale", np.float64, 3), ("n_grid", np.int64), ("luff_grid", np.float64, _MAX_GRID),
+    ("obs_inv_scale", np.float64, 3), ("n_grid", np.int64), ("luff_grid", np.float64, MAX_GRID),
     ("velocity", np.float64, 7),  # the crane's joint velocity limits [rad/s, m/s]
     ("max_radius", np.float64),  # the load chart's radius for the load's mass [m] (DR6 beyond)
     ("boom_margin", np.float64),  # the booms' distance to the load the load-aware IK keeps when it can [m]
@@ -181,8 +183,8 @@ class LiftWorld:
         self.velocity_limits = np.array(crane.velocity_limits, dtype=np.float64)
         #: candidate luffs [rad] of the load-aware IK's second stage
         self.luff_grid = luff_grid(float(crane.limits.lower[1]), float(crane.limits.upper[1]))
-        if len(self.luff_grid) > _MAX_GRID:  # pragma: no cover (a luff range over 1000 deg)
-            raise InvalidInputError(f"the luff range needs {len(self.luff_grid)} grid luffs, at most {_MAX_GRID}")
+        if len(self.luff_grid) > MAX_GRID:  # pragma: no cover (a luff range over 1000 deg)
+            raise InvalidInputError(f"the luff range needs {len(self.luff_grid)} grid luffs, at most {MAX_GRID}")
         self.params = self._params(site)
         self.setups = self._setups(site)
 
