@@ -268,8 +268,9 @@ def step(g, world, setups, dyn, state, actions, pool, draws, outcome, obs):
         if not (math.isfinite(actions[i, 0]) and math.isfinite(actions[i, 1]) and math.isfinite(actions[i, 2])):
             return -1 - i
     k = unpack(g)
-    scratch = np.empty(1, dtype=SCRATCH)[0]
-    q_new, q_at, reach, gaps, work = scratch.q_new, scratch.q_at, scratch.reach, scratch.gaps, scratch.work
+    scratch = np.empty(1, dtype=SCRATCH)[0]  # its fields by name: the record is a plain numpy one uncompiled
+    q_new, q_at, reach, gaps, work = (scratch["q_new"], scratch["q_at"], scratch["reach"], scratch["gaps"],
+                                      scratch["work"])
     for j in range(7):
         reach[j] = world[0].velocity[j] * dyn[0].step_time
     spent = 0
