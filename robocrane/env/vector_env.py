@@ -43,7 +43,7 @@ from robocrane.errors import InvalidInputError
 __all__ = ["CraneLiftVectorEnv", "make_vec"]
 
 #: the column of each field of an outcome record viewed as a row of floats
-_COLUMN = {name: OUTCOME.fields[name][1] // 8 for name in OUTCOME.names}
+_COLUMN = {name: int(spec[1]) // 8 for name, spec in (OUTCOME.fields or {}).items()}
 
 
 class CraneLiftVectorEnv(VectorEnv):
