@@ -71,6 +71,7 @@ from robocrane.env.sites import LiftSite
 from robocrane.env.step import (
     DRAW_BLOCK,
     OUTCOME,
+    OUTCOME_COLUMN,
     STATE,
     STEP_TIME_S,
     LiftDynamics,
@@ -82,6 +83,8 @@ from robocrane.env.world import records
 from robocrane.errors import InvalidInputError
 
 __all__ = ["CraneLiftEnv"]
+
+_Q = OUTCOME_COLUMN["q"]  # the outcome's scalars come before the configuration, in OUTCOME's order
 
 
 def _field(name: str, kind: type, doc: str) -> Any:
@@ -211,11 +214,11 @@ class CraneLiftEnv(gym.Env[np.ndarray, np.ndarray]):
         if step(*self._args, self._state, self._action, self._no_pool, self._no_draws, self._outcome, self._obs) < 0:
             raise InvalidInputError(f"action must be 3 finite numbers, got {action!r}")
         reward, terminated, truncated, success, collision, exit_, clear, distance, hx, hy, hz = \
-            self._report[:11].tolist()
+            self._report[:_Q].tolist()
         if not exit_:
             self.path.append((hx, hy, hz))
         self._done = terminated > 0.0 or truncated > 0.0
-        info = {"is_success": success > 0.0, "q": self._report[11:].copy(), "collision": collision > 0.0,
+        info = {"is_success": success > 0.0, "q": self._report[_Q:].copy(), "collision": collision > 0.0,
                 "out_of_workspace": exit_ > 0.0, "clearance": clear, "distance": distance, "setup": self._setup_id}
         return self._obs[0].copy(), reward, terminated > 0.0, truncated > 0.0, info
 

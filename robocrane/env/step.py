@@ -43,8 +43,8 @@ from robocrane.env.world import MAX_GRID, MIN_START_DISTANCE, LiftWorld, records
 from robocrane.errors import InvalidInputError
 from robocrane.kinematics.closed_form import unpack
 
-__all__ = ["DRAW_BLOCK", "DYNAMICS", "OBS_SIZE", "OUTCOME", "SCRATCH", "STATE", "STEP_TIME_S", "LiftBatch",
-           "LiftDynamics", "observe", "pack", "step"]
+__all__ = ["DRAW_BLOCK", "DYNAMICS", "OBS_SIZE", "OUTCOME", "OUTCOME_COLUMN", "SCRATCH", "STATE", "STEP_TIME_S",
+           "LiftBatch", "LiftDynamics", "observe", "pack", "step"]
 
 #: Length of the paper's observation (its 14 states); ``world.obs_size`` is the observation's length.
 OBS_SIZE = 14
@@ -71,6 +71,10 @@ OUTCOME = np.dtype([("reward", np.float64), ("terminated", np.float64), ("trunca
                     ("success", np.float64), ("collision", np.float64), ("exit", np.float64),
                     ("clear", np.float64), ("distance", np.float64), ("hook", np.float64, 3),
                     ("q", np.float64, 7)], align=True)
+
+#: The column of each field of an outcome record viewed as a row of floats (every field is float64; an array
+#: field's first element): how the environments read a step's outcome in one pass.
+OUTCOME_COLUMN = {name: int(spec[1]) // 8 for name, spec in (OUTCOME.fields or {}).items()}
 
 #: The step's work arrays, the fields of one record: a record's array fields carry no reference count, so the
 #: per-row code that takes them (``_step_one``, ``load_ik.move``, ``sweep.sweep``) makes no atomic operation

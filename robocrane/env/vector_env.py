@@ -36,14 +36,21 @@ from robocrane.env.pool import scenario_pool
 from robocrane.env.rewards import RewardParams
 from robocrane.env.scenarios import ScenarioSet
 from robocrane.env.sites import LiftSite
-from robocrane.env.step import DRAW_BLOCK, OUTCOME, STATE, STEP_TIME_S, LiftDynamics, observe, pack, step
+from robocrane.env.step import (
+    DRAW_BLOCK,
+    OUTCOME,
+    OUTCOME_COLUMN,
+    STATE,
+    STEP_TIME_S,
+    LiftDynamics,
+    observe,
+    pack,
+    step,
+)
 from robocrane.env.world import records
 from robocrane.errors import InvalidInputError
 
 __all__ = ["CraneLiftVectorEnv", "make_vec"]
-
-#: the column of each field of an outcome record viewed as a row of floats
-_COLUMN = {name: int(spec[1]) // 8 for name, spec in (OUTCOME.fields or {}).items()}
 
 
 class CraneLiftVectorEnv(VectorEnv):
@@ -184,7 +191,7 @@ class CraneLiftVectorEnv(VectorEnv):
         self._run(_actions(actions, self.num_envs))
         report = self._report
         flags = np.empty((5, self.num_envs), dtype=bool)  # terminated, truncated, success, collision, exit
-        np.greater(report[:, _COLUMN["terminated"]:_COLUMN["exit"] + 1].T, 0.0, out=flags)
+        np.greater(report[:, OUTCOME_COLUMN["terminated"]:OUTCOME_COLUMN["exit"] + 1].T, 0.0, out=flags)
         infos = self._infos(flags[2], flags[3], flags[4])
         return self._obs.copy(), self._outcome["reward"].copy(), flags[0], flags[1], infos
 
