@@ -32,7 +32,7 @@ from robocrane.commands._common import (
     simple_table,
     stderr_console,
 )
-from robocrane.commands.compiling import compile_notice
+from robocrane.commands.compiling import compile_notice, interpret_kernels
 from robocrane.commands.csv_text import csv_field, number_lines, read_columns
 from robocrane.kinematics.backends import BACKENDS
 from robocrane.kinematics.crane import Crane
@@ -94,6 +94,7 @@ def ik(target: tuple[str, ...], method: str, q_from: tuple[float, ...] | None, r
     if not target:
         raise click.UsageError("give a target X Y Z [m] or --batch CSV")
     point = parse_numbers(target, "X Y Z [m]", count=3)
+    interpret_kernels()  # one target: numba's start would cost more than the solve (robocrane.commands.compiling)
     _ik_single(crane, point, method, q0, as_json)
 
 

@@ -27,7 +27,7 @@ from robocrane.commands._common import (
     radians_option,
     simple_table,
 )
-from robocrane.commands.compiling import compile_notice
+from robocrane.commands.compiling import compile_notice, interpret_kernels
 from robocrane.kinematics.backends import BACKENDS
 from robocrane.kinematics.crane import Crane
 from robocrane.localization import PickPlan, Site, plan_pick
@@ -95,6 +95,7 @@ def pick(site_path: Path, setup_id: int, bbox: tuple[float, ...] | None, z: floa
         raise click.UsageError("give --bbox and --z, or --image")
     if image is not None and (bbox is not None or z is not None):
         raise click.UsageError("--image finds the box and the height itself: give either --image or --bbox and --z")
+    interpret_kernels()  # one solve: numba's start would cost more than it (robocrane.commands.compiling)
     site = Site.from_file(site_path)
     q0 = None if q_from is None else q_si(site.crane, q_from, radians)
     extra: dict[str, object] = {}
