@@ -15,6 +15,7 @@ import json
 import logging
 import math
 import os
+import secrets
 import socket
 import sys
 import time
@@ -326,6 +327,10 @@ def _connect(ray: Any, address: str | None, num_cpus: int | None) -> None:
     quiet = {"logging_level": logging.WARNING, "log_to_driver": False}
     try:
         if address is None:
+            # The local instance's own token (Ray's token authentication): without one, Ray's first run on a
+            # machine writes a token to ~/.ray/auth_token and says so in a line on stderr, before any progress.
+            if not (os.environ.get("RAY_AUTH_TOKEN") or os.environ.get("RAY_AUTH_TOKEN_PATH")):
+                os.environ["RAY_AUTH_TOKEN"] = secrets.token_hex(32)
             ray.init(num_cpus=num_cpus, include_dashboard=False, **quiet)
         else:
             ray.init(address=address, **quiet)

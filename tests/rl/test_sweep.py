@@ -37,9 +37,10 @@ GOOD_IDS = ["case1/default+demos=0+num_envs=2+num_minibatches=2+num_steps=16+upd
 BAD_ID = "case1/default+demos=0+num_envs=2+num_minibatches=64+num_steps=16+update_epochs=1/steps64/seed0"
 
 
-def sweep_cli(*args: str) -> subprocess.CompletedProcess[str]:
+def sweep_cli(*args: str, home: Path | None = None) -> subprocess.CompletedProcess[str]:
+    env = None if home is None else {**os.environ, "HOME": str(home)}
     return subprocess.run([sys.executable, "-m", "robocrane", "sweep", *args], capture_output=True, text=True,
-                          timeout=600)
+                          timeout=600, env=env)
 
 
 @pytest.fixture(scope="session")
@@ -52,8 +53,10 @@ def swept(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, Any
         if not record.is_file():
             file = shared / "sweep.toml"
             file.write_text(GOOD + BAD + RUN)
+            home = shared / "home"  # a new machine's: Ray has not run there yet
+            home.mkdir()
             start = time.perf_counter()
-            done = sweep_cli(str(file), "-o", str(folder), "--cpus", "2")
+            done = sweep_cli(str(file), "-o", str(folder), "--cpus", "2", home=home)
             record.write_text(json.dumps({"code": done.returncode, "stdout": done.stdout, "stderr": done.stderr,
                                           "seconds": time.perf_counter() - start}))
     return folder, json.loads(record.read_text())
@@ -120,6 +123,11 @@ def test_a_task_with_a_bad_override_fails_alone(swept):
     assert done["stderr"].endswith(f"Error: 1 task(s) failed; the first, {BAD_ID}: {entry['error']} (every error "
                                    f"is in {folder / 'summary.json'})\n")
     assert done["stdout"].startswith(f"2 of 3 tasks finished, 1 failed; summary: {folder / 'summary.json'}\n")
+
+
+def test_a_first_run_on_a_machine_writes_nothing_to_the_home_folder(swept):
+    folder, _ = swept
+    assert not (folder.parent / "home" / ".ray").exists()  # no token of Ray's written there (nor said on stderr)
 
 
 def test_progress_is_shown_on_stderr(swept):
