@@ -303,10 +303,14 @@ def boom_gaps(k, world, setup, q, hx, hy, hz):
     if w.booms == 0:
         return math.inf, math.inf
     l1, l3 = k.l1, k.l3
-    slew = q[0] + setup.heading  # the booms' direction in the site frame [rad]
+    # the booms' direction in the site frame: the slew turned by the setup's heading (the rotation the hook's
+    # position takes too, so a caller that computed the hook shares the slew's sine and cosine)
+    c, s = math.cos(q[0]), math.sin(q[0])
     radial = math.cos(q[1]) * l3
     sx, sy, sz = setup.slew_axis[0] - hx, setup.slew_axis[1] - hy, l1 - hz  # the pivot
-    kx, ky, kz = math.cos(slew) * radial, math.sin(slew) * radial, math.sin(q[1]) * -l3  # pivot -> knuckle
+    kx = (setup.cos_h * c - setup.sin_h * s) * radial  # pivot -> knuckle
+    ky = (setup.sin_h * c + setup.cos_h * s) * radial
+    kz = math.sin(q[1]) * -l3
     inner = segment_box_distance(sx, sy, sz, kx, ky, kz, w.boom_lo, w.boom_hi)
     outer = math.inf
     if w.booms == 2:
