@@ -23,7 +23,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from robocrane.env import CraneLiftEnv, make_vec
+from robocrane.env import CraneLiftEnv, CraneLiftVectorEnv, make_vec
 
 SEED = 20261213
 TARGETS = {"single env": 80_000, "vector, 64 envs": 500_000, "vector, 256 envs": 1_000_000}
@@ -46,11 +46,17 @@ def single_runner(case: int, steps: int) -> Callable[[], tuple[float, float]]:
     return run
 
 
-def vector_runner(case: int, num_envs: int, calls: int) -> Callable[[], tuple[float, float]]:
-    """A function running ``calls`` vector steps of ``num_envs`` envs, returning (CPU, wall) seconds."""
+def vector_rollout(case: int, num_envs: int, calls: int) -> tuple[CraneLiftVectorEnv, np.ndarray]:
+    """The benchmark's vector env of ``num_envs`` envs, reset, and its random actions for ``calls`` vector steps."""
     envs = make_vec(case, num_envs, seed=SEED)
     actions = np.random.default_rng(SEED).uniform(-1, 1, (calls, num_envs, 3)).astype(np.float32)
     envs.reset()
+    return envs, actions
+
+
+def vector_runner(case: int, num_envs: int, calls: int) -> Callable[[], tuple[float, float]]:
+    """A function running ``calls`` vector steps of ``num_envs`` envs, returning (CPU, wall) seconds."""
+    envs, actions = vector_rollout(case, num_envs, calls)
 
     def run() -> tuple[float, float]:
         cpu, wall = time.process_time(), time.perf_counter()

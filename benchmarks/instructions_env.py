@@ -31,12 +31,9 @@ def rollout(case: int, envs: int, steps: int, counted: bool = False) -> None:
     """Build, reset, warm up and step the vector env as ``bench_env.py`` does (the process callgrind measures);
     ``counted``: callgrind's instrumentation on for the ``steps`` after the warm-up only."""
     sys.path.insert(0, str(Path(__file__).parent))
-    import numpy as np
-    from bench_env import SEED, make_vec
+    from bench_env import vector_rollout
 
-    vec = make_vec(case, envs, seed=SEED)
-    actions = np.random.default_rng(SEED).uniform(-1, 1, (WARM_UP + steps, envs, 3)).astype(np.float32)
-    vec.reset()
+    vec, actions = vector_rollout(case, envs, WARM_UP + steps)
     for action in actions[:WARM_UP]:
         vec.step(action)
     if counted:
