@@ -37,7 +37,7 @@ import math
 
 from numba import njit
 
-from robocrane.env.world import boom_gaps, clearance
+from robocrane.env.world import boom_gaps, clearance, slew_direction
 from robocrane.kinematics.closed_form import unpack
 
 __all__ = ["COLLISION", "FREE", "OVERLOAD", "RESOLUTION_M", "gaps_many", "gaps_of", "hook_and_radius", "hook_of",
@@ -92,10 +92,10 @@ def hook_and_radius(k, world, setup, q):
     phi = q[1] + q[2]
     ext = q[3] + q[4] + q[5] + q[6]
     radial = k.l3 * math.cos(q[1]) + ext * math.sin(phi)
-    xc, yc = math.cos(q[0]) * radial, math.sin(q[0]) * radial
+    ux, uy = slew_direction(setup, q[0])
     z = k.l1 - k.l3 * math.sin(q[1]) + ext * math.cos(phi)
-    return (setup.slew_axis[0] + setup.cos_h * xc - setup.sin_h * yc,
-            setup.slew_axis[1] + setup.sin_h * xc + setup.cos_h * yc, z - world[0].rope_length, abs(radial))
+    return (setup.slew_axis[0] + ux * radial, setup.slew_axis[1] + uy * radial, z - world[0].rope_length,
+            abs(radial))
 
 
 @njit(cache=True)

@@ -42,7 +42,7 @@ __all__ = ["BOOM_MARGIN_M", "BOOM_MODES", "CONTACT_TOL", "LUFF_GRID_STEP_DEG", "
            "OBSERVATIONS",
            "WORLD",
            "LiftWorld", "boom_distance", "boom_distances", "boom_gaps", "box_clearance", "clearance", "clearances",
-           "luff_grid", "records", "setup_dtype", "tip_in_crane"]
+           "luff_grid", "records", "setup_dtype", "slew_direction", "tip_in_crane"]
 
 #: Smallest start-to-target distance of a scenario [m]; it bounds the distance ratio (state 5).
 MIN_START_DISTANCE = 1.0
@@ -254,6 +254,14 @@ class LiftWorld:
 
 
 @njit(cache=True)
+def slew_direction(setup, slew):
+    """The unit vector, in the site frame, of the booms' direction at slew angle ``slew`` [rad] of ``setup``: the
+    slew turned by the setup's heading."""
+    c, s = math.cos(slew), math.sin(slew)
+    return setup.cos_h * c - setup.sin_h * s, setup.sin_h * c + setup.cos_h * s
+
+
+@njit(cache=True)
 def tip_in_crane(setup, rope_length, hx, hy, hz):
     """The boom tip for the hook (hx, hy, hz) [m, site] in the crane frame of ``setup`` [m]."""
     dx, dy = hx - setup.slew_axis[0], hy - setup.slew_axis[1]
@@ -303,14 +311,12 @@ def boom_gaps(k, world, setup, q, hx, hy, hz):
     if w.booms == 0:
         return math.inf, math.inf
     l1, l3 = k.l1, k.l3
-    # the booms' direction in the site frame: the slew turned by the setup's heading (the rotation the hook's
-    # position takes too, so a caller that computed the hook shares the slew's sine and cosine)
-    c, s = math.cos(q[0]), math.sin(q[0])
+    # the booms' direction as the hook's position takes it, so a caller that computed the hook shares its sine
+    # and cosine of the slew (compiled in, LLVM computes them once)
+    ux, uy = slew_direction(setup, q[0])
     radial = math.cos(q[1]) * l3
     sx, sy, sz = setup.slew_axis[0] - hx, setup.slew_axis[1] - hy, l1 - hz  # the pivot
-    kx = (setup.cos_h * c - setup.sin_h * s) * radial  # pivot -> knuckle
-    ky = (setup.sin_h * c + setup.cos_h * s) * radial
-    kz = math.sin(q[1]) * -l3
+    kx, ky, kz = ux * radial, uy * radial, math.sin(q[1]) * -l3  # pivot -> knuckle
     inner = segment_box_distance(sx, sy, sz, kx, ky, kz, w.boom_lo, w.boom_hi)
     outer = math.inf
     if w.booms == 2:
