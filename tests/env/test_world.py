@@ -16,6 +16,7 @@ from robocrane.env.world import (
     boom_distances,
     clearance,
     clearances,
+    slew_direction,
     tip_in_crane,
 )
 from robocrane.errors import InvalidInputError
@@ -169,3 +170,12 @@ def test_tips_in_crane_invert_the_base_pose(world3: LiftWorld, rng: np.random.Ge
         np.testing.assert_allclose(back, hooks[i] + [0.0, 0.0, world3.rope_length], atol=1e-12)
         args = (world3.setups[k[i]], world3.rope_length, *hooks[i])
         assert tip_in_crane(*args) == uncompiled(tip_in_crane)(rec(world3.setups)[k[i]], *args[1:])
+
+
+@pytest.mark.parametrize("kernel", [slew_direction, uncompiled(slew_direction)])
+def test_the_booms_direction_is_the_slew_plus_the_heading(world3, kernel):
+    for setup in rec(world3.setups):
+        for slew in np.linspace(-3.0, 3.0, 13):
+            angle = float(slew) + float(setup.heading)
+            ux, uy = kernel(setup, float(slew))
+            assert abs(ux - math.cos(angle)) <= 1e-15 and abs(uy - math.sin(angle)) <= 1e-15
