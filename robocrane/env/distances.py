@@ -32,8 +32,8 @@ from numba import njit
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
 
-__all__ = ["box_distances", "merge_boxes", "overhead_segment_box_distance", "point_box_distance",
-           "segment_box_distance"]
+__all__ = ["box_distances", "merge_boxes", "nearest_box_distance", "overhead_segment_box_distance",
+           "point_box_distance", "segment_box_distance"]
 
 _TINY = 1e-300  # added to a weight: a ratio 0 / 0 comes out as 0, not nan
 
@@ -45,6 +45,22 @@ def point_box_distance(x, y, z, lo, hi):
     gy = max(lo[1] - y, y - hi[1], 0.0)
     gz = max(lo[2] - z, z - hi[2], 0.0)
     return math.sqrt(gx * gx + gy * gy + gz * gz)
+
+
+@njit(cache=True)
+def nearest_box_distance(x, y, z, lo, hi, n, bound):
+    """Distance [m] from the point (x, y, z) to the nearest of the boxes ``[lo[j], hi[j]]``, ``j < n`` (rows of
+    ``(m, 3)`` arrays), when it is below ``bound``; else ``bound``.
+
+    A box whose gap along x alone is at least the nearest distance so far is skipped: its distance cannot be
+    smaller. The answer is the minimum over every box, the same as without the skipping.
+    """
+    best = bound
+    for j in range(n):
+        if max(lo[j, 0] - x, x - hi[j, 0]) >= best:
+            continue
+        best = min(best, point_box_distance(x, y, z, lo[j], hi[j]))
+    return best
 
 
 @njit(cache=True)

@@ -27,8 +27,8 @@ from numba import njit
 
 from robocrane.env.distances import (
     FloatArray,
+    nearest_box_distance,
     overhead_segment_box_distance,
-    point_box_distance,
     segment_box_distance,
 )
 from robocrane.env.sites import LiftSite
@@ -269,14 +269,11 @@ def tip_in_crane(setup, rope_length, hx, hy, hz):
 
 
 @njit(cache=True)
-def box_clearance(setup, others_lo, others_hi, x, y, z):
-    """Distance [m] from the point (x, y, z) to the setup's static boxes and the boxes ``others_lo/hi (m, 3)``."""
-    best = math.inf
-    for j in range(setup.n_boxes):
-        best = min(best, point_box_distance(x, y, z, setup.box_lo[j], setup.box_hi[j]))
-    for j in range(others_lo.shape[0]):
-        best = min(best, point_box_distance(x, y, z, others_lo[j], others_hi[j]))
-    return best
+def box_clearance(setup, others_lo, others_hi, x, y, z, bound):
+    """Distance [m] from the point (x, y, z) to the setup's static boxes and the boxes ``others_lo/hi (m, 3)``
+    when it is below ``bound`` [m], else ``bound`` (:func:`~robocrane.env.distances.nearest_box_distance`)."""
+    best = nearest_box_distance(x, y, z, setup.box_lo, setup.box_hi, setup.n_boxes, bound)
+    return nearest_box_distance(x, y, z, others_lo, others_hi, others_lo.shape[0], best)
 
 
 @njit(cache=True)
@@ -290,7 +287,7 @@ def clearance(world, setup, others_lo, others_hi, hx, hy, hz):
     ground = hz - w.height  # the container's bottom height
     if ground <= 0.0:
         return 0.0
-    return min(ground, box_clearance(setup, others_lo, others_hi, hx, hy, hz - w.half[2]))
+    return box_clearance(setup, others_lo, others_hi, hx, hy, hz - w.half[2], ground)
 
 
 @njit(cache=True)
@@ -344,7 +341,7 @@ def clearances(world, setups, k, others_lo, others_hi, hook, ground, out):
         if ground:
             out[i] = clearance(world, setup, others_lo[i], others_hi[i], hx, hy, hz)
         else:
-            out[i] = box_clearance(setup, others_lo[i], others_hi[i], hx, hy, hz - world[0].half[2])
+            out[i] = box_clearance(setup, others_lo[i], others_hi[i], hx, hy, hz - world[0].half[2], math.inf)
     return out
 
 

@@ -11,6 +11,7 @@ import pytest
 from robocrane.env.distances import (
     box_distances,
     merge_boxes,
+    nearest_box_distance,
     overhead_segment_box_distance,
     point_box_distance,
     segment_box_distance,
@@ -69,6 +70,30 @@ def test_point_box_distance_matches_coal(rng: np.random.Generator) -> None:
     assert np.all(got[~outside] < 1e-6)
     py = [uncompiled(point_box_distance)(*p, a, b) for p, a, b in zip(pts, lo, hi, strict=True)]
     np.testing.assert_array_equal(got, py)
+
+
+def test_nearest_box_distance_is_the_least_distance_below_the_bound(rng: np.random.Generator) -> None:
+    # a site's worth of boxes and points among them: the skipping kernel gives the least of the point-to-box
+    # distances (by coal) when it is below the bound, the bound otherwise, the same compiled and uncompiled
+    lo = rng.uniform(-20, 20, (15, 3))
+    hi = lo + rng.uniform(0.1, 8, (15, 3))
+    pts = rng.uniform(-25, 25, (300, 3))
+    pts[:30] = lo[rng.integers(0, 15, 30)] + 0.05  # inside a box: distance 0
+    ref = np.array([min(max(coal_box_distance(p, (1e-9,) * 3, (a + b) / 2, b - a), 0.0)
+                        for a, b in zip(lo, hi, strict=True)) for p in pts])
+    assert np.sum(ref == 0.0) >= 30 and np.sum(ref > 3.0) >= 30
+    for bound in (math.inf, 3.0, 0.0):
+        got = np.array([nearest_box_distance(*p, lo, hi, 15, bound) for p in pts])
+        np.testing.assert_allclose(got, np.minimum(ref, bound), atol=1e-7)
+        py = [uncompiled(nearest_box_distance)(*p, lo, hi, 15, bound) for p in pts]
+        np.testing.assert_array_equal(got, py)
+    # only the first n rows count
+    more_lo, more_hi = np.vstack([lo, lo[:1] - 30.0]), np.vstack([hi, lo[:1] - 29.0])
+    np.testing.assert_array_equal([nearest_box_distance(*p, more_lo, more_hi, 15, math.inf) for p in pts],
+                                  [nearest_box_distance(*p, lo, hi, 15, math.inf) for p in pts])
+    corner = lo[0] - 29.5
+    assert nearest_box_distance(*corner, more_lo, more_hi, 16, math.inf) == 0.0
+    assert nearest_box_distance(*corner, more_lo, more_hi, 15, math.inf) > 0.0
 
 
 def test_merge_boxes_keeps_the_union(rng: np.random.Generator) -> None:
