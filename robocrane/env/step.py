@@ -184,8 +184,8 @@ def _step_one(k, world, setup, dyn, s, action, o, reach, q_new, q_at, gaps, work
     collision = False
     if moved:  # the motion q -> q_new, checked all along (robocrane.env.sweep)
         gaps[:] = s.gaps
-        event, _ = sweep(k, world, setup, s.others_lo, s.others_hi, s.q, q_new, (nx, ny, nz, inner, outer), gaps,
-                         q_at)
+        event, _ = sweep(k, world, setup, s.others_lo, s.others_hi, s.q, q_new, (hx, hy, hz),
+                         (nx, ny, nz, inner, outer), gaps, q_at)
         if event == OVERLOAD:  # refused: hook, crane and clearances stay as they were
             moved = False
         else:

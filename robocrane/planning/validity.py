@@ -25,7 +25,7 @@ import math
 import numpy as np
 from numba import njit
 
-from robocrane.env.sweep import COLLISION, FREE, gaps_of, hook_and_radius, point_speed, sweep
+from robocrane.env.sweep import COLLISION, FREE, gaps_of, hook_and_radius, hook_of, point_speed, sweep
 from robocrane.env.world import boom_gaps
 from robocrane.kinematics.closed_form import SEQUENTIAL, telescope, unpack
 
@@ -79,7 +79,8 @@ def _swept(k, world, setup, others_lo, others_hi, q0, q1, gaps, q_at):
     its event (``FREE``, ``COLLISION`` or ``OVERLOAD``)."""
     hx, hy, hz, _ = hook_and_radius(k, world, setup, q1)
     inner, outer = boom_gaps(k, world, setup, q1, hx, hy, hz)
-    event, _ = sweep(k, world, setup, others_lo, others_hi, q0, q1, (hx, hy, hz, inner, outer), gaps, q_at)
+    event, _ = sweep(k, world, setup, others_lo, others_hi, q0, q1, hook_of(k, world, setup, q0),
+                     (hx, hy, hz, inner, outer), gaps, q_at)
     return event
 
 

@@ -18,11 +18,13 @@ from robocrane.env.sweep import (
     OVERLOAD,
     RESOLUTION_M,
     gaps_of,
+    hook_and_radius,
     hook_of,
+    hook_speed,
     point_speed,
     relative_speeds,
     sweep,
-    tip_radius,
+    tip_reach,
 )
 from robocrane.env.world import LiftWorld, boom_distance, boom_gaps, clearance, records, setup_dtype
 from robocrane.kinematics.closed_form import unpack
@@ -54,25 +56,50 @@ def test_frames_used_as_reference_are_pivot_knuckle_and_tip() -> None:
     np.testing.assert_allclose(frames[-1, :3, 3], CRANE.position(q), atol=1e-12)
 
 
-def test_point_speed_bounds_every_point_of_booms_and_hook() -> None:
+def _reach(q: np.ndarray) -> float:
+    """The boom tip's distance from the luff pivot, from the DH chain's frames."""
+    frames = CRANE.chain.frames(q)
+    return float(np.linalg.norm(frames[-1, :3, 3] - frames[1, :3, 3]))
+
+
+def test_speed_bounds_hold_for_every_point_of_booms_and_hook() -> None:
     # dense samples of the DH chain's frames along random joint-space lines: no point moves faster per unit
-    # of s than the bound, no boom point faster relative to the hook than its boom's bound, and the bounds
-    # are not loose by more than a small factor on some line
+    # of s than point_speed, the hook no faster than hook_speed, no boom point faster relative to the hook
+    # than its boom's bound, and the bounds are not loose by more than a small factor on some line; lines
+    # whose fold passes pi/2 and lines that stay on one side of it (the sine from the ends' reaches)
     rng = np.random.default_rng(3)
-    q0s, q1s = _random_q(rng, 60), _random_q(rng, 60)
-    q1s[30:] = q0s[30:] + (q1s[30:] - q0s[30:]) * 0.05  # short moves too
+    q0s, q1s = _random_q(rng, 90), _random_q(rng, 90)
+    q1s[30:60] = q0s[30:60] + (q1s[30:60] - q0s[30:60]) * 0.05  # short moves too
+    q0s[60:, 2], q1s[60:, 2] = rng.uniform(-1.3, 0.5, 30), rng.uniform(-1.3, 0.5, 30)  # the fold below pi/2
     s = np.linspace(0.0, 1.0, 401)
-    tightest = np.zeros(3)
+    tightest = np.zeros(4)
     for q0, q1 in zip(q0s, q1s, strict=True):
-        bounds = np.array([point_speed(K, q0, q1), *relative_speeds(K, q0, q1)])
+        hook = hook_speed(K, q0, q1, _reach(q0), _reach(q1))
+        bounds = np.array([point_speed(K, q0, q1), hook, *relative_speeds(K, q0, q1, hook)])
         pts = np.stack([_points(q0 + t * (q1 - q0), 5.0) for t in s])  # (s, 43, 3): inner, outer, hook
         rel = pts[:, :42] - pts[:, 42:]
         speeds = np.array([np.linalg.norm(np.diff(pts, axis=0), axis=2).max(),
+                           np.linalg.norm(np.diff(pts[:, 42], axis=0), axis=1).max(),
                            np.linalg.norm(np.diff(rel[:, :21], axis=0), axis=2).max(),
                            np.linalg.norm(np.diff(rel[:, 21:], axis=0), axis=2).max()]) / (s[1] - s[0])
         assert np.all(speeds <= bounds * (1 + 1e-9))
         tightest = np.maximum(tightest, speeds / bounds)
     assert np.all(tightest > 0.5)
+    # the hook's bound is below the all-points bound where the booms are not in line
+    q0, q1 = q0s[60], q1s[60]
+    assert hook_speed(K, q0, q1, _reach(q0), _reach(q1)) < 0.95 * point_speed(K, q0, q1)
+
+
+def test_tip_reach_is_the_tips_distance_from_axis_and_pivot() -> None:
+    world = LiftWorld(builtin_site(3), CRANE)
+    rng = np.random.default_rng(10)
+    for row in (0, len(world.setups) - 1):
+        setup = world.setups[row]
+        for q in _random_q(rng, 10):
+            radius, reach = tip_reach(K, world.params, setup, *hook_of(K, world.params, setup, q))
+            tip = CRANE.position(q)
+            assert radius == pytest.approx(math.hypot(tip[0], tip[1]), abs=1e-9)
+            assert reach == pytest.approx(_reach(q), abs=1e-9)
 
 
 def test_hook_and_radius_match_the_crane_fk() -> None:
@@ -87,13 +114,15 @@ def test_hook_and_radius_match_the_crane_fk() -> None:
             expected = (axis[0] + c * tip[0] - s * tip[1], axis[1] + s * tip[0] + c * tip[1],
                         tip[2] - world.rope_length)
             np.testing.assert_allclose(hook_of(K, world.params, setup, q), expected, atol=1e-9)
-            assert tip_radius(K, q) == pytest.approx(math.hypot(tip[0], tip[1]), abs=1e-9)
+            assert hook_and_radius(K, world.params, setup, q)[3] == pytest.approx(math.hypot(tip[0], tip[1]),
+                                                                                abs=1e-9)
 
 
-def _end(world: LiftWorld, setup: np.ndarray, q1: np.ndarray) -> tuple[float, ...]:
-    """The ``end`` argument of :func:`sweep`: the hook of ``q1`` and its booms' distances."""
+def _ends(world: LiftWorld, setup: np.ndarray, q0: np.ndarray, q1: np.ndarray) -> tuple[tuple[float, ...], ...]:
+    """The ``start`` and ``end`` arguments of :func:`sweep`: the hook of ``q0``; the hook of ``q1`` and its booms'
+    distances."""
     h = hook_of(K, world.params, setup, q1)
-    return (*h, *boom_gaps(K, world.params, setup, q1, *h))
+    return hook_of(K, world.params, setup, q0), (*h, *boom_gaps(K, world.params, setup, q1, *h))
 
 
 def _far_others() -> tuple[np.ndarray, np.ndarray]:
@@ -111,7 +140,7 @@ def _dense(world: LiftWorld, setup: np.ndarray, lo: np.ndarray, hi: np.ndarray, 
         h = hook_of(K, world.params, setup, q)
         c = min(clearance(world.params, setup, lo, hi, *h), boom_distance(K, world.params, setup, q, *h))
         contact[i] = c <= 0.0
-        margin[i] = world.max_radius - tip_radius(K, q)
+        margin[i] = world.max_radius - hook_and_radius(K, world.params, setup, q)[3]
     return contact, margin, s
 
 
@@ -135,7 +164,7 @@ def test_sweep_finds_every_contact_dense_sampling_finds() -> None:
         q1 = np.clip(q0 + reach * rng.uniform(-1, 1, 7), CRANE.limits.lower, CRANE.limits.upper)
         gaps = np.empty(3)
         gaps_of(K, world.params, setup, lo, hi, q0, gaps)
-        event, checks = sweep(K, world.params, setup, lo, hi, q0, q1, _end(world, setup, q1), gaps, q_at)
+        event, checks = sweep(K, world.params, setup, lo, hi, q0, q1, *_ends(world, setup, q0, q1), gaps, q_at)
         outcomes[event] += 1
         contact, margin, s = _dense(world, setup, lo, hi, q0, q1)
         speed = point_speed(K, q0, q1)
@@ -152,6 +181,70 @@ def test_sweep_finds_every_contact_dense_sampling_finds() -> None:
                 if s[a] < stop:
                     assert (s[b - 1] - s[a]) * speed < RESOLUTION_M + 2 * speed * (s[1] - s[0])
     assert outcomes[FREE] > 10 and outcomes[COLLISION] > 10
+
+
+def _sweep_measuring_every_check(world: LiftWorld, setup: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+                                 q0: np.ndarray, q1: np.ndarray, gaps: np.ndarray) -> tuple[int, int, np.ndarray]:
+    """The conservative advancement of :func:`sweep` in plain Python with every distance measured at every check:
+    ``(outcome, checks, q_at)``, the last check's distances into ``gaps``."""
+    w = world.params[0]
+    h0, h1 = hook_of(K, world.params, setup, q0), hook_of(K, world.params, setup, q1)
+    (radius, reach0), (_, reach1) = tip_reach(K, world.params, setup, *h0), tip_reach(K, world.params, setup, *h1)
+    speed = hook_speed(K, q0, q1, reach0, reach1)
+    inner_speed, outer_speed = relative_speeds(K, q0, q1, speed)
+    fastest = point_speed(K, q0, q1)
+    margin = w["max_radius"] - radius
+    s, checks = 0.0, 0
+    while True:
+        if fastest > 0.0:
+            ds = min(gaps[0] / speed, gaps[1] / inner_speed, margin / speed)
+            if outer_speed > 0.0:
+                ds = min(ds, gaps[2] / outer_speed)
+            s = min(1.0, s + max(ds, RESOLUTION_M / fastest))
+        else:
+            s = 1.0
+        q = q1.copy() if s >= 1.0 else q0 + s * (q1 - q0)
+        h, radius = (h1, math.hypot(h1[0] - setup["slew_axis"][0], h1[1] - setup["slew_axis"][1])) if s >= 1.0 \
+            else (hook_and_radius(K, world.params, setup, q)[:3], hook_and_radius(K, world.params, setup, q)[3])
+        gaps[:] = (clearance(world.params, setup, lo, hi, *h), *boom_gaps(K, world.params, setup, q, *h))
+        margin = w["max_radius"] - radius
+        checks += 1
+        if gaps.min() <= 0.0:
+            return COLLISION, checks, q
+        if margin < 0.0:
+            return OVERLOAD, checks, q
+        if s >= 1.0:
+            return FREE, checks, q
+
+
+def test_sweep_measures_the_booms_only_where_it_decides() -> None:
+    # the booms' distances between the ends are lower bounds unless one could decide: the same checks, the
+    # same outcome and configuration as measuring every distance at every check, and the last check's
+    # distances measured
+    world = LiftWorld(builtin_site(3), CRANE)
+    from robocrane.env.scenarios import sample_scenarios
+
+    scen = sample_scenarios(world, np.random.default_rng(8), 96)
+    reach = world.velocity_limits * 4.0
+    rng = np.random.default_rng(9)
+    q_at = np.empty(7)
+    outcomes = {FREE: 0, COLLISION: 0, OVERLOAD: 0}
+    for i in range(len(scen)):
+        setup = world.setups[scen.setup_row[i]]
+        lo, hi = scen.others[i] - world.size, scen.others[i] + world.size
+        q0 = scen.q_start[i]
+        for scale in (1.0, 0.3):
+            q1 = np.clip(q0 + scale * reach * rng.uniform(-1, 1, 7), CRANE.limits.lower, CRANE.limits.upper)
+            gaps = np.empty(3)
+            gaps_of(K, world.params, setup, lo, hi, q0, gaps)
+            ref_gaps = gaps.copy()
+            event, checks = sweep(K, world.params, setup, lo, hi, q0, q1, *_ends(world, setup, q0, q1), gaps, q_at)
+            ref_event, ref_checks, ref_q = _sweep_measuring_every_check(world, setup, lo, hi, q0, q1, ref_gaps)
+            assert (event, checks) == (ref_event, ref_checks)
+            np.testing.assert_array_equal(q_at, ref_q)
+            np.testing.assert_array_equal(gaps, ref_gaps)
+            outcomes[event] += 1
+    assert outcomes[FREE] > 20 and outcomes[COLLISION] > 10
 
 
 def _walled_world(thickness: float) -> tuple[LiftWorld, np.ndarray, np.ndarray, np.ndarray]:
@@ -196,7 +289,7 @@ def test_thin_wall_between_two_poses_is_a_collision() -> None:
     gaps0 = np.empty(3)
     gaps_of(K, world.params, setup, lo, hi, q0, gaps0)
     q_at, gaps = np.empty(7), gaps0.copy()
-    event, checks = sweep(K, world.params, setup, lo, hi, q0, q1, _end(world, setup, q1), gaps, q_at)
+    event, checks = sweep(K, world.params, setup, lo, hi, q0, q1, *_ends(world, setup, q0, q1), gaps, q_at)
     assert event == COLLISION and gaps[0] == 0.0
     h = hook_of(K, world.params, setup, q_at)
     assert clearance(world.params, setup, lo, hi, *h) == 0.0
@@ -204,7 +297,8 @@ def test_thin_wall_between_two_poses_is_a_collision() -> None:
     # 30 m up takes a tenth of the checks that sampling every RESOLUTION_M of travel would
     world.setups["box_lo"][:, -1, 2] += 30.0
     world.setups["box_hi"][:, -1, 2] += 30.0
-    free_event, free_checks = sweep(K, world.params, setup, lo, hi, q0, q1, _end(world, setup, q1), gaps0.copy(), q_at)
+    free_event, free_checks = sweep(K, world.params, setup, lo, hi, q0, q1, *_ends(world, setup, q0, q1), gaps0.copy(),
+                                    q_at)
     assert free_event == FREE and 10 * free_checks < point_speed(K, q0, q1) / RESOLUTION_M
 
 

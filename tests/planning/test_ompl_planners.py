@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from robocrane.env.scenarios import Scenario
+from robocrane.env.sweep import RESOLUTION_M
 from robocrane.planning.problem import LiftProblem
 from robocrane.planning.validity import VALID
 from tests.planning.conftest import container_overlaps, site_hook
@@ -27,11 +28,17 @@ def test_rrtconnect_goes_around_a_thin_wall_that_the_straight_motion_crosses(wal
     success, q, _ = ompl_plan(problem, "rrtconnect", 2.0, 0)
     assert success
     assert problem.path_code(q) == (VALID, -1) and problem.arrives(q)
-    # the reference: no densely sampled container of the planned path overlaps the wall (FK, interval arithmetic)
-    s = np.linspace(0.0, 1.0, 401)[:, None]
+    # the reference: densely sampled containers of the planned path (FK, interval arithmetic) overlap the wall at
+    # most where a corner is grazed, over less hook travel than the swept check's resolution (docs/env.md; the
+    # planner's seed is the process's first, so which path it finds depends on the tests run before)
+    s = np.linspace(0.0, 1.0, 2001)[:, None]
     for a, b in zip(q[:-1], q[1:], strict=True):
-        for qs in a + s * (b - a):
-            assert not container_overlaps(w, site_hook(w, problem.row, qs), walled.lo, walled.hi)
+        hooks = np.array([site_hook(w, problem.row, qs) for qs in a + s * (b - a)])
+        inside = np.array([container_overlaps(w, h, walled.lo, walled.hi) for h in hooks])
+        runs = np.flatnonzero(np.diff(np.concatenate([[0], inside.astype(int), [0]])))
+        for first, end in zip(runs[::2], runs[1::2], strict=True):
+            travel = np.linalg.norm(np.diff(hooks[max(first - 1, 0):end + 1], axis=0), axis=1).sum()
+            assert travel < RESOLUTION_M
 
 
 @pytest.mark.parametrize("planner", list(OMPL_PLANNERS))
