@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Iterator
 
 import numpy as np
 import pytest
@@ -144,24 +145,31 @@ def _dense(world: LiftWorld, setup: np.ndarray, lo: np.ndarray, hi: np.ndarray, 
     return contact, margin, s
 
 
+def _motions(world: LiftWorld, seed: int, scales: tuple[float, ...]) -> Iterator[tuple[np.ndarray, ...]]:
+    """``(setup, others_lo, others_hi, q0, q1)``: from 96 scenario starts (pool seed ``seed``), a random motion
+    of each of ``scales`` times one step's reach (drawn with seed ``seed + 1``), within the joint limits."""
+    from robocrane.env.scenarios import sample_scenarios
+
+    scen = sample_scenarios(world, np.random.default_rng(seed), 96)
+    reach = world.velocity_limits * 4.0
+    rng = np.random.default_rng(seed + 1)
+    for i in range(len(scen)):
+        lo, hi = scen.others[i] - world.size, scen.others[i] + world.size
+        for scale in scales:
+            q1 = np.clip(scen.q_start[i] + scale * reach * rng.uniform(-1, 1, 7), CRANE.limits.lower,
+                         CRANE.limits.upper)
+            yield world.setups[scen.setup_row[i]], lo, hi, scen.q_start[i], q1
+
+
 def test_sweep_finds_every_contact_dense_sampling_finds() -> None:
     # motions within one step's reach from pool starts of case 3 (the ground 1 m below, the other
     # containers, the carrier, the booms): whenever dense sampling meets a contact that lasts longer than the
     # resolution (in the distance its points travel), the sweep reports a collision at a configuration in
     # contact; a free sweep has no such contact
     world = LiftWorld(builtin_site(3), CRANE)
-    from robocrane.env.scenarios import sample_scenarios
-
-    scen = sample_scenarios(world, np.random.default_rng(5), 96)
-    reach = world.velocity_limits * 4.0
-    rng = np.random.default_rng(6)
     q_at = np.empty(7)
     outcomes = {FREE: 0, COLLISION: 0, OVERLOAD: 0}
-    for i in range(len(scen)):
-        setup = world.setups[scen.setup_row[i]]
-        lo, hi = scen.others[i] - world.size, scen.others[i] + world.size
-        q0 = scen.q_start[i]
-        q1 = np.clip(q0 + reach * rng.uniform(-1, 1, 7), CRANE.limits.lower, CRANE.limits.upper)
+    for setup, lo, hi, q0, q1 in _motions(world, 5, (1.0,)):
         gaps = np.empty(3)
         gaps_of(K, world.params, setup, lo, hi, q0, gaps)
         event, checks = sweep(K, world.params, setup, lo, hi, q0, q1, *_ends(world, setup, q0, q1), gaps, q_at)
@@ -222,28 +230,18 @@ def test_sweep_measures_the_booms_only_where_it_decides() -> None:
     # same outcome and configuration as measuring every distance at every check, and the last check's
     # distances measured
     world = LiftWorld(builtin_site(3), CRANE)
-    from robocrane.env.scenarios import sample_scenarios
-
-    scen = sample_scenarios(world, np.random.default_rng(8), 96)
-    reach = world.velocity_limits * 4.0
-    rng = np.random.default_rng(9)
     q_at = np.empty(7)
     outcomes = {FREE: 0, COLLISION: 0, OVERLOAD: 0}
-    for i in range(len(scen)):
-        setup = world.setups[scen.setup_row[i]]
-        lo, hi = scen.others[i] - world.size, scen.others[i] + world.size
-        q0 = scen.q_start[i]
-        for scale in (1.0, 0.3):
-            q1 = np.clip(q0 + scale * reach * rng.uniform(-1, 1, 7), CRANE.limits.lower, CRANE.limits.upper)
-            gaps = np.empty(3)
-            gaps_of(K, world.params, setup, lo, hi, q0, gaps)
-            ref_gaps = gaps.copy()
-            event, checks = sweep(K, world.params, setup, lo, hi, q0, q1, *_ends(world, setup, q0, q1), gaps, q_at)
-            ref_event, ref_checks, ref_q = _sweep_measuring_every_check(world, setup, lo, hi, q0, q1, ref_gaps)
-            assert (event, checks) == (ref_event, ref_checks)
-            np.testing.assert_array_equal(q_at, ref_q)
-            np.testing.assert_array_equal(gaps, ref_gaps)
-            outcomes[event] += 1
+    for setup, lo, hi, q0, q1 in _motions(world, 8, (1.0, 0.3)):
+        gaps = np.empty(3)
+        gaps_of(K, world.params, setup, lo, hi, q0, gaps)
+        ref_gaps = gaps.copy()
+        event, checks = sweep(K, world.params, setup, lo, hi, q0, q1, *_ends(world, setup, q0, q1), gaps, q_at)
+        ref_event, ref_checks, ref_q = _sweep_measuring_every_check(world, setup, lo, hi, q0, q1, ref_gaps)
+        assert (event, checks) == (ref_event, ref_checks)
+        np.testing.assert_array_equal(q_at, ref_q)
+        np.testing.assert_array_equal(gaps, ref_gaps)
+        outcomes[event] += 1
     assert outcomes[FREE] > 20 and outcomes[COLLISION] > 10
 
 
