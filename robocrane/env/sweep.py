@@ -150,10 +150,12 @@ def hook_of(k, world, setup, q):
 
 @njit(cache=True)
 def gaps_of(k, world, setup, others_lo, others_hi, q, gaps):
-    """The container's clearance and the inner and outer boom distances of configuration ``q`` into ``gaps`` (3,)."""
+    """The container's clearance and the inner and outer boom distances of configuration ``q`` into ``gaps`` (3,);
+    returns the hook of ``q`` (site frame [m]) they were measured from."""
     hx, hy, hz = hook_of(k, world, setup, q)
     gaps[0] = clearance(world, setup, others_lo, others_hi, hx, hy, hz)
     gaps[1], gaps[2] = boom_gaps(k, world, setup, q, hx, hy, hz)
+    return hx, hy, hz
 
 
 @njit(cache=True)

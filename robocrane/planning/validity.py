@@ -25,7 +25,7 @@ import math
 import numpy as np
 from numba import njit
 
-from robocrane.env.sweep import COLLISION, FREE, gaps_of, hook_and_radius, hook_of, point_speed, sweep
+from robocrane.env.sweep import COLLISION, FREE, gaps_of, hook_and_radius, point_speed, sweep
 from robocrane.env.world import boom_gaps
 from robocrane.kinematics.closed_form import SEQUENTIAL, telescope, unpack
 
@@ -74,21 +74,20 @@ def state_code(g, world, setups, row, others_lo, others_hi, q):
 
 
 @njit(cache=True)
-def _swept(k, world, setup, others_lo, others_hi, q0, q1, gaps, q_at):
-    """The env's swept check of the line ``q0 -> q1``, ``gaps`` holding ``q0``'s gaps (the sweep advances them):
-    its event (``FREE``, ``COLLISION`` or ``OVERLOAD``)."""
+def _swept(k, world, setup, others_lo, others_hi, q0, q1, start, gaps, q_at):
+    """The env's swept check of the line ``q0 -> q1``, ``start`` the hook of ``q0`` and ``gaps`` its gaps (the sweep
+    advances them): ``(event, end)``, its event (``FREE``, ``COLLISION`` or ``OVERLOAD``) and the hook of ``q1``."""
     hx, hy, hz, _ = hook_and_radius(k, world, setup, q1)
     inner, outer = boom_gaps(k, world, setup, q1, hx, hy, hz)
-    event, _ = sweep(k, world, setup, others_lo, others_hi, q0, q1, hook_of(k, world, setup, q0),
-                     (hx, hy, hz, inner, outer), gaps, q_at)
-    return event
+    event, _ = sweep(k, world, setup, others_lo, others_hi, q0, q1, start, (hx, hy, hz, inner, outer), gaps, q_at)
+    return event, (hx, hy, hz)
 
 
 @njit(cache=True)
 def _motion(k, world, setup, others_lo, others_hi, q0, q1, gaps, q_at):
     """:func:`motion_code` with the unpacked geometry; both ends are assumed valid."""
-    gaps_of(k, world, setup, others_lo, others_hi, q0, gaps)
-    event = _swept(k, world, setup, others_lo, others_hi, q0, q1, gaps, q_at)
+    start = gaps_of(k, world, setup, others_lo, others_hi, q0, gaps)
+    event, _ = _swept(k, world, setup, others_lo, others_hi, q0, q1, start, gaps, q_at)
     if event == FREE:
         return VALID
     return COLLIDES if event == COLLISION else OVERLOADED
@@ -132,12 +131,13 @@ def motion_failures(g, world, setups, row, others_lo, others_hi, path, out):
     count = 0
     if path.shape[0] == 0:
         return count
-    gaps_of(k, world, setup, others_lo, others_hi, path[0], gaps)
+    start = gaps_of(k, world, setup, others_lo, others_hi, path[0], gaps)
     for i in range(1, path.shape[0]):
-        if _swept(k, world, setup, others_lo, others_hi, path[i - 1], path[i], gaps, q_at) != FREE:
+        event, start = _swept(k, world, setup, others_lo, others_hi, path[i - 1], path[i], start, gaps, q_at)
+        if event != FREE:
             out[count] = i
             count += 1
-            gaps_of(k, world, setup, others_lo, others_hi, path[i], gaps)  # the next motion starts at waypoint i
+            start = gaps_of(k, world, setup, others_lo, others_hi, path[i], gaps)  # the next motion starts at i
     return count
 
 
