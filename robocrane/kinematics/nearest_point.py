@@ -4,8 +4,9 @@ The boundary of the reachable (signed R, Z) region lies on arcs and segments
 (:func:`robocrane.kinematics.envelope.boundary_curves`). The nearest reachable point of an unreachable point
 lies in one of the vertical half-planes through the point's azimuth, its opposite (over the top), or a slew
 limit (the distance to a rotated point grows with the slew difference); in each, it is the nearest point of the
-curves. No angle is computed: the curves come as a table of their ends' unit vectors (:func:`curve_tables`),
-an arc's sweep is tested with cross products and a point's azimuth plane with ``x / r`` and ``y / r``.
+curves, or in a slew limit's plane the point's foot there when that is reachable. No angle is computed: the
+curves come as a table of their ends' unit vectors (:func:`curve_tables`), an arc's sweep is tested with cross
+products and a point's azimuth plane with ``x / r`` and ``y / r``.
 """
 
 from __future__ import annotations
@@ -66,13 +67,16 @@ def in_sweep(u_r: float, u_z: float, arc) -> bool:
 def nearest_on_curves(arcs, segs, r: float, z: float):
     """The nearest point of the curves to ``(r, z)`` [m]: ``(R, Z, squared distance)``; inf without curves.
 
-    Ties go to the first curve, arcs before segments.
+    Ties go to the first curve, arcs before segments. An arc whose circle is no nearer than the best curve so
+    far (``|norm - radius|``, the distance to the whole circle, bounds the arc's from below) is skipped.
     """
     best, best_r, best_z = math.inf, 0.0, 0.0
     for i in range(arcs.shape[0]):
         a = arcs[i]
         dr, dz = r - a[0], z - a[1]
         norm = math.sqrt(dr * dr + dz * dz)
+        if (norm - a[2]) ** 2 >= best:  # no point of the arc's whole circle is nearer than the best so far
+            continue
         u_r, u_z = (dr / norm, dz / norm) if norm > 0.0 else (0.0, 1.0)  # at the centre: v-angle 0
         if in_sweep(u_r, u_z, a):
             cand_r, cand_z = a[0] + a[2] * u_r, a[1] + a[2] * u_z
@@ -102,7 +106,13 @@ def nearest_on_curves(arcs, segs, r: float, z: float):
 def nearest_outside(g, arcs, segs, x: float, y: float, z: float):
     """The nearest point of the curves over the four half-planes (module docstring): ``(x, y, z, distance)``.
 
-    A half-plane whose distance from the point alone is no less than the best so far is skipped.
+    A half-plane whose distance from the point alone is no less than the best so far is skipped. The slew
+    limits' planes only when a side is missing: a reachable point ``(R, Z)`` of the (signed) planar region
+    turned to slew ``phi`` lies ``r^2 + R^2 - 2 r R cos(phi - azimuth) + (z - Z)^2`` from the target, least at
+    ``cos = 1`` for ``R > 0`` and at ``cos = -1`` for ``R < 0``: with both the azimuth (front) and its opposite
+    (back) inside the slew window no other slew comes nearer. In a slew limit's plane the point's foot may be
+    reachable (it is not in the front and back planes, where it is the unreachable point itself): it is then
+    that plane's nearest point.
     """
     k = closed_form.as_geometry(g)
     radius = math.sqrt(x * x + y * y)
@@ -118,13 +128,19 @@ def nearest_outside(g, arcs, segs, x: float, y: float, z: float):
             if not back:
                 continue
             m_c, m_s = -c, -s
+        elif front and back:
+            break
         else:
             limit = k.lower[0] if plane == 2 else k.upper[0]
             m_c, m_s = math.cos(limit), math.sin(limit)
         off2 = (x * m_s - y * m_c) ** 2
         if off2 >= best:
             continue
-        r_near, z_near, d2 = nearest_on_curves(arcs, segs, x * m_c + y * m_s, z)
+        along = x * m_c + y * m_s
+        if plane >= 2 and closed_form.reachable_planar(k, along, z - k.l1):  # the point's foot in the plane
+            r_near, z_near, d2 = along, z, 0.0
+        else:
+            r_near, z_near, d2 = nearest_on_curves(arcs, segs, along, z)
         if d2 + off2 < best:
             best, bx, by, bz = d2 + off2, r_near * m_c, r_near * m_s, z_near
     return bx, by, bz, math.sqrt(best)

@@ -75,6 +75,7 @@ def _distance_by_optimizer(crane: robocrane.Crane, point: np.ndarray, rng: np.ra
     best = math.inf
     azimuth = math.atan2(py, px)  # start from each slew facing the target or its opposite
     slews = [azimuth + n * math.pi for n in range(-3, 4) if lo[0] <= azimuth + n * math.pi <= hi[0]]
+    slews += [lo[0], hi[0]]  # and from the slew limits, where the nearest point is when no side faces the target
     starts = rng.uniform(lo, hi, size=(6 * len(slews), 4))
     starts[:, 0] = np.repeat(slews, 6)
     for start in starts:
@@ -101,6 +102,36 @@ def test_unreachable_points_have_no_configuration_closer_than_the_nearest_point(
     sampled = cKDTree(cloud).query(far)[0]  # the nearest of 300,000 reachable samples
     assert (sampled >= dist_all - 1e-9).all()
     assert crane.reachable(near_all).all()
+
+
+@pytest.mark.parametrize("azimuth_deg", [100.0, 115.0, 150.0, -120.0, 30.0])
+def test_nearest_points_with_a_narrow_slew_window(crane: robocrane.Crane, crane_variant, azimuth_deg: float) -> None:
+    # Slew -60..90 deg: at azimuth 100 and 115 deg neither the azimuth nor its opposite is inside the window, so
+    # the nearest point lies in a slew limit's plane; at 150 and -120 deg only the opposite, at 30 deg both.
+    narrow = crane_variant(crane, slew=(-60.0, 90.0))
+    rng = np.random.default_rng(int(azimuth_deg) % 97)
+    a = math.radians(azimuth_deg)
+    radial, height = rng.uniform(-24.0, 24.0, 8), rng.uniform(-14.0, 22.0, 8)
+    points = np.column_stack([radial * math.cos(a), radial * math.sin(a), height])
+    points = points[~narrow.reachable(points)]
+    assert len(points) >= 4
+    near, dist = workspace.nearest_many(narrow, points)
+    assert narrow.reachable(near).all()
+    np.testing.assert_allclose(np.linalg.norm(near - points, axis=1), dist, rtol=1e-12)
+    for point, d in zip(points, dist, strict=True):
+        found = _distance_by_optimizer(narrow, point, rng)
+        assert d - 1e-7 <= found <= d + 1e-4
+
+
+@pytest.mark.parametrize("window", [(-60.0, 90.0), (10.0, 40.0), (0.0, 180.0)])
+def test_no_sampled_configuration_is_nearer_with_a_narrow_slew_window(crane: robocrane.Crane, crane_variant,
+                                                                       box_points, window) -> None:
+    narrow = crane_variant(crane, slew=window)
+    samples = narrow.position(narrow.random_configurations(200_000, np.random.default_rng(4)))
+    outside = box_points[~narrow.reachable(box_points)]
+    near, dist = workspace.nearest_many(narrow, outside)
+    assert narrow.reachable(near).all()
+    assert (cKDTree(samples).query(outside)[0] >= dist - 1e-9).all()
 
 
 def test_just_outside_fails_and_on_the_envelope_solves(crane: robocrane.Crane, box_points) -> None:
