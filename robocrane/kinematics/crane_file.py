@@ -63,6 +63,7 @@ def check_outer_window(lower: FloatArray, upper: FloatArray, lo: float, hi: floa
     The solver works with the outer boom's direction, an angle modulo 360 deg; the window must not meet
     a copy of itself shifted by 360 deg within the range ``[lower[1] + lower[2], upper[1] + upper[2]]``
     that theta2 + theta3 can take, so that the direction test and ``lo <= theta2 + theta3 <= hi`` agree.
+    It must meet that range: a window outside it leaves the crane no configuration at all.
 
     Raises:
         ModelFileError: Naming ``where`` and the bad value.
@@ -79,6 +80,11 @@ def check_outer_window(lower: FloatArray, upper: FloatArray, lo: float, hi: floa
             f"angles theta2 + theta3 in [{math.degrees(phi_lo):.6g}, {math.degrees(phi_hi):.6g}] deg allowed by the "
             f"luff and fold limits; give a window within ({math.degrees(phi_hi) - 360:.6g}, "
             f"{math.degrees(phi_lo) + 360:.6g}) deg")
+    if hi < phi_lo or lo > phi_hi:
+        raise ModelFileError(
+            f"{where}: the window [{lo_deg:.6g}, {hi_deg:.6g}] deg leaves the crane no configuration: the luff and "
+            f"fold limits allow outer-boom angles theta2 + theta3 in [{math.degrees(phi_lo):.6g}, "
+            f"{math.degrees(phi_hi):.6g}] deg only")
     return float(lo), float(hi)
 
 

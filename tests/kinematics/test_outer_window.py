@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -155,13 +156,16 @@ def test_crane_file_table(tmp_path: Path) -> None:
     ("[outer_boom]\n", "give min_angle_deg and/or max_angle_deg"),
     ("outer_boom = 50\n", "outer_boom must be a table"),
     ("[outer_boom]\nmin_angle_deg = -300\n", "ambiguous modulo 360 deg"),
+    ("[outer_boom]\nmin_angle_deg = 120\nmax_angle_deg = 150\n", "the window [120, 150] deg leaves the crane no "
+     "configuration: the luff and fold limits allow outer-boom angles theta2 + theta3 in [-160, 110] deg only"),
+    ("[outer_boom]\nmin_angle_deg = -200\nmax_angle_deg = -170\n", "leaves the crane no configuration"),
 ])
 def test_crane_file_errors(tmp_path: Path, table: str, message: str) -> None:
     text = table if not table.startswith("outer_boom =") else table
     path = tmp_path / "crane.toml"
     base = builtin_path("copma510").read_text()
     path.write_text(text + base if table.startswith("outer_boom =") else base + "\n" + text)
-    with pytest.raises(ModelFileError, match=message.replace("(", r"\(").replace(")", r"\)")):
+    with pytest.raises(ModelFileError, match=re.escape(message)):
         robocrane.Crane.from_file(path)
 
 
@@ -172,3 +176,7 @@ def test_with_outer_boom_window_errors(crane: robocrane.Crane) -> None:
         crane.with_outer_boom_window("50")  # type: ignore[arg-type]
     with pytest.raises(InvalidInputError, match="finite"):
         crane.with_outer_boom_window(math.nan)
+    with pytest.raises(InvalidInputError, match="leaves the crane no configuration"):
+        crane.with_outer_boom_window(111 * DEG, 150 * DEG)  # theta2 + theta3 is at most 10 + 100 deg
+    touching = crane.with_outer_boom_window(110 * DEG, 150 * DEG)  # one outer-boom angle left: luff and fold at 10, 100
+    assert touching.ik(touching.position(crane.limits.upper)).success
