@@ -134,6 +134,36 @@ def test_no_sampled_configuration_is_nearer_with_a_narrow_slew_window(crane: rob
     assert (cKDTree(samples).query(outside)[0] >= dist - 1e-9).all()
 
 
+@pytest.mark.parametrize("seed", range(6))
+def test_random_joint_windows_agree_with_sampled_configurations(crane: robocrane.Crane, crane_variant,
+                                                                 seed: int) -> None:
+    # Cranes with random slew, luff and fold windows (some with an outer-boom window): every sampled
+    # configuration's tip is reachable and solved, the solver and the workspace test agree on a box of points, and
+    # no sample is nearer to an unreachable point than its nearest reachable point.
+    rng = np.random.default_rng(100 + seed)
+    s0, l0, f0 = rng.uniform(-200, 150), rng.uniform(-170, 0), rng.uniform(-170, 60)
+    windowed = crane_variant(crane, slew=(s0, rng.uniform(s0 + 10, 200)), luff=(l0, rng.uniform(l0 + 5, 90)),
+                             fold=(f0, rng.uniform(f0 + 5, 170)))
+    lower, upper = windowed.limits.lower, windowed.limits.upper
+    phi_lo, phi_hi = lower[1] + lower[2], upper[1] + upper[2]
+    if seed % 2:  # an outer-boom window over the middle of the range theta2 + theta3 takes
+        windowed = windowed.with_outer_boom_window(phi_lo + 0.3 * (phi_hi - phi_lo), phi_lo + 0.8 * (phi_hi - phi_lo))
+    q = windowed.random_configurations(150_000, rng)
+    if windowed.outer_boom_window is not None:
+        lo, hi = windowed.outer_boom_window
+        q = q[(q[:, 1] + q[:, 2] >= lo) & (q[:, 1] + q[:, 2] <= hi)]
+    samples = windowed.position(q)
+    solved = windowed.ik_batch(samples[:5000])
+    assert windowed.reachable(samples[:5000]).all() and solved.success.all()
+    assert solved.position_error.max() < 1e-9
+    box = rng.uniform([-22, -22, -16], [22, 22, 26], size=(4000, 3))
+    inside = windowed.reachable(box)
+    np.testing.assert_array_equal(windowed.ik_batch(box).success, inside)
+    near, dist = workspace.nearest_many(windowed, box[~inside])
+    assert windowed.reachable(near).all()
+    assert (cKDTree(samples).query(box[~inside])[0] >= dist - 1e-9).all()
+
+
 def test_just_outside_fails_and_on_the_envelope_solves(crane: robocrane.Crane, box_points) -> None:
     # A point on the segment from the nearest point N out to the target has N as its nearest point,
     # so N + 1e-6 m along that segment is outside; N itself is on the envelope and must be solved.
