@@ -13,8 +13,14 @@ from robocrane._checks import FloatArray, check_vector, is_real
 from robocrane.dh.chain import DHChain
 from robocrane.dh.limits import JointLimits
 from robocrane.dh.link import DHLink
-from robocrane.errors import InvalidInputError
-from robocrane.kinematics.crane_file import CraneSpec, builtin_path, length_bound_violation, read_spec
+from robocrane.errors import InvalidInputError, ModelFileError
+from robocrane.kinematics.crane_file import (
+    CraneSpec,
+    builtin_path,
+    check_outer_window,
+    length_bound_violation,
+    read_spec,
+)
 from robocrane.kinematics.geometry import crane_geometry
 from robocrane.kinematics.load_chart import LoadChart
 from robocrane.kinematics.result import IKBatchResult, IKBranch, IKResult
@@ -47,6 +53,11 @@ class Crane:
         too_big = length_bound_violation(spec)
         if too_big:
             raise InvalidInputError(f"crane {spec.name!r}: {too_big}")
+        if spec.outer_boom_window is not None:  # against the limits, also for a spec made by dataclasses.replace
+            try:
+                check_outer_window(spec.lower, spec.upper, *spec.outer_boom_window, f"crane {spec.name!r}")
+            except ModelFileError as exc:
+                raise InvalidInputError(str(exc)) from None
         self.spec = spec
         self.name = spec.name
         self.l1 = spec.l1
@@ -101,20 +112,13 @@ class Crane:
         """
         from dataclasses import replace
 
-        from robocrane.errors import ModelFileError
-        from robocrane.kinematics.crane_file import check_outer_window
-
         spec = self.spec
         ends = []
         for value, fallback in ((min_angle, spec.lower[1] + spec.lower[2]), (max_angle, spec.upper[1] + spec.upper[2])):
             if value is not None and not is_real(value):
                 raise InvalidInputError(f"outer-boom window ends must be numbers of radians or None, got {value!r}")
             ends.append(float(fallback) if value is None else float(value))
-        try:
-            window = check_outer_window(spec.lower, spec.upper, ends[0], ends[1], f"crane {self.name!r}")
-        except ModelFileError as exc:
-            raise InvalidInputError(str(exc)) from None
-        return Crane(replace(spec, outer_boom_window=window))
+        return Crane(replace(spec, outer_boom_window=(ends[0], ends[1])))  # the window is checked by Crane
 
     @property
     def outer_boom_window(self) -> tuple[float, float] | None:

@@ -33,7 +33,8 @@ class CraneSpec:
     ``outer_boom_window`` is the optional ``[outer_boom]`` table: the least and greatest angle
     ``theta2 + theta3`` [rad] of the outer boom from the vertical (None: no such limit). Derive a variant
     with :meth:`robocrane.Crane.with_outer_boom_window` or ``dataclasses.replace(spec,
-    outer_boom_window=...)`` followed by :func:`check_outer_window`.
+    outer_boom_window=...)``; :class:`~robocrane.Crane` checks the window against the limits
+    (:func:`check_outer_window`).
 
     ``velocity`` and ``acceleration`` are the joints' speed and acceleration limits ([rad/s], [rad/s^2]
     for the revolute joints, [m/s], [m/s^2] for the telescopes), ``load_chart`` the rated capacity

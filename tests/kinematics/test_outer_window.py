@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 from pathlib import Path
@@ -178,5 +179,8 @@ def test_with_outer_boom_window_errors(crane: robocrane.Crane) -> None:
         crane.with_outer_boom_window(math.nan)
     with pytest.raises(InvalidInputError, match="leaves the crane no configuration"):
         crane.with_outer_boom_window(111 * DEG, 150 * DEG)  # theta2 + theta3 is at most 10 + 100 deg
+    windowed = crane.with_outer_boom_window(50 * DEG, 100 * DEG)
+    with pytest.raises(InvalidInputError, match="leaves the crane no configuration"):  # limits replaced under it
+        robocrane.Crane(dataclasses.replace(windowed.spec, upper=np.array([3.49, 0.17, 0.6, 5.8, 2.6, 2.6, 2.6])))
     touching = crane.with_outer_boom_window(110 * DEG, 150 * DEG)  # one outer-boom angle left: luff and fold at 10, 100
     assert touching.ik(touching.position(crane.limits.upper)).success
