@@ -180,12 +180,12 @@ def sweep(k, world, setup, others_lo, others_hi, q0, q1, start, end, gaps, q_at)
     inner_speed, outer_speed = relative_speeds(k, q0, q1, speed)
     fastest = point_speed(k, q0, q1)
     margin = w.max_radius - radius
+    near = min(span(gaps[0], speed), span(margin, speed))  # how far the container's clearance and margin last
     s = 0.0
     checks = 0
     while True:
         if fastest > 0.0:
-            ds = min(span(gaps[0], speed), span(gaps[1], inner_speed), span(margin, speed),
-                     span(gaps[2], outer_speed))
+            ds = min(near, span(gaps[1], inner_speed), span(gaps[2], outer_speed))
             s_next = min(1.0, s + max(ds, RESOLUTION_M / fastest))
         else:
             s_next = 1.0
@@ -208,9 +208,9 @@ def sweep(k, world, setup, others_lo, others_hi, q0, q1, start, end, gaps, q_at)
         # the two agree: module docstring), or the last check's distances
         gaps[1] -= inner_speed * advance
         gaps[2] -= outer_speed * advance
-        next_ds = min(span(gaps[0], speed), span(margin, speed))
+        near = min(span(gaps[0], speed), span(margin, speed))
         if (gaps[0] <= 0.0 or margin < 0.0 or min(gaps[1], gaps[2]) <= 2.0 * CONTACT_TOL
-                or span(gaps[1], inner_speed) < next_ds or span(gaps[2], outer_speed) < next_ds):
+                or span(gaps[1], inner_speed) < near or span(gaps[2], outer_speed) < near):
             gaps[1], gaps[2] = boom_gaps(k, world, setup, q_at, hx, hy, hz)
         if gaps[0] <= 0.0 or gaps[1] <= 0.0 or gaps[2] <= 0.0:
             return COLLISION, checks
